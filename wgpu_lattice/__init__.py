@@ -1,0 +1,9 @@
+"""wgpu-lattice: an infinite lattice of wireframe cube frames, sphere traced on WGSL compute shaders."""
+
+from .probes import MarchResult, march, sdf
+from .renderer import Renderer, StepStats
+from .scene import Scene, SceneError
+from .scene import load as load_scene
+
+__all__ = ["Renderer", "StepStats", "Scene", "SceneError", "load_scene", "sdf", "march", "MarchResult"]
+__version__ = "0.1.0"

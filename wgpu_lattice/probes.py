@@ -1,0 +1,122 @@
+"""Probes: the scene's own WGSL map() and tracer, run on the GPU at points the caller gives.
+
+    d = wgpu_lattice.sdf(points, time=0.0)                  # (N,) float32
+    r = wgpu_lattice.march(origins, directions, time=0.0)   # r.t, r.steps, r.hit
+
+Positions are float64 world coordinates. Each is split here, in float64, into an integer z cell
+and a small offset from it (as the camera is, see camera.py), so probes far from the origin are as
+precise as probes near it.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+import wgpu
+
+from . import camera, gpu, shaders
+from .renderer import _constants
+from .scene import Scene, load
+
+PROBE_GROUP = 64   # probe.wgsl: @workgroup_size(64)
+
+
+@dataclass(frozen=True)
+class MarchResult:
+    t: np.ndarray       # float32 hit distance, inf where the ray missed
+    steps: np.ndarray   # uint32 steps taken
+    hit: np.ndarray     # bool
+
+
+def _as_points(name: str, a, n: int | None = None) -> np.ndarray:
+    arr = np.asarray(a, dtype=np.float64)
+    if arr.ndim == 1 and arr.shape[0] == 3:
+        arr = arr[None, :]
+    if arr.ndim != 2 or arr.shape[1] != 3:
+        raise ValueError(f"{name} must have shape (N, 3), got {np.shape(a)}")
+    if n is not None and arr.shape[0] != n:
+        raise ValueError(f"{name} has {arr.shape[0]} rows, expected {n}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} holds NaN or infinite values")
+    return arr
+
+
+def _pack(points: np.ndarray, directions: np.ndarray | None) -> np.ndarray:
+    """The Probe structs of probe.wgsl: local position, z phase, direction, z cell."""
+    n = points.shape[0]
+    z_cell = np.floor(points[:, 2])
+    out = np.zeros((n, 8), dtype=np.float32)
+    out[:, 0:2] = points[:, 0:2]
+    out[:, 2] = points[:, 2] - z_cell
+    out[:, 3] = [camera.z_phase(int(z)) for z in z_cell]
+    if directions is not None:
+        out[:, 4:7] = directions
+    out.view(np.uint32)[:, 7] = (z_cell.astype(np.int64) % 2**32).astype(np.uint32)
+    return out
+
+
+@functools.cache
+def _pipeline(entry: str, constants: tuple):
+    return gpu.device().create_compute_pipeline(
+        label=entry, layout="auto",
+        compute={"module": shaders.module("probe"), "entry_point": entry, "constants": dict(constants)})
+
+
+def _probe_constants(scene: Scene, entry: str) -> dict:
+    used = ("GEOMETRY", "MAX_STEPS", "MAX_DIST", "PRECISION", "MARCHER", "SAFE_STEP", "FIXED_STEP")
+    names = used[:1] if entry == "sdf_main" else used
+    return _constants({k: v for k, v in scene.march_constants().items() if k in names})
+
+
+def _run(scene: Scene, entry: str, probes: np.ndarray, time: float) -> np.ndarray:
+    device = gpu.device()
+    n = probes.shape[0]
+    uniforms = device.create_buffer_with_data(data=camera.time_uniforms(time), usage=wgpu.BufferUsage.UNIFORM)
+    inputs = device.create_buffer_with_data(data=probes, usage=wgpu.BufferUsage.STORAGE)
+    results = device.create_buffer(size=8 * n, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC)
+    pipeline = _pipeline(entry, tuple(sorted(_probe_constants(scene, entry).items())))
+    bind = device.create_bind_group(layout=pipeline.get_bind_group_layout(0), entries=[
+        {"binding": 0, "resource": {"buffer": uniforms}},
+        {"binding": 1, "resource": {"buffer": inputs}},
+        {"binding": 2, "resource": {"buffer": results}},
+    ])
+    encoder = device.create_command_encoder()
+    cpass = encoder.begin_compute_pass()
+    cpass.set_pipeline(pipeline)
+    cpass.set_bind_group(0, bind)
+    cpass.dispatch_workgroups((n + PROBE_GROUP - 1) // PROBE_GROUP, 1, 1)
+    cpass.end()
+    device.queue.submit([encoder.finish()])
+    return np.frombuffer(device.queue.read_buffer(results), dtype=np.float32).reshape(n, 2).copy()
+
+
+def _scene(scene) -> Scene:
+    return scene if isinstance(scene, Scene) else load(scene)
+
+
+def sdf(points, time: float = 0.0, scene: Scene | str = "lattice") -> np.ndarray:
+    """The scene's distance field at (N, 3) float64 world positions: (N,) float32."""
+    pts = _as_points("points", points)
+    if len(pts) == 0:
+        return np.zeros(0, dtype=np.float32)
+    return _run(_scene(scene), "sdf_main", _pack(pts, None), time)[:, 0]
+
+
+def march(origins, directions, time: float = 0.0, scene: Scene | str = "lattice") -> MarchResult:
+    """Trace rays with the scene's tracer and quality. Directions are normalised here; a
+    zero-length or non-finite direction is a ValueError."""
+    o = _as_points("origins", origins)
+    d = _as_points("directions", directions, len(o))
+    length = np.linalg.norm(d, axis=1)
+    if np.any(length < 1e-12):
+        raise ValueError(f"directions has {int(np.sum(length < 1e-12))} zero-length rows")
+    d = d / length[:, None]
+    if len(o) == 0:
+        empty = np.zeros(0, dtype=np.float32)
+        return MarchResult(t=empty, steps=empty.astype(np.uint32), hit=empty.astype(bool))
+    out = _run(_scene(scene), "march_main", _pack(o, d), time)
+    hit = out[:, 0] >= 0.0
+    t = np.where(hit, out[:, 0], np.inf).astype(np.float32)
+    return MarchResult(t=t, steps=out[:, 1].astype(np.uint32), hit=hit)

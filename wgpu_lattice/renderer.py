@@ -1,0 +1,230 @@
+"""The one pipeline object: a scene specialised into compute pipelines, run frame by frame.
+
+    renderer = Renderer("lattice", size=(640, 360))
+    renderer.render(time=2.0)
+    image = renderer.read()          # (360, 640, 4) uint8, sRGB
+
+The Renderer owns the device, the shader modules, the pipelines, the textures and the buffers,
+created once per size. The exporter, the window, the profiler and the tests all drive this object;
+none of them dispatches on its own.
+
+Passes: "march" (march/shade, march_pass.wgsl) writes the HDR image; "post" (bloom/vignette,
+post.wgsl) turns it into the displayable 8-bit image. A scene with neither bloom nor vignette has
+no post pass: the march pass then writes the 8-bit image itself.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import wgpu
+
+from . import camera, gpu, shaders
+from .scene import Scene, load
+from .timing import PassTimer
+
+MARCH_GROUP = 8      # march_pass.wgsl: @workgroup_size(8, 8)
+POST_TILE = 16       # post.wgsl: @workgroup_size(16, 16)
+SLOTS = 2            # frames in flight: frame n reads back through slot n % 2
+
+
+@dataclass(frozen=True)
+class StepStats:
+    """March steps per pixel over one frame."""
+    mean: float
+    max: int
+
+
+def _constants(values: dict) -> dict:
+    return {k: float(v) if isinstance(v, bool) else v for k, v in values.items()}
+
+
+def _groups(n: int, size: int) -> int:
+    return (n + size - 1) // size
+
+
+class Renderer:
+    """Renders one scene at one size; see the module docstring."""
+
+    def __init__(self, scene: Scene | str = "lattice", size: tuple[int, int] = (640, 360), *,
+                 timestamps: bool = False, extra_passes: tuple[str, ...] = ()):
+        self.scene = scene if isinstance(scene, Scene) else load(scene)
+        self.device = gpu.device()
+        self.passes = ["march"] + (["post"] if self.scene.post_effects else [])
+        self.timer = None
+        if timestamps and gpu.has_feature("timestamp-query"):
+            self.timer = PassTimer(self.device, self.passes + list(extra_passes), SLOTS)
+        self._build_pipelines()
+        self.uniforms = self.device.create_buffer(
+            label="frame", size=96, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
+        self.frame_count = 0
+        self.size = None
+        self.resize(size)
+
+    # --- set-up -------------------------------------------------------------------------
+
+    def _build_pipelines(self) -> None:
+        final = not self.scene.post_effects
+        march_module = shaders.module("march", "rgba8unorm" if final else "rgba16float")
+        self.march_pipeline = self.device.create_compute_pipeline(
+            label="march", layout="auto",
+            compute={"module": march_module, "entry_point": "main",
+                     "constants": _constants(self.scene.march_constants())})
+        self.post_pipeline = None
+        if not final:
+            self.post_pipeline = self.device.create_compute_pipeline(
+                label="post", layout="auto",
+                compute={"module": shaders.module("post"), "entry_point": "main",
+                         "constants": _constants(self.scene.post_constants())})
+
+    def resize(self, size: tuple[int, int]) -> None:
+        """(Re)create the size-dependent textures and buffers; a no-op at the current size."""
+        width, height = int(size[0]), int(size[1])
+        if (width, height) == self.size:
+            return
+        limit = self.device.limits["max-texture-dimension-2d"]
+        if not (1 <= width <= limit and 1 <= height <= limit):
+            raise ValueError(f"size {width}x{height} is outside 1..{limit} for this adapter")
+        self.size = (width, height)
+        usage = wgpu.TextureUsage
+        self.output = self.device.create_texture(
+            label="output", size=(width, height, 1), format="rgba8unorm",
+            usage=usage.STORAGE_BINDING | usage.TEXTURE_BINDING | usage.COPY_SRC)
+        self.hdr = None
+        if self.post_pipeline is not None:
+            self.hdr = self.device.create_texture(
+                label="hdr", size=(width, height, 1), format="rgba16float",
+                usage=usage.STORAGE_BINDING | usage.TEXTURE_BINDING)
+        self.march_groups = (_groups(width, MARCH_GROUP), _groups(height, MARCH_GROUP))
+        stats_size = 8 * self.march_groups[0] * self.march_groups[1]
+        self.stats = self.device.create_buffer(
+            label="stats", size=stats_size, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC)
+        self.row_bytes = _groups(4 * width, 256) * 256
+        read = wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST
+        self.image_readback = [self.device.create_buffer(size=self.row_bytes * height, usage=read)
+                               for _ in range(SLOTS)]
+        self.stats_readback = [self.device.create_buffer(size=stats_size, usage=read)
+                               for _ in range(SLOTS)]
+        march_target = self.hdr if self.hdr is not None else self.output
+        self.march_bind = self.device.create_bind_group(
+            layout=self.march_pipeline.get_bind_group_layout(0),
+            entries=[
+                {"binding": 0, "resource": {"buffer": self.uniforms}},
+                {"binding": 1, "resource": march_target.create_view()},
+                {"binding": 2, "resource": {"buffer": self.stats}},
+            ])
+        self.post_bind = None
+        if self.post_pipeline is not None:
+            self.post_bind = self.device.create_bind_group(
+                layout=self.post_pipeline.get_bind_group_layout(0),
+                entries=[
+                    {"binding": 0, "resource": {"buffer": self.uniforms}},
+                    {"binding": 1, "resource": self.hdr.create_view()},
+                    {"binding": 2, "resource": self.output.create_view()},
+                ])
+        self._frames = {}   # frame number -> slot, for the frames still readable
+
+    # --- per frame ----------------------------------------------------------------------
+
+    def timestamp_writes(self, name: str) -> dict | None:
+        """The timestamp_writes of a pass, for passes encoded here and by the window."""
+        return self.timer.writes(name) if self.timer is not None else None
+
+    def _pass(self, encoder, name: str):
+        return encoder.begin_compute_pass(label=name, timestamp_writes=self.timestamp_writes(name))
+
+    def encode(self, encoder, time: float) -> None:
+        """Encode this frame's passes into an encoder (the window adds its blit after them)."""
+        view = camera.view_at(self.scene.camera, time, self.scene.view["slice_z"])
+        self.device.queue.write_buffer(self.uniforms, 0, camera.frame_uniforms(view, self.size))
+        width, height = self.size
+        cpass = self._pass(encoder, "march")
+        cpass.set_pipeline(self.march_pipeline)
+        cpass.set_bind_group(0, self.march_bind)
+        cpass.dispatch_workgroups(*self.march_groups, 1)
+        cpass.end()
+        if self.post_pipeline is not None:
+            cpass = self._pass(encoder, "post")
+            cpass.set_pipeline(self.post_pipeline)
+            cpass.set_bind_group(0, self.post_bind)
+            cpass.dispatch_workgroups(_groups(width, POST_TILE), _groups(height, POST_TILE), 1)
+            cpass.end()
+
+    def render(self, time: float, *, readback: bool = True, after=None) -> int:
+        """Encode and submit one frame at scene time `time` (seconds); returns its frame number.
+
+        With readback, the image, the step counts and the pass times are copied to this frame's
+        slot for read(), steps() and timings(). `after(encoder)` may encode more work (the blit).
+        """
+        n = self.frame_count
+        slot = n % SLOTS
+        encoder = self.device.create_command_encoder(label=f"frame {n}")
+        self.encode(encoder, time)
+        if after is not None:
+            after(encoder)
+        if readback:
+            width, height = self.size
+            encoder.copy_texture_to_buffer(
+                {"texture": self.output},
+                {"buffer": self.image_readback[slot], "bytes_per_row": self.row_bytes, "rows_per_image": height},
+                (width, height, 1))
+            encoder.copy_buffer_to_buffer(self.stats, 0, self.stats_readback[slot], 0, self.stats.size)
+            if self.timer is not None:
+                self.timer.encode_resolve(encoder, slot)
+            self._frames = {k: v for k, v in self._frames.items() if v != slot}
+            self._frames[n] = slot
+        self.device.queue.submit([encoder.finish()])
+        self.frame_count += 1
+        return n
+
+    def _slot(self, frame: int | None) -> int:
+        if frame is None:
+            frame = max(self._frames, default=None)
+        if frame not in self._frames:
+            raise RuntimeError(f"frame {frame} is not readable: render it with readback=True, "
+                               f"and read it before {SLOTS} more frames are rendered")
+        return self._frames[frame]
+
+    def read(self, frame: int | None = None) -> np.ndarray:
+        """The image of a rendered frame (default: the latest) as (H, W, 4) uint8, sRGB."""
+        buf = self.image_readback[self._slot(frame)]
+        width, height = self.size
+        buf.map_sync(wgpu.MapMode.READ)
+        rows = np.frombuffer(buf.read_mapped(), dtype=np.uint8).reshape(height, self.row_bytes)
+        buf.unmap()
+        return rows[:, : 4 * width].reshape(height, width, 4).copy()
+
+    def steps(self, frame: int | None = None) -> StepStats:
+        """Mean and max march steps per pixel of a rendered frame."""
+        buf = self.stats_readback[self._slot(frame)]
+        buf.map_sync(wgpu.MapMode.READ)
+        per_group = np.frombuffer(buf.read_mapped(), dtype=np.uint32).reshape(-1, 2).copy()
+        buf.unmap()
+        width, height = self.size
+        return StepStats(mean=float(per_group[:, 0].sum(dtype=np.uint64)) / (width * height),
+                         max=int(per_group[:, 1].max()))
+
+    def timings(self, frame: int | None = None) -> dict[str, float] | None:
+        """GPU milliseconds per pass of a rendered frame, or None without timestamp queries."""
+        if self.timer is None:
+            return None
+        return self.timer.read(self._slot(frame))
+
+    def frames(self, times):
+        """Render at each time and yield the images, keeping the next frame in flight while one
+        is read back."""
+        pending = None
+        for t in times:
+            n = self.render(t)
+            if pending is not None:
+                yield self.read(pending)
+            pending = n
+        if pending is not None:
+            yield self.read(pending)
+
+    def describe(self) -> dict:
+        """Which passes are dispatched and which effects are compiled in."""
+        return {"scene": self.scene.name, "size": list(self.size), "passes": list(self.passes),
+                "march_effects": list(self.scene.march_effects),
+                "post_effects": list(self.scene.post_effects)}

@@ -1,0 +1,230 @@
+"""Scenes are data: TOML files naming geometry, camera, view, marcher, effects and quality.
+
+The built-in scenes ship in ``wgpu_lattice/scenes/``; a user's file loads by path. Every value is
+checked against SCHEMA; a mistake is one ``SceneError`` line naming the key, what was given and
+what is allowed.
+"""
+
+from __future__ import annotations
+
+import difflib
+import sys
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+
+class SceneError(ValueError):
+    """A scene that cannot be loaded; the message is meant for the user as it is."""
+
+
+@dataclass(frozen=True)
+class Choice:
+    options: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Number:
+    low: float
+    high: float
+    integer: bool = False
+
+
+# section -> key -> (rule, default)
+SCHEMA: dict[str, dict[str, tuple[object, object]]] = {
+    "geometry": {
+        "kind": (Choice(("lattice", "sphere")), "lattice"),
+    },
+    "camera": {
+        "speed": (Number(-100.0, 100.0), 1.0),          # units of z per second
+        "fov": (Number(10.0, 150.0), 60.0),             # vertical field of view, degrees
+        "z": (Number(-1e12, 1e12), 0.0),                # z at T = 0
+    },
+    "view": {
+        "mode": (Choice(("shaded", "sdf-slice", "normals", "step-cost")), "shaded"),
+        "slice_z": (Number(-1e12, 1e12), 0.5),          # z of the SDF-slice plane, world units
+        "slice_scale": (Number(0.01, 1000.0), 2.0),     # half-height of the slice view
+    },
+    "marcher": {
+        "kind": (Choice(("sphere-trace", "fixed-step")), "sphere-trace"),
+        "safe_step": (bool, True),                      # bound steps by the twist's stretch
+        "fixed_step": (Number(1e-4, 10.0), 0.02),
+    },
+    "effects": {
+        "lambert": (bool, True),
+        "ggx": (bool, True),
+        "translucency": (bool, True),
+        "colour": (bool, True),
+        "fog": (bool, True),
+        "bloom": (bool, True),
+        "vignette": (bool, True),
+    },
+    "quality": {
+        "preset": (Choice(("low", "medium", "high")), "medium"),
+    },
+}
+TOP_LEVEL = {"description": (str, "")}
+
+# What each quality preset sets: march steps, far distance, hit precision (fraction of t).
+QUALITY = {
+    "low": {"max_steps": 96, "max_dist": 25.0, "precision": 0.004, "thick_steps": 8},
+    "medium": {"max_steps": 200, "max_dist": 40.0, "precision": 0.001, "thick_steps": 16},
+    "high": {"max_steps": 600, "max_dist": 60.0, "precision": 0.0003, "thick_steps": 32},
+}
+QUALITY_OVERRIDES = {
+    "max_steps": Number(1, 100000, integer=True),
+    "max_dist": Number(0.1, 1e5),
+    "precision": Number(1e-6, 0.1),
+    "thick_steps": Number(1, 1000, integer=True),
+}
+
+VIEW_CODES = {"shaded": 0, "sdf-slice": 1, "normals": 2, "step-cost": 3}
+
+
+@dataclass(frozen=True)
+class Scene:
+    name: str
+    description: str
+    geometry: dict = field(repr=False)
+    camera: dict = field(repr=False)
+    view: dict = field(repr=False)
+    marcher: dict = field(repr=False)
+    effects: dict = field(repr=False)
+    quality: dict = field(repr=False)
+
+    @property
+    def post_effects(self) -> tuple[str, ...]:
+        """Effects of the post pass that are on; none means no post pass is dispatched."""
+        if self.view["mode"] != "shaded":
+            return ()
+        return tuple(e for e in ("bloom", "vignette") if self.effects[e])
+
+    @property
+    def march_effects(self) -> tuple[str, ...]:
+        if self.view["mode"] != "shaded":
+            return ()
+        return tuple(e for e in ("lambert", "ggx", "translucency", "colour", "fog") if self.effects[e])
+
+    def with_quality(self, preset: str) -> "Scene":
+        if preset not in QUALITY:
+            raise SceneError(f"quality {preset!r} is not one of {', '.join(QUALITY)}")
+        return _replace_section(self, "quality", {"preset": preset, **QUALITY[preset]})
+
+    def march_constants(self) -> dict:
+        """Override constants of the march/shade pipeline."""
+        e, q, m = self.effects, self.quality, self.marcher
+        shaded = self.view["mode"] == "shaded"
+        return {
+            "GEOMETRY": 0 if self.geometry["kind"] == "lattice" else 1,
+            "MAX_STEPS": q["max_steps"],
+            "MAX_DIST": q["max_dist"],
+            "PRECISION": q["precision"],
+            "THICK_STEPS": q["thick_steps"],
+            "MARCHER": 0 if m["kind"] == "sphere-trace" else 1,
+            "SAFE_STEP": m["safe_step"],
+            "FIXED_STEP": m["fixed_step"],
+            "VIEW": VIEW_CODES[self.view["mode"]],
+            "SLICE_SCALE": self.view["slice_scale"],
+            **{k.upper(): bool(shaded and e[k]) for k in ("lambert", "ggx", "translucency", "colour", "fog")},
+            "ENCODE_SRGB": not self.post_effects,
+        }
+
+    def post_constants(self) -> dict:
+        return {"BLOOM": self.effects["bloom"], "VIGNETTE": self.effects["vignette"]}
+
+
+def _replace_section(scene: Scene, section: str, values: dict) -> Scene:
+    data = {k: getattr(scene, k) for k in ("name", "description", "geometry", "camera", "view",
+                                           "marcher", "effects", "quality")}
+    data[section] = {**data[section], **values}
+    return Scene(**data)
+
+
+def _closest(key: str, options) -> str:
+    near = difflib.get_close_matches(key, list(options), n=1, cutoff=0.5)
+    return f" (did you mean {near[0]!r}?)" if near else f" (valid: {', '.join(options)})"
+
+
+def _check(where: str, key: str, value, rule):
+    name = f"{where}.{key}" if where else key
+    if rule is bool:
+        if not isinstance(value, bool):
+            raise SceneError(f"{name} = {value!r}: expected true or false")
+        return value
+    if rule is str:
+        if not isinstance(value, str):
+            raise SceneError(f"{name} = {value!r}: expected a string")
+        return value
+    if isinstance(rule, Choice):
+        if value not in rule.options:
+            raise SceneError(f"{name} = {value!r}: expected one of {', '.join(map(repr, rule.options))}")
+        return value
+    if isinstance(rule, Number):
+        ok_type = isinstance(value, int) if rule.integer else isinstance(value, (int, float))
+        if isinstance(value, bool) or not ok_type:
+            kind = "an integer" if rule.integer else "a number"
+            raise SceneError(f"{name} = {value!r}: expected {kind} in [{rule.low:g}, {rule.high:g}]")
+        if not (rule.low <= value <= rule.high):
+            raise SceneError(f"{name} = {value!r}: out of range, allowed [{rule.low:g}, {rule.high:g}]")
+        return int(value) if rule.integer else float(value)
+    raise AssertionError(rule)  # pragma: no cover
+
+
+def from_dict(data: dict, name: str) -> Scene:
+    """Validate a parsed TOML table and fill in the defaults."""
+    for key in data:
+        if key not in SCHEMA and key not in TOP_LEVEL:
+            raise SceneError(f"{name}: unknown key {key!r}{_closest(key, [*TOP_LEVEL, *SCHEMA])}")
+    description = _check("", "description", data.get("description", ""), str)
+    sections = {}
+    for section, keys in SCHEMA.items():
+        given = data.get(section, {})
+        if not isinstance(given, dict):
+            raise SceneError(f"{section} = {given!r}: expected a table [{section}]")
+        allowed = list(keys) + (list(QUALITY_OVERRIDES) if section == "quality" else [])
+        for key in given:
+            if key not in allowed:
+                raise SceneError(f"{name}: unknown key {section}.{key!r}{_closest(key, allowed)}")
+        values = {key: _check(section, key, given.get(key, default), rule)
+                  for key, (rule, default) in keys.items()}
+        sections[section] = values
+    quality = {"preset": sections["quality"]["preset"], **QUALITY[sections["quality"]["preset"]]}
+    for key, rule in QUALITY_OVERRIDES.items():
+        if key in data.get("quality", {}):
+            quality[key] = _check("quality", key, data["quality"][key], rule)
+    sections["quality"] = quality
+    return Scene(name=name, description=description, **sections)
+
+
+def builtin_dir():
+    return resources.files("wgpu_lattice") / "scenes"
+
+
+def builtin_names() -> list[str]:
+    return sorted(p.name[:-5] for p in builtin_dir().iterdir() if p.name.endswith(".toml"))
+
+
+def load(name_or_path: str | Path) -> Scene:
+    """A built-in scene by name, or a scene file by path."""
+    text_name = str(name_or_path)
+    if text_name.endswith(".toml") or Path(text_name).exists():
+        path = Path(text_name)
+        if not path.is_file():
+            raise SceneError(f"scene file {path} not found")
+        text, name = path.read_text(encoding="utf-8"), path.stem
+    else:
+        entry = builtin_dir() / f"{text_name}.toml"
+        if not entry.is_file():
+            names = builtin_names()
+            raise SceneError(f"unknown scene {text_name!r}{_closest(text_name, names)}")
+        text, name = entry.read_text(encoding="utf-8"), text_name
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise SceneError(f"{name}: TOML syntax error: {err}") from None
+    return from_dict(data, name)

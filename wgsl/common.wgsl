@@ -1,0 +1,55 @@
+// common.wgsl: the frame uniforms, constants and the integer hash shared by every pass.
+
+const PI = 3.14159265358979;
+
+// Per-frame values, computed once in float64 on the CPU (camera.py) and reduced there,
+// so nothing in here grows with the distance flown or the time elapsed.
+struct Frame {
+    eye: vec3f,          // camera position relative to the origin cell (0, 0, z_cell)
+    tan_half_fov: f32,
+    right: vec3f,
+    z_phase: f32,        // 0.15 * z_cell mod 2pi: the twist's phase at the origin cell
+    up: vec3f,
+    twist: f32,          // 0.25 * T mod 2pi: the twist's spin
+    forward: vec3f,
+    pulse: f32,          // 3 * T mod 2pi: the frame-size pulse
+    light: vec3f,        // point light, relative to the origin cell
+    drift: f32,          // colour phase at the origin cell: (weight.z * z_cell + 0.1 T) mod 2pi
+    resolution: vec2f,
+    slice_z: f32,        // z of the plane the SDF-slice view cuts, relative to the origin cell
+    z_cell: u32,         // the origin cell's integer z, two's complement, wrapping
+}
+
+// The integer cell the shader's local coordinates are measured from. The render pass
+// takes it from the frame; the probes set it per point. map() reads it.
+struct Origin {
+    z_cell: u32,
+    z_phase: f32,
+}
+var<private> origin: Origin;
+
+// PCG hash (Jarzynski and Olano, "Hash Functions for GPU Rendering", JCGT 2020).
+// Pure integer arithmetic, so every GPU gives the same bits.
+fn pcg(v: u32) -> u32 {
+    let state = v * 747796405u + 2891336453u;
+    let word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+
+// A value in [0, 1) for an integer cell id: the top 24 bits, exact in float32.
+fn hash01(cell: u32) -> f32 {
+    return f32(pcg(cell) >> 8u) * (1.0 / 16777216.0);
+}
+
+// GLSL's mod: x - y * floor(x / y), which keeps the sign of y (WGSL's % keeps the sign of x).
+fn mod_glsl(x: vec3f, y: f32) -> vec3f {
+    return x - y * floor(x / y);
+}
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+
+// Linear light to the sRGB transfer curve, for the 8-bit displayable image.
+fn srgb_encode(c: vec3f) -> vec3f {
+    let x = clamp(c, vec3f(0.0), vec3f(1.0));
+    return select(1.055 * pow(x, vec3f(1.0 / 2.4)) - 0.055, 12.92 * x, x <= vec3f(0.0031308));
+}

@@ -1,0 +1,77 @@
+// march_pass.wgsl: the march/shade compute pass. Needs shade.wgsl.
+// One ray per pixel; writes one storage texture (HDR, or the final 8-bit image when no post pass
+// runs: the loader substitutes OUTPUT_FORMAT) and the step counts of each workgroup.
+
+override ENCODE_SRGB: bool = false;   // true when this pass writes the final image
+
+@group(0) @binding(1) var output: texture_storage_2d<OUTPUT_FORMAT, write>;
+@group(0) @binding(2) var<storage, read_write> stats: array<vec2u>;   // per workgroup: sum, max steps
+
+var<workgroup> wg_sum: atomic<u32>;
+var<workgroup> wg_max: atomic<u32>;
+
+// Pixel centre to screen coordinates: y up, height spanning -0.5..0.5.
+fn screen_uv(pixel: vec2u) -> vec2f {
+    let xy = vec2f(pixel) + 0.5;
+    return vec2f(xy.x - 0.5 * frame.resolution.x, 0.5 * frame.resolution.y - xy.y) / frame.resolution.y;
+}
+
+fn camera_ray(uv: vec2f) -> vec3f {
+    let s = 2.0 * frame.tan_half_fov * uv;
+    return normalize(frame.forward + s.x * frame.right + s.y * frame.up);
+}
+
+struct Pixel {
+    colour: vec3f,
+    steps: u32,
+}
+
+fn render_pixel(pixel: vec2u) -> Pixel {
+    let uv = screen_uv(pixel);
+    if (VIEW == 1u) {
+        return Pixel(slice_view(uv), 0u);
+    }
+    let rd = camera_ray(uv);
+    let tr = trace(frame.eye, rd);
+    if (VIEW == 3u) {
+        return Pixel(cost_colour(tr.steps), tr.steps);
+    }
+    if (tr.t < 0.0) {
+        return Pixel(BACKGROUND, tr.steps);
+    }
+    let p = frame.eye + rd * tr.t;
+    if (VIEW == 2u) {
+        return Pixel(0.5 + 0.5 * normal(p, tr.t, rd), tr.steps);
+    }
+    return Pixel(shade(p, rd, tr.t), tr.steps);
+}
+
+@compute @workgroup_size(8, 8)
+fn main(@builtin(global_invocation_id) gid: vec3u,
+        @builtin(local_invocation_index) local: u32,
+        @builtin(workgroup_id) group: vec3u,
+        @builtin(num_workgroups) groups: vec3u) {
+    origin = Origin(frame.z_cell, frame.z_phase);
+    if (local == 0u) {
+        // explicit: not every driver zeroes workgroup memory
+        atomicStore(&wg_sum, 0u);
+        atomicStore(&wg_max, 0u);
+    }
+    workgroupBarrier();
+    var steps = 0u;
+    if (f32(gid.x) < frame.resolution.x && f32(gid.y) < frame.resolution.y) {
+        let px = render_pixel(gid.xy);
+        steps = px.steps;
+        var c = px.colour;
+        if (ENCODE_SRGB) {
+            c = srgb_encode(c);
+        }
+        textureStore(output, gid.xy, vec4f(c, 1.0));
+    }
+    atomicAdd(&wg_sum, steps);
+    atomicMax(&wg_max, steps);
+    workgroupBarrier();
+    if (local == 0u) {
+        stats[group.y * groups.x + group.x] = vec2u(atomicLoad(&wg_sum), atomicLoad(&wg_max));
+    }
+}

@@ -1,0 +1,34 @@
+// probe.wgsl: the scene's own map() and tracer, evaluated at points the CPU asks about.
+// Needs march.wgsl. Positions arrive split in float64 on the CPU: an integer z cell and the
+// small local offset from it, so a probe at z = 1e7 is as precise as one at the origin.
+
+struct Probe {
+    local: vec3f,     // position relative to (0, 0, z_cell)
+    z_phase: f32,     // 0.15 * z_cell mod 2pi
+    dir: vec3f,       // ray direction (march only), unit length
+    z_cell: u32,
+}
+
+@group(0) @binding(1) var<storage, read> probes: array<Probe>;
+@group(0) @binding(2) var<storage, read_write> results: array<vec2f>;   // sdf: (d, 0); march: (t, steps)
+
+@compute @workgroup_size(64)
+fn sdf_main(@builtin(global_invocation_id) gid: vec3u) {
+    if (gid.x >= arrayLength(&probes)) {
+        return;
+    }
+    let q = probes[gid.x];
+    origin = Origin(q.z_cell, q.z_phase);
+    results[gid.x] = vec2f(map(q.local), 0.0);
+}
+
+@compute @workgroup_size(64)
+fn march_main(@builtin(global_invocation_id) gid: vec3u) {
+    if (gid.x >= arrayLength(&probes)) {
+        return;
+    }
+    let q = probes[gid.x];
+    origin = Origin(q.z_cell, q.z_phase);
+    let tr = trace(q.local, q.dir);
+    results[gid.x] = vec2f(tr.t, f32(tr.steps));
+}

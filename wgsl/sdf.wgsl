@@ -1,0 +1,69 @@
+// sdf.wgsl: the distance functions and the scene's map().
+// Needs common.wgsl. GEOMETRY picks the scene: 0 the lattice, 1 a single sphere.
+
+override GEOMETRY: u32 = 0u;
+
+// Inigo Quilez's box frame: a box of half-size b with only its edges solid, e thick.
+// Each of the three terms is the distance to the four edges along one axis.
+fn sdBoxFrame(p_in: vec3f, b: vec3f, e: f32) -> f32 {
+    let p = abs(p_in) - b;
+    let q = abs(p + e) - e;
+    return min(min(
+        length(max(vec3f(p.x, q.y, q.z), vec3f(0.0))) + min(max(p.x, max(q.y, q.z)), 0.0),
+        length(max(vec3f(q.x, p.y, q.z), vec3f(0.0))) + min(max(q.x, max(p.y, q.z)), 0.0)),
+        length(max(vec3f(q.x, q.y, p.z), vec3f(0.0))) + min(max(q.x, max(q.y, p.z)), 0.0));
+}
+
+fn sdSphere(p: vec3f, r: f32) -> f32 {
+    return length(p) - r;
+}
+
+// Twist about the z axis by pi*sin(0.15 z) + 0.25 T, as the seed's p.xy *= mat2(c, s, -s, c)
+// (GLSL matrices are column-major). z is local, so the phase at the origin cell comes in reduced.
+fn twist(p: vec3f) -> vec3f {
+    let a = PI * sin(origin.z_phase + 0.15 * p.z) + frame.twist;
+    let c = cos(a);
+    let s = sin(a);
+    return vec3f(p.x * c + p.y * s, -p.x * s + p.y * c, p.z);
+}
+
+// The integer id of the diagonal slab floor(+-(x + y + z)) a local point lies in:
+// the local floor plus the origin cell's z (or minus it, for the mirrored id), wrapping in u32.
+fn slab_id(local_floor: f32, z_offset: u32) -> u32 {
+    return bitcast<u32>(i32(local_floor)) + z_offset;
+}
+
+// Outer frame: cell 1.0, size pulsing per cell; inner frame: cell 0.5, turned 45 degrees about z.
+fn lattice(p_local: vec3f) -> f32 {
+    let p = twist(p_local);
+
+    // Per-cell random values from integer slab ids, as the seed's hash(floor(+-(x + y + z))).
+    let s = p.x + p.y + p.z;
+    let h = hash01(slab_id(floor(s), origin.z_cell));
+    let h2 = PI * hash01(slab_id(floor(-s), 0u - origin.z_cell));
+
+    let p1 = mod_glsl(p, 1.0) - 0.5;
+    let frame_size = clamp(0.35 + 0.03 * h * (0.6 + 0.4 * sin(frame.pulse + h2)), 0.1, 0.46);
+    let d1 = sdBoxFrame(p1, vec3f(frame_size), 0.028);
+
+    // mat2(sq, -sq, sq, sq) * p.xy, column-major: x' = sq (x + y), y' = sq (y - x).
+    let sq = 0.7071;
+    let c2 = mod_glsl(p, 0.5) - 0.25;
+    let p2 = vec3f(sq * (c2.x + c2.y), sq * (c2.y - c2.x), c2.z);
+    let d2 = sdBoxFrame(p2, vec3f(0.175), 0.016);
+
+    return min(d1, d2);
+}
+
+// The sphere of the seed's first figures: radius 1, centred one unit ahead of z = 0.
+fn sphere_scene(p_local: vec3f) -> f32 {
+    let z = f32(bitcast<i32>(origin.z_cell));
+    return sdSphere(p_local + vec3f(0.0, 0.0, z) - vec3f(0.0, 0.0, 3.0), 1.0);
+}
+
+fn map(p: vec3f) -> f32 {
+    if (GEOMETRY == 1u) {
+        return sphere_scene(p);
+    }
+    return lattice(p);
+}

@@ -1,0 +1,110 @@
+// shade.wgsl: lighting, the thickness march, colour and the debug views. Needs march.wgsl.
+// Every effect is an override constant: a disabled one is folded out by the compiler.
+
+override LAMBERT: bool = true;
+override GGX: bool = true;
+override TRANSLUCENCY: bool = true;
+override COLOUR: bool = true;
+override FOG: bool = true;
+override VIEW: u32 = 0u;             // 0 shaded, 1 SDF slice, 2 normals, 3 step cost
+override ROUGHNESS: f32 = 0.35;
+override F0: f32 = 0.6;              // metal: a bright specular colour at normal incidence
+override FOG_DENSITY: f32 = 0.1;
+override THICK_STEPS: u32 = 16u;
+override ABSORPTION: f32 = 8.0;      // how fast light dies inside the solid, per unit of thickness
+override TRANSLUCENCY_GAIN: f32 = 0.35;
+override LIGHT_FALLOFF: f32 = 0.35;  // 1 / (1 + k d^2)
+override SLICE_SCALE: f32 = 2.0;     // half-height of the SDF slice view, in world units
+
+const BACKGROUND = vec3f(0.015, 0.02, 0.035);
+const BLUE = vec3f(0.18, 0.42, 1.0);
+
+fn lambert(n: vec3f, l: vec3f) -> f32 {
+    return max(dot(n, l), 0.0);
+}
+
+// GGX microfacet specular in the form that needs only dot(L, H) for the Fresnel and visibility
+// terms (Hammon's approximation, as optimised on Filmic Worlds): D * F * Vis * N.L.
+fn ggx(n: vec3f, v: vec3f, l: vec3f, roughness: f32, f0: f32) -> f32 {
+    let h = normalize(v + l);
+    let n_l = max(dot(n, l), 0.0);
+    let l_h = max(dot(l, h), 0.0);
+    let n_h = max(dot(n, h), 0.0);
+    let a = roughness * roughness;
+    let a2 = a * a;
+    let denom = n_h * n_h * (a2 - 1.0) + 1.0;
+    let d = a2 / (PI * denom * denom);
+    let f = f0 + (1.0 - f0) * pow(1.0 - l_h, 5.0);
+    let k2 = 0.25 * a2;                                  // k = a / 2
+    let vis = 1.0 / (l_h * l_h * (1.0 - k2) + k2);
+    return n_l * d * f * vis;
+}
+
+// The backwards march: from the hit point carry on along the ray inside the solid, stepping by
+// the interior distance -map, until the field turns positive. Thin joints pass more light.
+fn thickness(p: vec3f, rd: vec3f) -> f32 {
+    var t = 0.002;
+    for (var i = 0u; i < THICK_STEPS; i++) {
+        let q = p + rd * t;
+        let d = map(q);
+        if (d > 0.0) {
+            break;
+        }
+        t += max(-d * step_scale(q), 0.002);
+    }
+    return t;
+}
+
+// Colour from the world position: a weighted sum through sin, drifting with time, white to blue.
+// The z weight's share at the origin cell arrives in frame.drift, reduced in float64.
+fn tint(p: vec3f) -> vec3f {
+    let w = 0.5 + 0.5 * sin(dot(p, vec3f(0.11, 0.07, 0.045)) + frame.drift);
+    return mix(vec3f(1.0), BLUE, w);
+}
+
+fn shade(p: vec3f, rd: vec3f, t: f32) -> vec3f {
+    let n = normal(p, t, rd);
+    let to_light = frame.light - p;
+    let l = normalize(to_light);
+    let falloff = 1.0 / (1.0 + LIGHT_FALLOFF * dot(to_light, to_light));   // a point light
+    let v = -rd;
+    var base = vec3f(0.85);
+    if (COLOUR) {
+        base = tint(p);
+    }
+    var col = 0.02 * base;                             // ambient
+    if (LAMBERT) {
+        col += base * lambert(n, l) * falloff;
+    }
+    if (GGX) {
+        col += base * ggx(n, v, l, ROUGHNESS, F0) * falloff;
+    }
+    if (TRANSLUCENCY) {
+        // light leaking through from behind, through the joint's thickness
+        let back = 0.5 + 0.5 * max(dot(rd, l), 0.0);
+        col += TRANSLUCENCY_GAIN * base * back * falloff * exp(-ABSORPTION * thickness(p, rd));
+    }
+    if (FOG) {
+        col = mix(BACKGROUND, col, exp(-FOG_DENSITY * t));
+    }
+    return col;
+}
+
+// Figure 3: the field on a z-plane. Blue outside (banded every 0.1), red at zero, white inside.
+fn slice_view(uv: vec2f) -> vec3f {
+    let d = map(vec3f(uv * SLICE_SCALE, frame.slice_z));
+    if (abs(d) < 0.008 * SLICE_SCALE) {
+        return vec3f(1.0, 0.05, 0.05);
+    }
+    if (d < 0.0) {
+        return vec3f(1.0);
+    }
+    let bands = 0.85 + 0.15 * cos(2.0 * PI * d / 0.1);
+    return BLUE * bands * exp(-1.5 * d / SLICE_SCALE);
+}
+
+// Figures 6 and 7: march cost, black (one step) to white (MAX_STEPS), through blue and orange.
+fn cost_colour(steps: u32) -> vec3f {
+    let x = clamp(f32(steps) / f32(MAX_STEPS), 0.0, 1.0);
+    return clamp(vec3f(3.0 * x - 1.0, 3.0 * x - 1.5, 2.0 * x) , vec3f(0.0), vec3f(1.0)) * 0.7 + 0.3 * x;
+}
