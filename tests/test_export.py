@@ -1,0 +1,71 @@
+import imageio.v3 as iio
+import imageio_ffmpeg
+import numpy as np
+import pytest
+
+from wgpu_lattice import Renderer
+from wgpu_lattice.export import ExportError, export
+
+SIZE = (64, 36)
+
+
+@pytest.fixture(scope="module")
+def renderer():
+    return Renderer("lattice", SIZE)
+
+
+def test_mp4_round_trip(renderer, tmp_path):
+    out = tmp_path / "clip.mp4"
+    export(renderer, out, time=1.0, frames=6, fps=24, progress=False)
+    frames = iio.imread(out)
+    assert frames.shape == (6, SIZE[1], SIZE[0], 3)
+    assert frames.mean() > 20                          # not black
+    # H.264 in yuv420p, so that common players open it
+    meta = next(imageio_ffmpeg.read_frames(str(out)))
+    assert meta["codec"] == "h264" and meta["pix_fmt"].startswith("yuv420p")
+    assert meta["fps"] == 24
+
+
+def test_video_frames_follow_time(renderer, tmp_path):
+    """Frame k is the frame at time + k/fps: the MP4's frames match single renders."""
+    out = tmp_path / "clip.mp4"
+    export(renderer, out, time=2.0, frames=3, fps=10, progress=False)
+    frames = iio.imread(out)
+    renderer.render(2.2)
+    third = renderer.read()[..., :3].astype(int)
+    errors = [np.abs(f.astype(int) - third).mean() for f in frames]
+    assert int(np.argmin(errors)) == 2 and errors[2] < 12
+
+
+def test_numbered_pngs(renderer, tmp_path):
+    files = export(renderer, tmp_path / "f_%04d.png", time=0.0, frames=3, fps=30, progress=False)
+    assert [f.name for f in files] == ["f_0000.png", "f_0001.png", "f_0002.png"]
+    images = [iio.imread(f) for f in files]
+    assert all(im.shape == (SIZE[1], SIZE[0], 4) for im in images)
+    renderer.render(1 / 30)
+    assert images[1].tobytes() == renderer.read().tobytes()
+
+
+def test_single_png_is_the_frame(renderer, tmp_path):
+    out = tmp_path / "one.png"
+    export(renderer, out, time=3.0, progress=False)
+    renderer.render(3.0)
+    assert iio.imread(out).tobytes() == renderer.read().tobytes()
+
+
+def test_gif(renderer, tmp_path):
+    out = tmp_path / "loop.gif"
+    export(renderer, out, frames=4, fps=10, progress=False)
+    frames = iio.imread(out, index=None)
+    assert frames.shape[0] == 4 and frames.shape[1:3] == (SIZE[1], SIZE[0])
+
+
+@pytest.mark.parametrize("name, frames, message", [
+    ("out.jpg", 1, "must end in"),
+    ("out.png", 3, "numbered name"),
+    ("out.mp4", 0, "at least 1"),
+    ("missing/out.png", 1, "does not exist"),
+])
+def test_bad_outputs_are_clear_errors(renderer, tmp_path, name, frames, message):
+    with pytest.raises(ExportError, match=message):
+        export(renderer, tmp_path / name, frames=frames, progress=False)

@@ -1,0 +1,103 @@
+import numpy as np
+import pytest
+
+from wgpu_lattice import Renderer
+from wgpu_lattice.scene import from_dict
+
+from . import screenshot
+
+SIZE = (160, 90)
+
+
+@pytest.fixture(scope="module")
+def lattice():
+    return Renderer("lattice", SIZE)
+
+
+def test_default_scene_matches_reference(lattice, regen):
+    if not screenshot.is_lavapipe() and not regen:
+        pytest.skip("reference images are made on lavapipe")
+    lattice.render(2.0)
+    screenshot.check("lattice", lattice.read(), regen)
+
+
+def test_frame_is_deterministic(lattice):
+    lattice.render(5.0)
+    a = lattice.read()
+    lattice.render(5.0)
+    b = lattice.read()
+    assert a.tobytes() == b.tobytes()
+
+
+def test_frame_shows_the_lattice(lattice):
+    lattice.render(1.0)
+    img = lattice.read()
+    assert img.shape == (SIZE[1], SIZE[0], 4) and img.dtype == np.uint8
+    assert np.all(img[..., 3] == 255)
+    luma = img[..., :3].mean(axis=-1)
+    # lit frames and dark gaps: a real picture, not a flat fill
+    assert luma.std() > 20
+    assert (luma > 150).mean() > 0.05 and (luma < 60).mean() > 0.05
+    # the colour gradient mixes white and blue: blue dominates somewhere
+    assert (img[..., 2].astype(int) - img[..., 0] > 20).mean() > 0.05
+
+
+def test_time_moves_the_camera(lattice):
+    lattice.render(0.0)
+    a = lattice.read()
+    lattice.render(0.5)
+    b = lattice.read()
+    assert np.abs(a.astype(int) - b.astype(int)).mean() > 5
+
+
+def test_pipelined_frames_match_single_frames():
+    r = Renderer("lattice", (64, 36))
+    times = [0.0, 0.1, 0.2]
+    streamed = list(r.frames(times))
+    for t, img in zip(times, streamed):
+        r.render(t)
+        assert r.read().tobytes() == img.tobytes()
+
+
+def test_read_of_an_overwritten_frame_is_an_error():
+    r = Renderer("lattice", (32, 18))
+    first = r.render(0.0)
+    r.render(0.1)
+    r.render(0.2)
+    with pytest.raises(RuntimeError, match="not readable"):
+        r.read(first)
+
+
+def test_steps_are_counted_per_pixel(lattice):
+    lattice.render(2.0)
+    st = lattice.steps()
+    max_steps = lattice.scene.quality["max_steps"]
+    assert 1.0 <= st.mean <= max_steps
+    assert st.max <= max_steps
+
+
+def test_resize_keeps_working(lattice):
+    r = Renderer("lattice", (40, 30))
+    r.resize((50, 20))
+    r.render(1.0)
+    assert r.read().shape == (20, 50, 4)
+
+
+def test_bad_size_is_a_clear_error():
+    with pytest.raises(ValueError, match="outside"):
+        Renderer("lattice", (0, 10))
+
+
+def test_describe_names_passes_and_effects(lattice):
+    d = lattice.describe()
+    assert d["passes"] == ["march", "post"]
+    assert "ggx" in d["march_effects"] and "bloom" in d["post_effects"]
+
+
+def test_no_post_effects_means_one_pass():
+    scene = from_dict({"effects": {"bloom": False, "vignette": False}}, "no-post")
+    r = Renderer(scene, (48, 27))
+    assert r.passes == ["march"]
+    r.render(2.0)
+    img = r.read()
+    assert img[..., :3].std() > 10
