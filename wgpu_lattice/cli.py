@@ -91,6 +91,22 @@ def cmd_scenes(args) -> int:
     return 0
 
 
+def cmd_profile(args) -> int:
+    from .profile import format_table, run_profile, write_json, write_trace
+    if args.frames < 1 or args.warmup < 0:
+        raise UsageError("--frames must be at least 1 and --warmup at least 0")
+    prof = run_profile(_scene(args), args.size, frames=args.frames, warmup=args.warmup,
+                       timestamps=not args.wall_clock, progress=None if not args.quiet else False)
+    print(format_table(prof))
+    if args.json:
+        write_json(prof, args.json)
+        print(f"wrote {args.json}")
+    if args.trace:
+        write_trace(prof, args.trace)
+        print(f"wrote {args.trace} (open it in Perfetto or chrome://tracing)")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="wgpu-lattice", description=__doc__.splitlines()[0])
     p.add_argument("--version", action="version", version=f"wgpu-lattice {__version__}")
@@ -113,6 +129,16 @@ def build_parser() -> argparse.ArgumentParser:
     i = sub.add_parser("info", help="the adapter, its features and limits")
     i.add_argument("--json", action="store_true")
     i.set_defaults(func=cmd_info)
+
+    pr = sub.add_parser("profile", help="per-pass GPU times from timestamp queries")
+    scene_args(pr)
+    pr.add_argument("--frames", type=int, default=120, help="frames measured (default 120)")
+    pr.add_argument("--warmup", type=int, default=10, help="frames rendered first and not counted")
+    pr.add_argument("--json", metavar="FILE", help="write the figures as JSON")
+    pr.add_argument("--trace", metavar="FILE", help="write a Chrome trace-event file (Perfetto)")
+    pr.add_argument("--wall-clock", action="store_true", help="time whole frames only, no timestamp queries")
+    pr.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    pr.set_defaults(func=cmd_profile)
 
     s = sub.add_parser("scenes", help="list the built-in scenes")
     s.set_defaults(func=cmd_scenes)

@@ -22,7 +22,7 @@ import wgpu
 
 from . import camera, gpu, shaders
 from .scene import Scene, load
-from .timing import PassTimer
+from .timing import PassTimer, durations_ms
 
 MARCH_GROUP = 8      # march_pass.wgsl: @workgroup_size(8, 8)
 POST_TILE = 16       # post.wgsl: @workgroup_size(16, 16)
@@ -59,6 +59,7 @@ class Renderer:
         self.uniforms = self.device.create_buffer(
             label="frame", size=96, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
         self.frame_count = 0
+        self._fence = None
         self.size = None
         self.resize(size)
 
@@ -134,17 +135,20 @@ class Renderer:
     def _pass(self, encoder, name: str):
         return encoder.begin_compute_pass(label=name, timestamp_writes=self.timestamp_writes(name))
 
-    def encode(self, encoder, time: float) -> None:
-        """Encode this frame's passes into an encoder (the window adds its blit after them)."""
+    def encode(self, encoder, time: float, passes=None) -> None:
+        """Encode this frame's passes (or only those named) into an encoder; the window adds its
+        blit after them."""
+        passes = self.passes if passes is None else passes
         view = camera.view_at(self.scene.camera, time, self.scene.view["slice_z"])
         self.device.queue.write_buffer(self.uniforms, 0, camera.frame_uniforms(view, self.size))
         width, height = self.size
-        cpass = self._pass(encoder, "march")
-        cpass.set_pipeline(self.march_pipeline)
-        cpass.set_bind_group(0, self.march_bind)
-        cpass.dispatch_workgroups(*self.march_groups, 1)
-        cpass.end()
-        if self.post_pipeline is not None:
+        if "march" in passes:
+            cpass = self._pass(encoder, "march")
+            cpass.set_pipeline(self.march_pipeline)
+            cpass.set_bind_group(0, self.march_bind)
+            cpass.dispatch_workgroups(*self.march_groups, 1)
+            cpass.end()
+        if self.post_pipeline is not None and "post" in passes:
             cpass = self._pass(encoder, "post")
             cpass.set_pipeline(self.post_pipeline)
             cpass.set_bind_group(0, self.post_bind)
@@ -178,6 +182,17 @@ class Renderer:
         self.frame_count += 1
         return n
 
+    def wait(self) -> None:
+        """Block until the GPU has finished all work submitted so far."""
+        if self._fence is None:
+            self._fence = self.device.create_buffer(
+                size=8, usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST)
+        encoder = self.device.create_command_encoder(label="wait")
+        encoder.copy_buffer_to_buffer(self.stats, 0, self._fence, 0, 8)
+        self.device.queue.submit([encoder.finish()])
+        self._fence.map_sync(wgpu.MapMode.READ)
+        self._fence.unmap()
+
     def _slot(self, frame: int | None) -> int:
         if frame is None:
             frame = max(self._frames, default=None)
@@ -207,6 +222,11 @@ class Renderer:
 
     def timings(self, frame: int | None = None) -> dict[str, float] | None:
         """GPU milliseconds per pass of a rendered frame, or None without timestamp queries."""
+        spans = self.pass_spans(frame)
+        return None if spans is None else durations_ms(spans)
+
+    def pass_spans(self, frame: int | None = None) -> dict[str, tuple[int, int]] | None:
+        """(begin, end) GPU nanoseconds per pass of a rendered frame, or None without timestamps."""
         if self.timer is None:
             return None
         return self.timer.read(self._slot(frame))

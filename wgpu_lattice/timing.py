@@ -38,11 +38,46 @@ class PassTimer:
         encoder.resolve_query_set(self.query_set, 0, count, self.resolve_buffer, 0)
         encoder.copy_buffer_to_buffer(self.resolve_buffer, 0, self.readback[slot], 0, 8 * count)
 
-    def read(self, slot: int) -> dict[str, float]:
-        """Milliseconds per pass of the frame in this slot."""
+    def read(self, slot: int) -> dict[str, tuple[int, int]]:
+        """(begin, end) in GPU nanoseconds of each pass of the frame in this slot."""
         buf = self.readback[slot]
         buf.map_sync(wgpu.MapMode.READ)
         ns = np.frombuffer(buf.read_mapped(), dtype=np.uint64).astype(np.int64)
         buf.unmap()
-        begin, end = ns[0::2], ns[1::2]
-        return {name: float(max(e - b, 0)) / 1e6 for name, b, e in zip(self.names, begin, end)}
+        return {name: (int(ns[2 * i]), int(ns[2 * i + 1])) for i, name in enumerate(self.names)}
+
+
+def durations_ms(spans: dict[str, tuple[int, int]]) -> dict[str, float]:
+    return {name: max(end - begin, 0) / 1e6 for name, (begin, end) in spans.items()}
+
+
+def summary(values_ms) -> dict[str, float]:
+    """min, median, p95 and max of a list of milliseconds."""
+    a = np.asarray(list(values_ms), dtype=np.float64)
+    if a.size == 0:
+        return {"min_ms": 0.0, "median_ms": 0.0, "p95_ms": 0.0, "max_ms": 0.0}
+    return {"min_ms": float(a.min()), "median_ms": float(np.median(a)),
+            "p95_ms": float(np.percentile(a, 95)), "max_ms": float(a.max())}
+
+
+class RollingTimes:
+    """The last few frames' pass times, for a live readout such as the window title."""
+
+    def __init__(self, keep: int = 30):
+        self.keep = keep
+        self.frames: list[dict[str, float]] = []
+
+    def add(self, times_ms: dict[str, float]) -> None:
+        self.frames = (self.frames + [times_ms])[-self.keep:]
+
+    def medians(self) -> dict[str, float]:
+        names = self.frames[-1].keys() if self.frames else ()
+        return {n: float(np.median([f.get(n, 0.0) for f in self.frames])) for n in names}
+
+    def title(self) -> str:
+        """e.g. 'march 3.10 ms | post 0.42 ms | frame 16.7 ms (60 fps)'."""
+        m = self.medians()
+        parts = [f"{name} {ms:.2f} ms" for name, ms in m.items() if name != "frame"]
+        if "frame" in m and m["frame"] > 0:
+            parts.append(f"frame {m['frame']:.1f} ms ({1000.0 / m['frame']:.0f} fps)")
+        return " | ".join(parts)

@@ -1,0 +1,229 @@
+"""A float64 numpy reference of the seed's map() and a conservative sphere tracer.
+
+Written from the seed's GLSL (see the project guide), not from the WGSL, so the tests can hold the
+shaders to it. Positions are (N, 3) float64 world coordinates and T is float64 seconds:
+
+    angle = pi sin(0.15 z) + 0.25 T             twist about z; GLSL p.xy *= mat2(c, s, -s, c) is
+    x' = x c + y s,  y' = -x s + y c            column-major, so this is the rotation applied
+    h  = hash01(floor(x' + y' + z))             per-slab random values from the project's PCG hash
+    h2 = pi hash01(floor(-x' - y' - z))         on the integer id taken mod 2^32
+    outer: sdBoxFrame(mod(p, 1) - 0.5, clamp(0.35 + 0.03 h (0.6 + 0.4 sin(3 T + h2)), 0.1, 0.46), 0.028)
+    inner: sdBoxFrame(turn45(mod(p, 0.5) - 0.25), 0.175, 0.016),  turn45: x' = sq (x + y), y' = sq (y - x)
+    map = min(outer, inner)
+
+Since h is in [0, 1) and 0.6 + 0.4 sin(.) in [0.2, 1], the outer frame's size lies in
+[0.35, 0.38) (the clamp never acts). Float32 can put a point within rounding of a slab boundary
+x' + y' + z = integer in the neighbouring slab, so the tests bound the outer frame over that whole
+range there (outer_range) and compare exactly elsewhere.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+PI = math.pi
+TWIST_FREQ = 0.15
+TWIST_SPIN = 0.25
+PULSE_FREQ = 3.0
+OUTER_THICKNESS = 0.028
+INNER_SIZE = 0.175
+INNER_THICKNESS = 0.016
+SQ = 0.7071                                  # the seed's cos(45 deg), as written
+FRAME_SIZE_MIN = 0.35                        # h = 0
+FRAME_SIZE_MAX = 0.35 + 0.03 * 1.0 * 1.0     # h -> 1, sin -> 1 (never reached: h < 1)
+
+# The "lattice" scene's medium quality (wgpu_lattice/scene.py QUALITY["medium"]).
+MAX_DIST = 40.0
+PRECISION = 0.001
+HIT_FLOOR = 1e-4                             # march.wgsl hit_eps: max(PRECISION * t, 1e-4)
+# The reference steps at most half of the twist-bounded step, so it needs many more steps.
+REF_MAX_STEPS = 4000
+REF_SAFETY = 0.5
+
+
+# --- the hash -----------------------------------------------------------------------------
+
+def pcg(v) -> np.ndarray:
+    """PCG (Jarzynski and Olano, JCGT 2020) in uint32 arithmetic, as common.wgsl's pcg()."""
+    v = np.asarray(v, dtype=np.uint32)
+    with np.errstate(over="ignore"):
+        state = v * np.uint32(747796405) + np.uint32(2891336453)
+        word = ((state >> ((state >> np.uint32(28)) + np.uint32(4))) ^ state) * np.uint32(277803737)
+    return (word >> np.uint32(22)) ^ word
+
+
+def pcg_int(v: int) -> int:
+    """The same hash on Python integers (masked to 32 bits): an independent check of pcg()."""
+    m = 0xFFFFFFFF
+    state = (v * 747796405 + 2891336453) & m
+    word = (((state >> ((state >> 28) + 4)) ^ state) * 277803737) & m
+    return ((word >> 22) ^ word) & m
+
+
+def cell_u32(cell) -> np.ndarray:
+    """An integer cell id (as float64 or int) taken mod 2^32."""
+    return np.mod(np.asarray(cell, dtype=np.float64).astype(np.int64), 2**32).astype(np.uint32)
+
+
+def hash01(cell) -> np.ndarray:
+    """A value in [0, 1) for integer cell ids: the top 24 bits of pcg over 2^24."""
+    return (pcg(cell_u32(cell)) >> np.uint32(8)).astype(np.float64) / 16777216.0
+
+
+# --- the distance functions ---------------------------------------------------------------
+
+def sd_box_frame(p: np.ndarray, b, e: float) -> np.ndarray:
+    """Inigo Quilez's box frame of half-size b (scalar or (N,)), edges e thick, at (N, 3) p."""
+    b = np.asarray(b, dtype=np.float64)
+    if b.ndim == 1:
+        b = b[:, None]
+    p = np.abs(p) - b
+    q = np.abs(p + e) - e
+
+    def edge(a, u, v):
+        outside = np.sqrt(np.maximum(a, 0) ** 2 + np.maximum(u, 0) ** 2 + np.maximum(v, 0) ** 2)
+        return outside + np.minimum(np.maximum(a, np.maximum(u, v)), 0.0)
+
+    px, py, pz = p[:, 0], p[:, 1], p[:, 2]
+    qx, qy, qz = q[:, 0], q[:, 1], q[:, 2]
+    return np.minimum(np.minimum(edge(px, qy, qz), edge(qx, py, qz)), edge(qx, qy, pz))
+
+
+def glsl_mod(x: np.ndarray, y: float) -> np.ndarray:
+    return x - y * np.floor(x / y)
+
+
+def _points(p) -> np.ndarray:
+    p = np.asarray(p, dtype=np.float64)
+    return p[None, :] if p.ndim == 1 else p
+
+
+def twist_angle(z: np.ndarray, T: float) -> np.ndarray:
+    return PI * np.sin(TWIST_FREQ * z) + TWIST_SPIN * T
+
+
+def twist(p, T: float) -> np.ndarray:
+    """The seed's p.xy *= mat2(c, s, -s, c): x' = x c + y s, y' = -x s + y c."""
+    p = _points(p)
+    a = twist_angle(p[:, 2], T)
+    c, s = np.cos(a), np.sin(a)
+    x, y = p[:, 0], p[:, 1]
+    return np.stack([x * c + y * s, -x * s + y * c, p[:, 2]], axis=1)
+
+
+def untwist(q, T: float) -> np.ndarray:
+    """World points whose twisted coordinates are q (the angle depends on z only, which the twist
+    keeps)."""
+    q = _points(q)
+    a = twist_angle(q[:, 2], T)
+    c, s = np.cos(a), np.sin(a)
+    x, y = q[:, 0], q[:, 1]
+    return np.stack([x * c - y * s, x * s + y * c, q[:, 2]], axis=1)
+
+
+def slab_sum(p, T: float) -> np.ndarray:
+    """x' + y' + z: the slab ids are floor of plus and minus this."""
+    q = twist(p, T)
+    return q.sum(axis=1)
+
+
+def frame_size(p, T: float) -> np.ndarray:
+    """The outer frame's half-size at world points p: it depends on the point's slab."""
+    s = slab_sum(p, T)
+    h = hash01(np.floor(s))
+    h2 = PI * hash01(np.floor(-s))
+    return np.clip(0.35 + 0.03 * h * (0.6 + 0.4 * np.sin(PULSE_FREQ * T + h2)), 0.1, 0.46)
+
+
+def outer(p, T: float, size=None) -> np.ndarray:
+    """The outer frame alone; at the hashed size, or at a given size (scalar or (N,))."""
+    p = _points(p)
+    q = twist(p, T)
+    if size is None:
+        size = frame_size(p, T)
+    return sd_box_frame(glsl_mod(q, 1.0) - 0.5, size, OUTER_THICKNESS)
+
+
+def inner(p, T: float) -> np.ndarray:
+    """The inner frame alone: cell 0.5, turned 45 degrees about z. It does not use the hash."""
+    q = twist(_points(p), T)
+    c2 = glsl_mod(q, 0.5) - 0.25
+    p2 = np.stack([SQ * (c2[:, 0] + c2[:, 1]), SQ * (c2[:, 1] - c2[:, 0]), c2[:, 2]], axis=1)
+    return sd_box_frame(p2, INNER_SIZE, INNER_THICKNESS)
+
+
+def lattice(p, T: float) -> np.ndarray:
+    """The seed's map(): (N,) float64."""
+    return np.minimum(outer(p, T), inner(p, T))
+
+
+# The outer frame over the sizes the hash allows: sampled on a grid, widened by how much the field
+# can change between samples (moving the size by db moves abs(p) - b by db along (1, 1, 1), and the
+# box frame is 1-Lipschitz, so by at most sqrt(3) db).
+_SIZE_SAMPLES = np.linspace(FRAME_SIZE_MIN, FRAME_SIZE_MAX, 31)
+_SIZE_PAD = math.sqrt(3.0) * 0.5 * (_SIZE_SAMPLES[1] - _SIZE_SAMPLES[0])
+
+
+def outer_range(p, T: float) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper bounds of the outer frame at p over every size in [0.35, 0.38]."""
+    p = _points(p)
+    d = np.stack([outer(p, T, size) for size in _SIZE_SAMPLES])
+    return d.min(axis=0) - _SIZE_PAD, d.max(axis=0) + _SIZE_PAD
+
+
+def lattice_range(p, T: float) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds of map() at p over every frame size the hash allows: whichever slab float32 rounding
+    puts a point in, the shader's value lies in here."""
+    lo, hi = outer_range(p, T)
+    d2 = inner(p, T)
+    return np.minimum(lo, d2), np.minimum(hi, d2)
+
+
+def slab_distance(p, T: float) -> np.ndarray:
+    """How far x' + y' + z is from the nearest integer (the slab boundaries)."""
+    s = slab_sum(p, T)
+    return np.abs(s - np.round(s))
+
+
+# --- the tracer ---------------------------------------------------------------------------
+
+def hit_eps(t: np.ndarray) -> np.ndarray:
+    return np.maximum(PRECISION * t, HIT_FLOOR)
+
+
+def step_scale(p: np.ndarray) -> np.ndarray:
+    """1 / the twist's stretch at p: the angle turns by up to 0.15 pi per unit z, so at radius r the
+    field changes up to sqrt(1 + (0.15 pi r)^2) times faster than a distance."""
+    k = TWIST_FREQ * PI * np.hypot(p[:, 0], p[:, 1])
+    return 1.0 / np.sqrt(1.0 + k * k)
+
+
+def trace(origins, directions, T: float, *, max_dist: float = MAX_DIST,
+          max_steps: int = REF_MAX_STEPS, safety: float = REF_SAFETY):
+    """Conservative float64 sphere tracing: steps of safety * d / stretch, hit when
+    d < max(PRECISION t, 1e-4), as march.wgsl. Returns (t, steps): t is inf for a miss (past
+    max_dist, or out of steps)."""
+    o = _points(origins)
+    d = _points(directions)
+    d = d / np.linalg.norm(d, axis=1)[:, None]
+    n = len(o)
+    t = np.zeros(n)
+    steps = np.zeros(n, dtype=np.int64)
+    result = np.full(n, np.inf)
+    active = np.arange(n)
+    for i in range(max_steps):
+        if len(active) == 0:
+            break
+        ta = t[active]
+        p = o[active] + d[active] * ta[:, None]
+        dist = lattice(p, T)
+        steps[active] = i + 1
+        hit = dist < hit_eps(ta)
+        result[active[hit]] = ta[hit]
+        ta = ta + safety * dist * step_scale(p)
+        t[active] = ta
+        keep = ~hit & (ta <= max_dist)
+        active = active[keep]
+    return result, steps

@@ -1,0 +1,76 @@
+import json
+
+import pytest
+
+from wgpu_lattice import gpu
+from wgpu_lattice.cli import main
+from wgpu_lattice.profile import run_profile
+
+SIZE = (64, 36)
+SUMMARY_KEYS = {"min_ms", "median_ms", "p95_ms", "max_ms"}
+
+
+@pytest.fixture(scope="module")
+def profile_files(tmp_path_factory):
+    d = tmp_path_factory.mktemp("profile")
+    code = main(["profile", "--size", "64x36", "--frames", "6", "--warmup", "1", "-q",
+                 "--json", str(d / "p.json"), "--trace", str(d / "t.json")])
+    assert code == 0
+    return json.loads((d / "p.json").read_text()), json.loads((d / "t.json").read_text())
+
+
+def test_json_schema(profile_files):
+    data, _ = profile_files
+    assert {"adapter", "scene", "size", "quality", "frames", "passes", "frame_wall_ms", "mean_steps"} <= set(data)
+    assert data["scene"] == "lattice" and data["size"] == list(SIZE) and data["frames"] == 6
+    assert isinstance(data["quality"], str) and data["adapter"]["name"]
+    assert set(data["frame_wall_ms"]) == SUMMARY_KEYS
+    if gpu.has_feature("timestamp-query"):
+        assert set(data["passes"]) == {"march", "post"}
+        for s in data["passes"].values():
+            assert set(s) == SUMMARY_KEYS
+    assert data["mean_steps"] > 1
+
+
+def test_timings_positive_and_within_wall_time(profile_files):
+    data, _ = profile_files
+    wall = data["frame_wall_ms"]
+    assert 0 < wall["min_ms"] <= wall["median_ms"] <= wall["p95_ms"] <= wall["max_ms"]
+    for s in data["passes"].values():
+        assert 0 <= s["min_ms"] <= s["median_ms"] <= s["max_ms"]
+    # the passes of a frame cannot add up to more than its wall time
+    assert sum(s["median_ms"] for s in data["passes"].values()) <= wall["max_ms"]
+    for s in data["isolated_wall_ms"].values():
+        assert 0 < s["min_ms"] and s["median_ms"] <= wall["max_ms"] * 1.5
+
+
+def test_each_frame_passes_fit_inside_its_wall_time():
+    prof = run_profile("lattice", SIZE, frames=4, warmup=1, progress=False, isolated_frames=1)
+    assert prof.inconsistent_frames() == 0
+    for f in prof.frames:
+        assert f.wall_ns >= f.encode_ns > 0
+
+
+def test_trace_parses_and_has_both_tracks(profile_files):
+    data, trace = profile_files
+    events = trace["traceEvents"]
+    names = {(e["pid"], e["name"]) for e in events if e["ph"] == "X"}
+    assert (2, "encode+submit") in names and (2, "wait") in names
+    if data["passes"]:
+        assert (1, "march") in names and (1, "post") in names
+    for e in events:
+        if e["ph"] == "X":
+            assert e["dur"] >= 0 and e["ts"] >= 0
+    tracks = {e["args"]["name"] for e in events if e["ph"] == "M" and e["name"] == "process_name"}
+    assert tracks == {"GPU", "CPU"}
+
+
+def test_wall_clock_fallback(tmp_path, capsys):
+    out = tmp_path / "p.json"
+    assert main(["profile", "--size", "32x18", "--frames", "3", "--warmup", "0", "-q",
+                 "--wall-clock", "--json", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "wall clock per submitted frame only" in text
+    data = json.loads(out.read_text())
+    assert data["timing"] == "wall-clock" and data["passes"] == {}
+    assert data["frame_wall_ms"]["median_ms"] > 0

@@ -1,0 +1,208 @@
+"""`wgpu-lattice profile`: where a frame's time goes, pass by pass.
+
+Each frame is rendered with timestamp queries around its passes and waited for, so the GPU times
+(true nanoseconds, see timing.py) can be checked against the frame's wall time: the passes of a
+frame cannot add up to more than it. Without `timestamp-query`, only wall time per submitted
+frame is measured, and the report says so.
+"""
+
+from __future__ import annotations
+
+import json
+import time as clock
+from dataclasses import dataclass, field
+
+from . import gpu
+from .progress import Progress
+from .renderer import Renderer
+from .timing import durations_ms, summary
+
+
+@dataclass
+class FrameRecord:
+    cpu_start_ns: int          # perf_counter_ns at the start of encoding
+    encode_ns: int             # encode + submit
+    wall_ns: int               # encode start to the frame's results being readable
+    spans: dict | None         # GPU (begin, end) ns per pass
+    steps_mean: float
+
+
+@dataclass
+class Profile:
+    renderer: Renderer
+    frames: list[FrameRecord] = field(default_factory=list)
+    isolated: dict[str, list[float]] = field(default_factory=dict)   # wall ms, one pass per submit
+
+    def timestamps_undercount(self) -> bool:
+        """True when the timestamps miss most of the work that wall clocks see, as on lavapipe,
+        whose timestamps around a pass that follows another do not wait for the work."""
+        if not self.timestamps or not self.isolated:
+            return False
+        stamped = sum(s["median_ms"] for s in self.pass_summary().values())
+        isolated = sum(summary(v)["median_ms"] for v in self.isolated.values())
+        return stamped < 0.5 * isolated
+
+    @property
+    def timestamps(self) -> bool:
+        return self.renderer.timer is not None
+
+    def pass_ms(self) -> dict[str, list[float]]:
+        out: dict[str, list[float]] = {name: [] for name in self.renderer.passes}
+        for f in self.frames:
+            if f.spans:
+                for name, ms in durations_ms(f.spans).items():
+                    out.setdefault(name, []).append(ms)
+        return out
+
+    def pass_summary(self) -> dict[str, dict[str, float]]:
+        return {name: summary(ms) for name, ms in self.pass_ms().items()} if self.timestamps else {}
+
+    def inconsistent_frames(self) -> int:
+        """Frames whose passes add up to more than their wall time (should be none)."""
+        bad = 0
+        for f in self.frames:
+            if f.spans:
+                first = min(b for b, _ in f.spans.values())
+                last = max(e for _, e in f.spans.values())
+                if (last - first) > f.wall_ns:
+                    bad += 1
+        return bad
+
+    def to_json(self) -> dict:
+        r = self.renderer
+        wall = [f.wall_ns / 1e6 for f in self.frames]
+        data = {
+            "adapter": gpu.describe(),
+            "scene": r.scene.name,
+            "size": list(r.size),
+            "quality": r.scene.quality["preset"],
+            "frames": len(self.frames),
+            "timing": "timestamp-query" if self.timestamps else "wall-clock",
+            "passes": self.pass_summary(),
+            "frame_wall_ms": summary(wall),
+            "cpu_encode_ms": summary(f.encode_ns / 1e6 for f in self.frames),
+            "fps": 1000.0 / summary(wall)["median_ms"] if wall else 0.0,
+            "mean_steps": sum(f.steps_mean for f in self.frames) / max(len(self.frames), 1),
+            "isolated_wall_ms": {name: summary(v) for name, v in self.isolated.items()},
+            "timestamps_trustworthy": self.timestamps and not self.timestamps_undercount()
+            and self.inconsistent_frames() == 0,
+        }
+        return data
+
+    def trace_events(self) -> list[dict]:
+        """Chrome trace events: pid 1 'GPU' track with the passes, pid 2 'CPU' with encode and wait."""
+        events = [
+            {"ph": "M", "pid": 1, "name": "process_name", "args": {"name": "GPU"}},
+            {"ph": "M", "pid": 1, "tid": 1, "name": "thread_name", "args": {"name": "passes"}},
+            {"ph": "M", "pid": 2, "name": "process_name", "args": {"name": "CPU"}},
+            {"ph": "M", "pid": 2, "tid": 1, "name": "thread_name", "args": {"name": "main"}},
+        ]
+        if not self.frames:
+            return events
+        cpu0 = self.frames[0].cpu_start_ns
+        for k, f in enumerate(self.frames):
+            start_us = (f.cpu_start_ns - cpu0) / 1e3
+            events.append({"ph": "X", "pid": 2, "tid": 1, "name": "encode+submit", "cat": "cpu",
+                           "ts": start_us, "dur": f.encode_ns / 1e3, "args": {"frame": k}})
+            events.append({"ph": "X", "pid": 2, "tid": 1, "name": "wait", "cat": "cpu",
+                           "ts": start_us + f.encode_ns / 1e3, "dur": (f.wall_ns - f.encode_ns) / 1e3,
+                           "args": {"frame": k}})
+            if f.spans:
+                # GPU clock to the CPU timeline: the first pass starts when submission ends.
+                gpu0 = min(b for b, _ in f.spans.values())
+                for name, (b, e) in sorted(f.spans.items(), key=lambda kv: kv[1][0]):
+                    events.append({"ph": "X", "pid": 1, "tid": 1, "name": name, "cat": "gpu",
+                                   "ts": start_us + f.encode_ns / 1e3 + (b - gpu0) / 1e3,
+                                   "dur": (e - b) / 1e3, "args": {"frame": k}})
+        return events
+
+
+def time_isolated(renderer: Renderer, time: float) -> dict[str, float]:
+    """Wall milliseconds of each pass submitted on its own and waited for: the wall-clock check
+    on the timestamps, and per-pass figures on adapters whose timestamps cannot be trusted."""
+    renderer.wait()
+    out = {}
+    for name in renderer.passes:
+        t0 = clock.perf_counter_ns()
+        encoder = renderer.device.create_command_encoder(label=f"isolated {name}")
+        renderer.encode(encoder, time, passes=[name])
+        renderer.device.queue.submit([encoder.finish()])
+        renderer.wait()
+        out[name] = (clock.perf_counter_ns() - t0) / 1e6
+    return out
+
+
+def run_profile(scene, size, *, frames: int = 120, warmup: int = 10, start_time: float = 0.0,
+                fps: float = 60.0, timestamps: bool = True, progress: bool | None = None,
+                isolated_frames: int = 5) -> Profile:
+    """Render warmup + frames frames, one at a time, and record each one's times; then time a
+    few frames pass by pass on the wall clock."""
+    renderer = Renderer(scene, size, timestamps=timestamps)
+    prof = Profile(renderer)
+    isolated_frames = min(isolated_frames, frames)
+    bar = Progress(warmup + frames + isolated_frames, label="profiling", enabled=progress)
+    for k in range(warmup + frames):
+        t0 = clock.perf_counter_ns()
+        n = renderer.render(start_time + k / fps)
+        t1 = clock.perf_counter_ns()
+        spans = renderer.pass_spans(n)          # waits for this frame
+        steps = renderer.steps(n)
+        t2 = clock.perf_counter_ns()
+        if k >= warmup:
+            prof.frames.append(FrameRecord(t0, t1 - t0, t2 - t0, spans, steps.mean))
+        bar.step()
+    for k in range(isolated_frames):
+        for name, ms in time_isolated(renderer, start_time + k / fps).items():
+            prof.isolated.setdefault(name, []).append(ms)
+        bar.step()
+    bar.close()
+    return prof
+
+
+def format_table(prof: Profile) -> str:
+    data = prof.to_json()
+    a = data["adapter"]
+    lines = [
+        f"adapter  {a['name']} ({a['backend']}, {a['type']})",
+        f"scene    {data['scene']} at {data['size'][0]}x{data['size'][1]}, quality {data['quality']}, "
+        f"{data['frames']} frames",
+    ]
+    if not prof.timestamps:
+        why = ("this adapter has no timestamp-query" if not gpu.has_feature("timestamp-query")
+               else "--wall-clock asked for no timestamp queries")
+        lines.append(f"timing   wall clock per submitted frame only ({why}): no per-pass GPU times")
+    lines.append("")
+    lines.append(f"{'':<14}{'min':>9}{'median':>9}{'p95':>9}{'max':>9}{'share':>8}")
+    wall_median = data["frame_wall_ms"]["median_ms"]
+    for name, s in data["passes"].items():
+        share = s["median_ms"] / wall_median if wall_median else 0.0
+        lines.append(f"{name + ' (GPU)':<14}{s['min_ms']:9.2f}{s['median_ms']:9.2f}{s['p95_ms']:9.2f}"
+                     f"{s['max_ms']:9.2f}{share:8.0%}")
+    rows = [(f"{name} (wall)", s) for name, s in data["isolated_wall_ms"].items()]
+    rows += [("CPU encode", data["cpu_encode_ms"]), ("frame wall", data["frame_wall_ms"])]
+    for label, s in rows:
+        share = f"{s['median_ms'] / wall_median:8.0%}" if label.endswith("(wall)") and wall_median else ""
+        lines.append(f"{label:<14}{s['min_ms']:9.2f}{s['median_ms']:9.2f}{s['p95_ms']:9.2f}"
+                     f"{s['max_ms']:9.2f}{share}")
+    lines.append("(GPU: timestamp queries inside the frame; wall: each pass submitted alone and waited for)")
+    lines.append("")
+    lines.append(f"about {data['fps']:.1f} fps (one frame at a time); "
+                 f"mean march steps per pixel {data['mean_steps']:.1f}")
+    if prof.timestamps_undercount():
+        lines.append("warning: this adapter's timestamps miss most of the passes' work (wall-clock check); "
+                     "trust the (wall) rows, not the (GPU) rows")
+    bad = prof.inconsistent_frames()
+    if bad:
+        lines.append(f"warning: in {bad} frame(s) the GPU passes span more than the frame's wall time; "
+                     "this adapter's timestamps are not trustworthy")
+    return "\n".join(lines)
+
+
+def write_json(prof: Profile, path) -> None:
+    with open(path, "w", encoding="utf-8") as f:
+        json.dump(prof.to_json(), f, indent=2)
+
+
+def write_trace(prof: Profile, path) -> None:
+    with open(path, "w", encoding="utf-8") as f:
+        json.dump({"traceEvents": prof.trace_events(), "displayTimeUnit": "ms"}, f)
