@@ -4,21 +4,12 @@ import pytest
 from wgpu_lattice import Renderer
 from wgpu_lattice.scene import from_dict
 
-from . import screenshot
-
 SIZE = (160, 90)
 
 
 @pytest.fixture(scope="module")
 def lattice():
     return Renderer("lattice", SIZE)
-
-
-def test_default_scene_matches_reference(lattice, regen):
-    if not screenshot.is_lavapipe() and not regen:
-        pytest.skip("reference images are made on lavapipe")
-    lattice.render(2.0)
-    screenshot.check("lattice", lattice.read(), regen)
 
 
 def test_frame_is_deterministic(lattice):

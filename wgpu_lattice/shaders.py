@@ -15,7 +15,7 @@ from . import gpu
 
 # The files each module is composed from, in order.
 CHAINS = {
-    "march": ("common", "sdf", "march", "shade", "march_pass"),
+    "march": ("common", "sdf", "march", "shade", "legend", "march_pass"),
     "post": ("common", "post"),
     "probe": ("common", "sdf", "march", "probe"),
     "blit": ("blit",),

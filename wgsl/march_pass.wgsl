@@ -1,5 +1,5 @@
 // march_pass.wgsl: the march/shade compute pass. Needs shade.wgsl.
-// One ray per pixel; writes one storage texture (HDR, or the final 8-bit image when no post pass
+// Needs legend.wgsl too. One ray per pixel; writes one storage texture (HDR, or the final 8-bit image when no post pass
 // runs: the loader substitutes OUTPUT_FORMAT) and the step counts of each workgroup.
 
 override ENCODE_SRGB: bool = false;   // true when this pass writes the final image
@@ -30,6 +30,12 @@ fn render_pixel(pixel: vec2u) -> Pixel {
     let uv = screen_uv(pixel);
     if (VIEW == 1u) {
         return Pixel(slice_view(uv), 0u);
+    }
+    if (VIEW == 3u) {
+        let key = legend(pixel);
+        if (key.covers) {
+            return Pixel(key.colour, 0u);          // not counted: no ray is traced here
+        }
     }
     let rd = camera_ray(uv);
     let tr = trace(frame.eye, rd);

@@ -1,0 +1,127 @@
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from wgpu_lattice import Renderer, SceneError, load_scene
+from wgpu_lattice.cli import main
+from wgpu_lattice.scene import builtin_names, from_dict
+
+from . import screenshot
+
+SIZE = (160, 90)
+FIGURES = ["sdf-slice", "normals", "lambert-sphere", "raymarch-cost", "sphere-trace-cost",
+           "lattice-lambert", "lattice-ggx", "lattice-ggx-sss", "lattice"]
+
+
+def test_every_figure_of_the_seed_is_built_in():
+    assert sorted(builtin_names()) == sorted(FIGURES)
+
+
+@pytest.mark.parametrize("name", FIGURES)
+def test_scene_matches_reference(name, regen):
+    if not screenshot.is_lavapipe() and not regen:
+        pytest.skip("reference images are made on lavapipe")
+    r = Renderer(name, SIZE)
+    r.render(2.0)
+    screenshot.check(name, r.read(), regen)
+
+
+def test_scenes_without_post_effects_dispatch_one_pass():
+    for name in FIGURES:
+        r = Renderer(name, (16, 16))
+        expected = ["march", "post"] if name == "lattice" else ["march"]
+        assert r.passes == expected, name
+        assert (r.post_pipeline is None) == (expected == ["march"])
+
+
+def test_disabled_effects_are_compiled_out():
+    r = Renderer("lattice-lambert", (16, 16))
+    constants = r.scene.march_constants()
+    assert constants["LAMBERT"] and not constants["GGX"] and not constants["TRANSLUCENCY"]
+    assert r.describe()["march_effects"] == ["lambert", "fog"]
+    assert r.describe()["post_effects"] == []
+
+
+def test_each_effect_changes_the_picture():
+    """An effect switched on in a scene is really there: turning it off changes the frame."""
+    base = {"effects": {"bloom": False, "vignette": False}}
+    full = Renderer(from_dict(base, "all"), (64, 36))
+    full.render(2.0)
+    reference = full.read().astype(int)
+    for effect in ("lambert", "ggx", "translucency", "colour", "fog"):
+        scene = from_dict({"effects": {**base["effects"], effect: False}}, f"no-{effect}")
+        r = Renderer(scene, (64, 36))
+        r.render(2.0)
+        assert np.abs(r.read().astype(int) - reference).mean() > 0.5, effect
+
+
+def test_cost_views_compare_marchers():
+    fixed = Renderer("raymarch-cost", SIZE)
+    fixed.render(0.0)
+    sphere = Renderer("sphere-trace-cost", SIZE)
+    sphere.render(0.0)
+    # the seed: about 1500 steps for the fixed-step marcher, about 100 for sphere tracing
+    assert fixed.steps().max == 1500 and fixed.steps().mean > 500
+    assert sphere.steps().max < 150
+    assert fixed.steps().mean > 20 * sphere.steps().mean
+
+
+def test_cost_view_has_a_legend():
+    r = Renderer("raymarch-cost", SIZE)
+    r.render(0.0)
+    img = r.read()[..., :3].astype(int)
+    band = img[-13:]                   # 160x90: one font pixel per pixel, a 13-row band
+    # the colour bar runs dark to bright from left to right, and there are white digits
+    bar = band[1:4, SIZE[0] // 10 + 2: -SIZE[0] // 10 - 2].mean(axis=(0, 2))
+    assert bar[-1] > bar[0] + 150
+    assert (band.min(axis=-1) > 240).sum() > 10
+
+
+def test_render_prints_steps_for_cost_views(tmp_path, capsys):
+    assert main(["render", "--scene", "sphere-trace-cost", "--size", "48x27", "-o", str(tmp_path / "c.png")]) == 0
+    assert "mean" in capsys.readouterr().out
+
+
+def test_scenes_command_lists_every_scene(capsys):
+    assert main(["scenes"]) == 0
+    out = capsys.readouterr().out
+    for name in FIGURES:
+        assert name in out
+    assert "effects: lambert, ggx, translucency, colour, fog, bloom, vignette" in out
+
+
+def test_user_scene_file_loads_by_path(tmp_path):
+    path = tmp_path / "mine.toml"
+    path.write_text('description = "mine"\n[effects]\nbloom = false\nvignette = false\n')
+    scene = load_scene(str(path))
+    assert scene.name == "mine" and scene.post_effects == ()
+    assert Renderer(scene, (8, 8)).passes == ["march"]
+
+
+@pytest.mark.parametrize("text, message", [
+    ("[efects]\n", "unknown key 'efects' (did you mean 'effects'?)"),
+    ("[effects]\nblom = true\n", "unknown key effects.'blom' (did you mean 'bloom'?)"),
+    ("[effects]\nbloom = 1\n", "effects.bloom = 1: expected true or false"),
+    ("[camera]\nfov = 400\n", "camera.fov = 400: out of range, allowed [10, 150]"),
+    ("[camera]\nfov = \"wide\"\n", "camera.fov = 'wide': expected a number"),
+    ("[view]\nmode = \"xray\"\n", "view.mode = 'xray': expected one of"),
+    ("[quality]\nmax_steps = 2.5\n", "quality.max_steps = 2.5: expected an integer"),
+    ("[camera]\nspeed = \n", "line 2, column"),
+    ("effects = 3\n", "effects = 3: expected a table"),
+])
+def test_bad_scene_files_give_clear_errors(tmp_path, text, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(SceneError) as err:
+        load_scene(str(path))
+    assert message in str(err.value)
+    proc = subprocess.run([sys.executable, "-m", "wgpu_lattice", "render", "--scene", str(path),
+                           "-o", str(tmp_path / "x.png")], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and message in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_missing_scene_file_is_a_clear_error(tmp_path):
+    with pytest.raises(SceneError, match="not found"):
+        load_scene(str(tmp_path / "nope.toml"))
