@@ -107,6 +107,14 @@ def cmd_profile(args) -> int:
     return 0
 
 
+def cmd_run(args) -> int:
+    from .app import run
+    title = run(_scene(args), args.size, max_fps=args.max_fps, frames=args.frames)
+    if title:
+        print(title)
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="wgpu-lattice", description=__doc__.splitlines()[0])
     p.add_argument("--version", action="version", version=f"wgpu-lattice {__version__}")
@@ -139,6 +147,13 @@ def build_parser() -> argparse.ArgumentParser:
     pr.add_argument("--wall-clock", action="store_true", help="time whole frames only, no timestamp queries")
     pr.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     pr.set_defaults(func=cmd_profile)
+
+    w = sub.add_parser("run", help="the lattice in a window, pass times in the title")
+    scene_args(w)
+    w.set_defaults(size=(960, 540))
+    w.add_argument("--max-fps", type=float, default=60.0)
+    w.add_argument("--frames", type=int, help="close after this many frames")
+    w.set_defaults(func=cmd_run)
 
     s = sub.add_parser("scenes", help="list the built-in scenes")
     s.set_defaults(func=cmd_scenes)

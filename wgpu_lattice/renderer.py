@@ -155,11 +155,12 @@ class Renderer:
             cpass.dispatch_workgroups(_groups(width, POST_TILE), _groups(height, POST_TILE), 1)
             cpass.end()
 
-    def render(self, time: float, *, readback: bool = True, after=None) -> int:
+    def render(self, time: float, *, readback: bool = True, image: bool = True, after=None) -> int:
         """Encode and submit one frame at scene time `time` (seconds); returns its frame number.
 
-        With readback, the image, the step counts and the pass times are copied to this frame's
-        slot for read(), steps() and timings(). `after(encoder)` may encode more work (the blit).
+        With readback, the step counts and the pass times (and, with image, the image) are copied
+        to this frame's slot for steps(), timings() and read(). `after(encoder)` may encode more
+        work into the frame (the window's blit).
         """
         n = self.frame_count
         slot = n % SLOTS
@@ -169,10 +170,12 @@ class Renderer:
             after(encoder)
         if readback:
             width, height = self.size
-            encoder.copy_texture_to_buffer(
-                {"texture": self.output},
-                {"buffer": self.image_readback[slot], "bytes_per_row": self.row_bytes, "rows_per_image": height},
-                (width, height, 1))
+            if image:
+                encoder.copy_texture_to_buffer(
+                    {"texture": self.output},
+                    {"buffer": self.image_readback[slot], "bytes_per_row": self.row_bytes,
+                     "rows_per_image": height},
+                    (width, height, 1))
             encoder.copy_buffer_to_buffer(self.stats, 0, self.stats_readback[slot], 0, self.stats.size)
             if self.timer is not None:
                 self.timer.encode_resolve(encoder, slot)

@@ -1,0 +1,39 @@
+"""The window app under Xvfb: it opens, draws through the same Renderer, and its title carries the
+pass times (the profiler's timing code)."""
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+import pytest
+
+
+@pytest.fixture(scope="module")
+def display():
+    if shutil.which("Xvfb") is None:
+        pytest.skip("Xvfb is not installed (.ci/run installs it)")
+    pytest.importorskip("glfw")
+    number = 90 + os.getpid() % 100
+    proc = subprocess.Popen(["Xvfb", f":{number}", "-screen", "0", "640x480x24", "-nolisten", "tcp"],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    time.sleep(1.0)
+    if proc.poll() is not None:
+        pytest.fail("Xvfb did not start")
+    yield f":{number}"
+    proc.terminate()
+    proc.wait(timeout=10)
+
+
+def test_window_runs_and_shows_pass_times(display):
+    env = {**os.environ, "DISPLAY": display, "RENDERCANVAS_BACKEND": "glfw"}
+    env.pop("WAYLAND_DISPLAY", None)
+    proc = subprocess.run([sys.executable, "-m", "wgpu_lattice", "run", "--size", "96x54", "--frames", "6"],
+                          capture_output=True, text=True, env=env, timeout=240)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    title = proc.stdout.strip().splitlines()[-1]
+    assert title.startswith("wgpu-lattice: lattice 96x54")
+    assert re.search(r"march \d+\.\d\d ms \| post \d+\.\d\d ms \| blit \d+\.\d\d ms \| frame [\d.]+ ms \(\d+ fps\)",
+                     title), title

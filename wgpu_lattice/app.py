@@ -1,0 +1,95 @@
+"""`wgpu-lattice run`: the lattice in a native window (rendercanvas), drawn by the same Renderer.
+
+Each frame the Renderer encodes its passes and this module adds one render pass, the blit, that
+draws the output texture into the window. The title shows the median pass times of the last
+frames (timing.RollingTimes, the profiler's timing code).
+"""
+
+from __future__ import annotations
+
+import time as clock
+
+from . import gpu, shaders
+from .renderer import Renderer
+from .timing import RollingTimes
+
+
+class LatticeWindow:
+    def __init__(self, scene, size=(960, 540), *, canvas=None, max_fps: float = 60.0, frames: int | None = None):
+        if canvas is None:
+            from rendercanvas.auto import RenderCanvas
+            canvas = RenderCanvas(size=size, title="wgpu-lattice", update_mode="continuous", max_fps=max_fps)
+        self.canvas = canvas
+        self.device = gpu.device()
+        self.context = canvas.get_wgpu_context()
+        self.format = self.context.get_preferred_format(gpu.adapter())
+        self.context.configure(device=self.device, format=self.format)
+        self.renderer = Renderer(scene, tuple(int(v) for v in canvas.get_physical_size()),
+                                 timestamps=True, extra_passes=("blit",))
+        module = shaders.module("blit")
+        self.blit_pipeline = self.device.create_render_pipeline(
+            layout="auto",
+            vertex={"module": module, "entry_point": "vs_main"},
+            fragment={"module": module, "entry_point": "fs_main",
+                      "targets": [{"format": self.format}],
+                      "constants": {"DECODE_SRGB": float(self.format.endswith("-srgb"))}},
+            primitive={"topology": "triangle-list"},
+        )
+        self.blit_bind = None
+        self.times = RollingTimes()
+        self.start = clock.perf_counter()
+        self.last_draw = None
+        self.frames_left = frames
+        self.title = ""
+        canvas.request_draw(self.draw)
+
+    def _bind_output(self):
+        self.blit_bind = self.device.create_bind_group(
+            layout=self.blit_pipeline.get_bind_group_layout(0),
+            entries=[{"binding": 0, "resource": self.renderer.output.create_view()}])
+        self._bound = self.renderer.output
+
+    def encode_blit(self, encoder, target) -> None:
+        rpass = encoder.begin_render_pass(
+            color_attachments=[{"view": target.create_view(), "load_op": "clear", "store_op": "store",
+                                "clear_value": (0, 0, 0, 1)}],
+            timestamp_writes=self.renderer.timestamp_writes("blit"))
+        rpass.set_pipeline(self.blit_pipeline)
+        rpass.set_bind_group(0, self.blit_bind)
+        rpass.draw(3, 1, 0, 0)
+        rpass.end()
+
+    def draw(self) -> None:
+        size = tuple(int(v) for v in self.canvas.get_physical_size())
+        if min(size) < 1:
+            return
+        self.renderer.resize(size)
+        if self.blit_bind is None or self._bound is not self.renderer.output:
+            self._bind_output()
+        target = self.context.get_current_texture()
+        now = clock.perf_counter()
+        n = self.renderer.render(now - self.start, image=False,
+                                 after=lambda encoder: self.encode_blit(encoder, target))
+        previous = n - 1
+        if previous >= 0 and self.last_draw is not None:
+            try:
+                times = self.renderer.timings(previous) or {}
+            except RuntimeError:   # resized since: that frame's buffers are gone
+                times = {}
+            times["frame"] = (now - self.last_draw) * 1000.0
+            self.times.add(times)
+            self.title = f"wgpu-lattice: {self.renderer.scene.name} {size[0]}x{size[1]} | {self.times.title()}"
+            self.canvas.set_title(self.title)
+        self.last_draw = now
+        if self.frames_left is not None:
+            self.frames_left -= 1
+            if self.frames_left <= 0:
+                self.canvas.close()
+
+
+def run(scene, size, *, max_fps: float = 60.0, frames: int | None = None) -> str:
+    """Open the window and run until it is closed (or `frames` frames); returns the last title."""
+    from rendercanvas.auto import loop
+    window = LatticeWindow(scene, size, max_fps=max_fps, frames=frames)
+    loop.run()
+    return window.title
