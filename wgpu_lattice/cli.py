@@ -56,6 +56,9 @@ def cmd_render(args) -> int:
     print(f"wrote {where}: {frames} frame(s) of {scene.name} at {args.size[0]}x{args.size[1]} "
           f"in {elapsed:.1f} s ({frames / elapsed:.2f} fps)")
     print(f"march steps per pixel (last frame): mean {steps.mean:.1f}, max {steps.max}")
+    d = renderer.describe()
+    effects = ", ".join(d["march_effects"] + d["post_effects"]) or "none"
+    print(f"passes dispatched: {', '.join(d['passes'])}; effects compiled in: {effects}")
     return 0
 
 
