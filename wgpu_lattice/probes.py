@@ -4,8 +4,9 @@
     r = wgpu_lattice.march(origins, directions, time=0.0)   # r.t, r.steps, r.hit
 
 Positions are float64 world coordinates. Each is split here, in float64, into an integer z cell
-and a small offset from it (as the camera is, see camera.py), so probes far from the origin are as
-precise as probes near it.
+and a small offset from it (as the camera is, see camera.py), so probes far along z are as precise
+as probes near the origin. x and y are not reduced (the twist turns about the z axis, and the
+camera stays on it): there float32 spacing applies, about 1e-4 at |x| = 1e3.
 """
 
 from __future__ import annotations
@@ -109,10 +110,12 @@ def march(origins, directions, time: float = 0.0, scene: Scene | str = "lattice"
     zero-length or non-finite direction is a ValueError."""
     o = _as_points("origins", origins)
     d = _as_points("directions", directions, len(o))
-    length = np.linalg.norm(d, axis=1)
-    if np.any(length < 1e-12):
-        raise ValueError(f"directions has {int(np.sum(length < 1e-12))} zero-length rows")
-    d = d / length[:, None]
+    # scale each row by its largest component first, so huge or tiny directions normalise too
+    biggest = np.max(np.abs(d), axis=1)
+    if np.any(biggest == 0.0):
+        raise ValueError(f"directions has {int(np.sum(biggest == 0.0))} zero-length rows")
+    d = d / biggest[:, None]
+    d = d / np.linalg.norm(d, axis=1)[:, None]
     if len(o) == 0:
         empty = np.zeros(0, dtype=np.float32)
         return MarchResult(t=empty, steps=empty.astype(np.uint32), hit=empty.astype(bool))

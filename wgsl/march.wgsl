@@ -8,8 +8,9 @@ override FIXED_STEP: f32 = 0.02;     // step length of the fixed-step marcher
 override MARCHER: u32 = 0u;          // 0 sphere tracing, 1 fixed step
 override SAFE_STEP: bool = true;     // divide steps by the twist's stretch
 
-// The twist turns the plane by up to 0.15 pi rad per unit of z, so at radius r from the axis
-// the warped field changes up to sqrt(1 + (0.15 pi r)^2) times faster than a distance:
+// The twist turns the plane by up to 0.15 pi rad per unit of z. At radius r from the axis its
+// Jacobian is a rotation times the shear [[1, k], [0, 1]], k = 0.15 pi r, which stretches by at
+// most its largest singular value (k + sqrt(k^2 + 4)) / 2 (a little over sqrt(1 + k^2)):
 // dividing the step by that keeps the sphere inside the safe region.
 const TWIST_RATE = 0.4712389;
 
@@ -18,7 +19,7 @@ fn step_scale(p: vec3f) -> f32 {
         return 1.0;
     }
     let k = TWIST_RATE * length(p.xy);
-    return inverseSqrt(1.0 + k * k);
+    return 2.0 / (k + sqrt(k * k + 4.0));
 }
 
 fn hit_eps(t: f32) -> f32 {

@@ -38,7 +38,8 @@ FRAME_SIZE_MAX = 0.35 + 0.03 * 1.0 * 1.0     # h -> 1, sin -> 1 (never reached: 
 MAX_DIST = 40.0
 PRECISION = 0.001
 HIT_FLOOR = 1e-4                             # march.wgsl hit_eps: max(PRECISION * t, 1e-4)
-# The reference steps at most half of the twist-bounded step, so it needs many more steps.
+# The reference takes half of march.wgsl's twist-bounded step (which is up to 16% too long, see
+# twist_lipschitz), so it is conservative, and it needs many more steps.
 REF_MAX_STEPS = 4000
 REF_SAFETY = 0.5
 
@@ -129,12 +130,17 @@ def slab_sum(p, T: float) -> np.ndarray:
     return q.sum(axis=1)
 
 
+def frame_size_of(slab, mirror, T: float) -> np.ndarray:
+    """The outer frame's half-size for slab ids floor(x' + y' + z) and floor(-x' - y' - z)."""
+    h = hash01(slab)
+    h2 = PI * hash01(mirror)
+    return np.clip(0.35 + 0.03 * h * (0.6 + 0.4 * np.sin(PULSE_FREQ * T + h2)), 0.1, 0.46)
+
+
 def frame_size(p, T: float) -> np.ndarray:
     """The outer frame's half-size at world points p: it depends on the point's slab."""
     s = slab_sum(p, T)
-    h = hash01(np.floor(s))
-    h2 = PI * hash01(np.floor(-s))
-    return np.clip(0.35 + 0.03 * h * (0.6 + 0.4 * np.sin(PULSE_FREQ * T + h2)), 0.1, 0.46)
+    return frame_size_of(np.floor(s), np.floor(-s), T)
 
 
 def outer(p, T: float, size=None) -> np.ndarray:
@@ -189,22 +195,29 @@ def slab_distance(p, T: float) -> np.ndarray:
 
 # --- the tracer ---------------------------------------------------------------------------
 
-def hit_eps(t: np.ndarray) -> np.ndarray:
-    return np.maximum(PRECISION * t, HIT_FLOOR)
+def hit_eps(t: np.ndarray, precision: float = PRECISION) -> np.ndarray:
+    return np.maximum(precision * t, HIT_FLOOR)
 
 
 def step_scale(p: np.ndarray) -> np.ndarray:
-    """1 / the twist's stretch at p: the angle turns by up to 0.15 pi per unit z, so at radius r the
-    field changes up to sqrt(1 + (0.15 pi r)^2) times faster than a distance."""
-    k = TWIST_FREQ * PI * np.hypot(p[:, 0], p[:, 1])
-    return 1.0 / np.sqrt(1.0 + k * k)
+    """march.wgsl's step_scale: 1 / twist_lipschitz(r), r the distance from the z axis."""
+    return 1.0 / twist_lipschitz(np.hypot(p[:, 0], p[:, 1]))
 
 
-def trace(origins, directions, T: float, *, max_dist: float = MAX_DIST,
-          max_steps: int = REF_MAX_STEPS, safety: float = REF_SAFETY):
+def twist_lipschitz(r, margin=0.0) -> np.ndarray:
+    """The largest singular value of the twist's Jacobian at radius r (+ margin): in a frame
+    turned so that d(angle)/dz * r lies along x it is the shear [[1, k], [0, 1]] on (x, z),
+    k = 0.15 pi r, whose largest singular value is (k + sqrt(k^2 + 4)) / 2 (up to 16% more than
+    sqrt(1 + k^2))."""
+    k = TWIST_FREQ * PI * (np.asarray(r, dtype=np.float64) + margin)
+    return 0.5 * (k + np.sqrt(k * k + 4.0))
+
+
+def trace(origins, directions, T: float, *, max_dist: float = MAX_DIST, precision: float = PRECISION,
+          max_steps: int = REF_MAX_STEPS, safety: float = REF_SAFETY, step=None):
     """Conservative float64 sphere tracing: steps of safety * d / stretch, hit when
     d < max(PRECISION t, 1e-4), as march.wgsl. Returns (t, steps): t is inf for a miss (past
-    max_dist, or out of steps)."""
+    max_dist, or out of steps). `step(p, d)` replaces the step length (to try other bounds)."""
     o = _points(origins)
     d = _points(directions)
     d = d / np.linalg.norm(d, axis=1)[:, None]
@@ -220,10 +233,67 @@ def trace(origins, directions, T: float, *, max_dist: float = MAX_DIST,
         p = o[active] + d[active] * ta[:, None]
         dist = lattice(p, T)
         steps[active] = i + 1
-        hit = dist < hit_eps(ta)
+        hit = dist < hit_eps(ta, precision)
         result[active[hit]] = ta[hit]
-        ta = ta + safety * dist * step_scale(p)
+        ta = ta + (safety * dist * step_scale(p) if step is None else step(p, dist))
         t[active] = ta
         keep = ~hit & (ta <= max_dist)
         active = active[keep]
     return result, steps
+
+
+# --- the overstep measurement (shared by tests/test_numerics.py and benchmarks/overstep.py) ---
+
+def ray_grid(z0: float = 0.0, T: float = 0.0, radii=(2, 3, 4, 5, 6, 7, 8), n_phi: int = 8,
+             zs=(0.3, 1.7), n_dirs: int = 24) -> tuple[np.ndarray, np.ndarray]:
+    """Rays from points off the twist's axis (radius 2..8, where the twist stretches the field by
+    up to 4x) in a Fibonacci spread of directions. Origins inside or within 0.01 of the solid
+    are left out: a hit at t = 0 there says nothing about oversteps."""
+    phi = 2 * PI * np.arange(n_phi) / n_phi
+    r, a, z = np.meshgrid(np.asarray(radii, float), phi, np.asarray(zs, float) + z0, indexing="ij")
+    origins = np.stack([(r * np.cos(a)).ravel(), (r * np.sin(a)).ravel(), z.ravel()], axis=1)
+    k = np.arange(n_dirs) + 0.5
+    cz = 1 - 2 * k / n_dirs
+    ang = PI * (1 + 5 ** 0.5) * k
+    sz = np.sqrt(1 - cz * cz)
+    dirs = np.stack([sz * np.cos(ang), sz * np.sin(ang), cz], axis=1)
+    o = np.repeat(origins, n_dirs, axis=0)
+    d = np.tile(dirs, (len(origins), 1))
+    keep = lattice(o, T) > 0.01
+    return o[keep], d[keep]
+
+
+def tracer_report(t, steps, origins, directions, T: float, ref_t, *, max_steps: int,
+                  precision: float = PRECISION) -> dict:
+    """How a tracer's hits and misses compare with the field and with the reference tracer.
+
+    bad_hits: share of reported hits where |map| at the hit point exceeds 10 hit epsilons (the
+    tracer stepped into the solid, or stopped short of it); false_misses: share of reported misses
+    the reference tracer hits (as a share of the misses, and of all rays); out_of_steps: share of
+    those false misses that ran out of steps rather than past the far distance; t_mismatch: share
+    of rays both hit where the distances differ by more than 1%."""
+    t = np.asarray(t, dtype=np.float64)
+    hit = np.isfinite(t)
+    ref_hit = np.isfinite(ref_t)
+    o = _points(origins)
+    d = _points(directions)
+    d = d / np.linalg.norm(d, axis=1)[:, None]
+    p = o[hit] + d[hit] * t[hit, None]
+    eps = hit_eps(t[hit], precision)
+    bad = np.abs(lattice(p, T)) > 10 * eps
+    false_miss = ~hit & ref_hit
+    both = hit & ref_hit
+    rel = np.abs(t[both] - ref_t[both]) / np.maximum(ref_t[both], 1e-3)
+    n_miss = int((~hit).sum())
+    return {
+        "rays": int(len(t)),
+        "hits": int(hit.sum()),
+        "bad_hits": float(bad.mean()) if hit.any() else 0.0,
+        "false_misses_of_misses": float(false_miss.sum() / n_miss) if n_miss else 0.0,
+        "false_misses_of_rays": float(false_miss.mean()),
+        "out_of_steps": (float(np.mean(np.asarray(steps)[false_miss] >= max_steps))
+                         if false_miss.any() else 0.0),
+        "t_mismatch": float(np.mean(rel > 0.01)) if both.any() else 0.0,
+        "hit_agreement": float(np.mean(hit == ref_hit)),
+        "mean_steps": float(np.mean(steps)),
+    }

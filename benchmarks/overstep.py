@@ -1,0 +1,109 @@
+"""Oversteps under the twist, with and without the safe step: what accuracy costs. Table and JSON.
+
+    python benchmarks/overstep.py                  # lattice scene, medium quality
+    python benchmarks/overstep.py --quality high
+
+On a grid of rays from points off the twist's axis (radius 2..8, tests/lattice_reference.py ray_grid),
+the scene's own tracer (wgpu_lattice.march) is run with marcher.safe_step false (before) and true
+(after), and held against the float64 reference (tests/lattice_reference.py: the seed's map() and a
+conservative tracer, half of the twist-bounded step, 4000 steps):
+
+    bad hits      reported hits where |reference map| at the hit point exceeds 10 hit epsilons
+    false misses  reported misses the reference tracer hits, as a share of the misses and of all
+                  rays; "out of steps" is the share of those that ran out of max_steps
+    t off > 1%    rays both hit where the distances differ by more than 1%
+    steps         mean march steps per ray (what accuracy costs)
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
+import lattice_reference as ref  # noqa: E402
+
+import wgpu_lattice  # noqa: E402
+from wgpu_lattice import gpu  # noqa: E402
+from wgpu_lattice.scene import from_dict  # noqa: E402
+
+# (z0, T): near the origin; far along z; late in time. Phases differ, and with them how fast
+# the twist turns where the rays are.
+PLACES = [(0.0, 0.0), (0.0, 0.7), (1e6, 0.0), (1e7, 0.3), (0.0, 1e6)]
+
+
+def scene(safe: bool, quality: str):
+    return from_dict({"marcher": {"safe_step": safe}, "quality": {"preset": quality}},
+                     "safe" if safe else "unsafe")
+
+
+def measure(quality: str) -> list[dict]:
+    rows = []
+    q = scene(True, quality).quality
+    for z0, T in PLACES:
+        o, d = ref.ray_grid(z0, T)
+        ref_t, _ = ref.trace(o, d, T, max_dist=q["max_dist"], precision=q["precision"])
+        for safe in (False, True):
+            sc = scene(safe, quality)
+            r = wgpu_lattice.march(o, d, T, scene=sc)
+            rep = ref.tracer_report(r.t, r.steps, o, d, T, ref_t, max_steps=sc.quality["max_steps"],
+                                    precision=sc.quality["precision"])
+            rows.append({"z0": z0, "T": T, "safe_step": safe, "quality": quality, **rep})
+            print(f"  measured z0={z0:g} T={T:g} safe_step={safe}", file=sys.stderr)
+    return rows
+
+
+def total(rows: list[dict], safe: bool) -> dict:
+    """Pooled over the places, weighted by rays / hits / misses as each share is defined."""
+    sel = [r for r in rows if r["safe_step"] == safe]
+    rays = sum(r["rays"] for r in sel)
+    hits = sum(r["hits"] for r in sel)
+    misses = rays - hits
+    false_misses = sum(r["false_misses_of_rays"] * r["rays"] for r in sel)
+    return {
+        "rays": rays, "hits": hits,
+        "bad_hits": sum(r["bad_hits"] * r["hits"] for r in sel) / max(hits, 1),
+        "false_misses_of_misses": false_misses / misses if misses else 0.0,
+        "false_misses_of_rays": false_misses / rays,
+        "out_of_steps": (sum(r["out_of_steps"] * r["false_misses_of_rays"] * r["rays"] for r in sel)
+                         / false_misses if false_misses else 0.0),
+        "t_mismatch": sum(r["t_mismatch"] * r["hits"] for r in sel) / max(hits, 1),
+        "mean_steps": sum(r["mean_steps"] * r["rays"] for r in sel) / rays,
+    }
+
+
+def pct(v: float) -> str:
+    return f"{100 * v:.2f}%"
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--quality", choices=("low", "medium", "high"), default="medium")
+    p.add_argument("--out", type=Path, help="JSON file (default benchmarks/results/overstep.json)")
+    args = p.parse_args(argv)
+
+    rows = measure(args.quality)
+    totals = {"before": total(rows, False), "after": total(rows, True)}
+    adapter = gpu.describe()
+    print(f"adapter: {adapter['name']} ({adapter['backend']}, {adapter['type']}); "
+          f"lattice scene, quality {args.quality}; rays from r = 2..8 against the float64 reference")
+    head = (f"{'z0':>8}{'T':>8}  {'safe_step':<10}{'rays':>6}{'bad hits':>10}{'false miss':>12}"
+            f"{'of rays':>9}{'no steps':>10}{'t off>1%':>10}{'steps':>8}")
+    print(head)
+    for r in rows + [{"z0": None, "T": None, "safe_step": k == "after", **v} for k, v in totals.items()]:
+        where = (f"{r['z0']:>8g}{r['T']:>8g}" if r["z0"] is not None else f"{'all':>16}")
+        print(f"{where}  {str(r['safe_step']).lower():<10}{r['rays']:>6}{pct(r['bad_hits']):>10}"
+              f"{pct(r['false_misses_of_misses']):>12}{pct(r['false_misses_of_rays']):>9}"
+              f"{pct(r['out_of_steps']):>10}{pct(r['t_mismatch']):>10}{r['mean_steps']:>8.1f}")
+    out = args.out or Path(__file__).parent / "results" / "overstep.json"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps({"adapter": adapter, "quality": args.quality, "rows": rows,
+                               "totals": totals}, indent=2))
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

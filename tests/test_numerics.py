@@ -1,0 +1,380 @@
+"""Hard cases stay numerically stable: far along z, late in time, awkward rays, bad input.
+
+Everything is held against the float64 reference in tests/lattice_reference.py (the seed's map() and a
+conservative sphere tracer: half of the twist-bounded step, 4000 steps).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from . import lattice_reference as ref  # noqa: E402
+
+import wgpu_lattice  # noqa: E402
+from wgpu_lattice.scene import QUALITY, from_dict  # noqa: E402
+
+MAX_STEPS = QUALITY["medium"]["max_steps"]   # the lattice scene's quality
+EXACT = 1e-4         # sdf agreement; issue 5 asks 1e-3, lavapipe measures 2e-6 even at z = 1e7
+FAR = [(1e6, 0.4), (1e7, 0.4), (-1e7, 2.0), (0.0, 1e6 + 0.3), (1e6 + 0.5, 1e6 + 0.3)]
+FAR_IDS = [f"z{z:g}-T{t:g}" for z, t in FAR]
+
+
+def random_rays(seed: int, n: int, z0: float, T: float, r_max: float = 4.0):
+    """Rays from points within r_max of the axis around z0, in random directions, from outside
+    the solid (at least 0.01 from it)."""
+    rng = np.random.default_rng(seed)
+    r = r_max * np.sqrt(rng.uniform(0, 1, n))
+    a = rng.uniform(0, 2 * np.pi, n)
+    o = np.stack([r * np.cos(a), r * np.sin(a), z0 + rng.uniform(-2, 2, n)], axis=1)
+    d = rng.normal(size=(n, 3))
+    d /= np.linalg.norm(d, axis=1)[:, None]
+    keep = ref.lattice(o, T) > 0.01
+    return o[keep], d[keep]
+
+
+def check_trace_sane(r, origins, directions, T):
+    """No NaN; t is >= 0 for a hit and inf for a miss; steps in 1..MAX_STEPS; no hit is reported
+    in the open (the reference map at every hit point is below 10 hit epsilons). Returns the share
+    of hits on the surface (|map| within 10 epsilons); the rest stepped into the solid, where the
+    seed's field jumps at a slab boundary (see test_safe_step_bounds_the_twist for the other
+    cause)."""
+    t = r.t.astype(np.float64)
+    assert not np.any(np.isnan(t))
+    assert np.array_equal(r.hit, np.isfinite(t))
+    assert np.all(t[r.hit] >= 0.0)
+    assert np.all(np.isinf(t[~r.hit]))
+    assert np.all((r.steps >= 1) & (r.steps <= MAX_STEPS))
+    h = r.hit
+    p = origins[h] + directions[h] * t[h, None]
+    m = ref.lattice(p, T)
+    eps = ref.hit_eps(t[h])
+    assert np.all(m < 10 * eps), f"hits in the open at t = {t[h][m >= 10 * eps]}"
+    return float(np.mean(np.abs(m) <= 10 * eps)) if h.any() else 1.0
+
+
+# --- far along z and late in time ---------------------------------------------------------
+
+@pytest.mark.parametrize("z0, T", FAR, ids=FAR_IDS)
+def test_sdf_far_matches_reference(z0, T):
+    p = np.random.default_rng(7).uniform(-2.0, 2.0, (3000, 3))
+    p[:, 2] += z0
+    got = wgpu_lattice.sdf(p, T).astype(np.float64)
+    want = ref.lattice(p, T)
+    clear = ref.slab_distance(p, T) > 1e-4
+    err = np.abs(got - want)[clear]
+    assert err.max() < EXACT, f"max |gpu - reference| = {err.max():.3g}"
+    lo, hi = ref.lattice_range(p, T)
+    assert np.all(got >= lo - EXACT) and np.all(got <= hi + EXACT)
+
+
+@pytest.mark.parametrize("z0, T", FAR, ids=FAR_IDS)
+def test_march_far_matches_reference_tracer(z0, T):
+    o, d = random_rays(11, 800, z0, T)
+    r = wgpu_lattice.march(o, d, T)
+    check_trace_sane(r, o, d, T)
+    ref_t, _ = ref.trace(o, d, T)
+    ref_hit = np.isfinite(ref_t)
+    # Misses the reference hits are rays that ran out of MAX_STEPS (measured: 0.5-0.8%).
+    assert np.mean(r.hit == ref_hit) > 0.97
+    both = r.hit & ref_hit
+    rel = np.abs(r.t[both] - ref_t[both]) / ref_t[both]
+    assert both.sum() > 0.9 * len(o)
+    assert np.mean(rel <= 0.01) > 0.99          # measured: all but 0-0.4%
+    assert np.median(rel) < 1e-3
+
+
+# --- hard rays ----------------------------------------------------------------------------
+
+AXES = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]], float)
+
+
+@pytest.mark.parametrize("z0", (0.0, 1e6))
+@pytest.mark.parametrize("frame", ("world", "twisted"))
+def test_axis_aligned_rays_from_cell_boundaries(z0, frame):
+    """Directions with components exactly 0, from integer and half-integer points (in world
+    coordinates, and in the twisted coordinates where the cells are)."""
+    T = 0.7
+    vals = np.arange(-1.5, 1.51, 0.5)
+    grid = np.array(list(itertools.product(vals, vals, vals))) + [0.0, 0.0, z0]
+    pts = grid if frame == "world" else ref.untwist(grid, T)
+    o = np.repeat(pts, len(AXES), axis=0)
+    d = np.tile(AXES, (len(pts), 1))
+    r = wgpu_lattice.march(o, d, T)
+    m0 = ref.lattice(o, T)
+    inside, outside = m0 < -1e-4, m0 > 1e-4
+    assert np.all(r.t[inside] == 0.0)
+    on_surface = check_trace_sane(
+        wgpu_lattice.MarchResult(t=r.t[outside], steps=r.steps[outside], hit=r.hit[outside]),
+        o[outside], d[outside], T)
+    assert on_surface > 0.99
+    assert r.hit.mean() > 0.3
+    ref_t, _ = ref.trace(o, d, T)
+    assert np.mean(r.hit == np.isfinite(ref_t)) > 0.97
+
+
+def grazing_rays(seed: int, z0: float, T: float, deltas):
+    """Rays skimming the outer face of an outer-frame edge at height delta, along the edge.
+
+    In twisted coordinates of a cell the edge along x' at (y', z') = (size, size) has its outer
+    face at y' = size; the origin sits at y' = size + delta, z' mid-thickness, and the ray runs
+    along +-x'. A ray with no z component keeps its twist angle, so it stays parallel to the face.
+    """
+    rng = np.random.default_rng(seed)
+    n = 4 * len(deltas) * 25
+    e = ref.OUTER_THICKNESS
+    cells = rng.integers(-3, 3, (n, 3)).astype(float)
+    cells[:, 2] += math.floor(z0)
+    delta = np.repeat(np.asarray(deltas, float), n // len(deltas))
+    x0 = rng.uniform(-0.3, 0.3, n)
+
+    def at(size):
+        return ref.untwist(cells + np.stack([0.5 + x0, 0.5 + size + delta, 0.5 + size - e], 1), T)
+
+    size = ref.frame_size(at(np.full(n, 0.365)), T)
+    o = at(size)
+    keep = ref.frame_size(o, T) == size        # the origin's own slab has that size
+    a = ref.twist_angle(o[:, 2], T)
+    sign = rng.choice([-1.0, 1.0], n)
+    d = np.stack([sign * np.cos(a), sign * np.sin(a), np.zeros(n)], axis=1)
+    return o[keep], d[keep], delta[keep]
+
+
+@pytest.mark.parametrize("z0, T", [(0.0, 0.7), (1e7, 0.2), (0.0, 1e6)])
+def test_grazing_rays_along_frame_faces(z0, T):
+    o, d, delta = grazing_rays(3, z0, T, (5e-5, 2e-4, 2e-3, 1e-2))
+    assert np.allclose(ref.outer(o, T), delta, atol=1e-9)
+    r = wgpu_lattice.march(o, d, T)
+    check_trace_sane(r, o, d, T)
+    # within the hit epsilon of the face: a hit at once
+    assert np.all(r.t[delta < 1e-4] == 0.0)
+    # Farther out, no ray stops on the face it skims: at every hit the field is below half the
+    # height it skims at. (Where a slab boundary crosses the edge the frame can grow by up to 0.03,
+    # and the ray runs into the bigger frame: those hits are fine, and inside.)
+    high = (delta >= 2e-3) & r.hit
+    assert high.sum() >= 5
+    t = r.t[high].astype(np.float64)
+    m = ref.lattice(o[high] + d[high] * t[:, None], T)
+    stopped = m >= 0.5 * delta[high]
+    assert not stopped.any(), f"stopped on the skimmed face at t = {t[stopped]}"
+
+
+@pytest.mark.parametrize("z0, T", [(0.0, 0.3), (1e6, 5.0), (-1e7, 1e6)])
+def test_origins_inside_the_solid_hit_at_zero(z0, T):
+    """Origins in the core of an outer-frame edge along z': at twisted local (+-0.337, +-0.337,
+    |z'| < 0.3) from the cell centre the edge is solid at every size the hash allows (0.35..0.38,
+    0.028 thick)."""
+    rng = np.random.default_rng(4)
+    n = 300
+    cells = rng.integers(-3, 3, (n, 3)).astype(float)
+    cells[:, 2] += math.floor(z0)
+    corner = rng.choice([-1.0, 1.0], (n, 2)) * 0.337
+    q = cells + np.stack([0.5 + corner[:, 0], 0.5 + corner[:, 1], rng.uniform(0.2, 0.8, n)], 1)
+    o = ref.untwist(q, T)
+    assert np.all(ref.lattice_range(o, T)[1] < -0.005)
+    d = rng.normal(size=(n, 3))
+    r = wgpu_lattice.march(o, d, T)
+    assert np.all(r.hit) and np.all(r.t == 0.0) and np.all(r.steps == 1)
+    assert np.all(wgpu_lattice.sdf(o, T) < 0)
+
+
+# --- bad input ----------------------------------------------------------------------------
+
+ORIGIN = np.array([[0.1, 0.2, 0.3]])
+
+
+def test_zero_length_direction_is_an_error():
+    with pytest.raises(ValueError, match="1 zero-length row"):
+        wgpu_lattice.march(np.repeat(ORIGIN, 2, axis=0), [[0.0, 1.0, 0.0], [-0.0, 0.0, 0.0]])
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_non_finite_input_is_an_error(bad):
+    with pytest.raises(ValueError, match="directions holds NaN or infinite"):
+        wgpu_lattice.march(ORIGIN, [[1.0, bad, 0.0]])
+    with pytest.raises(ValueError, match="origins holds NaN or infinite"):
+        wgpu_lattice.march([[0.0, 0.0, bad]], [[1.0, 0.0, 0.0]])
+    with pytest.raises(ValueError, match="points holds NaN or infinite"):
+        wgpu_lattice.sdf([[0.0, 0.0, 0.0], [bad, 0.0, 0.0]])
+
+
+# --- oversteps under the twist ------------------------------------------------------------
+
+@pytest.mark.parametrize("z0, T", [(0.0, 0.0), (1e7, 0.3)])
+def test_safe_step_does_not_overstep(z0, T):
+    """Off the axis (r = 2..8) the twist stretches the field up to 4x. With safe_step (the
+    default) hits stay on the surface; without it a fifth of them land inside the solid.
+
+    Measured on lavapipe: safe 0.1-0.4% bad hits (all near a slab boundary, where the seed's field
+    jumps: the reference tracer lands there too), unsafe 20%. The safe tracer's cost is steps:
+    0.5-1.5% of rays run out of the 200 and report a miss the reference hits; none of its misses
+    skipped a surface."""
+    o, d = ref.ray_grid(z0, T)
+    ref_t, _ = ref.trace(o, d, T)
+    safe = wgpu_lattice.march(o, d, T)
+    unsafe = wgpu_lattice.march(o, d, T, scene=from_dict({"marcher": {"safe_step": False}}, "unsafe"))
+    rs = ref.tracer_report(safe.t, safe.steps, o, d, T, ref_t, max_steps=MAX_STEPS)
+    ru = ref.tracer_report(unsafe.t, unsafe.steps, o, d, T, ref_t, max_steps=MAX_STEPS)
+    assert rs["bad_hits"] < 0.01
+    assert ru["bad_hits"] > 0.05 and ru["bad_hits"] > 5 * rs["bad_hits"]
+    assert rs["t_mismatch"] < 0.01 and ru["t_mismatch"] > 10 * max(rs["t_mismatch"], 1e-3)
+    assert rs["false_misses_of_rays"] < 0.03
+    assert rs["out_of_steps"] == 1.0 or rs["false_misses_of_rays"] == 0.0
+    assert rs["mean_steps"] > ru["mean_steps"]
+
+
+def test_twist_lipschitz_constant():
+    """The twist's largest stretch at radius r is (k + sqrt(k^2 + 4)) / 2, k = 0.15 pi r (a shear
+    [[1, k], [0, 1]] on the tangent and z), a little more than sqrt(1 + k^2):
+    up to 16% more, at k near 0.7 (r near 1.5)."""
+    rng = np.random.default_rng(9)
+    p = rng.uniform(-4, 4, (2000, 3))
+    p[:, 2] = rng.choice([0.0, 2 * np.pi / 0.15], 2000) + rng.uniform(-0.5, 0.5, 2000)  # cos(0.15 z) near 1
+    h = 1e-6
+    jac = np.stack([(ref.twist(p + h * e, 0.3) - ref.twist(p - h * e, 0.3)) / (2 * h) for e in np.eye(3)],
+                   axis=2)
+    sigma = np.linalg.norm(jac, ord=2, axis=(1, 2))
+    r = np.hypot(p[:, 0], p[:, 1])
+    bound = ref.twist_lipschitz(r)
+    assert np.all(sigma <= bound * (1 + 1e-6))
+    assert np.max(sigma / bound) > 0.99            # and it is reached
+    k = ref.TWIST_FREQ * np.pi * r
+    assert np.max(sigma / np.sqrt(1 + k * k)) > 1.15
+
+
+def test_safe_step_bounds_the_twist():
+    """Away from slab boundaries the field is continuous, so a tracer whose steps are bounded by
+    the twist's stretch never lands inside the solid there. Bad hits whose last 0.2 of ray stays
+    in one slab are the step bound's fault alone (a float64 tracer with the shear bound has none
+    in 1e5 such rays; with sqrt(1 + k^2) it has 30, as the shader does)."""
+    clean_bad = hits = 0
+    for seed, (z0, T) in enumerate([(0.0, 0.4), (0.0, 3.0), (5.0, 7.0), (1e6, 2.0)]):
+        o, d = random_rays(seed, 20000, z0, T, r_max=3.0)
+        r = wgpu_lattice.march(o, d, T)
+        h = r.hit
+        t = r.t[h].astype(np.float64)
+        o, d = o[h], d[h]
+        m = ref.lattice(o + d * t[:, None], T)
+        bad = np.abs(m) > 10 * ref.hit_eps(t)
+        slabs = np.stack([np.floor(ref.slab_sum(o + d * np.maximum(t - u, 0)[:, None], T))
+                          for u in np.linspace(0, 0.2, 21)])
+        one_slab = np.all(slabs == slabs[0], axis=0)
+        clean_bad += int(np.sum(bad & one_slab))
+        hits += int(h.sum())
+    assert hits > 70000
+    assert clean_bad == 0, f"{clean_bad} of {hits} hits stepped into the solid away from any slab boundary"
+
+
+# --- rendered frames far away and late ----------------------------------------------------
+
+SIZE = (96, 54)
+PLAIN = {"effects": {"bloom": False, "vignette": False}}   # march pass writes the 8-bit image
+
+
+def renderer(**camera):
+    return wgpu_lattice.Renderer(from_dict({**PLAIN, "camera": camera}, "numerics"), SIZE)
+
+
+def luminance(img):
+    return float((img[..., :3].astype(np.float64) @ [0.2126, 0.7152, 0.0722]).mean())
+
+
+def frame(r, time):
+    r.render(time)
+    img, st = r.read(), r.steps()
+    # NaN in the shading reaches the 8-bit image as black (checked on lavapipe: srgb_encode of NaN
+    # stores 0); the scene has no black pixel anywhere (background and fog are (0.015, 0.02, 0.035)).
+    assert not np.any(img[..., :3].max(axis=-1) == 0), "black pixels: NaN in the shading"
+    assert 1.0 <= st.mean <= MAX_STEPS and st.max <= MAX_STEPS
+    return img, st
+
+
+def wrap(x):
+    return (np.asarray(x) + np.pi) % (2 * np.pi) - np.pi
+
+
+def same_phase_z(base: float) -> float:
+    """An integer z near base where the scene's z phases are those of z = 0: the twist
+    0.15 z = 0 mod 2 pi and the colour drift 0.045 z = 0 mod 2 pi (found to about 1e-5 rad).
+    Only the hashed frame sizes differ there, so the statistics should agree closely."""
+    n = np.arange(int(base), int(base) + 200_000, dtype=np.float64)
+    return float(n[np.argmin(np.abs(wrap(0.15 * n)) + np.abs(wrap(0.045 * n)))])
+
+
+# 40 pi m seconds turn every time phase (0.25 T, 3 T, 0.1 T) by whole turns; m = 9120 also flies the
+# camera (speed 1) 1146053.00003 units: a whole number of cells, and 0.15 z and 0.045 z by whole
+# turns to 5e-6 rad, so a frame at T + LATE is the frame at T in new (hashed) cells.
+LATE = 40 * math.pi * 9120
+TIMES = (0.0, 1.0, 2.5, 4.0)
+
+
+@pytest.fixture(scope="module")
+def near():
+    r = renderer(z=0.0)
+    return r, [frame(r, t) for t in TIMES]
+
+
+@pytest.mark.parametrize("base", (1e6, 1e7))
+def test_frames_far_along_z_match_near_ones(near, base):
+    """Same phases, other cells: mean steps and luminance within 10% (measured within 3%), and the
+    same view but for the hashed frame sizes: mean absolute pixel difference below 8 (measured
+    1.3-4; moving the camera by 1/16 of a cell gives 25)."""
+    r_near, near_frames = near
+    far = renderer(z=same_phase_z(base))
+    for t, (img_n, st_n) in zip(TIMES, near_frames):
+        img_f, st_f = frame(far, t)
+        assert st_f.mean == pytest.approx(st_n.mean, rel=0.10)
+        assert luminance(img_f) == pytest.approx(luminance(img_n), rel=0.10)
+        assert np.abs(img_f.astype(int) - img_n).mean() < 8.0
+
+
+def test_frames_late_in_time_match_early_ones(near):
+    """After 1.1e6 s of flight (camera at z = 1.1e6, T = 1.1e6): within 10% (measured 1%), and
+    the same view in other cells (pixel difference measured 1.4-2.5)."""
+    assert abs(wrap(0.15 * LATE)) < 1e-4 and abs(LATE - round(LATE)) < 1e-4
+    r_near, near_frames = near
+    for t, (img_n, st_n) in zip(TIMES, near_frames):
+        img_f, st_f = frame(r_near, LATE + t)
+        assert st_f.mean == pytest.approx(st_n.mean, rel=0.10)
+        assert luminance(img_f) == pytest.approx(luminance(img_n), rel=0.10)
+        assert np.abs(img_f.astype(int) - img_n).mean() < 8.0
+
+
+def test_late_time_alone_changes_nothing():
+    """Camera held at z = 2 while T = 1e6: the time phases are reduced in float64, so the frame
+    is the early frame (a float32 T would quantise the twist, pulse and drift to 0.06 s steps)."""
+    late = 40 * math.pi * 7958
+    early, held = renderer(z=0.0), renderer(z=-late)
+    for t in (2.0, 2.3):
+        img_e, st_e = frame(early, t)
+        img_l, st_l = frame(held, late + t)
+        assert np.abs(img_e.astype(int) - img_l).mean() < 0.5
+        assert st_l.mean == pytest.approx(st_e.mean, rel=0.01)
+
+
+def test_frames_advance_as_much_late_as_early(near):
+    """Two frames 1/60 s apart differ as much at T = 1.1e6 as at T = 10 (within 2x)."""
+    r = near[0]
+
+    def change(t):
+        a, _ = frame(r, t)
+        b, _ = frame(r, t + 1 / 60)
+        return np.abs(a.astype(int) - b).mean()
+
+    early, late = change(10.0), change(LATE + 10.0)
+    assert early > 0.2
+    assert 0.5 < late / early < 2.0
+
+
+def test_huge_and_tiny_directions_normalise():
+    """A direction is only a direction: (1e200, 0, 0) and (1e-300, 0, 0) trace as (1, 0, 0)."""
+    o = np.array([[0.3, 0.2, 0.1]] * 3)
+    d = np.array([[1e200, 0.0, 0.0], [1e-300, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    r = wgpu_lattice.march(o, d)
+    assert r.hit.all()
+    assert r.t[0] == r.t[2] and r.t[1] == r.t[2]

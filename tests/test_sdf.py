@@ -1,0 +1,134 @@
+"""The shader's map() against the float64 reference of the seed's map() in tests/lattice_reference.py.
+
+The inner frame does not use the hash, so it must match exactly (to float32 rounding). The outer
+frame's size comes from the PCG hash of the point's diagonal slab floor(+-(x' + y' + z)); away
+from a slab boundary the shader must match the reference exactly too, and within float32 rounding
+of a boundary it may take either neighbouring slab, so there it must lie within the range the hash
+allows (frame sizes 0.35 to 0.38) and equal the value of one of the neighbouring slabs.
+
+Not tested: "the same value for z shifted far where the geometry repeats". Nothing repeats
+exactly: the twist's phase 0.15 z never returns to the same value at an integer shift, and an
+integer shift of z moves every slab id, so the hash differs anyway.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from . import lattice_reference as ref  # noqa: E402
+
+import wgpu_lattice  # noqa: E402
+
+EXACT = 2e-5        # measured: 2.5e-6 on lavapipe (float32 rounding of the twist and the folds)
+SLAB_MARGIN = 1e-4  # points closer than this (in x' + y' + z) to a slab boundary may take either slab
+TIMES = (0.0, 1.3, 7.7, 123.4)
+
+
+def random_points(seed: int, n: int = 4000, z0: float = 0.0) -> np.ndarray:
+    """Points in the few cells around (0, 0, z0)."""
+    p = np.random.default_rng(seed).uniform(-2.0, 2.0, (n, 3))
+    p[:, 2] += z0
+    return p
+
+
+@pytest.mark.parametrize("T", TIMES)
+def test_matches_reference_away_from_slab_boundaries(T):
+    p = random_points(int(T * 10) + 1)
+    got = wgpu_lattice.sdf(p, T).astype(np.float64)
+    want = ref.lattice(p, T)
+    clear = ref.slab_distance(p, T) > SLAB_MARGIN
+    assert clear.mean() > 0.99
+    err = np.abs(got - want)[clear]
+    assert err.max() < EXACT, f"max |gpu - reference| = {err.max():.3g}"
+    # The points are spread over surface, inside and outside: not a test of one flat region.
+    assert (want < 0).mean() > 0.01 and (want > 0.05).mean() > 0.2
+
+
+@pytest.mark.parametrize("T", TIMES)
+def test_within_the_range_the_hash_allows_everywhere(T):
+    p = random_points(int(T * 10) + 2)
+    got = wgpu_lattice.sdf(p, T).astype(np.float64)
+    lo, hi = ref.lattice_range(p, T)
+    assert np.all(got >= lo - EXACT) and np.all(got <= hi + EXACT)
+    # the range is a real constraint: on the outer frame it is a few thousandths wide
+    assert np.median(hi - lo) < 0.01
+
+
+@pytest.mark.parametrize("T", (0.0, 7.7))
+def test_inner_frame_exact_where_it_is_nearer(T):
+    p = random_points(int(T * 10) + 3)
+    got = wgpu_lattice.sdf(p, T).astype(np.float64)
+    lo, _ = ref.outer_range(p, T)
+    d2 = ref.inner(p, T)
+    nearer = d2 < lo          # the inner frame wins at every frame size the hash allows
+    assert nearer.mean() > 0.2
+    err = np.abs(got[nearer] - d2[nearer])
+    assert err.max() < EXACT, f"inner frame: max |gpu - reference| = {err.max():.3g}"
+
+
+def boundary_points(seed: int, T: float, n: int = 2000) -> tuple[np.ndarray, np.ndarray]:
+    """World points at and just beside slab boundaries x' + y' + z = integer, built in twisted
+    coordinates (moving x' leaves z, so the twist angle, unchanged) and turned back."""
+    rng = np.random.default_rng(seed)
+    q = rng.uniform(-2.0, 2.0, (n, 3))
+    s = q.sum(axis=1)
+    offset = rng.choice([-1e-6, -1e-7, 0.0, 1e-7, 1e-6], n)
+    q[:, 0] += np.round(s) - s + offset
+    return ref.untwist(q, T), np.round(s)
+
+
+@pytest.mark.parametrize("T", (0.0, 7.7))
+def test_at_slab_boundaries_one_neighbouring_slab(T):
+    p, n = boundary_points(5, T)
+    got = wgpu_lattice.sdf(p, T).astype(np.float64)
+    lo, hi = ref.lattice_range(p, T)
+    assert np.all(got >= lo - EXACT) and np.all(got <= hi + EXACT)
+    # Whichever way float32 rounds x' + y' + z, the shader floors it once for both ids, so its value
+    # is one of: below n (ids n-1, -n), exactly n (n, -n), above n (n, -n-1).
+    d2 = ref.inner(p, T)
+    candidates = np.stack([np.minimum(ref.outer(p, T, ref.frame_size_of(a, b, T)), d2)
+                           for a, b in ((n - 1, -n), (n, -n), (n, -n - 1))])
+    err = np.min(np.abs(candidates - got[None, :]), axis=0)
+    assert err.max() < EXACT, f"max distance to a neighbouring slab's value = {err.max():.3g}"
+    # and the neighbours differ in a good share of these points, so this says something
+    assert (np.ptp(candidates, axis=0) > 10 * EXACT).mean() > 0.2
+
+
+def test_pcg_uint32_matches_integer_arithmetic():
+    ids = np.array([0, 1, 2, 3, 7, 255, 256, 65535, 65536, 2**31 - 1, 2**31, 2**32 - 2, 2**32 - 1,
+                    *np.random.default_rng(0).integers(0, 2**32, 200)], dtype=np.uint64)
+    want = [ref.pcg_int(int(v)) for v in ids]
+    assert ref.pcg(ids.astype(np.uint32)).tolist() == want
+    # ids are taken mod 2^32: -1 is 2^32 - 1
+    assert ref.hash01(np.array([-1.0, -2.0**31])).tolist() == ref.hash01(
+        np.array([2.0**32 - 1, 2.0**31])).tolist()
+    h = ref.hash01(np.arange(-5000, 5000))
+    assert h.min() >= 0.0 and h.max() < 1.0 and abs(h.mean() - 0.5) < 0.02
+
+
+@pytest.mark.parametrize("z0", (0.0, -37.0, 1e6, 2.0**31, -1e7))
+def test_hash_matches_the_gpu_through_the_frame_size(z0):
+    """The frame size the GPU implies, cell by cell, is the reference's hashed size.
+
+    At twisted local position (0, y, y) in a cell (y > size), the nearest solid is the outer
+    frame's edge along x, and its distance is exactly sqrt(2) (y - size): so the GPU's value gives
+    its size back, and with it the hash of the cell's two slab ids (including ids that wrap
+    mod 2^32 far from the origin)."""
+    T = 0.9
+    rng = np.random.default_rng(int(abs(z0)) % 1000)
+    cells = rng.integers(-6, 6, (300, 3)).astype(np.float64)
+    cells[:, 2] += np.floor(z0)
+    y = 0.395
+    q = cells + np.array([0.5, 0.5 + y, 0.5 + y])   # x' + y' + z is 2.29 above an integer: no boundary
+    p = ref.untwist(q, T)
+    size = ref.frame_size(p, T)
+    assert np.all(ref.inner(p, T) > ref.outer(p, T) + 0.005), "the outer frame must be the nearer"
+    got = wgpu_lattice.sdf(p, T).astype(np.float64)
+    implied = y - got / np.sqrt(2.0)
+    assert np.max(np.abs(implied - size)) < 2e-5
+    # the sizes do vary from cell to cell, so a wrong hash could not pass
+    assert np.ptp(size) > 0.01
