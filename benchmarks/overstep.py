@@ -81,7 +81,7 @@ def pct(v: float) -> str:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--quality", choices=("low", "medium", "high"), default="medium")
-    p.add_argument("--out", type=Path, help="JSON file (default benchmarks/results/overstep.json)")
+    p.add_argument("--out", type=Path, help="JSON file (default benchmarks/results/overstep-QUALITY.json)")
     args = p.parse_args(argv)
 
     rows = measure(args.quality)
@@ -97,7 +97,7 @@ def main(argv=None) -> int:
         print(f"{where}  {str(r['safe_step']).lower():<10}{r['rays']:>6}{pct(r['bad_hits']):>10}"
               f"{pct(r['false_misses_of_misses']):>12}{pct(r['false_misses_of_rays']):>9}"
               f"{pct(r['out_of_steps']):>10}{pct(r['t_mismatch']):>10}{r['mean_steps']:>8.1f}")
-    out = args.out or Path(__file__).parent / "results" / "overstep.json"
+    out = args.out or Path(__file__).parent / "results" / f"overstep-{args.quality}.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps({"adapter": adapter, "quality": args.quality, "rows": rows,
                                "totals": totals}, indent=2))

@@ -2,6 +2,7 @@
 
     python benchmarks/passes.py                          # issue figures: lattice at 640x360, 1280x720
     python benchmarks/passes.py --effects                # what each effect costs, plus marcher cost
+    python benchmarks/passes.py --qualities              # what accuracy costs: low, medium, high
     python benchmarks/passes.py --scene lattice-ggx --size 640x360 --frames 20
 
 Uses the profiler (wgpu_lattice.profile): timestamp queries where the adapter has them, and each
@@ -19,17 +20,18 @@ from pathlib import Path
 from wgpu_lattice import gpu
 from wgpu_lattice.cli import parse_size
 from wgpu_lattice.profile import run_profile
+from wgpu_lattice.scene import QUALITY, load
 
 EFFECT_SCENES = ["lattice-lambert", "lattice-ggx", "lattice-ggx-sss", "lattice"]
 COST_SCENES = ["raymarch-cost", "sphere-trace-cost"]
 
 
-def measure(scene: str, size, frames: int, warmup: int) -> dict:
-    prof = run_profile(scene, size, frames=frames, warmup=warmup, progress=False,
-                       isolated_frames=frames)
+def measure(scene: str, size, frames: int, warmup: int, quality: str | None = None) -> dict:
+    s = load(scene) if quality is None else load(scene).with_quality(quality)
+    prof = run_profile(s, size, frames=frames, warmup=warmup, progress=False, isolated_frames=frames)
     data = prof.to_json()
     return {
-        "scene": scene, "size": list(size),
+        "scene": scene, "size": list(size), "quality": data["quality"],
         "march_wall_ms": data["isolated_wall_ms"]["march"]["median_ms"],
         "post_wall_ms": data["isolated_wall_ms"].get("post", {}).get("median_ms"),
         "march_gpu_ms": data["passes"].get("march", {}).get("median_ms"),
@@ -49,13 +51,17 @@ def main(argv=None) -> int:
     p.add_argument("--scene", action="append", help="scene(s) to measure")
     p.add_argument("--size", action="append", type=parse_size, help="WxH size(s)")
     p.add_argument("--effects", action="store_true", help="the effect scenes and the cost scenes at 640x360")
+    p.add_argument("--qualities", action="store_true", help="the lattice at each quality preset, 640x360")
     p.add_argument("--frames", type=int, default=10)
     p.add_argument("--warmup", type=int, default=2)
     p.add_argument("--out", type=Path, help="JSON file (default benchmarks/results/<name>.json)")
     args = p.parse_args(argv)
 
+    qualities = [None]
     if args.effects:
         scenes, sizes, name = EFFECT_SCENES + COST_SCENES, [(640, 360)], "effects"
+    elif args.qualities:
+        scenes, sizes, name, qualities = args.scene or ["lattice"], [(640, 360)], "qualities", list(QUALITY)
     else:
         scenes = args.scene or ["lattice"]
         sizes = args.size or [(640, 360), (1280, 720)]
@@ -63,16 +69,16 @@ def main(argv=None) -> int:
     rows = []
     for scene in scenes:
         for size in sizes:
-            rows.append(measure(scene, size, args.frames, args.warmup))
-            r = rows[-1]
-            print(f"  measured {scene} {size[0]}x{size[1]}", file=sys.stderr)
+            for quality in qualities:
+                rows.append(measure(scene, size, args.frames, args.warmup, quality))
+                print(f"  measured {scene} {size[0]}x{size[1]} {rows[-1]['quality']}", file=sys.stderr)
     adapter = gpu.describe()
     print(f"adapter: {adapter['name']} ({adapter['backend']}, {adapter['type']}); "
           f"{args.frames} frames after {args.warmup} warm-up; medians in ms")
-    print(f"{'scene':<18}{'size':>10}{'march wall':>12}{'post wall':>11}{'march GPU':>11}"
+    print(f"{'scene':<18}{'quality':<8}{'size':>10}{'march wall':>12}{'post wall':>11}{'march GPU':>11}"
           f"{'post GPU':>10}{'frame':>9}{'steps/px':>10}")
     for r in rows:
-        print(f"{r['scene']:<18}{r['size'][0]:>5}x{r['size'][1]:<4}{fmt(r['march_wall_ms']):>12}"
+        print(f"{r['scene']:<18}{r['quality']:<8}{r['size'][0]:>5}x{r['size'][1]:<4}{fmt(r['march_wall_ms']):>12}"
               f"{fmt(r['post_wall_ms']):>11}{fmt(r['march_gpu_ms']):>11}{fmt(r['post_gpu_ms']):>10}"
               f"{fmt(r['frame_wall_ms']):>9}{r['mean_steps']:>10.1f}")
     if not all(r["timestamps_trustworthy"] for r in rows):
