@@ -1,0 +1,61 @@
+"""Export throughput: the exporter (next frame in flight while one is read back, encoding on a
+thread) against a plain loop that renders, reads and encodes one frame at a time. A table and JSON.
+
+    python benchmarks/export_overlap.py [--size 640x360] [--frames 30]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import imageio.v2 as imageio_v2
+
+from wgpu_lattice import Renderer, gpu
+from wgpu_lattice.cli import parse_size
+from wgpu_lattice.export import export
+
+
+def plain_loop(renderer: Renderer, out: Path, frames: int, fps: float) -> None:
+    writer = imageio_v2.get_writer(str(out), format="FFMPEG", fps=fps, codec="libx264",
+                                   pixelformat="yuv420p", macro_block_size=2, ffmpeg_log_level="error")
+    for k in range(frames):
+        renderer.render(k / fps)
+        writer.append_data(renderer.read()[:, :, :3])
+    writer.close()
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--size", type=parse_size, default=(640, 360))
+    p.add_argument("--frames", type=int, default=30)
+    args = p.parse_args(argv)
+    renderer = Renderer("lattice", args.size)
+    renderer.render(0.0)
+    renderer.read()                                   # compile and warm up
+    results = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, fn in (("plain loop", lambda out: plain_loop(renderer, out, args.frames, 30.0)),
+                         ("exporter", lambda out: export(renderer, out, frames=args.frames, fps=30.0,
+                                                         progress=False))):
+            t0 = time.perf_counter()
+            fn(Path(tmp) / f"{name.replace(' ', '_')}.mp4")
+            results[name] = args.frames / (time.perf_counter() - t0)
+    a = gpu.describe()
+    print(f"adapter: {a['name']} ({a['backend']}, {a['type']}); lattice {args.size[0]}x{args.size[1]}, "
+          f"{args.frames} frames to MP4")
+    for name, fps in results.items():
+        print(f"{name:<12}{fps:8.2f} frames/s")
+    out = Path(__file__).parent / "results" / "export_overlap.json"
+    out.write_text(json.dumps({"adapter": a, "size": list(args.size), "frames": args.frames,
+                               "frames_per_s": results}, indent=2))
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
