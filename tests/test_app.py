@@ -37,3 +37,11 @@ def test_window_runs_and_shows_pass_times(display):
     assert title.startswith("wgpu-lattice: lattice 96x54")
     assert re.search(r"march \d+\.\d\d ms \| post \d+\.\d\d ms \| blit \d+\.\d\d ms \| frame [\d.]+ ms \(\d+ fps\)",
                      title), title
+
+
+def test_run_without_a_display_is_a_clear_error():
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY",
+                                                          "RENDERCANVAS_FORCE_OFFSCREEN")}
+    proc = subprocess.run([sys.executable, "-m", "wgpu_lattice", "run", "--frames", "1"],
+                          capture_output=True, text=True, env=env, timeout=120)
+    assert proc.returncode == 2 and "no display" in proc.stderr and "Traceback" not in proc.stderr

@@ -43,8 +43,14 @@ def test_errors_are_one_line_and_exit_2(tmp_path):
     cases = [
         (["render", "--scene", "latice", "-o", str(tmp_path / "x.png")], "did you mean 'lattice'"),
         (["render", "-o", str(tmp_path / "x.bmp")], "must end in"),
-        (["render", "--fps", "0", "-o", str(tmp_path / "x.png")], "--fps must be positive"),
+        (["render", "--fps", "0", "-o", str(tmp_path / "x.png")], "--fps must be between"),
         (["render", "--size", "wide", "-o", str(tmp_path / "x.png")], "640x360"),
+        (["render", "--time", "inf", "-o", str(tmp_path / "x.png")], "--time must be a finite"),
+        (["render", "--time", "nan", "-o", str(tmp_path / "x.png")], "--time must be a finite"),
+        (["render", "--scene", str(tmp_path), "-o", str(tmp_path / "x.png")], "is a folder"),
+        (["render", "--size", "100000x100000", "-o", str(tmp_path / "x.png")], "outside 1.."),
+        (["profile", "--frames", "0"], "--frames must be at least 1"),
+        (["profile", "--json", str(tmp_path / "no" / "p.json")], "does not exist"),
     ]
     for args, message in cases:
         proc = run(*args)

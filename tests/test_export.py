@@ -60,12 +60,30 @@ def test_gif(renderer, tmp_path):
     assert frames.shape[0] == 4 and frames.shape[1:3] == (SIZE[1], SIZE[0])
 
 
-@pytest.mark.parametrize("name, frames, message", [
-    ("out.jpg", 1, "must end in"),
-    ("out.png", 3, "numbered name"),
-    ("out.mp4", 0, "at least 1"),
-    ("missing/out.png", 1, "does not exist"),
+@pytest.mark.parametrize("name, frames, fps, message", [
+    ("out.jpg", 1, 30, "must end in"),
+    ("out.png", 3, 30, "numbered name"),
+    ("out.mp4", 0, 30, "at least 1"),
+    ("missing/out.png", 1, 30, "does not exist"),
+    ("out.gif", 2, 0.0001, "--fps must be between"),
+    ("out.mp4", 2, float("nan"), "--fps must be between"),
 ])
-def test_bad_outputs_are_clear_errors(renderer, tmp_path, name, frames, message):
+def test_bad_outputs_are_clear_errors(renderer, tmp_path, name, frames, fps, message):
     with pytest.raises(ExportError, match=message):
-        export(renderer, tmp_path / name, frames=frames, progress=False)
+        export(renderer, tmp_path / name, frames=frames, fps=fps, progress=False)
+
+
+def test_odd_sizes_are_refused_for_mp4(tmp_path):
+    with pytest.raises(ExportError, match="even width and height"):
+        export(Renderer("lattice", (33, 19)), tmp_path / "odd.mp4", frames=2, progress=False)
+
+
+def test_a_failed_encode_is_an_error_not_a_success(renderer, tmp_path):
+    """ffmpeg cannot create a file under /proc: that must not be reported as written."""
+    with pytest.raises(ExportError):
+        export(renderer, "/proc/wgpu-lattice-test.mp4", frames=2, progress=False)
+
+
+def test_pattern_with_one_frame_is_numbered(renderer, tmp_path):
+    files = export(renderer, tmp_path / "f_%04d.png", frames=1, progress=False)
+    assert [f.name for f in files] == ["f_0000.png"]

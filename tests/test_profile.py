@@ -25,10 +25,12 @@ def test_json_schema(profile_files):
     assert data["scene"] == "lattice" and data["size"] == list(SIZE) and data["frames"] == 6
     assert isinstance(data["quality"], str) and data["adapter"]["name"]
     assert set(data["frame_wall_ms"]) == SUMMARY_KEYS
+    assert set(data["passes"]) == {"march", "post"}
+    for s in data["passes"].values():
+        assert set(s) == SUMMARY_KEYS
     if gpu.has_feature("timestamp-query"):
-        assert set(data["passes"]) == {"march", "post"}
-        for s in data["passes"].values():
-            assert set(s) == SUMMARY_KEYS
+        assert data["timing"] in ("timestamp-query", "isolated-wall-clock")
+        assert set(data["timestamp_passes"]) == {"march", "post"}
     assert data["mean_steps"] > 1
 
 
@@ -37,9 +39,9 @@ def test_timings_positive_and_within_wall_time(profile_files):
     wall = data["frame_wall_ms"]
     assert 0 < wall["min_ms"] <= wall["median_ms"] <= wall["p95_ms"] <= wall["max_ms"]
     for s in data["passes"].values():
-        assert 0 <= s["min_ms"] <= s["median_ms"] <= s["max_ms"]
-    # the passes of a frame cannot add up to more than its wall time
-    assert sum(s["median_ms"] for s in data["passes"].values()) <= wall["max_ms"]
+        assert 0 < s["min_ms"] <= s["median_ms"] <= s["p95_ms"] <= s["max_ms"]
+    # the timed passes of a frame cannot add up to more than its wall time
+    assert sum(s["median_ms"] for s in data["timestamp_passes"].values()) <= wall["max_ms"]
     for s in data["isolated_wall_ms"].values():
         assert 0 < s["min_ms"] and s["median_ms"] <= wall["max_ms"] * 1.5
 
@@ -56,7 +58,7 @@ def test_trace_parses_and_has_both_tracks(profile_files):
     events = trace["traceEvents"]
     names = {(e["pid"], e["name"]) for e in events if e["ph"] == "X"}
     assert (2, "encode+submit") in names and (2, "wait") in names
-    if data["passes"]:
+    if data["timestamp_passes"]:
         assert (1, "march") in names and (1, "post") in names
     for e in events:
         if e["ph"] == "X":
@@ -72,5 +74,17 @@ def test_wall_clock_fallback(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "wall clock per submitted frame only" in text
     data = json.loads(out.read_text())
-    assert data["timing"] == "wall-clock" and data["passes"] == {}
+    assert data["timing"] == "wall-clock" and data["timestamp_passes"] == {}
+    assert set(data["passes"]) == {"march", "post"}           # each pass alone, on the wall clock
     assert data["frame_wall_ms"]["median_ms"] > 0
+
+
+def test_adapter_without_timestamps_falls_back(monkeypatch, capsys):
+    """An adapter without timestamp-query: the Renderer makes no query set, profile says why."""
+    from wgpu_lattice import profile
+    monkeypatch.setattr(gpu, "has_feature", lambda name: False)
+    prof = run_profile("lattice", (32, 18), frames=2, warmup=0, progress=False, isolated_frames=1)
+    assert prof.renderer.timer is None
+    table = profile.format_table(prof)
+    assert "this adapter has no timestamp-query" in table
+    assert prof.to_json()["timing"] == "wall-clock"

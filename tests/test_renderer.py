@@ -33,12 +33,44 @@ def test_frame_shows_the_lattice(lattice):
     assert (img[..., 2].astype(int) - img[..., 0] > 20).mean() > 0.05
 
 
-def test_time_moves_the_camera(lattice):
-    lattice.render(0.0)
-    a = lattice.read()
-    lattice.render(0.5)
-    b = lattice.read()
-    assert np.abs(a.astype(int) - b.astype(int)).mean() > 5
+def test_camera_position_is_speed_times_time():
+    """A camera at z = 0.25 (speed 0) sees what the flying camera sees at T = 0.25 with the
+    time phases held: the same image when twist_spin and the pulse (variation) are off."""
+    still = {"twist_spin": 0.0, "variation": 0.0}
+    moving = Renderer(from_dict({"geometry": still, "effects": {"colour": False}}, "moving"), (64, 36))
+    moving.render(0.25)
+    placed = Renderer(from_dict({"geometry": still, "effects": {"colour": False},
+                                 "camera": {"speed": 0.0, "z": 0.25}}, "placed"), (64, 36))
+    placed.render(0.0)
+    assert moving.read().tobytes() == placed.read().tobytes()
+
+
+def test_post_pass_blooms_and_vignettes():
+    def frame(**effects):
+        r = Renderer(from_dict({"effects": {"bloom": False, "vignette": False, **effects}}, "post"), (96, 54))
+        r.render(2.0)
+        return r.read()[..., :3].astype(float)
+    plain, bloom, vignette = frame(), frame(bloom=True), frame(vignette=True)
+    # bloom only adds light, and it adds it around the bright pixels
+    assert np.all(bloom >= plain - 1) and bloom.mean() > plain.mean() + 1
+    # vignette: the corners darken far more than the centre, and lose colour
+    def corner(a):
+        return np.concatenate([a[:8, :8], a[:8, -8:], a[-8:, :8], a[-8:, -8:]]).reshape(-1, 3)
+    def centre(a):
+        return a[23:31, 44:52].reshape(-1, 3)
+    assert corner(vignette).mean() < 0.8 * corner(plain).mean()
+    assert abs(centre(vignette).mean() - centre(plain).mean()) < 2
+    def saturation(px):
+        return (px.max(axis=1) - px.min(axis=1)).mean()
+    assert saturation(corner(vignette)) < 0.7 * saturation(corner(plain))
+
+
+def test_image_false_frames_are_not_readable():
+    r = Renderer("lattice", (16, 16))
+    r.render(0.0, image=False)
+    with pytest.raises(RuntimeError, match="image=False"):
+        r.read()
+    assert r.steps().rays == 256                 # the step counts were still copied
 
 
 def test_pipelined_frames_match_single_frames():
@@ -88,7 +120,8 @@ def test_describe_names_passes_and_effects(lattice):
 def test_no_post_effects_means_one_pass():
     scene = from_dict({"effects": {"bloom": False, "vignette": False}}, "no-post")
     r = Renderer(scene, (48, 27))
-    assert r.passes == ["march"]
+    assert r.passes == ["march"] and r.hdr is None and r.post_pipeline is None
     r.render(2.0)
+    assert r.dispatched == ["march"]
     img = r.read()
     assert img[..., :3].std() > 10

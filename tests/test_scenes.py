@@ -89,7 +89,7 @@ def test_scenes_command_lists_every_scene(capsys):
     out = capsys.readouterr().out
     for name in FIGURES:
         assert name in out
-    assert "effects: lambert, ggx, translucency, colour, fog, bloom, vignette" in out
+    assert "effects: ggx, translucency, colour, fog, bloom, vignette" in out
 
 
 def test_user_scene_file_loads_by_path(tmp_path):
@@ -120,6 +120,21 @@ def test_bad_scene_files_give_clear_errors(tmp_path, text, message):
     proc = subprocess.run([sys.executable, "-m", "wgpu_lattice", "render", "--scene", str(path),
                            "-o", str(tmp_path / "x.png")], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2 and message in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_quality_preset_keeps_the_scenes_own_settings():
+    scene = load_scene("raymarch-cost").with_quality("high")
+    assert scene.quality["max_steps"] == 1500 and scene.quality["max_dist"] == 15.0
+    assert scene.quality["precision"] == 0.0003          # from the preset
+    assert load_scene("lattice").with_quality("low").quality["max_steps"] == 96
+
+
+def test_geometry_parameters_reach_the_shader():
+    thick = from_dict({"geometry": {"outer_thickness": 0.06, "inner_thickness": 0.04}}, "thick")
+    r_thin, r_thick = Renderer("lattice-lambert", (64, 36)), Renderer(thick, (64, 36))
+    r_thin.render(1.0)
+    r_thick.render(1.0)
+    assert r_thick.steps().mean < r_thin.steps().mean      # thicker bars: rays stop sooner
 
 
 def test_missing_scene_file_is_a_clear_error(tmp_path):

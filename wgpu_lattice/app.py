@@ -7,11 +7,32 @@ frames (timing.RollingTimes, the profiler's timing code).
 
 from __future__ import annotations
 
+import os
+import sys
 import time as clock
 
 from . import gpu, shaders
 from .renderer import Renderer
 from .timing import RollingTimes
+
+
+class WindowError(RuntimeError):
+    """No window can be opened here; the message says why, for the user."""
+
+
+def choose_backend() -> None:
+    """Refuse early where no window can open, and prefer glfw on a desktop (rendercanvas would
+    otherwise pick its terminal backend in an SSH session)."""
+    if os.environ.get("RENDERCANVAS_FORCE_OFFSCREEN"):
+        return
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise WindowError("no display (DISPLAY or WAYLAND_DISPLAY): `run` needs a desktop session; "
+                          "use `render` for files, or run it under xvfb-run")
+    try:
+        import glfw  # noqa: F401
+    except ImportError:
+        raise WindowError("the window needs glfw: pip install glfw") from None
+    os.environ.setdefault("RENDERCANVAS_BACKEND", "glfw")
 
 
 class LatticeWindow:
@@ -89,6 +110,7 @@ class LatticeWindow:
 
 def run(scene, size, *, max_fps: float = 60.0, frames: int | None = None) -> str:
     """Open the window and run until it is closed (or `frames` frames); returns the last title."""
+    choose_backend()
     from rendercanvas.auto import loop
     window = LatticeWindow(scene, size, max_fps=max_fps, frames=frames)
     loop.run()

@@ -18,8 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 TAU = 2.0 * math.pi
-TWIST_FREQ = 0.15        # twist angle = pi sin(0.15 z) + 0.25 T
-TWIST_SPIN = 0.25
+TWIST_FREQ = 0.15        # twist angle = pi sin(0.15 z) + 0.25 T (the spin is the scene's twist_spin)
 PULSE_FREQ = 3.0         # frame size pulses with sin(3 T + h2)
 DRIFT_Z = 0.045          # colour phase = dot(p, (0.11, 0.07, 0.045)) + 0.1 T; see shade.wgsl
 DRIFT_T = 0.1
@@ -49,14 +48,15 @@ class View:
     slice_z: float
 
 
-def view_at(camera: dict, time: float, slice_z: float = 0.0) -> View:
+def view_at(camera: dict, time: float, slice_z: float = 0.0, spin: float = 0.25) -> View:
+    """The view at scene time `time` for a scene's [camera] table and its twist spin (rad/s)."""
     z = float(camera["z"]) + float(camera["speed"]) * float(time)
     z_cell = math.floor(z)
     return View(
         z_cell=z_cell,
         eye=(0.0, 0.0, z - z_cell),
         tan_half_fov=math.tan(math.radians(camera["fov"]) / 2.0),
-        twist=phase(TWIST_SPIN * time),
+        twist=phase(spin * time),
         pulse=phase(PULSE_FREQ * time),
         drift=phase(DRIFT_Z * math.fmod(z_cell, TAU / DRIFT_Z) + DRIFT_T * time),
         slice_z=slice_z - z_cell,
@@ -76,6 +76,6 @@ def frame_uniforms(view: View, size: tuple[int, int]) -> np.ndarray:
     return u
 
 
-def time_uniforms(time: float) -> np.ndarray:
+def time_uniforms(time: float, spin: float = 0.25) -> np.ndarray:
     """Frame uniforms for the probes: only the time phases matter there."""
-    return frame_uniforms(view_at({"z": 0.0, "speed": 0.0, "fov": 60.0}, time), (1, 1))
+    return frame_uniforms(view_at({"z": 0.0, "speed": 0.0, "fov": 60.0}, time, spin=spin), (1, 1))

@@ -7,6 +7,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
 import time as clock
 
@@ -31,6 +33,23 @@ def parse_size(text: str) -> tuple[int, int]:
     return size
 
 
+def check_time(t: float) -> float:
+    if not (math.isfinite(t) and abs(t) <= 1e12):
+        raise UsageError(f"--time must be a finite number of seconds within +-1e12, got {t}")
+    return t
+
+
+def check_writable(path: str | None) -> None:
+    """Fail before a long run, not after it, when an output file cannot be written."""
+    if path is None:
+        return
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise UsageError(f"folder {folder} does not exist")
+    if os.path.isdir(path) or not os.access(folder, os.W_OK):
+        raise UsageError(f"cannot write {path}")
+
+
 def _scene(args):
     from .scene import load
     scene = load(args.scene)
@@ -44,7 +63,8 @@ def cmd_render(args) -> int:
     from .renderer import Renderer
 
     frames = args.frames if args.frames is not None else (1 if args.output.lower().endswith(".png") else 90)
-    check_output(args.output, frames)
+    check_time(args.time)
+    check_output(args.output, frames, args.fps, args.size)
     scene = _scene(args)
     renderer = Renderer(scene, args.size)
     start = clock.perf_counter()
@@ -98,6 +118,8 @@ def cmd_profile(args) -> int:
     from .profile import format_table, run_profile, write_json, write_trace
     if args.frames < 1 or args.warmup < 0:
         raise UsageError("--frames must be at least 1 and --warmup at least 0")
+    check_writable(args.json)
+    check_writable(args.trace)
     prof = run_profile(_scene(args), args.size, frames=args.frames, warmup=args.warmup,
                        timestamps=not args.wall_clock, progress=None if not args.quiet else False)
     print(format_table(prof))
@@ -111,8 +133,13 @@ def cmd_profile(args) -> int:
 
 
 def cmd_run(args) -> int:
-    from .app import run
-    title = run(_scene(args), args.size, max_fps=args.max_fps, frames=args.frames)
+    from .app import WindowError, run
+    if args.frames is not None and args.frames < 1:
+        raise UsageError(f"--frames must be at least 1, got {args.frames}")
+    try:
+        title = run(_scene(args), args.size, max_fps=args.max_fps, frames=args.frames)
+    except WindowError as err:
+        raise UsageError(str(err)) from None
     if title:
         print(title)
     return 0
@@ -166,14 +193,18 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv=None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    import wgpu
+
     from .export import ExportError
     from .gpu import NoAdapterError
     try:
-        if getattr(args, "fps", 1.0) <= 0:
-            raise UsageError(f"--fps must be positive, got {args.fps}")
         return args.func(args)
-    except (SceneError, ExportError, NoAdapterError, UsageError, ValueError) as err:
+    except (SceneError, ExportError, NoAdapterError, UsageError, ValueError, OSError) as err:
         print(f"wgpu-lattice: error: {err}", file=sys.stderr)
+        return 2
+    except wgpu.GPUError as err:
+        first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+        print(f"wgpu-lattice: GPU error: {first}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("wgpu-lattice: interrupted", file=sys.stderr)

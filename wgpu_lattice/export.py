@@ -6,6 +6,8 @@ while frame k is read back (Renderer.frames), and encoding runs on a thread of i
 
 from __future__ import annotations
 
+import math
+import os
 import queue
 import threading
 from pathlib import Path
@@ -23,22 +25,35 @@ class ExportError(ValueError):
     """An output the exporter cannot write; the message is meant for the user."""
 
 
-def check_output(out: str | Path, frames: int) -> Path:
+def is_numbered(path: Path) -> bool:
+    """Whether a PNG name is a printf pattern such as frame_%04d.png."""
+    try:
+        return str(path) % 0 != str(path)
+    except (TypeError, ValueError):
+        return False
+
+
+def check_output(out: str | Path, frames: int, fps: float = 30.0, size: tuple[int, int] | None = None) -> Path:
+    """The output path, or an ExportError saying why it cannot be written."""
     path = Path(out)
     suffix = path.suffix.lower()
     if suffix not in FORMATS:
         raise ExportError(f"cannot write {path.name!r}: the output must end in {', '.join(FORMATS)}")
     if frames < 1:
         raise ExportError(f"--frames must be at least 1, got {frames}")
-    if suffix == ".png" and frames > 1:
-        try:
-            str(path) % 0
-        except TypeError:
-            raise ExportError(f"{frames} frames need a numbered name such as frame_%04d.png, "
-                              f"got {path.name!r}") from None
+    if not (math.isfinite(fps) and 0.01 <= fps <= 1000):
+        raise ExportError(f"--fps must be between 0.01 and 1000, got {fps}")
+    if suffix == ".png" and frames > 1 and not is_numbered(path):
+        raise ExportError(f"{frames} frames need a numbered name such as frame_%04d.png, got {path.name!r}")
+    if suffix == ".mp4" and size is not None and (size[0] % 2 or size[1] % 2):
+        raise ExportError(f"MP4 (H.264, yuv420p) needs an even width and height, got {size[0]}x{size[1]}")
     parent = path.parent
-    if not parent.exists():
+    if not parent.is_dir():
         raise ExportError(f"folder {parent} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise ExportError(f"folder {parent} is not writable")
+    if path.is_dir():
+        raise ExportError(f"{path} is a folder")
     return path
 
 
@@ -57,6 +72,7 @@ class _Writer:
         elif suffix == ".gif":
             self.gif = iio.imopen(str(path), "w", plugin="pillow")
         self.index = 0
+        self.numbered = path.suffix.lower() == ".png" and is_numbered(path)
 
     def write(self, image) -> None:
         rgb = image[:, :, :3]
@@ -65,7 +81,7 @@ class _Writer:
         elif self.gif is not None:
             self.gif.write(rgb, duration=1000.0 / self.fps, loop=0, is_batch=False)
         else:
-            name = str(self.path) % self.index if self.frames > 1 else str(self.path)
+            name = str(self.path) % self.index if self.numbered else str(self.path)
             iio.imwrite(name, image)
         self.index += 1
 
@@ -79,8 +95,11 @@ class _Writer:
 def export(renderer: Renderer, out: str | Path, *, time: float = 0.0, frames: int = 1,
            fps: float = 30.0, progress: bool | None = None) -> list[Path]:
     """Render `frames` frames from `time` at `fps` and write them to `out`; returns the files."""
-    path = check_output(out, frames)
-    writer = _Writer(path, fps, frames)
+    path = check_output(out, frames, fps, renderer.size)
+    try:
+        writer = _Writer(path, fps, frames)
+    except OSError as err:
+        raise ExportError(f"cannot write {path}: {err}") from None
     bar = Progress(frames, enabled=progress if frames > 1 else False)
     pending: queue.Queue = queue.Queue(maxsize=4)
     failure: list[BaseException] = []
@@ -89,12 +108,11 @@ def export(renderer: Renderer, out: str | Path, *, time: float = 0.0, frames: in
         try:
             while (image := pending.get()) is not None:
                 writer.write(image)
+            writer.close()
         except BaseException as err:  # reported on the main thread
             failure.append(err)
             while pending.get() is not None:
                 pass
-        finally:
-            writer.close()
 
     thread = threading.Thread(target=encode, name="encoder", daemon=True)
     thread.start()
@@ -110,6 +128,8 @@ def export(renderer: Renderer, out: str | Path, *, time: float = 0.0, frames: in
         bar.close()
     if failure:
         raise ExportError(f"writing {path.name} failed: {failure[0]}")
-    if path.suffix.lower() == ".png" and frames > 1:
-        return [Path(str(path) % k) for k in range(frames)]
-    return [path]
+    files = [Path(str(path) % k) for k in range(frames)] if writer.numbered else [path]
+    missing = [f for f in files if not f.is_file() or f.stat().st_size == 0]
+    if missing:
+        raise ExportError(f"writing {missing[0]} failed: the encoder wrote nothing")
+    return files

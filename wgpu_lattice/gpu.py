@@ -1,7 +1,9 @@
 """The adapter and device: one device per process, shared by every Renderer and probe.
 
-Choice of adapter: a real GPU through Vulkan first, then any other real GPU, then Vulkan on the
-CPU (Mesa lavapipe), then whatever else wgpu offers (OpenGL llvmpipe, say).
+Choice of adapter: a discrete GPU before an integrated one before the CPU, and among adapters
+of one kind Vulkan first; so on a machine without a GPU, Vulkan on the CPU (Mesa lavapipe) before
+OpenGL llvmpipe. WGPU_LATTICE_ADAPTER=text picks the first adapter whose description holds text
+(`wgpu-lattice info` shows them).
 """
 
 from __future__ import annotations
@@ -21,11 +23,19 @@ class NoAdapterError(RuntimeError):
     """No adapter wgpu can use."""
 
 
+KIND_ORDER = {"DiscreteGPU": 3, "IntegratedGPU": 2, "VirtualGPU": 1}
+
+
 def _rank(adapter) -> tuple:
     info = adapter.info
-    is_vulkan = info.get("backend_type", "") == "Vulkan"
-    is_cpu = info.get("adapter_type", "") == "CPU"
-    return (not is_cpu, is_vulkan, info.get("adapter_type", "") == "DiscreteGPU")
+    return (KIND_ORDER.get(info.get("adapter_type", ""), 0), info.get("backend_type", "") == "Vulkan")
+
+
+def _runtime_dir() -> str:
+    """One private folder per user, made once and reused."""
+    path = os.path.join(tempfile.gettempdir(), f"wgpu-lattice-runtime-{os.getuid()}")
+    os.makedirs(path, mode=0o700, exist_ok=True)
+    return path
 
 
 @functools.cache
@@ -33,7 +43,7 @@ def adapter():
     """The best adapter wgpu can see (see the module docstring for the order)."""
     if not os.environ.get("XDG_RUNTIME_DIR"):
         # Mesa's window-system probe prints an error per adapter without one; give it a private dir.
-        os.environ["XDG_RUNTIME_DIR"] = tempfile.mkdtemp(prefix="wgpu-lattice-")
+        os.environ["XDG_RUNTIME_DIR"] = _runtime_dir()
     # Timestamps in nanoseconds on every backend (see timing.py); must precede the instance.
     extras.set_instance_extras(flags=["Default", "AutomaticTimestampNormalization"])
     adapters = wgpu.gpu.enumerate_adapters_sync()
@@ -45,6 +55,13 @@ def adapter():
                 "(Debian/Ubuntu: apt-get install mesa-vulkan-drivers)"
             )
         return found
+    wanted = os.environ.get("WGPU_LATTICE_ADAPTER", "").strip().lower()
+    if wanted:
+        for a in adapters:
+            if wanted in a.summary.lower():
+                return a
+        raise NoAdapterError(f"no adapter matches WGPU_LATTICE_ADAPTER={wanted!r}; there are: "
+                             + "; ".join(a.summary for a in adapters))
     return max(adapters, key=_rank)
 
 

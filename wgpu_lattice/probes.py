@@ -18,10 +18,10 @@ import numpy as np
 import wgpu
 
 from . import camera, gpu, shaders
-from .renderer import _constants
 from .scene import Scene, load
 
 PROBE_GROUP = 64   # probe.wgsl: @workgroup_size(64)
+CHUNK = 1 << 20    # probes per dispatch: well inside the workgroup-count and binding-size limits
 
 
 @dataclass(frozen=True)
@@ -66,15 +66,23 @@ def _pipeline(entry: str, constants: tuple):
 
 
 def _probe_constants(scene: Scene, entry: str) -> dict:
-    used = ("GEOMETRY", "MAX_STEPS", "MAX_DIST", "PRECISION", "MARCHER", "SAFE_STEP", "FIXED_STEP")
-    names = used[:1] if entry == "sdf_main" else used
-    return _constants({k: v for k, v in scene.march_constants().items() if k in names})
+    values = scene.geometry_constants()
+    if entry == "march_main":
+        tracer = ("MAX_STEPS", "MAX_DIST", "PRECISION", "MARCHER", "SAFE_STEP", "FIXED_STEP")
+        values.update({k: v for k, v in scene.march_constants().items() if k in tracer})
+    return shaders.pipeline_constants(values)
 
 
 def _run(scene: Scene, entry: str, probes: np.ndarray, time: float) -> np.ndarray:
+    chunks = [_run_chunk(scene, entry, probes[i:i + CHUNK], time) for i in range(0, len(probes), CHUNK)]
+    return np.concatenate(chunks)
+
+
+def _run_chunk(scene: Scene, entry: str, probes: np.ndarray, time: float) -> np.ndarray:
     device = gpu.device()
     n = probes.shape[0]
-    uniforms = device.create_buffer_with_data(data=camera.time_uniforms(time), usage=wgpu.BufferUsage.UNIFORM)
+    uniforms = device.create_buffer_with_data(
+        data=camera.time_uniforms(time, scene.geometry["twist_spin"]), usage=wgpu.BufferUsage.UNIFORM)
     inputs = device.create_buffer_with_data(data=probes, usage=wgpu.BufferUsage.STORAGE)
     results = device.create_buffer(size=8 * n, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC)
     pipeline = _pipeline(entry, tuple(sorted(_probe_constants(scene, entry).items())))

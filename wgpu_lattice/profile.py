@@ -34,8 +34,9 @@ class Profile:
     isolated: dict[str, list[float]] = field(default_factory=dict)   # wall ms, one pass per submit
 
     def timestamps_undercount(self) -> bool:
-        """True when the timestamps miss most of the work that wall clocks see, as on lavapipe,
-        whose timestamps around a pass that follows another do not wait for the work."""
+        """True when the timestamps miss most of the work that wall clocks see. Seen on lavapipe:
+        when the march pass is followed by the post pass, the march's two timestamps come
+        back a few microseconds apart (a march alone is timed right)."""
         if not self.timestamps or not self.isolated:
             return False
         stamped = sum(s["median_ms"] for s in self.pass_summary().values())
@@ -68,22 +69,33 @@ class Profile:
                     bad += 1
         return bad
 
+    def timing_source(self) -> str:
+        """Where the "passes" figures come from."""
+        if not self.timestamps:
+            return "wall-clock"
+        return "isolated-wall-clock" if self.timestamps_undercount() else "timestamp-query"
+
     def to_json(self) -> dict:
+        """The report. "passes" holds the timestamp figures, or, where they fail the wall-clock
+        check, each pass's isolated wall time (see "timing"); both are kept apart too."""
         r = self.renderer
         wall = [f.wall_ns / 1e6 for f in self.frames]
+        isolated = {name: summary(v) for name, v in self.isolated.items()}
+        source = self.timing_source()
         data = {
             "adapter": gpu.describe(),
             "scene": r.scene.name,
             "size": list(r.size),
             "quality": r.scene.quality["preset"],
             "frames": len(self.frames),
-            "timing": "timestamp-query" if self.timestamps else "wall-clock",
-            "passes": self.pass_summary(),
+            "timing": source,
+            "passes": self.pass_summary() if source == "timestamp-query" else isolated,
+            "timestamp_passes": self.pass_summary(),
             "frame_wall_ms": summary(wall),
             "cpu_encode_ms": summary(f.encode_ns / 1e6 for f in self.frames),
             "fps": 1000.0 / summary(wall)["median_ms"] if wall else 0.0,
             "mean_steps": sum(f.steps_mean for f in self.frames) / max(len(self.frames), 1),
-            "isolated_wall_ms": {name: summary(v) for name, v in self.isolated.items()},
+            "isolated_wall_ms": isolated,
             "timestamps_trustworthy": self.timestamps and not self.timestamps_undercount()
             and self.inconsistent_frames() == 0,
         }
@@ -124,9 +136,7 @@ def time_isolated(renderer: Renderer, time: float) -> dict[str, float]:
     out = {}
     for name in renderer.passes:
         t0 = clock.perf_counter_ns()
-        encoder = renderer.device.create_command_encoder(label=f"isolated {name}")
-        renderer.encode(encoder, time, passes=[name])
-        renderer.device.queue.submit([encoder.finish()])
+        renderer.render(time, readback=False, passes=[name])
         renderer.wait()
         out[name] = (clock.perf_counter_ns() - t0) / 1e6
     return out
@@ -143,7 +153,7 @@ def run_profile(scene, size, *, frames: int = 120, warmup: int = 10, start_time:
     bar = Progress(warmup + frames + isolated_frames, label="profiling", enabled=progress)
     for k in range(warmup + frames):
         t0 = clock.perf_counter_ns()
-        n = renderer.render(start_time + k / fps)
+        n = renderer.render(start_time + k / fps, image=False)
         t1 = clock.perf_counter_ns()
         spans = renderer.pass_spans(n)          # waits for this frame
         steps = renderer.steps(n)
@@ -174,7 +184,7 @@ def format_table(prof: Profile) -> str:
     lines.append("")
     lines.append(f"{'':<14}{'min':>9}{'median':>9}{'p95':>9}{'max':>9}{'share':>8}")
     wall_median = data["frame_wall_ms"]["median_ms"]
-    for name, s in data["passes"].items():
+    for name, s in data["timestamp_passes"].items():
         share = s["median_ms"] / wall_median if wall_median else 0.0
         lines.append(f"{name + ' (GPU)':<14}{s['min_ms']:9.2f}{s['median_ms']:9.2f}{s['p95_ms']:9.2f}"
                      f"{s['max_ms']:9.2f}{share:8.0%}")

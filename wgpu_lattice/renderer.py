@@ -31,13 +31,10 @@ SLOTS = 2            # frames in flight: frame n reads back through slot n % 2
 
 @dataclass(frozen=True)
 class StepStats:
-    """March steps per pixel over one frame."""
+    """March steps per traced pixel over one frame (the legend and the SDF slice trace none)."""
     mean: float
     max: int
-
-
-def _constants(values: dict) -> dict:
-    return {k: float(v) if isinstance(v, bool) else v for k, v in values.items()}
+    rays: int
 
 
 def _groups(n: int, size: int) -> int:
@@ -59,6 +56,7 @@ class Renderer:
         self.uniforms = self.device.create_buffer(
             label="frame", size=96, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
         self.frame_count = 0
+        self.dispatched: list[str] = []     # the passes the last frame dispatched
         self._fence = None
         self.size = None
         self.resize(size)
@@ -71,13 +69,13 @@ class Renderer:
         self.march_pipeline = self.device.create_compute_pipeline(
             label="march", layout="auto",
             compute={"module": march_module, "entry_point": "main",
-                     "constants": _constants(self.scene.march_constants())})
+                     "constants": shaders.pipeline_constants(self.scene.march_constants())})
         self.post_pipeline = None
         if not final:
             self.post_pipeline = self.device.create_compute_pipeline(
                 label="post", layout="auto",
                 compute={"module": shaders.module("post"), "entry_point": "main",
-                         "constants": _constants(self.scene.post_constants())})
+                         "constants": shaders.pipeline_constants(self.scene.post_constants())})
 
     def resize(self, size: tuple[int, int]) -> None:
         """(Re)create the size-dependent textures and buffers; a no-op at the current size."""
@@ -87,6 +85,10 @@ class Renderer:
         limit = self.device.limits["max-texture-dimension-2d"]
         if not (1 <= width <= limit and 1 <= height <= limit):
             raise ValueError(f"size {width}x{height} is outside 1..{limit} for this adapter")
+        row_bytes = _groups(4 * width, 256) * 256
+        if row_bytes * height > self.device.limits["max-buffer-size"]:
+            raise ValueError(f"size {width}x{height} needs a {row_bytes * height >> 20} MiB readback buffer, "
+                             f"more than this adapter's {self.device.limits['max-buffer-size'] >> 20} MiB")
         self.size = (width, height)
         usage = wgpu.TextureUsage
         self.output = self.device.create_texture(
@@ -98,10 +100,10 @@ class Renderer:
                 label="hdr", size=(width, height, 1), format="rgba16float",
                 usage=usage.STORAGE_BINDING | usage.TEXTURE_BINDING)
         self.march_groups = (_groups(width, MARCH_GROUP), _groups(height, MARCH_GROUP))
-        stats_size = 8 * self.march_groups[0] * self.march_groups[1]
+        stats_size = 16 * self.march_groups[0] * self.march_groups[1]   # vec4u per workgroup
         self.stats = self.device.create_buffer(
             label="stats", size=stats_size, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC)
-        self.row_bytes = _groups(4 * width, 256) * 256
+        self.row_bytes = row_bytes
         read = wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST
         self.image_readback = [self.device.create_buffer(size=self.row_bytes * height, usage=read)
                                for _ in range(SLOTS)]
@@ -124,7 +126,7 @@ class Renderer:
                     {"binding": 1, "resource": self.hdr.create_view()},
                     {"binding": 2, "resource": self.output.create_view()},
                 ])
-        self._frames = {}   # frame number -> slot, for the frames still readable
+        self._frames = {}   # frame number -> (slot, image copied), for the frames still readable
 
     # --- per frame ----------------------------------------------------------------------
 
@@ -139,7 +141,9 @@ class Renderer:
         """Encode this frame's passes (or only those named) into an encoder; the window adds its
         blit after them."""
         passes = self.passes if passes is None else passes
-        view = camera.view_at(self.scene.camera, time, self.scene.view["slice_z"])
+        self.dispatched = [name for name in self.passes if name in passes]
+        view = camera.view_at(self.scene.camera, time, self.scene.view["slice_z"],
+                              self.scene.geometry["twist_spin"])
         self.device.queue.write_buffer(self.uniforms, 0, camera.frame_uniforms(view, self.size))
         width, height = self.size
         if "march" in passes:
@@ -155,17 +159,19 @@ class Renderer:
             cpass.dispatch_workgroups(_groups(width, POST_TILE), _groups(height, POST_TILE), 1)
             cpass.end()
 
-    def render(self, time: float, *, readback: bool = True, image: bool = True, after=None) -> int:
+    def render(self, time: float, *, readback: bool = True, image: bool = True, passes=None,
+               after=None) -> int:
         """Encode and submit one frame at scene time `time` (seconds); returns its frame number.
 
         With readback, the step counts and the pass times (and, with image, the image) are copied
-        to this frame's slot for steps(), timings() and read(). `after(encoder)` may encode more
-        work into the frame (the window's blit).
+        to this frame's slot for steps(), timings() and read(). `passes` limits the frame to some
+        of self.passes (the profiler times them one by one). `after(encoder)` may encode more work
+        into the frame (the window's blit).
         """
         n = self.frame_count
         slot = n % SLOTS
         encoder = self.device.create_command_encoder(label=f"frame {n}")
-        self.encode(encoder, time)
+        self.encode(encoder, time, passes)
         if after is not None:
             after(encoder)
         if readback:
@@ -179,8 +185,8 @@ class Renderer:
             encoder.copy_buffer_to_buffer(self.stats, 0, self.stats_readback[slot], 0, self.stats.size)
             if self.timer is not None:
                 self.timer.encode_resolve(encoder, slot)
-            self._frames = {k: v for k, v in self._frames.items() if v != slot}
-            self._frames[n] = slot
+            self._frames = {k: v for k, v in self._frames.items() if v[0] != slot}
+            self._frames[n] = (slot, image)
         self.device.queue.submit([encoder.finish()])
         self.frame_count += 1
         return n
@@ -196,17 +202,20 @@ class Renderer:
         self._fence.map_sync(wgpu.MapMode.READ)
         self._fence.unmap()
 
-    def _slot(self, frame: int | None) -> int:
+    def _slot(self, frame: int | None, image: bool = False) -> int:
         if frame is None:
             frame = max(self._frames, default=None)
         if frame not in self._frames:
             raise RuntimeError(f"frame {frame} is not readable: render it with readback=True, "
                                f"and read it before {SLOTS} more frames are rendered")
-        return self._frames[frame]
+        slot, copied = self._frames[frame]
+        if image and not copied:
+            raise RuntimeError(f"frame {frame} was rendered with image=False: its image was not copied")
+        return slot
 
     def read(self, frame: int | None = None) -> np.ndarray:
         """The image of a rendered frame (default: the latest) as (H, W, 4) uint8, sRGB."""
-        buf = self.image_readback[self._slot(frame)]
+        buf = self.image_readback[self._slot(frame, image=True)]
         width, height = self.size
         buf.map_sync(wgpu.MapMode.READ)
         rows = np.frombuffer(buf.read_mapped(), dtype=np.uint8).reshape(height, self.row_bytes)
@@ -217,11 +226,11 @@ class Renderer:
         """Mean and max march steps per pixel of a rendered frame."""
         buf = self.stats_readback[self._slot(frame)]
         buf.map_sync(wgpu.MapMode.READ)
-        per_group = np.frombuffer(buf.read_mapped(), dtype=np.uint32).reshape(-1, 2).copy()
+        per_group = np.frombuffer(buf.read_mapped(), dtype=np.uint32).reshape(-1, 4).copy()
         buf.unmap()
-        width, height = self.size
-        return StepStats(mean=float(per_group[:, 0].sum(dtype=np.uint64)) / (width * height),
-                         max=int(per_group[:, 1].max()))
+        rays = int(per_group[:, 2].sum(dtype=np.uint64))
+        total = float(per_group[:, 0].sum(dtype=np.uint64))
+        return StepStats(mean=total / rays if rays else 0.0, max=int(per_group[:, 1].max()), rays=rays)
 
     def timings(self, frame: int | None = None) -> dict[str, float] | None:
         """GPU milliseconds per pass of a rendered frame, or None without timestamp queries."""

@@ -7,11 +7,15 @@ what is allowed.
 
 from __future__ import annotations
 
+import dataclasses
 import difflib
+import math
 import sys
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+
+from . import camera
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -39,6 +43,12 @@ class Number:
 SCHEMA: dict[str, dict[str, tuple[object, object]]] = {
     "geometry": {
         "kind": (Choice(("lattice", "sphere")), "lattice"),
+        "twist": (Number(-4.0, 4.0), 1.0),              # twist amplitude, in units of pi
+        "twist_spin": (Number(-10.0, 10.0), 0.25),      # rad per second added to the twist
+        "variation": (Number(0.0, 0.1), 0.03),          # per-cell size variation of the outer frame
+        "outer_thickness": (Number(0.001, 0.1), 0.028),
+        "inner_size": (Number(0.01, 0.24), 0.175),
+        "inner_thickness": (Number(0.001, 0.1), 0.016),
     },
     "camera": {
         "speed": (Number(-100.0, 100.0), 1.0),          # units of z per second
@@ -63,6 +73,11 @@ SCHEMA: dict[str, dict[str, tuple[object, object]]] = {
         "fog": (bool, True),
         "bloom": (bool, True),
         "vignette": (bool, True),
+        "roughness": (Number(0.02, 1.0), 0.35),         # GGX
+        "fog_density": (Number(0.0, 10.0), 0.1),
+        "bloom_threshold": (Number(0.0, 10.0), 0.6),
+        "bloom_strength": (Number(0.0, 10.0), 0.5),
+        "vignette_strength": (Number(0.0, 1.0), 0.55),
     },
     "quality": {
         "preset": (Choice(("low", "medium", "high")), "medium"),
@@ -96,6 +111,7 @@ class Scene:
     marcher: dict = field(repr=False)
     effects: dict = field(repr=False)
     quality: dict = field(repr=False)
+    quality_overrides: dict = field(default_factory=dict, repr=False)   # keys the file set itself
 
     @property
     def post_effects(self) -> tuple[str, ...]:
@@ -111,16 +127,31 @@ class Scene:
         return tuple(e for e in ("lambert", "ggx", "translucency", "colour", "fog") if self.effects[e])
 
     def with_quality(self, preset: str) -> "Scene":
+        """The scene at another quality preset; keys the scene file set itself still apply."""
         if preset not in QUALITY:
             raise SceneError(f"quality {preset!r} is not one of {', '.join(QUALITY)}")
-        return _replace_section(self, "quality", {"preset": preset, **QUALITY[preset]})
+        quality = {"preset": preset, **QUALITY[preset], **self.quality_overrides}
+        return dataclasses.replace(self, quality=quality)
+
+    def geometry_constants(self) -> dict:
+        """Override constants of sdf.wgsl, shared by the render and the probe pipelines."""
+        g = self.geometry
+        return {
+            "GEOMETRY": 0 if g["kind"] == "lattice" else 1,
+            "TWIST_FREQ": camera.TWIST_FREQ,
+            "TWIST_AMPLITUDE": math.pi * g["twist"],
+            "VARIATION": g["variation"],
+            "OUTER_THICKNESS": g["outer_thickness"],
+            "INNER_SIZE": g["inner_size"],
+            "INNER_THICKNESS": g["inner_thickness"],
+        }
 
     def march_constants(self) -> dict:
         """Override constants of the march/shade pipeline."""
         e, q, m = self.effects, self.quality, self.marcher
-        shaded = self.view["mode"] == "shaded"
+        on = set(self.march_effects)
         return {
-            "GEOMETRY": 0 if self.geometry["kind"] == "lattice" else 1,
+            **self.geometry_constants(),
             "MAX_STEPS": q["max_steps"],
             "MAX_DIST": q["max_dist"],
             "PRECISION": q["precision"],
@@ -130,19 +161,17 @@ class Scene:
             "FIXED_STEP": m["fixed_step"],
             "VIEW": VIEW_CODES[self.view["mode"]],
             "SLICE_SCALE": self.view["slice_scale"],
-            **{k.upper(): bool(shaded and e[k]) for k in ("lambert", "ggx", "translucency", "colour", "fog")},
+            **{k.upper(): k in on for k in ("lambert", "ggx", "translucency", "colour", "fog")},
+            "ROUGHNESS": e["roughness"],
+            "FOG_DENSITY": e["fog_density"],
+            "DRIFT_Z": camera.DRIFT_Z,
             "ENCODE_SRGB": not self.post_effects,
         }
 
     def post_constants(self) -> dict:
-        return {"BLOOM": self.effects["bloom"], "VIGNETTE": self.effects["vignette"]}
-
-
-def _replace_section(scene: Scene, section: str, values: dict) -> Scene:
-    data = {k: getattr(scene, k) for k in ("name", "description", "geometry", "camera", "view",
-                                           "marcher", "effects", "quality")}
-    data[section] = {**data[section], **values}
-    return Scene(**data)
+        e = self.effects
+        return {"BLOOM": e["bloom"], "VIGNETTE": e["vignette"], "BLOOM_THRESHOLD": e["bloom_threshold"],
+                "BLOOM_STRENGTH": e["bloom_strength"], "VIGNETTE_STRENGTH": e["vignette_strength"]}
 
 
 def _closest(key: str, options) -> str:
@@ -193,12 +222,11 @@ def from_dict(data: dict, name: str) -> Scene:
         values = {key: _check(section, key, given.get(key, default), rule)
                   for key, (rule, default) in keys.items()}
         sections[section] = values
-    quality = {"preset": sections["quality"]["preset"], **QUALITY[sections["quality"]["preset"]]}
-    for key, rule in QUALITY_OVERRIDES.items():
-        if key in data.get("quality", {}):
-            quality[key] = _check("quality", key, data["quality"][key], rule)
-    sections["quality"] = quality
-    return Scene(name=name, description=description, **sections)
+    overrides = {key: _check("quality", key, data["quality"][key], rule)
+                 for key, rule in QUALITY_OVERRIDES.items() if key in data.get("quality", {})}
+    preset = sections["quality"]["preset"]
+    sections["quality"] = {"preset": preset, **QUALITY[preset], **overrides}
+    return Scene(name=name, description=description, quality_overrides=overrides, **sections)
 
 
 def builtin_dir():
@@ -214,9 +242,14 @@ def load(name_or_path: str | Path) -> Scene:
     text_name = str(name_or_path)
     if text_name.endswith(".toml") or Path(text_name).exists():
         path = Path(text_name)
-        if not path.is_file():
+        if path.is_dir():
+            raise SceneError(f"scene {path} is a folder, not a .toml file")
+        if not path.exists():
             raise SceneError(f"scene file {path} not found")
-        text, name = path.read_text(encoding="utf-8"), path.stem
+        try:
+            text, name = path.read_text(encoding="utf-8"), path.stem
+        except (OSError, UnicodeDecodeError) as err:
+            raise SceneError(f"cannot read scene file {path}: {err}") from None
     else:
         entry = builtin_dir() / f"{text_name}.toml"
         if not entry.is_file():

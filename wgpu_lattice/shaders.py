@@ -46,6 +46,11 @@ def compose(chain: str, substitutions: dict[str, str] | None = None) -> str:
     return text
 
 
+def pipeline_constants(values: dict) -> dict:
+    """Override constants as wgpu takes them: numbers, with booleans as 0.0 or 1.0."""
+    return {k: float(v) if isinstance(v, bool) else v for k, v in values.items()}
+
+
 @functools.cache
 def module(chain: str, output_format: str = "rgba16float"):
     """A compiled shader module, cached per device for the life of the process."""

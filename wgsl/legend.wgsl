@@ -1,5 +1,5 @@
 // legend.wgsl: the colour bar of the step-cost views and its scale, in a 3x5 pixel font.
-// Needs shade.wgsl (cost_colour, MAX_STEPS).
+// Needs shade.wgsl (cost_colour) and march.wgsl (MAX_STEPS).
 
 // Digits 0-9, 3x5 pixels, rows top to bottom, three bits a row (bit 14 is the top-left pixel).
 const GLYPHS = array<u32, 10>(0x7b6fu, 0x2c97u, 0x73e7u, 0x73cfu, 0x5bc9u,

@@ -8,17 +8,16 @@ override FIXED_STEP: f32 = 0.02;     // step length of the fixed-step marcher
 override MARCHER: u32 = 0u;          // 0 sphere tracing, 1 fixed step
 override SAFE_STEP: bool = true;     // divide steps by the twist's stretch
 
-// The twist turns the plane by up to 0.15 pi rad per unit of z. At radius r from the axis its
-// Jacobian is a rotation times the shear [[1, k], [0, 1]], k = 0.15 pi r, which stretches by at
-// most its largest singular value (k + sqrt(k^2 + 4)) / 2 (a little over sqrt(1 + k^2)):
-// dividing the step by that keeps the sphere inside the safe region.
-const TWIST_RATE = 0.4712389;
-
-fn step_scale(p: vec3f) -> f32 {
+// The twist turns the plane by up to TWIST_FREQ * TWIST_AMPLITUDE (0.15 pi) rad per unit of z.
+// At radius r from the axis its Jacobian is a rotation times the shear [[1, k], [0, 1]],
+// k = 0.15 pi r, which stretches by at most its largest singular value (k + sqrt(k^2 + 4)) / 2
+// (a little over sqrt(1 + k^2)). A step of length d from p stays within radius r + d, so
+// dividing d by the stretch there keeps the step inside the region the field vouches for.
+fn step_scale(p: vec3f, d: f32) -> f32 {
     if (!SAFE_STEP || GEOMETRY != 0u) {
         return 1.0;
     }
-    let k = TWIST_RATE * length(p.xy);
+    let k = TWIST_FREQ * abs(TWIST_AMPLITUDE) * (length(p.xy) + abs(d));
     return 2.0 / (k + sqrt(k * k + 4.0));
 }
 
@@ -40,7 +39,7 @@ fn sphere_trace(ro: vec3f, rd: vec3f) -> Trace {
         if (d < hit_eps(t)) {
             return Trace(t, i + 1u);
         }
-        t += d * step_scale(p);
+        t += d * step_scale(p, d);
         if (t > MAX_DIST) {
             return Trace(-1.0, i + 1u);
         }

@@ -1,14 +1,16 @@
-// march_pass.wgsl: the march/shade compute pass. Needs shade.wgsl.
-// Needs legend.wgsl too. One ray per pixel; writes one storage texture (HDR, or the final 8-bit image when no post pass
-// runs: the loader substitutes OUTPUT_FORMAT) and the step counts of each workgroup.
+// march_pass.wgsl: the march/shade compute pass. Needs shade.wgsl and legend.wgsl.
+// One ray per pixel. Writes one storage texture (HDR, or the final 8-bit image when no post pass
+// runs: the loader substitutes OUTPUT_FORMAT) and, per workgroup, the march steps it took.
 
 override ENCODE_SRGB: bool = false;   // true when this pass writes the final image
 
 @group(0) @binding(1) var output: texture_storage_2d<OUTPUT_FORMAT, write>;
-@group(0) @binding(2) var<storage, read_write> stats: array<vec2u>;   // per workgroup: sum, max steps
+// Per workgroup: the sum and the max of the steps, and how many pixels traced a ray.
+@group(0) @binding(2) var<storage, read_write> stats: array<vec4u>;
 
 var<workgroup> wg_sum: atomic<u32>;
 var<workgroup> wg_max: atomic<u32>;
+var<workgroup> wg_rays: atomic<u32>;
 
 // Pixel centre to screen coordinates: y up, height spanning -0.5..0.5.
 fn screen_uv(pixel: vec2u) -> vec2f {
@@ -24,32 +26,33 @@ fn camera_ray(uv: vec2f) -> vec3f {
 struct Pixel {
     colour: vec3f,
     steps: u32,
+    traced: bool,     // false where no ray was traced (the SDF slice, the legend)
 }
 
 fn render_pixel(pixel: vec2u) -> Pixel {
     let uv = screen_uv(pixel);
     if (VIEW == 1u) {
-        return Pixel(slice_view(uv), 0u);
+        return Pixel(slice_view(uv), 0u, false);
     }
     if (VIEW == 3u) {
         let key = legend(pixel);
         if (key.covers) {
-            return Pixel(key.colour, 0u);          // not counted: no ray is traced here
+            return Pixel(key.colour, 0u, false);
         }
     }
     let rd = camera_ray(uv);
     let tr = trace(frame.eye, rd);
     if (VIEW == 3u) {
-        return Pixel(cost_colour(tr.steps), tr.steps);
+        return Pixel(cost_colour(tr.steps), tr.steps, true);
     }
     if (tr.t < 0.0) {
-        return Pixel(BACKGROUND, tr.steps);
+        return Pixel(BACKGROUND, tr.steps, true);
     }
     let p = frame.eye + rd * tr.t;
     if (VIEW == 2u) {
-        return Pixel(0.5 + 0.5 * normal(p, tr.t, rd), tr.steps);
+        return Pixel(0.5 + 0.5 * normal(p, tr.t, rd), tr.steps, true);
     }
-    return Pixel(shade(p, rd, tr.t), tr.steps);
+    return Pixel(shade(p, rd, tr.t), tr.steps, true);
 }
 
 @compute @workgroup_size(8, 8)
@@ -62,12 +65,15 @@ fn main(@builtin(global_invocation_id) gid: vec3u,
         // explicit: not every driver zeroes workgroup memory
         atomicStore(&wg_sum, 0u);
         atomicStore(&wg_max, 0u);
+        atomicStore(&wg_rays, 0u);
     }
     workgroupBarrier();
     var steps = 0u;
+    var traced = 0u;
     if (f32(gid.x) < frame.resolution.x && f32(gid.y) < frame.resolution.y) {
         let px = render_pixel(gid.xy);
         steps = px.steps;
+        traced = u32(px.traced);
         var c = px.colour;
         if (ENCODE_SRGB) {
             c = srgb_encode(c);
@@ -76,8 +82,10 @@ fn main(@builtin(global_invocation_id) gid: vec3u,
     }
     atomicAdd(&wg_sum, steps);
     atomicMax(&wg_max, steps);
+    atomicAdd(&wg_rays, traced);
     workgroupBarrier();
     if (local == 0u) {
-        stats[group.y * groups.x + group.x] = vec2u(atomicLoad(&wg_sum), atomicLoad(&wg_max));
+        let i = group.y * groups.x + group.x;
+        stats[i] = vec4u(atomicLoad(&wg_sum), atomicLoad(&wg_max), atomicLoad(&wg_rays), 0u);
     }
 }

@@ -18,13 +18,13 @@ override DESATURATE: f32 = 0.6;
 
 const TILE = 16u;
 const RADIUS = 6u;
-const SPAN = 28u;                      // TILE + 2 RADIUS
+const SPAN = TILE + 2u * RADIUS;
 const WEIGHTS = array<f32, 13>(0.018544, 0.034167, 0.056332, 0.083109, 0.109719, 0.129618,
     0.137023, 0.129618, 0.109719, 0.083109, 0.056332, 0.034167, 0.018544);
 
 // Colours in workgroup memory as half floats, two u32 each, to fit the 16 KiB limit.
-var<workgroup> bright: array<vec2u, 784>;      // SPAN x SPAN
-var<workgroup> rows: array<vec2u, 448>;        // SPAN x TILE, blurred along x
+var<workgroup> bright: array<vec2u, SPAN * SPAN>;
+var<workgroup> rows: array<vec2u, SPAN * TILE>;        // blurred along x
 
 fn pack(c: vec3f) -> vec2u {
     return vec2u(pack2x16float(c.xy), pack2x16float(vec2f(c.z, 0.0)));

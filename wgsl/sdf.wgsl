@@ -1,7 +1,14 @@
 // sdf.wgsl: the distance functions and the scene's map().
 // Needs common.wgsl. GEOMETRY picks the scene: 0 the lattice, 1 a single sphere.
+// The lattice's parameters come from the scene's [geometry] table (scene.py).
 
 override GEOMETRY: u32 = 0u;
+override TWIST_FREQ: f32 = 0.15;       // twist angle = TWIST_AMPLITUDE sin(TWIST_FREQ z) + spin
+override TWIST_AMPLITUDE: f32 = 3.14159265;
+override VARIATION: f32 = 0.03;        // how much the outer frame's size varies per cell
+override OUTER_THICKNESS: f32 = 0.028;
+override INNER_SIZE: f32 = 0.175;
+override INNER_THICKNESS: f32 = 0.016;
 
 // Inigo Quilez's box frame: a box of half-size b with only its edges solid, e thick.
 // Each of the three terms is the distance to the four edges along one axis.
@@ -21,7 +28,7 @@ fn sdSphere(p: vec3f, r: f32) -> f32 {
 // Twist about the z axis by pi*sin(0.15 z) + 0.25 T, as the seed's p.xy *= mat2(c, s, -s, c)
 // (GLSL matrices are column-major). z is local, so the phase at the origin cell comes in reduced.
 fn twist(p: vec3f) -> vec3f {
-    let a = PI * sin(origin.z_phase + 0.15 * p.z) + frame.twist;
+    let a = TWIST_AMPLITUDE * sin(origin.z_phase + TWIST_FREQ * p.z) + frame.twist;
     let c = cos(a);
     let s = sin(a);
     return vec3f(p.x * c + p.y * s, -p.x * s + p.y * c, p.z);
@@ -43,19 +50,20 @@ fn lattice(p_local: vec3f) -> f32 {
     let h2 = PI * hash01(slab_id(floor(-s), 0u - origin.z_cell));
 
     let p1 = mod_glsl(p, 1.0) - 0.5;
-    let frame_size = clamp(0.35 + 0.03 * h * (0.6 + 0.4 * sin(frame.pulse + h2)), 0.1, 0.46);
-    let d1 = sdBoxFrame(p1, vec3f(frame_size), 0.028);
+    let frame_size = clamp(0.35 + VARIATION * h * (0.6 + 0.4 * sin(frame.pulse + h2)), 0.1, 0.46);
+    let d1 = sdBoxFrame(p1, vec3f(frame_size), OUTER_THICKNESS);
 
     // mat2(sq, -sq, sq, sq) * p.xy, column-major: x' = sq (x + y), y' = sq (y - x).
     let sq = 0.7071;
     let c2 = mod_glsl(p, 0.5) - 0.25;
     let p2 = vec3f(sq * (c2.x + c2.y), sq * (c2.y - c2.x), c2.z);
-    let d2 = sdBoxFrame(p2, vec3f(0.175), 0.016);
+    let d2 = sdBoxFrame(p2, vec3f(INNER_SIZE), INNER_THICKNESS);
 
     return min(d1, d2);
 }
 
-// The sphere of the seed's first figures: radius 1, centred one unit ahead of z = 0.
+// The sphere of the seed's first figures: radius 1, centred at (0, 0, 3), two units in front
+// of a camera at the origin.
 fn sphere_scene(p_local: vec3f) -> f32 {
     let z = f32(bitcast<i32>(origin.z_cell));
     return sdSphere(p_local + vec3f(0.0, 0.0, z) - vec3f(0.0, 0.0, 3.0), 1.0);

@@ -11,10 +11,11 @@ override ROUGHNESS: f32 = 0.35;
 override F0: f32 = 0.6;              // metal: a bright specular colour at normal incidence
 override FOG_DENSITY: f32 = 0.1;
 override THICK_STEPS: u32 = 16u;
-override ABSORPTION: f32 = 8.0;      // how fast light dies inside the solid, per unit of thickness
-override TRANSLUCENCY_GAIN: f32 = 0.35;
+override ABSORPTION: f32 = 15.0;     // how fast light dies inside the solid, per unit of thickness
+override TRANSLUCENCY_GAIN: f32 = 0.3;
 override LIGHT_FALLOFF: f32 = 0.35;  // 1 / (1 + k d^2)
 override SLICE_SCALE: f32 = 2.0;     // half-height of the SDF slice view, in world units
+override DRIFT_Z: f32 = 0.045;       // the colour's z weight; camera.py reduces DRIFT_Z * z_cell
 
 const BACKGROUND = vec3f(0.015, 0.02, 0.035);
 const BLUE = vec3f(0.18, 0.42, 1.0);
@@ -24,7 +25,7 @@ fn lambert(n: vec3f, l: vec3f) -> f32 {
 }
 
 // GGX microfacet specular in the form that needs only dot(L, H) for the Fresnel and visibility
-// terms (Hammon's approximation, as optimised on Filmic Worlds): D * F * Vis * N.L.
+// terms (John Hable's optimisation on Filmic Worlds): D * F * Vis * N.L.
 fn ggx(n: vec3f, v: vec3f, l: vec3f, roughness: f32, f0: f32) -> f32 {
     let h = normalize(v + l);
     let n_l = max(dot(n, l), 0.0);
@@ -40,25 +41,35 @@ fn ggx(n: vec3f, v: vec3f, l: vec3f, roughness: f32, f0: f32) -> f32 {
     return n_l * d * f * vis;
 }
 
-// The backwards march: from the hit point carry on along the ray inside the solid, stepping by
-// the interior distance -map, until the field turns positive. Thin joints pass more light.
+// The backwards march: from the hit point carry on along the ray into the solid, then step by
+// the interior distance -map until the field turns positive again. Returns the length inside:
+// thin joints pass more light. The hit lies within hit_eps of the surface, often still outside,
+// so the march first walks in until the field is negative.
 fn thickness(p: vec3f, rd: vec3f) -> f32 {
-    var t = 0.002;
+    var t = 0.0;
+    for (var i = 0u; i < 8u; i++) {
+        let d = map(p + rd * t);
+        if (d < 0.0) {
+            break;
+        }
+        t += d + 0.001;
+    }
+    let entry = t;
     for (var i = 0u; i < THICK_STEPS; i++) {
         let q = p + rd * t;
         let d = map(q);
         if (d > 0.0) {
             break;
         }
-        t += max(-d * step_scale(q), 0.002);
+        t += max(-d * step_scale(q, d), 0.002);
     }
-    return t;
+    return t - entry;
 }
 
 // Colour from the world position: a weighted sum through sin, drifting with time, white to blue.
 // The z weight's share at the origin cell arrives in frame.drift, reduced in float64.
 fn tint(p: vec3f) -> vec3f {
-    let w = 0.5 + 0.5 * sin(dot(p, vec3f(0.11, 0.07, 0.045)) + frame.drift);
+    let w = 0.5 + 0.5 * sin(dot(p, vec3f(0.11, 0.07, DRIFT_Z)) + frame.drift);
     return mix(vec3f(1.0), BLUE, w);
 }
 
@@ -103,7 +114,7 @@ fn slice_view(uv: vec2f) -> vec3f {
     return BLUE * bands * exp(-1.5 * d / SLICE_SCALE);
 }
 
-// Figures 6 and 7: march cost, black (one step) to white (MAX_STEPS), through blue and orange.
+// Figures 6 and 7: march cost, black (no steps) to white (MAX_STEPS), through blue and pink.
 fn cost_colour(steps: u32) -> vec3f {
     let x = clamp(f32(steps) / f32(MAX_STEPS), 0.0, 1.0);
     return clamp(vec3f(3.0 * x - 1.0, 3.0 * x - 1.5, 2.0 * x) , vec3f(0.0), vec3f(1.0)) * 0.7 + 0.3 * x;
