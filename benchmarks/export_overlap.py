@@ -33,6 +33,7 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--size", type=parse_size, default=(640, 360))
     p.add_argument("--frames", type=int, default=30)
+    p.add_argument("--out", type=Path, help="JSON file (default benchmarks/results/export_overlap.json)")
     args = p.parse_args(argv)
     renderer = Renderer("lattice", args.size)
     renderer.render(0.0)
@@ -50,7 +51,7 @@ def main(argv=None) -> int:
           f"{args.frames} frames to MP4")
     for name, fps in results.items():
         print(f"{name:<12}{fps:8.2f} frames/s")
-    out = Path(__file__).parent / "results" / "export_overlap.json"
+    out = args.out or Path(__file__).parent / "results" / "export_overlap.json"
     out.write_text(json.dumps({"adapter": a, "size": list(args.size), "frames": args.frames,
                                "frames_per_s": results}, indent=2))
     print(f"wrote {out}")

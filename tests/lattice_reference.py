@@ -199,9 +199,10 @@ def hit_eps(t: np.ndarray, precision: float = PRECISION) -> np.ndarray:
     return np.maximum(precision * t, HIT_FLOOR)
 
 
-def step_scale(p: np.ndarray) -> np.ndarray:
-    """march.wgsl's step_scale: 1 / twist_lipschitz(r), r the distance from the z axis."""
-    return 1.0 / twist_lipschitz(np.hypot(p[:, 0], p[:, 1]))
+def step_scale(p: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """march.wgsl's step_scale: 1 / twist_lipschitz(r + |d|), the largest radius a step of
+    length d from p can reach (r is the distance from the z axis)."""
+    return 1.0 / twist_lipschitz(np.hypot(p[:, 0], p[:, 1]) + np.abs(d))
 
 
 def twist_lipschitz(r, margin=0.0) -> np.ndarray:
@@ -235,7 +236,7 @@ def trace(origins, directions, T: float, *, max_dist: float = MAX_DIST, precisio
         steps[active] = i + 1
         hit = dist < hit_eps(ta, precision)
         result[active[hit]] = ta[hit]
-        ta = ta + (safety * dist * step_scale(p) if step is None else step(p, dist))
+        ta = ta + (safety * dist * step_scale(p, dist) if step is None else step(p, dist))
         t[active] = ta
         keep = ~hit & (ta <= max_dist)
         active = active[keep]

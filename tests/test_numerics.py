@@ -8,16 +8,14 @@ from __future__ import annotations
 
 import itertools
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from . import lattice_reference as ref  # noqa: E402
+import wgpu_lattice
+from wgpu_lattice.scene import QUALITY, from_dict
 
-import wgpu_lattice  # noqa: E402
-from wgpu_lattice.scene import QUALITY, from_dict  # noqa: E402
+from . import lattice_reference as ref
 
 MAX_STEPS = QUALITY["medium"]["max_steps"]   # the lattice scene's quality
 EXACT = 1e-4         # sdf agreement; issue 5 asks 1e-3, lavapipe measures 2e-6 even at z = 1e7

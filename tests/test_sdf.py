@@ -5,23 +5,16 @@ frame's size comes from the PCG hash of the point's diagonal slab floor(+-(x' + 
 from a slab boundary the shader must match the reference exactly too, and within float32 rounding
 of a boundary it may take either neighbouring slab, so there it must lie within the range the hash
 allows (frame sizes 0.35 to 0.38) and equal the value of one of the neighbouring slabs.
-
-Not tested: "the same value for z shifted far where the geometry repeats". Nothing repeats
-exactly: the twist's phase 0.15 z never returns to the same value at an integer shift, and an
-integer shift of z moves every slab id, so the hash differs anyway.
 """
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
-
 import numpy as np
 import pytest
 
-from . import lattice_reference as ref  # noqa: E402
+import wgpu_lattice
 
-import wgpu_lattice  # noqa: E402
+from . import lattice_reference as ref
 
 EXACT = 2e-5        # measured: 2.5e-6 on lavapipe (float32 rounding of the twist and the folds)
 SLAB_MARGIN = 1e-4  # points closer than this (in x' + y' + z) to a slab boundary may take either slab

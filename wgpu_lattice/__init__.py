@@ -6,4 +6,9 @@ from .scene import Scene, SceneError
 from .scene import load as load_scene
 
 __all__ = ["Renderer", "StepStats", "Scene", "SceneError", "load_scene", "sdf", "march", "MarchResult"]
-__version__ = "0.1.0"
+try:
+    from importlib.metadata import PackageNotFoundError, version
+
+    __version__ = version("wgpu-lattice")
+except PackageNotFoundError:  # a source tree that was never installed
+    __version__ = "0+unknown"

@@ -1,8 +1,9 @@
 """GPU time per pass from timestamp queries.
 
-Each compute (or render) pass writes a timestamp when it begins and when it ends. The device is
-created with wgpu-native's AutomaticTimestampNormalization (gpu.py), so the resolved values are
-nanoseconds on every backend rather than raw ticks. One resolve buffer and one readback buffer per
+Each compute (or render) pass writes a timestamp when it begins and when it ends. The wgpu
+instance is created with wgpu-native's AutomaticTimestampNormalization flag (gpu.py), so the
+resolved values are nanoseconds on every backend rather than raw ticks. profile.py checks them
+against the wall clock. One resolve buffer and one readback buffer per
 frame slot, so reading frame k does not stall frame k+1.
 """
 
