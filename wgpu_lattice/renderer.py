@@ -24,7 +24,7 @@ from . import camera, gpu, shaders
 from .scene import Scene, load
 from .timing import PassTimer, durations_ms
 
-MARCH_GROUP = 8      # march_pass.wgsl: @workgroup_size(8, 8)
+MARCH_GROUP = 8      # march_pass.wgsl's GROUP: 8x8 pixels a workgroup
 POST_TILE = 16       # post.wgsl: @workgroup_size(16, 16)
 SLOTS = 2            # frames in flight: frame n reads back through slot n % 2
 
@@ -69,7 +69,7 @@ class Renderer:
         self.march_pipeline = self.device.create_compute_pipeline(
             label="march", layout="auto",
             compute={"module": march_module, "entry_point": "main",
-                     "constants": shaders.pipeline_constants(self.scene.march_constants())})
+                     "constants": shaders.pipeline_constants({**self.scene.march_constants(), "GROUP": MARCH_GROUP})})
         self.post_pipeline = None
         if not final:
             self.post_pipeline = self.device.create_compute_pipeline(

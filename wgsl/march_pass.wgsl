@@ -3,6 +3,7 @@
 // runs: the loader substitutes OUTPUT_FORMAT) and, per workgroup, the march steps it took.
 
 override ENCODE_SRGB: bool = false;   // true when this pass writes the final image
+override GROUP: u32 = 8u;             // workgroups of GROUP x GROUP pixels (renderer.MARCH_GROUP)
 
 @group(0) @binding(1) var output: texture_storage_2d<OUTPUT_FORMAT, write>;
 // Per workgroup: the sum and the max of the steps, and how many pixels traced a ray.
@@ -55,7 +56,7 @@ fn render_pixel(pixel: vec2u) -> Pixel {
     return Pixel(shade(p, rd, tr.t), tr.steps, true);
 }
 
-@compute @workgroup_size(8, 8)
+@compute @workgroup_size(GROUP, GROUP)
 fn main(@builtin(global_invocation_id) gid: vec3u,
         @builtin(local_invocation_index) local: u32,
         @builtin(workgroup_id) group: vec3u,
