@@ -288,6 +288,7 @@ def frame(r, time):
     # NaN in the shading reaches the 8-bit image as black (checked on lavapipe: srgb_encode of NaN
     # stores 0); the scene has no black pixel anywhere (background and fog are (0.015, 0.02, 0.035)).
     assert not np.any(img[..., :3].max(axis=-1) == 0), "black pixels: NaN in the shading"
+    assert st.non_finite == 0, "the march pass counted NaN or infinite colours"
     assert 1.0 <= st.mean <= MAX_STEPS and st.max <= MAX_STEPS
     return img, st
 

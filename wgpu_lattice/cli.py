@@ -76,6 +76,8 @@ def cmd_render(args) -> int:
     print(f"wrote {where}: {frames} frame(s) of {scene.name} at {args.size[0]}x{args.size[1]} "
           f"in {elapsed:.1f} s ({frames / elapsed:.2f} fps)")
     print(f"march steps per pixel (last frame): mean {steps.mean:.1f}, max {steps.max}")
+    if steps.non_finite:
+        print(f"warning: {steps.non_finite} pixels of the last frame were NaN or infinite")
     d = renderer.describe()
     effects = ", ".join(d["march_effects"] + d["post_effects"]) or "none"
     print(f"passes dispatched: {', '.join(d['passes'])}; effects compiled in: {effects}")

@@ -31,10 +31,12 @@ SLOTS = 2            # frames in flight: frame n reads back through slot n % 2
 
 @dataclass(frozen=True)
 class StepStats:
-    """March steps per traced pixel over one frame (the legend and the SDF slice trace none)."""
+    """March steps per traced pixel over one frame (the legend and the SDF slice trace none), and
+    the pixels whose colour came out NaN or infinite (should be none)."""
     mean: float
     max: int
     rays: int
+    non_finite: int = 0
 
 
 def _groups(n: int, size: int) -> int:
@@ -230,7 +232,8 @@ class Renderer:
         buf.unmap()
         rays = int(per_group[:, 2].sum(dtype=np.uint64))
         total = float(per_group[:, 0].sum(dtype=np.uint64))
-        return StepStats(mean=total / rays if rays else 0.0, max=int(per_group[:, 1].max()), rays=rays)
+        return StepStats(mean=total / rays if rays else 0.0, max=int(per_group[:, 1].max()), rays=rays,
+                         non_finite=int(per_group[:, 3].sum(dtype=np.uint64)))
 
     def timings(self, frame: int | None = None) -> dict[str, float] | None:
         """GPU milliseconds per pass of a rendered frame, or None without timestamp queries."""

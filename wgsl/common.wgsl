@@ -41,6 +41,13 @@ fn hash01(cell: u32) -> f32 {
     return f32(pcg(cell) >> 8u) * (1.0 / 16777216.0);
 }
 
+// Whether any component is NaN or infinite, by its bits (all exponent bits set), which no
+// compiler's fast-math can fold away as it may fold x != x.
+fn non_finite(v: vec3f) -> bool {
+    let e = bitcast<vec3u>(v) & vec3u(0x7f800000u);
+    return any(e == vec3u(0x7f800000u));
+}
+
 // GLSL's mod: x - y * floor(x / y), which keeps the sign of y (WGSL's % keeps the sign of x).
 fn mod_glsl(x: vec3f, y: f32) -> vec3f {
     return x - y * floor(x / y);

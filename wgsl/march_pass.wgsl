@@ -6,12 +6,14 @@ override ENCODE_SRGB: bool = false;   // true when this pass writes the final im
 override GROUP: u32 = 8u;             // workgroups of GROUP x GROUP pixels (renderer.MARCH_GROUP)
 
 @group(0) @binding(1) var output: texture_storage_2d<OUTPUT_FORMAT, write>;
-// Per workgroup: the sum and the max of the steps, and how many pixels traced a ray.
+// Per workgroup: the sum and the max of the steps, how many pixels traced a ray, and how many
+// came out NaN or infinite (which the 8-bit image would hide).
 @group(0) @binding(2) var<storage, read_write> stats: array<vec4u>;
 
 var<workgroup> wg_sum: atomic<u32>;
 var<workgroup> wg_max: atomic<u32>;
 var<workgroup> wg_rays: atomic<u32>;
+var<workgroup> wg_bad: atomic<u32>;
 
 // Pixel centre to screen coordinates: y up, height spanning -0.5..0.5.
 fn screen_uv(pixel: vec2u) -> vec2f {
@@ -67,14 +69,17 @@ fn main(@builtin(global_invocation_id) gid: vec3u,
         atomicStore(&wg_sum, 0u);
         atomicStore(&wg_max, 0u);
         atomicStore(&wg_rays, 0u);
+        atomicStore(&wg_bad, 0u);
     }
     workgroupBarrier();
     var steps = 0u;
     var traced = 0u;
+    var bad = 0u;
     if (f32(gid.x) < frame.resolution.x && f32(gid.y) < frame.resolution.y) {
         let px = render_pixel(gid.xy);
         steps = px.steps;
         traced = u32(px.traced);
+        bad = u32(non_finite(px.colour));
         var c = px.colour;
         if (ENCODE_SRGB) {
             c = srgb_encode(c);
@@ -84,9 +89,10 @@ fn main(@builtin(global_invocation_id) gid: vec3u,
     atomicAdd(&wg_sum, steps);
     atomicMax(&wg_max, steps);
     atomicAdd(&wg_rays, traced);
+    atomicAdd(&wg_bad, bad);
     workgroupBarrier();
     if (local == 0u) {
         let i = group.y * groups.x + group.x;
-        stats[i] = vec4u(atomicLoad(&wg_sum), atomicLoad(&wg_max), atomicLoad(&wg_rays), 0u);
+        stats[i] = vec4u(atomicLoad(&wg_sum), atomicLoad(&wg_max), atomicLoad(&wg_rays), atomicLoad(&wg_bad));
     }
 }
