@@ -35,8 +35,26 @@ def test_window_runs_and_shows_pass_times(display):
     assert proc.returncode == 0, proc.stderr[-2000:]
     title = proc.stdout.strip().splitlines()[-1]
     assert title.startswith("wgpu-lattice: lattice 96x54")
-    assert re.search(r"march \d+\.\d\d ms \| post \d+\.\d\d ms \| blit \d+\.\d\d ms \| frame [\d.]+ ms \(\d+ fps\)",
-                     title), title
+    timestamps = r"march \d+\.\d\d ms \| post \d+\.\d\d ms \| blit \d+\.\d\d ms"
+    # where the timestamps fail the profiler's wall-clock check (lavapipe), wall times instead
+    wall = r"march \d+\.\d\d ms \| post \d+\.\d\d ms \(wall, at start: timestamps fail the check\)"
+    assert re.search(rf"({timestamps}|{wall}) \| frame [\d.]+ ms \(\d+ fps\)", title), title
+
+
+def test_one_frame_still_gets_a_title(display):
+    env = {**os.environ, "DISPLAY": display}
+    proc = subprocess.run([sys.executable, "-m", "wgpu_lattice", "run", "--size", "48x27", "--frames", "1"],
+                          capture_output=True, text=True, env=env, timeout=240)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.strip().splitlines()[-1].startswith("wgpu-lattice: lattice 48x27 | march")
+
+
+def test_run_with_a_dead_display_is_a_clear_error():
+    env = {**os.environ, "DISPLAY": ":59"}
+    env.pop("WAYLAND_DISPLAY", None)
+    proc = subprocess.run([sys.executable, "-m", "wgpu_lattice", "run", "--frames", "1"],
+                          capture_output=True, text=True, env=env, timeout=120)
+    assert proc.returncode == 2 and "cannot open a window on :59" in proc.stderr, proc.stderr[-1000:]
 
 
 def test_run_without_a_display_is_a_clear_error():

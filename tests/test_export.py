@@ -87,3 +87,37 @@ def test_a_failed_encode_is_an_error_not_a_success(renderer, tmp_path):
 def test_pattern_with_one_frame_is_numbered(renderer, tmp_path):
     files = export(renderer, tmp_path / "f_%04d.png", frames=1, progress=False)
     assert [f.name for f in files] == ["f_0000.png"]
+
+
+@pytest.mark.parametrize("where", ["write", "close"])
+def test_encoder_failure_is_an_error_and_does_not_hang(renderer, tmp_path, monkeypatch, where):
+    """A disk that fills up mid-export: the error reaches the caller, nothing hangs, no partial
+    file is left behind."""
+    import threading
+
+    from wgpu_lattice import export as export_module
+
+    def fail(self, *args):
+        raise OSError(28, "No space left on device")
+    monkeypatch.setattr(export_module._Writer, where, fail)
+    out = tmp_path / "full.gif"
+    outcome = []
+
+    def run():
+        try:
+            export(renderer, out, frames=5, fps=10, progress=False)
+        except ExportError as err:
+            outcome.append(str(err))
+    thread = threading.Thread(target=run, daemon=True)
+    thread.start()
+    thread.join(timeout=120)
+    assert not thread.is_alive(), "export hung"
+    assert outcome and "No space left on device" in outcome[0]
+    assert not out.exists()
+
+
+def test_percent_in_a_folder_name_is_literal(renderer, tmp_path):
+    folder = tmp_path / "50%off"
+    folder.mkdir()
+    files = export(renderer, folder / "f_%02d.png", frames=2, progress=False)
+    assert [f.parent for f in files] == [folder, folder] and files[1].name == "f_01.png"

@@ -377,3 +377,15 @@ def test_huge_and_tiny_directions_normalise():
     r = wgpu_lattice.march(o, d)
     assert r.hit.all()
     assert r.t[0] == r.t[2] and r.t[1] == r.t[2]
+
+
+def test_sharp_specular_stays_finite_through_the_post_pass():
+    """A GGX peak at roughness 0.05, squared by the bright pass, passes the half floats' range;
+    the passes clamp, so nothing turns into infinity and then NaN (black pixels: the scene has
+    none otherwise). Without post.wgsl's clamp these frames have 169 black pixels on lavapipe."""
+    r = wgpu_lattice.Renderer(from_dict({"effects": {"roughness": 0.05}}, "sharp"), (320, 180))
+    for t in (0.0, 1.0, 2.0, 3.0):
+        r.render(t)
+        img = r.read()
+        assert r.steps().non_finite == 0
+        assert not np.any(img[..., :3].max(axis=-1) == 0), f"black (NaN) pixels at T = {t}"

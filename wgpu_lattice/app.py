@@ -13,7 +13,7 @@ import time as clock
 
 from . import gpu, shaders
 from .renderer import Renderer
-from .timing import RollingTimes
+from .timing import RollingTimes, time_isolated, undercounts
 
 
 class WindowError(RuntimeError):
@@ -29,9 +29,16 @@ def choose_backend() -> None:
         raise WindowError("no display (DISPLAY or WAYLAND_DISPLAY): `run` needs a desktop session; "
                           "use `render` for files, or run it under xvfb-run")
     try:
-        import glfw  # noqa: F401
+        import glfw
     except ImportError:
         raise WindowError("the window needs glfw: pip install glfw") from None
+    reporting, glfw.ERROR_REPORTING = glfw.ERROR_REPORTING, "ignore"
+    try:
+        if not glfw.init():
+            where = os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY") or "the default display"
+            raise WindowError(f"cannot open a window on {where}: is a display server running there?")
+    finally:
+        glfw.ERROR_REPORTING = reporting
     os.environ.setdefault("RENDERCANVAS_BACKEND", "glfw")
 
 
@@ -62,6 +69,7 @@ class LatticeWindow:
         self.last_draw = None
         self.frames_left = frames
         self.title = ""
+        self.wall_passes = None      # isolated wall times, where the timestamps fail the check
         canvas.request_draw(self.draw)
 
     def _bind_output(self):
@@ -91,21 +99,38 @@ class LatticeWindow:
         now = clock.perf_counter()
         n = self.renderer.render(now - self.start, image=False,
                                  after=lambda encoder: self.encode_blit(encoder, target))
-        previous = n - 1
-        if previous >= 0 and self.last_draw is not None:
+        last = self.frames_left is not None and self.frames_left <= 1
+        # the previous frame's times (this one is still in flight), or this one's on the last frame
+        shown = n if last else n - 1
+        if shown >= 0:
             try:
-                times = self.renderer.timings(previous) or {}
+                times = self.renderer.timings(shown) or {}
             except RuntimeError:   # resized since: that frame's buffers are gone
                 times = {}
-            times["frame"] = (now - self.last_draw) * 1000.0
+            times["frame"] = (now - self.last_draw) * 1000.0 if self.last_draw is not None else 0.0
             self.times.add(times)
-            self.title = f"wgpu-lattice: {self.renderer.scene.name} {size[0]}x{size[1]} | {self.times.title()}"
-            self.canvas.set_title(self.title)
+            if self.wall_passes is None and len(self.times.frames) >= 3:
+                self.check_timestamps(self.times.medians(), now - self.start)
+            self.update_title(size)
         self.last_draw = now
         if self.frames_left is not None:
             self.frames_left -= 1
             if self.frames_left <= 0:
                 self.canvas.close()
+
+    def check_timestamps(self, times: dict[str, float], time: float) -> None:
+        """Once, on the medians of the first frames: the profiler's wall-clock check. Where it
+        fails (lavapipe), the title shows each pass's wall time measured now instead."""
+        isolated = time_isolated(self.renderer, time)
+        self.wall_passes = isolated if undercounts(times, isolated) else {}
+
+    def update_title(self, size) -> None:
+        if self.wall_passes:
+            body = self.times.title(self.wall_passes, "(wall, at start: timestamps fail the check)")
+        else:
+            body = self.times.title()
+        self.title = f"wgpu-lattice: {self.renderer.scene.name} {size[0]}x{size[1]} | {body}"
+        self.canvas.set_title(self.title)
 
 
 def run(scene, size, *, max_fps: float = 60.0, frames: int | None = None) -> str:

@@ -138,6 +138,8 @@ def cmd_run(args) -> int:
     from .app import WindowError, run
     if args.frames is not None and args.frames < 1:
         raise UsageError(f"--frames must be at least 1, got {args.frames}")
+    if not (math.isfinite(args.max_fps) and args.max_fps > 0):
+        raise UsageError(f"--max-fps must be a positive number, got {args.max_fps}")
     try:
         title = run(_scene(args), args.size, max_fps=args.max_fps, frames=args.frames)
     except WindowError as err:

@@ -14,6 +14,8 @@ from pathlib import Path
 
 import imageio.v2 as imageio_v2
 import imageio.v3 as iio
+import imageio_ffmpeg
+from PIL import Image
 
 from .progress import Progress
 from .renderer import Renderer
@@ -26,11 +28,15 @@ class ExportError(ValueError):
 
 
 def is_numbered(path: Path) -> bool:
-    """Whether a PNG name is a printf pattern such as frame_%04d.png."""
+    """Whether a PNG file name is a printf pattern such as frame_%04d.png (folders are literal)."""
     try:
-        return str(path) % 0 != str(path)
+        return path.name % 0 != path.name
     except (TypeError, ValueError):
         return False
+
+
+def numbered(path: Path, k: int) -> Path:
+    return path.with_name(path.name % k)
 
 
 def check_output(out: str | Path, frames: int, fps: float = 30.0, size: tuple[int, int] | None = None) -> Path:
@@ -70,26 +76,47 @@ class _Writer:
                 str(path), format="FFMPEG", fps=fps, codec="libx264", pixelformat="yuv420p",
                 macro_block_size=2, quality=8, ffmpeg_log_level="error")
         elif suffix == ".gif":
-            self.gif = iio.imopen(str(path), "w", plugin="pillow")
+            self.gif = []            # frames, written in one go on close
         self.index = 0
-        self.numbered = path.suffix.lower() == ".png" and is_numbered(path)
+        self.series = path.suffix.lower() == ".png" and is_numbered(path)
 
     def write(self, image) -> None:
         rgb = image[:, :, :3]
         if self.video is not None:
             self.video.append_data(rgb)
         elif self.gif is not None:
-            self.gif.write(rgb, duration=1000.0 / self.fps, loop=0, is_batch=False)
+            self.gif.append(rgb)
         else:
-            name = str(self.path) % self.index if self.numbered else str(self.path)
-            iio.imwrite(name, image)
+            iio.imwrite(numbered(self.path, self.index) if self.series else self.path, image)
         self.index += 1
 
     def close(self) -> None:
         if self.video is not None:
             self.video.close()
-        if self.gif is not None:
-            self.gif.close()
+        if self.gif:
+            frames, self.gif = self.gif, None
+            first, *rest = (Image.fromarray(f) for f in frames)
+            first.save(self.path, format="GIF", save_all=True, append_images=rest,
+                       duration=1000.0 / self.fps, loop=0)
+
+    def files(self) -> list[Path]:
+        return [numbered(self.path, k) for k in range(self.index)] if self.series else [self.path]
+
+    def check(self) -> None:
+        """Raise if what was written is not all there (ffmpeg reports a failed write only on
+        its stderr, so the MP4's frames are counted)."""
+        for f in self.files():
+            if not f.is_file() or f.stat().st_size == 0:
+                raise ExportError(f"writing {f} failed: the encoder wrote nothing")
+        if self.video is not None:
+            try:
+                count = imageio_ffmpeg.count_frames_and_secs(str(self.path))[0]
+            except (RuntimeError, OSError):
+                count = None
+            if count != self.index:
+                self.path.unlink(missing_ok=True)     # a truncated video is no use to anyone
+                found = "it does not read back" if count is None else f"{count} of {self.index} frames are in it"
+                raise ExportError(f"writing {self.path} failed: {found}")
 
 
 def export(renderer: Renderer, out: str | Path, *, time: float = 0.0, frames: int = 1,
@@ -105,14 +132,20 @@ def export(renderer: Renderer, out: str | Path, *, time: float = 0.0, frames: in
     failure: list[BaseException] = []
 
     def encode() -> None:
+        # Take every frame until the end marker; after a failure drop them (the main thread stops
+        # rendering), and close the writer whatever happened. Errors are raised on the main thread.
         try:
             while (image := pending.get()) is not None:
-                writer.write(image)
-            writer.close()
-        except BaseException as err:  # reported on the main thread
-            failure.append(err)
-            while pending.get() is not None:
-                pass
+                if not failure:
+                    try:
+                        writer.write(image)
+                    except BaseException as err:
+                        failure.append(err)
+        finally:
+            try:
+                writer.close()
+            except BaseException as err:
+                failure.append(err)
 
     thread = threading.Thread(target=encode, name="encoder", daemon=True)
     thread.start()
@@ -127,9 +160,9 @@ def export(renderer: Renderer, out: str | Path, *, time: float = 0.0, frames: in
         thread.join()
         bar.close()
     if failure:
-        raise ExportError(f"writing {path.name} failed: {failure[0]}")
-    files = [Path(str(path) % k) for k in range(frames)] if writer.numbered else [path]
-    missing = [f for f in files if not f.is_file() or f.stat().st_size == 0]
-    if missing:
-        raise ExportError(f"writing {missing[0]} failed: the encoder wrote nothing")
-    return files
+        if not writer.series:
+            path.unlink(missing_ok=True)          # a partial file is no use to anyone
+        first = (str(failure[0]).strip().splitlines() or [type(failure[0]).__name__])[0]
+        raise ExportError(f"writing {path.name} failed: {first}")
+    writer.check()
+    return writer.files()

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import os
+import sys
 import tempfile
 
 import wgpu
@@ -23,25 +24,32 @@ class NoAdapterError(RuntimeError):
     """No adapter wgpu can use."""
 
 
-KIND_ORDER = {"DiscreteGPU": 3, "IntegratedGPU": 2, "VirtualGPU": 1}
+# Discrete before integrated before anything unnamed (OpenGL reports "Unknown") before the CPU.
+KIND_ORDER = {"DiscreteGPU": 4, "IntegratedGPU": 3, "VirtualGPU": 2, "CPU": 0}
 
 
 def _rank(adapter) -> tuple:
     info = adapter.info
-    return (KIND_ORDER.get(info.get("adapter_type", ""), 0), info.get("backend_type", "") == "Vulkan")
+    return (KIND_ORDER.get(info.get("adapter_type", ""), 1), info.get("backend_type", "") == "Vulkan")
 
 
 def _runtime_dir() -> str:
-    """One private folder per user, made once and reused."""
+    """One private folder per user, made once and reused; a fresh one if that name is taken."""
     path = os.path.join(tempfile.gettempdir(), f"wgpu-lattice-runtime-{os.getuid()}")
-    os.makedirs(path, mode=0o700, exist_ok=True)
-    return path
+    try:
+        os.makedirs(path, mode=0o700, exist_ok=True)
+        st = os.stat(path)
+        if st.st_uid == os.getuid() and not st.st_mode & 0o077:
+            return path
+    except OSError:
+        pass
+    return tempfile.mkdtemp(prefix="wgpu-lattice-")
 
 
 @functools.cache
 def adapter():
     """The best adapter wgpu can see (see the module docstring for the order)."""
-    if not os.environ.get("XDG_RUNTIME_DIR"):
+    if sys.platform.startswith("linux") and not os.environ.get("XDG_RUNTIME_DIR"):
         # Mesa's window-system probe prints an error per adapter without one; give it a private dir.
         os.environ["XDG_RUNTIME_DIR"] = _runtime_dir()
     # Timestamps in nanoseconds on every backend (see timing.py); must precede the instance.

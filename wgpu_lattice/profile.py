@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from . import gpu
 from .progress import Progress
 from .renderer import Renderer
-from .timing import durations_ms, summary
+from .timing import durations_ms, summary, time_isolated, undercounts
 
 
 @dataclass
@@ -39,9 +39,8 @@ class Profile:
         back a few microseconds apart (a march alone is timed right)."""
         if not self.timestamps or not self.isolated:
             return False
-        stamped = sum(s["median_ms"] for s in self.pass_summary().values())
-        isolated = sum(summary(v)["median_ms"] for v in self.isolated.values())
-        return stamped < 0.5 * isolated
+        return undercounts({n: s["median_ms"] for n, s in self.pass_summary().items()},
+                           {n: summary(v)["median_ms"] for n, v in self.isolated.items()})
 
     @property
     def timestamps(self) -> bool:
@@ -127,19 +126,6 @@ class Profile:
                                    "ts": start_us + f.encode_ns / 1e3 + (b - gpu0) / 1e3,
                                    "dur": (e - b) / 1e3, "args": {"frame": k}})
         return events
-
-
-def time_isolated(renderer: Renderer, time: float) -> dict[str, float]:
-    """Wall milliseconds of each pass submitted on its own and waited for: the wall-clock check
-    on the timestamps, and per-pass figures on adapters whose timestamps cannot be trusted."""
-    renderer.wait()
-    out = {}
-    for name in renderer.passes:
-        t0 = clock.perf_counter_ns()
-        renderer.render(time, readback=False, passes=[name])
-        renderer.wait()
-        out[name] = (clock.perf_counter_ns() - t0) / 1e6
-    return out
 
 
 def run_profile(scene, size, *, frames: int = 120, warmup: int = 10, start_time: float = 0.0,

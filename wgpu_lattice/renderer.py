@@ -206,7 +206,7 @@ class Renderer:
 
     def _slot(self, frame: int | None, image: bool = False) -> int:
         if frame is None:
-            frame = max(self._frames, default=None)
+            frame = self.frame_count - 1          # the latest frame, readable or not
         if frame not in self._frames:
             raise RuntimeError(f"frame {frame} is not readable: render it with readback=True, "
                                f"and read it before {SLOTS} more frames are rendered")

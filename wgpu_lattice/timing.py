@@ -9,6 +9,8 @@ frame slot, so reading frame k does not stall frame k+1.
 
 from __future__ import annotations
 
+import time as clock
+
 import numpy as np
 import wgpu
 
@@ -61,6 +63,26 @@ def summary(values_ms) -> dict[str, float]:
             "p95_ms": float(np.percentile(a, 95)), "max_ms": float(a.max())}
 
 
+def time_isolated(renderer, time: float) -> dict[str, float]:
+    """Wall milliseconds of each of a Renderer's passes submitted on its own and waited for:
+    the wall-clock check on the timestamps, and per-pass figures where they fail it."""
+    renderer.wait()
+    out = {}
+    for name in renderer.passes:
+        t0 = clock.perf_counter_ns()
+        renderer.render(time, readback=False, passes=[name])
+        renderer.wait()
+        out[name] = (clock.perf_counter_ns() - t0) / 1e6
+    return out
+
+
+def undercounts(stamped_ms: dict[str, float], isolated_ms: dict[str, float]) -> bool:
+    """Whether timestamps miss most of the work the wall clock sees: the passes' timestamps add
+    up to less than half of the same passes timed alone."""
+    names = [n for n in isolated_ms if n in stamped_ms]
+    return sum(stamped_ms[n] for n in names) < 0.5 * sum(isolated_ms[n] for n in names)
+
+
 class RollingTimes:
     """The last few frames' pass times, for a live readout such as the window title."""
 
@@ -75,10 +97,14 @@ class RollingTimes:
         names = self.frames[-1].keys() if self.frames else ()
         return {n: float(np.median([f.get(n, 0.0) for f in self.frames])) for n in names}
 
-    def title(self) -> str:
-        """e.g. 'march 3.10 ms | post 0.42 ms | frame 16.7 ms (60 fps)'."""
+    def title(self, passes_ms: dict[str, float] | None = None, note: str = "") -> str:
+        """e.g. 'march 3.10 ms | post 0.42 ms | frame 16.7 ms (60 fps)'. `passes_ms` replaces
+        the timestamp figures (with `note` after them) where those failed the wall-clock check."""
         m = self.medians()
-        parts = [f"{name} {ms:.2f} ms" for name, ms in m.items() if name != "frame"]
+        shown = passes_ms if passes_ms is not None else {n: ms for n, ms in m.items() if n != "frame"}
+        parts = [f"{name} {ms:.2f} ms" for name, ms in shown.items()]
+        if note:
+            parts[-1:] = [f"{parts[-1]} {note}"] if parts else [note]
         if "frame" in m and m["frame"] > 0:
             parts.append(f"frame {m['frame']:.1f} ms ({1000.0 / m['frame']:.0f} fps)")
         return " | ".join(parts)

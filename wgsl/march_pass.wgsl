@@ -83,6 +83,8 @@ fn main(@builtin(global_invocation_id) gid: vec3u,
         var c = px.colour;
         if (ENCODE_SRGB) {
             c = srgb_encode(c);
+        } else {
+            c = min(c, vec3f(65000.0));   // a GGX peak can pass rgba16float's largest value
         }
         textureStore(output, gid.xy, vec4f(c, 1.0));
     }

@@ -26,7 +26,9 @@ const WEIGHTS = array<f32, 13>(0.018544, 0.034167, 0.056332, 0.083109, 0.109719,
 var<workgroup> bright: array<vec2u, SPAN * SPAN>;
 var<workgroup> rows: array<vec2u, SPAN * TILE>;        // blurred along x
 
-fn pack(c: vec3f) -> vec2u {
+// Half floats end at 65504: clamp first, or a squared GGX peak packs as infinity.
+fn pack(c_in: vec3f) -> vec2u {
+    let c = min(c_in, vec3f(65000.0));
     return vec2u(pack2x16float(c.xy), pack2x16float(vec2f(c.z, 0.0)));
 }
 

@@ -44,7 +44,8 @@ fn ggx(n: vec3f, v: vec3f, l: vec3f, roughness: f32, f0: f32) -> f32 {
 // The backwards march: from the hit point carry on along the ray into the solid, then step by
 // the interior distance -map until the field turns positive again. Returns the length inside:
 // thin joints pass more light. The hit lies within hit_eps of the surface, often still outside,
-// so the march first walks in until the field is negative.
+// so the march first walks in until the field is negative. A grazing ray that never gets in
+// within 8 steps skims the surface: its length inside, 0, passes the most light.
 fn thickness(p: vec3f, rd: vec3f) -> f32 {
     var t = 0.0;
     for (var i = 0u; i < 8u; i++) {
