@@ -38,6 +38,7 @@ def measure(scene: str, size, frames: int, warmup: int, quality: str | None = No
         "post_gpu_ms": data["timestamp_passes"].get("post", {}).get("median_ms"),
         "frame_wall_ms": data["frame_wall_ms"]["median_ms"],
         "mean_steps": data["mean_steps"],
+        "max_steps": data["max_steps"],
         "timestamps_trustworthy": data["timestamps_trustworthy"],
     }
 
@@ -76,11 +77,11 @@ def main(argv=None) -> int:
     print(f"adapter: {adapter['name']} ({adapter['backend']}, {adapter['type']}); "
           f"{args.frames} frames after {args.warmup} warm-up; medians in ms")
     print(f"{'scene':<18}{'quality':<8}{'size':>10}{'march wall':>12}{'post wall':>11}{'march GPU':>11}"
-          f"{'post GPU':>10}{'frame':>9}{'steps/px':>10}")
+          f"{'post GPU':>10}{'frame':>9}{'steps/px':>10}{'max':>6}")
     for r in rows:
         print(f"{r['scene']:<18}{r['quality']:<8}{r['size'][0]:>5}x{r['size'][1]:<4}{fmt(r['march_wall_ms']):>12}"
               f"{fmt(r['post_wall_ms']):>11}{fmt(r['march_gpu_ms']):>11}{fmt(r['post_gpu_ms']):>10}"
-              f"{fmt(r['frame_wall_ms']):>9}{r['mean_steps']:>10.1f}")
+              f"{fmt(r['frame_wall_ms']):>9}{r['mean_steps']:>10.1f}{r['max_steps']:>6}")
     if not all(r["timestamps_trustworthy"] for r in rows):
         print("note: the GPU columns come from timestamps the profiler found untrustworthy on this "
               "adapter; the wall columns time each pass alone")

@@ -25,6 +25,7 @@ class FrameRecord:
     wall_ns: int               # encode start to the frame's results being readable
     spans: dict | None         # GPU (begin, end) ns per pass
     steps_mean: float
+    steps_max: int
 
 
 @dataclass
@@ -94,6 +95,7 @@ class Profile:
             "cpu_encode_ms": summary(f.encode_ns / 1e6 for f in self.frames),
             "fps": 1000.0 / summary(wall)["median_ms"] if wall else 0.0,
             "mean_steps": sum(f.steps_mean for f in self.frames) / max(len(self.frames), 1),
+            "max_steps": max((f.steps_max for f in self.frames), default=0),
             "isolated_wall_ms": isolated,
             "timestamps_trustworthy": self.timestamps and not self.timestamps_undercount()
             and self.inconsistent_frames() == 0,
@@ -145,7 +147,7 @@ def run_profile(scene, size, *, frames: int = 120, warmup: int = 10, start_time:
         steps = renderer.steps(n)
         t2 = clock.perf_counter_ns()
         if k >= warmup:
-            prof.frames.append(FrameRecord(t0, t1 - t0, t2 - t0, spans, steps.mean))
+            prof.frames.append(FrameRecord(t0, t1 - t0, t2 - t0, spans, steps.mean, steps.max))
         bar.step()
     for k in range(isolated_frames):
         for name, ms in time_isolated(renderer, start_time + k / fps).items():
