@@ -70,6 +70,7 @@ class LatticeWindow:
         self.frames_left = frames
         self.title = ""
         self.wall_passes = None      # isolated wall times, where the timestamps fail the check
+        self.previous = None         # this window's previous frame (the check renders frames too)
         canvas.request_draw(self.draw)
 
     def _bind_output(self):
@@ -101,8 +102,9 @@ class LatticeWindow:
                                  after=lambda encoder: self.encode_blit(encoder, target))
         last = self.frames_left is not None and self.frames_left <= 1
         # the previous frame's times (this one is still in flight), or this one's on the last frame
-        shown = n if last else n - 1
-        if shown >= 0:
+        shown = n if last else self.previous
+        self.previous = n
+        if shown is not None:
             try:
                 times = self.renderer.timings(shown) or {}
             except RuntimeError:   # resized since: that frame's buffers are gone

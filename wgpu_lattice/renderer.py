@@ -225,7 +225,7 @@ class Renderer:
         return rows[:, : 4 * width].reshape(height, width, 4).copy()
 
     def steps(self, frame: int | None = None) -> StepStats:
-        """Mean and max march steps per pixel of a rendered frame."""
+        """Mean and max march steps per traced pixel of a rendered frame, and its NaN/Inf count."""
         buf = self.stats_readback[self._slot(frame)]
         buf.map_sync(wgpu.MapMode.READ)
         per_group = np.frombuffer(buf.read_mapped(), dtype=np.uint32).reshape(-1, 4).copy()
