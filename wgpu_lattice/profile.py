@@ -1,9 +1,11 @@
 """`wgpu-lattice profile`: where a frame's time goes, pass by pass.
 
 Each frame is rendered with timestamp queries around its passes and waited for, so the GPU times
-(true nanoseconds, see timing.py) can be checked against the frame's wall time: the passes of a
-frame cannot add up to more than it. Without `timestamp-query`, only wall time per submitted
-frame is measured, and the report says so.
+(true nanoseconds, see timing.py) can be checked against the wall clock: the passes of a frame
+cannot span more than its wall time, and a few frames are then rendered pass by pass, each pass
+submitted alone and waited for. Where the timestamps cover less than half of those wall times
+(lavapipe), or the adapter has no `timestamp-query`, the report's per-pass figures are the wall
+times, and it says so.
 """
 
 from __future__ import annotations
