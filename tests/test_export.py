@@ -89,18 +89,23 @@ def test_pattern_with_one_frame_is_numbered(renderer, tmp_path):
     assert [f.name for f in files] == ["f_0000.png"]
 
 
-@pytest.mark.parametrize("where", ["write", "close"])
-def test_encoder_failure_is_an_error_and_does_not_hang(renderer, tmp_path, monkeypatch, where):
-    """A disk that fills up mid-export: the error reaches the caller, nothing hangs, no partial
-    file is left behind."""
+@pytest.mark.parametrize("suffix, where", [(".mp4", "write"), (".gif", "close"), (".mp4", "close")])
+def test_encoder_failure_is_an_error_and_does_not_hang(renderer, tmp_path, monkeypatch, suffix, where):
+    """A disk that fills up mid-export (on the third frame, or when the file is finished): the
+    error reaches the caller, nothing hangs, and the partial file is removed."""
     import threading
 
     from wgpu_lattice import export as export_module
 
-    def fail(self, *args):
-        raise OSError(28, "No space left on device")
-    monkeypatch.setattr(export_module._Writer, where, fail)
-    out = tmp_path / "full.gif"
+    original = getattr(export_module._Writer, where)
+
+    def fail_later(self, *args):
+        if where == "close" or self.index >= 2:
+            original(self, *args)                # let a real partial file exist first
+            raise OSError(28, "No space left on device")
+        return original(self, *args)
+    monkeypatch.setattr(export_module._Writer, where, fail_later)
+    out = tmp_path / f"full{suffix}"
     outcome = []
 
     def run():
@@ -113,6 +118,16 @@ def test_encoder_failure_is_an_error_and_does_not_hang(renderer, tmp_path, monke
     thread.join(timeout=120)
     assert not thread.is_alive(), "export hung"
     assert outcome and "No space left on device" in outcome[0]
+    assert not out.exists()
+
+
+def test_truncated_video_is_caught(renderer, tmp_path, monkeypatch):
+    """ffmpeg reports a failed write only on its stderr: the exporter counts the frames back."""
+    from wgpu_lattice import export as export_module
+    monkeypatch.setattr(export_module.imageio_ffmpeg, "count_frames_and_secs", lambda path: (3, 0.3))
+    out = tmp_path / "short.mp4"
+    with pytest.raises(ExportError, match="3 of 5 frames"):
+        export(renderer, out, frames=5, fps=10, progress=False)
     assert not out.exists()
 
 

@@ -88,3 +88,19 @@ def test_adapter_without_timestamps_falls_back(monkeypatch, capsys):
     table = profile.format_table(prof)
     assert "this adapter has no timestamp-query" in table
     assert prof.to_json()["timing"] == "wall-clock"
+
+
+def test_undercount_rule():
+    from wgpu_lattice.timing import undercounts
+    assert undercounts({"march": 0.05, "post": 27.0}, {"march": 135.0, "post": 27.5})   # lavapipe
+    assert not undercounts({"march": 0.05}, {"march": 0.3})      # short passes: within the noise
+    assert not undercounts({"march": 13.0}, {"march": 15.9})
+
+
+def test_short_correct_timestamps_pass_the_check():
+    """A one-pass scene at a tiny size: its timestamps are right (on lavapipe too), and the fixed
+    cost of a submit-and-wait must not make them look wrong."""
+    if not gpu.has_feature("timestamp-query"):
+        pytest.skip("no timestamp-query")
+    prof = run_profile("lattice-lambert", (8, 8), frames=12, warmup=2, progress=False, isolated_frames=6)
+    assert prof.timing_source() == "timestamp-query", (prof.pass_summary(), prof.isolated)

@@ -124,7 +124,8 @@ class LatticeWindow:
         """Once, on the medians of the first frames: the profiler's wall-clock check. Where it
         fails (lavapipe), the title shows each pass's wall time measured now instead."""
         isolated = time_isolated(self.renderer, time)
-        self.wall_passes = isolated if undercounts(times, isolated) else {}
+        no_timestamps = self.renderer.timer is None
+        self.wall_passes = isolated if no_timestamps or undercounts(times, isolated) else {}
 
     def update_title(self, size) -> None:
         if self.wall_passes:

@@ -114,7 +114,6 @@ class _Writer:
             except (RuntimeError, OSError):
                 count = None
             if count != self.index:
-                self.path.unlink(missing_ok=True)     # a truncated video is no use to anyone
                 found = "it does not read back" if count is None else f"{count} of {self.index} frames are in it"
                 raise ExportError(f"writing {self.path} failed: {found}")
 
@@ -150,19 +149,23 @@ def export(renderer: Renderer, out: str | Path, *, time: float = 0.0, frames: in
     thread = threading.Thread(target=encode, name="encoder", daemon=True)
     thread.start()
     try:
-        for image in renderer.frames(time + k / fps for k in range(frames)):
-            if failure:
-                break
-            pending.put(image)
-            bar.step()
-    finally:
-        pending.put(None)
-        thread.join()
-        bar.close()
-    if failure:
+        try:
+            for image in renderer.frames(time + k / fps for k in range(frames)):
+                if failure:
+                    break
+                pending.put(image)
+                bar.step()
+        finally:
+            pending.put(None)
+            thread.join()
+            bar.close()
+        if failure:
+            first = (str(failure[0]).strip().splitlines() or [type(failure[0]).__name__])[0]
+            raise ExportError(f"writing {path.name} failed: {first}")
+        writer.check()
+    except BaseException:
+        # interrupted or failed: a partial video, GIF or single PNG is no use to anyone
         if not writer.series:
-            path.unlink(missing_ok=True)          # a partial file is no use to anyone
-        first = (str(failure[0]).strip().splitlines() or [type(failure[0]).__name__])[0]
-        raise ExportError(f"writing {path.name} failed: {first}")
-    writer.check()
+            path.unlink(missing_ok=True)
+        raise
     return writer.files()

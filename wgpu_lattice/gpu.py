@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import os
+import stat
 import sys
 import tempfile
 
@@ -38,8 +39,8 @@ def _runtime_dir() -> str:
     path = os.path.join(tempfile.gettempdir(), f"wgpu-lattice-runtime-{os.getuid()}")
     try:
         os.makedirs(path, mode=0o700, exist_ok=True)
-        st = os.stat(path)
-        if st.st_uid == os.getuid() and not st.st_mode & 0o077:
+        st = os.lstat(path)
+        if stat.S_ISDIR(st.st_mode) and st.st_uid == os.getuid() and not st.st_mode & 0o077:
             return path
     except OSError:
         pass

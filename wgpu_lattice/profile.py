@@ -43,7 +43,7 @@ class Profile:
         if not self.timestamps or not self.isolated:
             return False
         return undercounts({n: s["median_ms"] for n, s in self.pass_summary().items()},
-                           {n: summary(v)["median_ms"] for n, v in self.isolated.items()})
+                           {n: summary(v)["min_ms"] for n, v in self.isolated.items()})
 
     @property
     def timestamps(self) -> bool:
@@ -184,7 +184,8 @@ def format_table(prof: Profile) -> str:
         share = f"{s['median_ms'] / wall_median:8.0%}" if label.endswith("(wall)") and wall_median else ""
         lines.append(f"{label:<14}{s['min_ms']:9.2f}{s['median_ms']:9.2f}{s['p95_ms']:9.2f}"
                      f"{s['max_ms']:9.2f}{share}")
-    lines.append("(GPU: timestamp queries inside the frame; wall: each pass submitted alone and waited for)")
+    lines.append("(GPU: timestamp queries inside the frame; wall: each pass submitted alone and waited for,\n"
+                 " the least of 3 tries, less the same frame with no pass in it)")
     lines.append("")
     lines.append(f"about {data['fps']:.1f} fps (one frame at a time); "
                  f"mean march steps per pixel {data['mean_steps']:.1f}")

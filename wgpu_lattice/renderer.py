@@ -26,7 +26,7 @@ from .timing import PassTimer, durations_ms
 
 MARCH_GROUP = 8      # march_pass.wgsl's GROUP: 8x8 pixels a workgroup
 POST_TILE = 16       # post.wgsl: @workgroup_size(16, 16)
-SLOTS = 2            # frames in flight: frame n reads back through slot n % 2
+SLOTS = 2            # frames in flight: the k-th frame with readback uses slot k % 2
 
 
 @dataclass(frozen=True)
@@ -58,6 +58,7 @@ class Renderer:
         self.uniforms = self.device.create_buffer(
             label="frame", size=96, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST)
         self.frame_count = 0
+        self.readback_count = 0             # frames rendered with readback: they take turns at the slots
         self.dispatched: list[str] = []     # the passes the last frame dispatched
         self._fence = None
         self.size = None
@@ -171,7 +172,7 @@ class Renderer:
         into the frame (the window's blit).
         """
         n = self.frame_count
-        slot = n % SLOTS
+        slot = self.readback_count % SLOTS
         encoder = self.device.create_command_encoder(label=f"frame {n}")
         self.encode(encoder, time, passes)
         if after is not None:
@@ -189,6 +190,7 @@ class Renderer:
                 self.timer.encode_resolve(encoder, slot)
             self._frames = {k: v for k, v in self._frames.items() if v[0] != slot}
             self._frames[n] = (slot, image)
+            self.readback_count += 1
         self.device.queue.submit([encoder.finish()])
         self.frame_count += 1
         return n

@@ -63,24 +63,33 @@ def summary(values_ms) -> dict[str, float]:
             "p95_ms": float(np.percentile(a, 95)), "max_ms": float(a.max())}
 
 
-def time_isolated(renderer, time: float) -> dict[str, float]:
-    """Wall milliseconds of each of a Renderer's passes submitted on its own and waited for:
-    the wall-clock check on the timestamps, and per-pass figures where they fail it."""
+def _wall_ms(fn) -> float:
+    t0 = clock.perf_counter_ns()
+    fn()
+    return (clock.perf_counter_ns() - t0) / 1e6
+
+
+def time_isolated(renderer, time: float, repeats: int = 3) -> dict[str, float]:
+    """Wall milliseconds of each of a Renderer's passes submitted on its own and waited for, less
+    the cost of the same frame with no pass in it (encoding, submit, wait): the wall-clock check
+    on the timestamps, and per-pass figures where they fail it. The least of `repeats` tries,
+    since a busy machine only ever adds to a wall-clock time."""
+    def frame_ms(passes) -> float:
+        return min(_wall_ms(lambda: (renderer.render(time, readback=False, passes=passes), renderer.wait()))
+                   for _ in range(repeats))
     renderer.wait()
-    out = {}
-    for name in renderer.passes:
-        t0 = clock.perf_counter_ns()
-        renderer.render(time, readback=False, passes=[name])
-        renderer.wait()
-        out[name] = (clock.perf_counter_ns() - t0) / 1e6
-    return out
+    overhead = frame_ms([])
+    return {name: max(frame_ms([name]) - overhead, 0.0) for name in renderer.passes}
 
 
 def undercounts(stamped_ms: dict[str, float], isolated_ms: dict[str, float]) -> bool:
     """Whether timestamps miss most of the work the wall clock sees: the passes' timestamps add
-    up to less than half of the same passes timed alone."""
+    up to less than half of the same passes timed alone, and by more than the wall clock's noise
+    around a submit (1 ms seen on a busy 2-core machine)."""
     names = [n for n in isolated_ms if n in stamped_ms]
-    return sum(stamped_ms[n] for n in names) < 0.5 * sum(isolated_ms[n] for n in names)
+    stamped = sum(stamped_ms[n] for n in names)
+    isolated = sum(isolated_ms[n] for n in names)
+    return stamped < 0.5 * isolated and isolated - stamped > 1.0
 
 
 class RollingTimes:
