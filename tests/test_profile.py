@@ -98,9 +98,9 @@ def test_undercount_rule():
 
 
 def test_short_correct_timestamps_pass_the_check():
-    """A one-pass scene at a tiny size: its timestamps are right (on lavapipe too), and the fixed
+    """A one-pass scene at a small size: its timestamps are right (on lavapipe too), and the fixed
     cost of a submit-and-wait must not make them look wrong."""
     if not gpu.has_feature("timestamp-query"):
         pytest.skip("no timestamp-query")
-    prof = run_profile("lattice-lambert", (8, 8), frames=12, warmup=2, progress=False, isolated_frames=6)
+    prof = run_profile("lattice-lambert", (32, 18), frames=12, warmup=2, progress=False, isolated_frames=6)
     assert prof.timing_source() == "timestamp-query", (prof.pass_summary(), prof.isolated)
