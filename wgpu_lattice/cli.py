@@ -8,7 +8,6 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import os
 import sys
 import time as clock
 
@@ -37,17 +36,6 @@ def check_time(t: float) -> float:
     if not (math.isfinite(t) and abs(t) <= 1e12):
         raise UsageError(f"--time must be a finite number of seconds within +-1e12, got {t}")
     return t
-
-
-def check_writable(path: str | None) -> None:
-    """Fail before a long run, not after it, when an output file cannot be written."""
-    if path is None:
-        return
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise UsageError(f"folder {folder} does not exist")
-    if os.path.isdir(path) or not os.access(folder, os.W_OK):
-        raise UsageError(f"cannot write {path}")
 
 
 def _scene(args):
@@ -120,8 +108,10 @@ def cmd_profile(args) -> int:
     from .profile import format_table, run_profile, write_json, write_trace
     if args.frames < 1 or args.warmup < 0:
         raise UsageError("--frames must be at least 1 and --warmup at least 0")
-    check_writable(args.json)
-    check_writable(args.trace)
+    from .export import check_writable
+    for path in (args.json, args.trace):
+        if path is not None:
+            check_writable(path)
     prof = run_profile(_scene(args), args.size, frames=args.frames, warmup=args.warmup,
                        timestamps=not args.wall_clock, progress=None if not args.quiet else False)
     print(format_table(prof))

@@ -39,6 +39,18 @@ def numbered(path: Path, k: int) -> Path:
     return path.with_name(path.name % k)
 
 
+def check_writable(path: str | Path) -> Path:
+    """Fail before a long run, not after it, when an output file cannot be written."""
+    path = Path(path)
+    if not path.parent.is_dir():
+        raise ExportError(f"folder {path.parent} does not exist")
+    if not os.access(path.parent, os.W_OK):
+        raise ExportError(f"folder {path.parent} is not writable")
+    if path.is_dir():
+        raise ExportError(f"{path} is a folder")
+    return path
+
+
 def check_output(out: str | Path, frames: int, fps: float = 30.0, size: tuple[int, int] | None = None) -> Path:
     """The output path, or an ExportError saying why it cannot be written."""
     path = Path(out)
@@ -53,14 +65,7 @@ def check_output(out: str | Path, frames: int, fps: float = 30.0, size: tuple[in
         raise ExportError(f"{frames} frames need a numbered name such as frame_%04d.png, got {path.name!r}")
     if suffix == ".mp4" and size is not None and (size[0] % 2 or size[1] % 2):
         raise ExportError(f"MP4 (H.264, yuv420p) needs an even width and height, got {size[0]}x{size[1]}")
-    parent = path.parent
-    if not parent.is_dir():
-        raise ExportError(f"folder {parent} does not exist")
-    if not os.access(parent, os.W_OK):
-        raise ExportError(f"folder {parent} is not writable")
-    if path.is_dir():
-        raise ExportError(f"{path} is a folder")
-    return path
+    return check_writable(path)
 
 
 class _Writer:
