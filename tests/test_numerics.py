@@ -251,6 +251,28 @@ def test_twist_lipschitz_constant():
     assert np.max(sigma / np.sqrt(1 + k * k)) > 1.15
 
 
+def test_local_step_bound_covers_the_ball_it_steps_in():
+    """The shader bounds the stretch with the twist's rate of turn where the step starts, raised by
+    the most it can grow over the step: every point within d of p (where a step of d may go)
+    stretches by no more than 1 / step_scale. Float64 Jacobians at random points of such balls;
+    the bound is also tight (within 10% of the worst point) and, where cos(0.15 z) is small,
+    allows steps up to twice as long as the global bound."""
+    rng = np.random.default_rng(11)
+    n = 20000
+    p = np.column_stack([rng.uniform(-6, 6, (n, 2)), rng.uniform(-30, 30, n)])
+    d = rng.uniform(0.0, 1.0, n)
+    u = rng.normal(size=(n, 3))
+    q = p + u / np.linalg.norm(u, axis=1)[:, None] * (d * rng.uniform(0, 1, n) ** (1 / 3))[:, None]
+    h = 1e-6
+    jac = np.stack([(ref.twist(q + h * e, 0.3) - ref.twist(q - h * e, 0.3)) / (2 * h) for e in np.eye(3)], axis=2)
+    sigma = np.linalg.norm(jac, ord=2, axis=(1, 2))
+    bound = 1.0 / ref.local_step_scale(p, d)
+    assert np.all(sigma <= bound * (1 + 1e-6))
+    assert np.max(sigma / bound) > 0.9
+    gain = ref.local_step_scale(p, d) / ref.step_scale(p, d)
+    assert np.all(gain >= 1.0 - 1e-12) and np.max(gain) > 2.0
+
+
 def test_safe_step_bounds_the_twist():
     """Away from slab boundaries the field is continuous, so a tracer whose steps are bounded by
     the twist's stretch never lands inside the solid there. Bad hits whose last 0.2 of ray stays

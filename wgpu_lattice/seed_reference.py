@@ -221,6 +221,17 @@ def twist_lipschitz(r, margin=0.0) -> np.ndarray:
     return 0.5 * (k + np.sqrt(k * k + 4.0))
 
 
+def local_step_scale(p: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """march.wgsl's step_scale as the shader has it: the shear bound with the twist's rate of turn
+    at p, A f |cos(f z)|, raised by the most it can grow within |d| of p's z (A f^2 |d|, plus the
+    shader's 1e-3 A f for float32's |cos|), and never above A f."""
+    top = PI * TWIST_FREQ
+    rate = top * np.abs(np.cos(TWIST_FREQ * p[:, 2]))
+    rate = np.minimum(rate + top * (TWIST_FREQ * np.abs(d) + 1e-3), top)
+    k = rate * (np.hypot(p[:, 0], p[:, 1]) + np.abs(d))
+    return 2.0 / (k + np.sqrt(k * k + 4.0))
+
+
 def trace(
     origins,
     directions,

@@ -8,16 +8,21 @@ override MARCHER: u32 = MARCHER_SPHERE_TRACE;   // or MARCHER_FIXED_STEP
 override SAFE_STEP: bool = true;     // divide steps by the twist's stretch
 override NORMALS: u32 = NORMALS_TETRAHEDRAL;   // or NORMALS_CENTRAL
 
-// The twist turns the plane by up to TWIST_FREQ * TWIST_AMPLITUDE (0.15 pi) rad per unit of z.
+// The twist turns the plane at a rate of A f cos(phase) rad per unit of z (at most A f = 0.15 pi).
 // At radius r from the axis its Jacobian is a rotation times the shear [[1, k], [0, 1]],
-// k = 0.15 pi r, which stretches by at most its largest singular value (k + sqrt(k^2 + 4)) / 2
-// (a little over sqrt(1 + k^2)). A step of length d from p stays within radius r + d, so
-// dividing d by the stretch there keeps the step inside the region the field vouches for.
-fn step_scale(p: vec3f, d: f32) -> f32 {
+// k = rate * r, which stretches by at most its largest singular value (k + sqrt(k^2 + 4)) / 2
+// (a little over sqrt(1 + k^2)). A step of length d from p stays within radius r + d, and within
+// d of p's z, where the rate is at most A f^2 d more than at p (|cos| moves no faster than its
+// phase): dividing d by the stretch there keeps the step inside the region the field vouches for.
+fn step_scale(p: vec3f, f: Field) -> f32 {
     if (!SAFE_STEP || GEOMETRY != GEOMETRY_LATTICE) {
         return 1.0;
     }
-    let k = TWIST_FREQ * abs(TWIST_AMPLITUDE) * (length(p.xy) + abs(d));
+    let d = abs(f.d);
+    let top = abs(TWIST_AMPLITUDE) * TWIST_FREQ;
+    // 1e-3 of the top rate covers float32's error in |cos| near the sine's peaks
+    let rate = min(f.twist_rate + top * (TWIST_FREQ * d + 1e-3), top);
+    let k = rate * (length(p.xy) + d);
     return 2.0 / (k + sqrt(k * k + 4.0));
 }
 
@@ -50,7 +55,8 @@ fn sphere_trace(ro: vec3f, rd: vec3f, t0: f32) -> Trace {
     var graze = 1e30;
     for (var i = 0u; i < MAX_STEPS; i++) {
         let p = ro + rd * t;
-        let d = map(p);
+        let f = field(p);
+        let d = f.d;
         if (d < hit_eps(t)) {
             return Trace(t, i + 1u, d, graze);
         }
@@ -59,7 +65,7 @@ fn sphere_trace(ro: vec3f, rd: vec3f, t0: f32) -> Trace {
         }
         falling = d < last.x;
         last = vec2f(d, t);
-        t += d * step_scale(p, d);
+        t += d * step_scale(p, f);
         if (t > MAX_DIST) {
             return Trace(-1.0, i + 1u, d, graze);
         }
@@ -99,8 +105,8 @@ fn cone_start(ro: vec3f, rd: vec3f, chord: f32) -> f32 {
     var t = 0.0;
     for (var i = 0u; i < MAX_STEPS; i++) {
         let p = ro + rd * t;
-        let d = map(p);
-        let free = d * step_scale(p, d) - chord * t;
+        let f = field(p);
+        let free = f.d * step_scale(p, f) - chord * t;
         if (free < chord * t + hit_eps(t) || t > MAX_DIST) {
             break;
         }

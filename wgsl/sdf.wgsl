@@ -25,13 +25,22 @@ fn sdSphere(p: vec3f, r: f32) -> f32 {
     return length(p) - r;
 }
 
+// A point in the twisted frame, and how fast the twist turns where it came from.
+struct Twisted {
+    p: vec3f,
+    rate: f32,    // |d angle / dz|, radians per unit of z: what bounds the twist's stretch (march.wgsl)
+}
+
 // Twist about the z axis by pi*sin(0.15 z) + 0.25 T, as the seed's p.xy *= mat2(c, s, -s, c)
 // (GLSL matrices are column-major). z is local, so the phase at the origin cell comes in reduced.
-fn twist(p: vec3f) -> vec3f {
-    let a = TWIST_AMPLITUDE * sin(origin.z_phase + TWIST_FREQ * p.z) + frame.twist;
+// The angle's rate of turn, A f cos(phase), takes its |cos| from the sine already at hand.
+fn twist(p: vec3f) -> Twisted {
+    let w = sin(origin.z_phase + TWIST_FREQ * p.z);
+    let a = TWIST_AMPLITUDE * w + frame.twist;
     let c = cos(a);
     let s = sin(a);
-    return vec3f(p.x * c + p.y * s, -p.x * s + p.y * c, p.z);
+    let rate = abs(TWIST_AMPLITUDE) * TWIST_FREQ * sqrt(max(1.0 - w * w, 0.0));
+    return Twisted(vec3f(p.x * c + p.y * s, -p.x * s + p.y * c, p.z), rate);
 }
 
 // The integer id of the diagonal slab floor(+-(x + y + z)) a local point lies in:
@@ -41,8 +50,9 @@ fn slab_id(local_floor: f32, z_offset: u32) -> u32 {
 }
 
 // Outer frame: cell 1.0, size pulsing per cell; inner frame: cell 0.5, turned 45 degrees about z.
-fn lattice(p_local: vec3f) -> f32 {
-    let p = twist(p_local);
+fn lattice(p_local: vec3f) -> Field {
+    let twisted = twist(p_local);
+    let p = twisted.p;
 
     // Per-cell random values from integer slab ids, as the seed's hash(floor(+-(x + y + z))).
     let s = p.x + p.y + p.z;
@@ -59,7 +69,7 @@ fn lattice(p_local: vec3f) -> f32 {
     let p2 = vec3f(sq * (c2.x + c2.y), sq * (c2.y - c2.x), c2.z);
     let d2 = sdBoxFrame(p2, vec3f(INNER_SIZE), INNER_THICKNESS);
 
-    return min(d1, d2);
+    return Field(min(d1, d2), twisted.rate);
 }
 
 // The sphere of the seed's first figures: radius 1, centred at (0, 0, 3), two units in front
@@ -69,13 +79,23 @@ fn sphere_scene(p_local: vec3f) -> f32 {
     return sdSphere(p_local + vec3f(0.0, 0.0, z) - vec3f(0.0, 0.0, 3.0), 1.0);
 }
 
-// Evaluations of map() so far by this invocation: the march pass reports them per pixel.
+// The field at a point, with what the tracer's step bound needs to know of the space around it.
+struct Field {
+    d: f32,
+    twist_rate: f32,   // the twist's |d angle / dz| there (0: no twist)
+}
+
+// Evaluations of the field so far by this invocation: the march pass reports them per pixel.
 var<private> map_calls: u32 = 0u;
 
-fn map(p: vec3f) -> f32 {
+fn field(p: vec3f) -> Field {
     map_calls += 1u;
     if (GEOMETRY == GEOMETRY_SPHERE) {
-        return sphere_scene(p);
+        return Field(sphere_scene(p), 0.0);
     }
     return lattice(p);
+}
+
+fn map(p: vec3f) -> f32 {
+    return field(p).d;
 }

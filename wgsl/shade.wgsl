@@ -63,13 +63,14 @@ fn thickness(p: vec3f, rd: vec3f, d_hit: f32) -> f32 {
     var step = 0.0;
     for (var i = 0u; i < THICK_STEPS; i++) {
         let q = p + rd * t;
-        let d = map(q);
+        let f = field(q);
+        let d = f.d;
         if (d > 0.0) {
             // out: the field crossed zero within the last step; place the exit by the secant
             return t - step * d / (d - inside) - entry;
         }
         inside = d;
-        step = max(-d * step_scale(q, d), THICK_STEP);
+        step = max(-d * step_scale(q, f), THICK_STEP);
         t += step;
     }
     return t - entry;
