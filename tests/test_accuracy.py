@@ -203,6 +203,21 @@ def test_render_scale_renders_smaller_and_upscales_in_linear_light():
     assert np.abs(got - want).mean() < 1.0  # 8-bit rounding of the small render, and half floats
 
 
+def test_a_post_pass_samples_the_scaled_image_as_the_upscale_pass_would():
+    """With a bloom of zero strength and no vignette the post pass only encodes: a scaled render then
+    matches the same scene with no post pass, whose upscale pass resamples the image. The post
+    pass does it in place of an upscale pass, so none runs."""
+    base = load_scene("lattice").with_knobs(render_scale=0.5)
+    faint = dataclasses.replace(base, effects={**base.effects, "bloom_strength": 0.0, "vignette": False})
+    bare = dataclasses.replace(base, effects={**base.effects, "bloom": False, "vignette": False})
+    post, upscale = Renderer(faint, (64, 36)), Renderer(bare, (64, 36))
+    assert post.passes == ["march", "post"] and upscale.passes == ["march", "upscale"]
+    post.render(2.0)
+    upscale.render(2.0)
+    diff = np.abs(post.read()[..., :3].astype(int) - upscale.read()[..., :3])
+    assert diff.max() <= 1  # the upscale pass rounds nothing to half floats on the way
+
+
 def test_measure_reuses_the_profiled_renderer():
     low = next(v for v in variants(load_scene("lattice-lambert")) if v.name == "low")
     row, images = measure(low, (32, 18), (1.0, 2.0), None, frames=1, warmup=0)

@@ -60,8 +60,8 @@ def test_every_constant_python_sets_is_an_override_of_its_shader():
     march = scene.load("lattice")
     display = set(march.display_constants())
     assert set(march.march_constants()) | display | {"GROUP", "ENCODE_SRGB"} <= overrides("march")
-    assert display | {"GROUP", "ENCODE_SRGB"} == overrides("upscale")
-    assert set(march.post_constants()) | display | {"GROUP"} <= overrides("post")
+    assert display | {"GROUP"} == overrides("upscale")
+    assert set(march.post_constants()) | display | {"GROUP", "SCALED"} <= overrides("post")
     assert set(march.geometry_constants()) | set(march.tracer_constants()) | {"GROUP"} <= overrides("probe")
 
 
@@ -70,7 +70,7 @@ def test_every_override_is_set_by_python():
     s = scene.load("lattice")
     by_renderer = {"GROUP", "ENCODE_SRGB", *s.display_constants()}
     assert overrides("march") - set(s.march_constants()) == by_renderer
-    assert overrides("post") - set(s.post_constants()) == {"GROUP", *s.display_constants()}
+    assert overrides("post") - set(s.post_constants()) == {"GROUP", "SCALED", *s.display_constants()}
 
 
 def test_workgroup_sizes_come_from_python():

@@ -12,7 +12,8 @@ Passes: "march" (march/shade, march_pass.wgsl) writes the HDR image; "post" (blo
 post.wgsl: the bloom pyramid's dispatches and the composite, bloom.py plans them) turns it into the
 displayable 8-bit image. A scene with neither bloom nor vignette has
 no post pass: the march pass then writes the 8-bit image itself. At a render_scale below 1 the
-march pass renders a smaller image and "upscale" (upscale.wgsl) resamples it to the full size.
+march pass renders a smaller image, which the post pass samples bilinearly at the full size (or,
+with no post pass, "upscale", upscale.wgsl, resamples it to the full 8-bit image).
 With adaptive anti-aliasing, "refine" (march_pass.wgsl's refine_main) supersamples the pixels the
 march pass found an edge in, dispatched indirectly for as many as it listed.
 """
@@ -112,7 +113,7 @@ class Renderer:
         self.passes = (
             ["march"]
             + (["refine"] if self.adaptive else [])
-            + (["upscale"] if self.scaled else [])
+            + (["upscale"] if self.scaled and not self.scene.post_effects else [])
             + (["post"] if self.scene.post_effects else [])
         )
         self.timer = None
@@ -146,7 +147,7 @@ class Renderer:
 
     def _build_pipelines(self) -> None:
         """The march pass writes the final 8-bit image itself when nothing runs after it;
-        otherwise HDR, for the upscale or the post pass."""
+        otherwise HDR, for the upscale or the post pass (which samples a scaled one itself)."""
         post = bool(self.scene.post_effects)
         march_final = not post and not self.scaled
         display = self.scene.display_constants()
@@ -157,15 +158,11 @@ class Renderer:
         if self.adaptive:
             self.refine_pipeline = self._pipeline("march", march, march_format, entry="refine_main")
         self.upscale_pipeline = None
-        if self.scaled:
-            self.upscale_pipeline = self._pipeline(
-                "upscale",
-                {**display, "GROUP": MARCH_GROUP, "ENCODE_SRGB": not post},
-                "rgba16float" if post else "rgba8unorm",
-            )
+        if self.scaled and not post:
+            self.upscale_pipeline = self._pipeline("upscale", {**display, "GROUP": MARCH_GROUP}, "rgba8unorm")
         self.post_pipelines = None
         if post:
-            constants = {**self.scene.post_constants(), **display, "GROUP": POST_GROUP}
+            constants = {**self.scene.post_constants(), **display, "GROUP": POST_GROUP, "SCALED": self.scaled}
             self.post_pipelines = {
                 entry: self._pipeline("post", constants, entry=entry)
                 for entry in ("bright_pass", "down_first", "down", "up", "composite")
@@ -198,8 +195,8 @@ class Renderer:
             format="rgba8unorm",
             usage=usage.STORAGE_BINDING | usage.TEXTURE_BINDING | usage.COPY_SRC,
         )
-        self.hdr = None
-        if self.post_pipelines is not None:
+        self.hdr = None  # the full-size HDR image the post pass reads (a scaled one it samples itself)
+        if self.post_pipelines is not None and not self.scaled:
             self.hdr = self.device.create_texture(
                 label="hdr",
                 size=(width, height, 1),
@@ -240,6 +237,7 @@ class Renderer:
         self.stats_readback = [self.device.create_buffer(size=stats_size, usage=read) for _ in range(SLOTS)]
         after_march = self.hdr if self.hdr is not None else self.output
         march_target = self.small if self.small is not None else after_march
+        self.post_source = march_target  # the HDR image the post pass reads
         march_entries = [
             {"binding": 0, "resource": {"buffer": self.uniforms}},
             {"binding": 1, "resource": march_target.create_view()},
@@ -310,8 +308,8 @@ class Renderer:
 
         work = []
         if self.scene.effects["bloom"]:
-            work.append((pipes["bright_pass"], bind("bright_pass", src=self.hdr, dst=bright),
-                         _covering(self.size, POST_GROUP)))  # fmt: skip
+            group = bind("bright_pass", src=self.post_source, linear=self.sampler, dst=bright)
+            work.append((pipes["bright_pass"], group, _covering(self.size, POST_GROUP)))
             work.append((pipes["down_first"], bind("down_first", src=bright, linear=self.sampler, dst=down[0]),
                          _covering(sizes[0], POST_GROUP)))  # fmt: skip
             for i in range(1, n):
@@ -322,9 +320,8 @@ class Renderer:
                 group = bind("up", src=below, linear=self.sampler, dst=up[i], level=down[i], weights=slot)
                 work.append((pipes["up"], group, _covering(sizes[i], POST_GROUP)))
         top = up[0] if n > 1 else down[0]
-        group = bind(
-            "composite", src=self.hdr, linear=self.sampler, weights=len(slots) - 1, output=self.output, bloom=top
-        )
+        src, last = self.post_source, len(slots) - 1
+        group = bind("composite", src=src, linear=self.sampler, weights=last, output=self.output, bloom=top)
         work.append((pipes["composite"], group, _covering(self.size, POST_GROUP)))
         return work
 

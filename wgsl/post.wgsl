@@ -15,6 +15,7 @@ override BLOOM_THRESHOLD: f32 = 0.6;
 override BLOOM_STRENGTH: f32 = 0.5;
 override VIGNETTE_STRENGTH: f32 = 0.55;
 override GROUP: u32 = 8u;            // workgroups of GROUP x GROUP pixels (renderer.POST_GROUP)
+override SCALED: bool = false;       // the HDR image is smaller (a render scale below 1): sample it
 const KNEE = 0.1;                    // the bright pass ramps in over the threshold +- KNEE
 const DESATURATE = 0.6;
 
@@ -112,14 +113,24 @@ fn downsample_to(pixel: vec2u, first: bool) {
     textureStore(dst, pixel, vec4f(downsample(centre_uv(pixel, size), texel, first), 1.0));
 }
 
+// The HDR image at a pixel of the output: its own texel, or, where the march pass rendered a
+// smaller image, the bilinear sample of it there (pixel centres map to pixel centres).
+fn hdr_at(pixel: vec2u, size: vec2u) -> vec3f {
+    if (SCALED) {
+        return textureSampleLevel(src, linear, centre_uv(pixel, size), 0.0).rgb;
+    }
+    return textureLoad(src, pixel, 0).rgb;
+}
+
 // The bright pass of each pixel of the HDR image, at full resolution: before any filtering, so
 // that a hot pixel's energy is what the clamp leaves it, whatever the taps share.
 @compute @workgroup_size(GROUP, GROUP)
 fn bright_pass(@builtin(global_invocation_id) gid: vec3u) {
-    if (any(gid.xy >= textureDimensions(dst))) {
+    let size = textureDimensions(dst);
+    if (any(gid.xy >= size)) {
         return;
     }
-    textureStore(dst, gid.xy, vec4f(bright(textureLoad(src, gid.xy, 0).rgb), 1.0));
+    textureStore(dst, gid.xy, vec4f(bright(hdr_at(gid.xy, size)), 1.0));
 }
 
 // The bright image to the pyramid's first level (half resolution), with the Karis average.
@@ -159,11 +170,11 @@ fn vignette(c: vec3f, pixel: vec2u, size: vec2u) -> vec3f {
 // weights.source), vignetted, to the displayable image.
 @compute @workgroup_size(GROUP, GROUP)
 fn composite(@builtin(global_invocation_id) gid: vec3u) {
-    let size = textureDimensions(src);
+    let size = textureDimensions(output);
     if (any(gid.xy >= size)) {
         return;
     }
-    var c = textureLoad(src, gid.xy, 0).rgb;
+    var c = hdr_at(gid.xy, size);
     if (BLOOM) {
         c += weights.source * textureSampleLevel(bloom, linear, centre_uv(gid.xy, size), 0.0).rgb;
     }

@@ -1,8 +1,7 @@
-// upscale.wgsl: the render-scale pass. The march pass ran at a fraction of the size; this
-// resamples its image bilinearly to the full size, writing the HDR image for the post pass or,
-// where no post pass runs, the final 8-bit image (the loader substitutes OUTPUT_FORMAT).
+// upscale.wgsl: the render-scale pass of a scene with no post pass. The march pass ran at a
+// fraction of the size; this resamples its image bilinearly to the full size and writes the final
+// 8-bit image. (A post pass samples the smaller image itself: post.wgsl hdr_at.)
 
-override ENCODE_SRGB: bool = false;   // true when this pass writes the final image
 override GROUP: u32 = 8u;             // workgroups of GROUP x GROUP pixels (renderer.MARCH_GROUP)
 
 @group(0) @binding(1) var small: texture_2d<f32>;
@@ -18,5 +17,5 @@ fn main(@builtin(global_invocation_id) gid: vec3u) {
     // pixel centres map to pixel centres: uv is the same fraction of either image
     let uv = (vec2f(gid.xy) + 0.5) / vec2f(size);
     let c = textureSampleLevel(small, linear, uv, 0.0).rgb;
-    textureStore(output, gid.xy, vec4f(select(half_safe(c), display(c), ENCODE_SRGB), 1.0));
+    textureStore(output, gid.xy, vec4f(display(c), 1.0));
 }
