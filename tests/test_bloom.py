@@ -9,7 +9,11 @@ from wgpu_lattice.scene import from_dict
 
 # Bloom alone, strong, in linear light: no tone curve and no vignette, so the 8-bit output decodes
 # back to the HDR image plus its glow (below 1).
-BLOOM_ONLY = {"effects": {"bloom_strength": 10.0, "tone_map": False, "vignette": False}}
+# at full scale: the post pass reads the HDR texture the test writes
+BLOOM_ONLY = {
+    "effects": {"bloom_strength": 10.0, "tone_map": False, "vignette": False},
+    "quality": {"render_scale": 1.0},
+}
 
 
 def srgb_to_linear(c):

@@ -74,7 +74,7 @@ def test_post_pass_blooms_and_vignettes():
 
 
 def test_image_false_frames_are_not_readable():
-    r = Renderer("lattice", (16, 16))
+    r = Renderer(load_scene("lattice").with_knobs(render_scale=1.0), (16, 16))
     r.render(0.0, image=False)
     with pytest.raises(RuntimeError, match="image=False"):
         r.read()
@@ -128,7 +128,7 @@ def test_describe_names_passes_and_effects(lattice):
 
 
 def test_no_post_effects_means_one_pass():
-    scene = from_dict({"effects": {"bloom": False, "vignette": False}}, "no-post")
+    scene = from_dict({"effects": {"bloom": False, "vignette": False}, "quality": {"render_scale": 1.0}}, "no-post")
     r = Renderer(scene, (48, 27))
     assert r.passes == ["march"] and r.hdr is None and r.post_pipelines is None
     r.render(2.0)

@@ -39,8 +39,9 @@ def test_scene_matches_reference(name, regen):
 
 
 def test_scenes_without_post_effects_dispatch_one_pass():
+    """At full scale; below it, a scene with no post pass adds the upscale pass."""
     for name in FIGURES:
-        r = Renderer(name, (16, 16))
+        r = Renderer(load_scene(name).with_knobs(render_scale=1.0), (16, 16))
         expected = ["march", "post"] if name == "lattice" else ["march"]
         assert r.passes == expected, name
         assert (r.post_pipelines is None) == (expected == ["march"])
@@ -104,9 +105,9 @@ def test_scenes_command_lists_every_scene(capsys):
 
 def test_user_scene_file_loads_by_path(tmp_path):
     path = tmp_path / "mine.toml"
-    path.write_text('description = "mine"\n[effects]\nbloom = false\nvignette = false\n')
+    path.write_text('description = "mine"\n[effects]\nbloom = false\nvignette = false\n[quality]\npreset = "high"\n')
     scene = load_scene(str(path))
-    assert scene.name == "mine" and scene.post_effects == ()
+    assert scene.name == "mine" and scene.post_effects == () and scene.quality["samples"] == 4
     assert Renderer(scene, (8, 8)).passes == ["march"]
 
 
@@ -143,7 +144,8 @@ def test_quality_preset_keeps_the_scenes_own_settings():
     scene = load_scene("raymarch-cost").with_quality("high")
     assert scene.quality["max_steps"] == 1500 and scene.quality["max_dist"] == 15.0
     assert scene.quality["epsilon"] == PRESETS["high"]["epsilon"] and scene.quality["samples"] == 4  # the preset
-    assert load_scene("lattice").with_quality("low").quality["render_scale"] == 0.5
+    assert load_scene("lattice").with_quality("low").quality["render_scale"] == 0.4
+    assert load_scene("sdf-slice").with_quality("low").quality["render_scale"] == 1.0  # a figure keeps its pixels
 
 
 def test_geometry_parameters_reach_the_shader():

@@ -23,7 +23,8 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
                     rotated n x n grid) or "adaptive" (the grid only where the centre sample finds
                     an edge crossing the pixel: a surface it grazed, or a crease at its hit)
     samples         samples per pixel of the anti-aliasing grid (1, 4, 9, ...)
-    render_scale    the march pass renders at this fraction of the size, upscaled bilinearly
+    render_scale    the march pass renders at this fraction of the size, resampled bilinearly (by the
+                    post pass, or an upscale pass where none runs)
 
 The presets run from the seed's own naive choices to the ground truth the accuracy tool measures
 against.
@@ -58,14 +59,16 @@ PRESETS = {
     "seed": {"max_steps": 100, "max_dist": 40.0, "epsilon_mode": "absolute", "epsilon": 0.001,
              "safe_step": False, "cone": False, "normals": "central", "normal_epsilon": 0.0005, "specular_aa": 0.0,
              "thick_steps": 32, "thick_step": 0.002, "antialias": "off", "samples": 1, "render_scale": 1.0},
-    # Medium at half the pixels in each direction, upscaled: the cheapest large saving measured.
+    # Medium's tracing at 0.4 of the size each way, upscaled: about a sixth of the rays.
     "low": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.1,
             "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.1, "specular_aa": 1.0,
-            "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 0.5},
-    # Normals at half a pixel's footprint, the GGX lobe widened where they turn within a pixel.
+            "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 0.4},
+    # Rays at 0.1 pixel footprints with a cone march per tile, normals at a tenth of a footprint, the
+    # GGX lobe widened where they turn within a pixel; at 0.55 of the size each way, upscaled: the
+    # cheapest setting measured whose FLIP against the reference is below the seed's.
     "medium": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.1,
                "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.1, "specular_aa": 1.0,
-               "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 1.0},
+               "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 0.55},
     "high": {"max_steps": 600, "max_dist": 60.0, "epsilon_mode": "pixel", "epsilon": 0.05,
              "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.25, "specular_aa": 1.0,
              "thick_steps": 32, "thick_step": 0.005, "antialias": "full", "samples": 4, "render_scale": 1.0},
