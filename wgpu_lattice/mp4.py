@@ -5,8 +5,11 @@ then stops at its next safe point, signals.py), and its messages go to a log of 
 than the terminal: a failure is raised as one OSError carrying ffmpeg's last error line, with
 errno ENOSPC where that line says the disk is full.
 
-The settings are those the exporter has always used (imageio's ffmpeg writer at quality 8):
-libx264 at CRF 10, yuv420p, any even size.
+The settings: libx264 at CRF 10 (imageio's ffmpeg writer at quality 8, what the exporter has
+always used), yuv420p, any even size, and x264's "superfast" preset. On 120 frames of the default
+scene at 640x360 x264 took 6.7 ms of CPU a frame at "superfast" against 28.6 ms at its default
+("medium"), for a file 21% larger at the same CRF: an encoder that leaves the CPU to a renderer
+that needs it (lavapipe) and keeps up with a GPU at 4K.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ import imageio_ffmpeg
 import numpy as np
 
 CRF = 10  # imageio's quality 8 of 10: int((1 - 0.8) * 51)
+PRESET = "superfast"  # x264's speed against size: see the module docstring
 
 
 def command(path: Path, size: tuple[int, int], fps: float, gop: int = 60, metadata: dict | None = None) -> list[str]:
@@ -35,7 +39,7 @@ def command(path: Path, size: tuple[int, int], fps: float, gop: int = 60, metada
     return [
         imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-v", "error",
         "-f", "rawvideo", "-vcodec", "rawvideo", "-s", f"{size[0]}x{size[1]}", "-pix_fmt", "rgb24", "-r", rate,
-        "-i", "-", "-an", "-vcodec", "libx264", "-pix_fmt", "yuv420p", "-crf", str(CRF),
+        "-i", "-", "-an", "-vcodec", "libx264", "-pix_fmt", "yuv420p", "-crf", str(CRF), "-preset", PRESET,
         "-g", str(gop), "-keyint_min", str(gop), "-sc_threshold", "0", "-x264-params", "open-gop=0",
         *tags, str(path),
     ]  # fmt: skip
