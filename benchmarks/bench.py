@@ -1,20 +1,32 @@
 """Each preset of the default scene at a few sizes: per-pass ms, map evaluations and steps per
-pixel, FLIP against the reference, and the time as a ratio to the seed preset from the same run.
+pixel, FLIP against the reference, and the frame time as a ratio to the seed preset's, from the
+same run; with --baseline, the default quality against an older checkout's, side by side.
 
     python benchmarks/bench.py                                  # 640x360, 1280x720, 1920x1080
+    python benchmarks/bench.py --baseline 92c2d47               # and against that commit's default
     python benchmarks/bench.py --sizes 3840x2160 --frames 60    # e.g. on a GPU (benchmarks/gpu.sh)
     python benchmarks/bench.py --no-flip                        # times only
 
-Times are the profiler's (timestamps where they pass its wall-clock check, else each pass alone
-on the wall clock); FLIP is averaged over the times at which the frames are compared. The table
-goes to stdout and the figures to benchmarks/results/bench.json (or --out).
+Per-pass times are the profiler's (timestamps where they pass its wall-clock check, else each
+pass alone on the wall clock). The frame times behind the ratios are whole frames on the wall
+clock, the presets taking turns for --rounds rounds (a busy machine slows whichever runs while it
+is busy; taking turns spreads that over all of them); each round counts its least frame time,
+and the median over the rounds is reported. The baseline runs benchmarks/frame_time.py in a
+process of its own on a `git archive` of the commit, alternately with the same script on this
+checkout. FLIP is averaged over the times at which the frames are compared. The table goes to
+stdout and the figures to benchmarks/results/bench.json (or --out).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import statistics
+import subprocess
 import sys
+import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -37,7 +49,8 @@ def frames_at(scene, size, times):
     return out
 
 
-def measure(scene, size, times, frames: int, reference) -> dict:
+def measure(scene, size, times, frames: int, reference) -> tuple[dict, wgpu_lattice.Renderer]:
+    """One preset's row (per-pass ms, steps, evaluations, FLIP) and its Renderer."""
     prof = run_profile(scene, size, frames=frames, warmup=2, start_time=times[0], progress=False, isolated_frames=3)
     data = prof.to_json()
     r = prof.renderer
@@ -48,7 +61,6 @@ def measure(scene, size, times, frames: int, reference) -> dict:
         evals.append(r.steps().evals_per_pixel())
     row = {
         "passes_ms": {name: s["median_ms"] for name, s in data["passes"].items()},
-        "ms": sum(s["median_ms"] for s in data["passes"].values()),
         "timing": data["timing"],
         "steps": data["mean_steps"],
         "evals_per_pixel": {k: float(np.mean([e[k] for e in evals])) for k in evals[0]},
@@ -58,7 +70,50 @@ def measure(scene, size, times, frames: int, reference) -> dict:
 
         errs = [image_error.errors(ref, im) for ref, im in zip(reference, images, strict=True)]
         row["flip"] = image_error.mean_errors(errs)["flip"]
-    return row
+    return row, r
+
+
+def frame_ms(renderers: dict, times, rounds: int, tries: int = 2) -> dict[str, float]:
+    """Whole-frame wall ms of each renderer, taking turns: per round the least of `tries` frames
+    at each time (averaged over the times), then the median over rounds."""
+
+    def one(r, t) -> float:
+        t0 = time.perf_counter()
+        r.render(t, readback=False)
+        r.wait()
+        return 1000 * (time.perf_counter() - t0)
+
+    got = {name: [] for name in renderers}
+    for _ in range(rounds):
+        for name, r in renderers.items():
+            got[name].append(float(np.mean([min(one(r, t) for _ in range(tries)) for t in times])))
+    return {name: statistics.median(v) for name, v in got.items()}
+
+
+def baseline_rows(rev: str, sizes, rounds: int, frames: int) -> list[dict]:
+    """The default scene at its default quality: this checkout against commit `rev`, each size
+    timed by benchmarks/frame_time.py in a process of its own, the two taking turns."""
+    script = HERE / "frame_time.py"
+    repo = HERE.parent
+    archive = subprocess.run(["git", "-C", str(repo), "archive", rev], capture_output=True, check=True).stdout
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
+        env_here = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+        env_then = {**env_here, "PYTHONPATH": tmp}
+        for size in sizes:
+            got = {"this": [], "baseline": []}
+            for _ in range(rounds):
+                for who, env in (("this", env_here), ("baseline", env_then)):
+                    cmd = [sys.executable, str(script), f"{size[0]}x{size[1]}", "--frames", str(frames)]
+                    out = subprocess.run(cmd, env=env, cwd=tmp, capture_output=True, text=True, check=True).stdout
+                    result = json.loads(out.strip().splitlines()[-1])
+                    assert result["package"].startswith(tmp) == (who == "baseline"), f"{who}: {result['package']}"
+                    got[who].append(result["min_ms"])
+            this, then = statistics.median(got["this"]), statistics.median(got["baseline"])
+            rows.append({"size": list(size), "this_ms": this, "baseline_ms": then, "speedup": then / this})
+            print(f"  baseline {size[0]}x{size[1]}: {then:.1f} ms against {this:.1f} ms", file=sys.stderr)
+    return rows
 
 
 def main(argv=None) -> int:
@@ -67,7 +122,9 @@ def main(argv=None) -> int:
     p.add_argument("--sizes", nargs="+", type=parse_size, default=[(640, 360), (1280, 720), (1920, 1080)])
     p.add_argument("--presets", nargs="+", default=list(PRESETS))
     p.add_argument("--times", nargs="+", type=float, default=[2.0, 30.0])
-    p.add_argument("--frames", type=int, default=10, help="frames timed per row")
+    p.add_argument("--frames", type=int, default=10, help="frames the profiler times per row")
+    p.add_argument("--rounds", type=int, default=5, help="rounds of whole frames, the presets taking turns")
+    p.add_argument("--baseline", metavar="REV", help="also time the default quality against this commit's")
     p.add_argument("--no-flip", action="store_true", help="skip the reference renders and FLIP")
     p.add_argument("--out", type=Path, default=HERE / "results" / "bench.json")
     args = p.parse_args(argv)
@@ -77,15 +134,21 @@ def main(argv=None) -> int:
     rows = []
     for size in args.sizes:
         reference = None if args.no_flip else frames_at(base.with_quality("reference"), size, args.times)
-        measured = {}
+        measured, renderers = {}, {}
         for preset in args.presets:
             print(f"  {size[0]}x{size[1]} {preset}", file=sys.stderr)
-            measured[preset] = measure(base.with_quality(preset), size, args.times, args.frames, reference)
-        seed_ms = measured.get("seed", {}).get("ms")
+            measured[preset], renderers[preset] = measure(
+                base.with_quality(preset), size, args.times, args.frames, reference
+            )
+        whole = frame_ms(renderers, args.times, args.rounds)
         for preset, row in measured.items():
-            row.update(size=list(size), preset=preset, vs_seed=seed_ms / row["ms"] if seed_ms else None)
+            seed = whole.get("seed")
+            row.update(
+                size=list(size), preset=preset, frame_ms=whole[preset], vs_seed=seed / whole[preset] if seed else None
+            )
             rows.append(row)
-    print(f"{'size':<11}{'preset':<9}{'ms':>9}{'x seed':>8}{'steps':>7}{'evals/px':>10}  "
+        del renderers
+    print(f"{'size':<11}{'preset':<9}{'frame ms':>9}{'x seed':>8}{'steps':>7}{'evals/px':>10}  "
           f"{'trace/normal/thick/aa':<22}{'FLIP':>8}  passes (ms)")  # fmt: skip
     for r in rows:
         e = r["evals_per_pixel"]
@@ -93,10 +156,17 @@ def main(argv=None) -> int:
         flip = f"{r['flip']:8.4f}" if "flip" in r else f"{'-':>8}"
         passes = ", ".join(f"{n} {ms:.2f}" for n, ms in r["passes_ms"].items())
         ratio = f"{r['vs_seed']:7.2f}x" if r["vs_seed"] else f"{'-':>8}"
-        print(f"{r['size'][0]}x{r['size'][1]:<6}{r['preset']:<9}{r['ms']:9.2f}{ratio}{r['steps']:7.1f}"
+        print(f"{r['size'][0]}x{r['size'][1]:<6}{r['preset']:<9}{r['frame_ms']:9.2f}{ratio}{r['steps']:7.1f}"
               f"{e['total']:10.1f}  {split:<22}{flip}  {passes}")  # fmt: skip
+    report = {"adapter": a, "scene": args.scene, "times": args.times, "rounds": args.rounds, "rows": rows}
+    if args.baseline:
+        report["baseline"] = {"rev": args.baseline, "rows": baseline_rows(args.baseline, args.sizes, args.rounds, 10)}
+        print(f"\nthe default quality against {args.baseline}'s (whole frames, least of 10 a run, median of runs):")
+        for r in report["baseline"]["rows"]:
+            print(f"{r['size'][0]}x{r['size'][1]:<6} {r['this_ms']:9.2f} ms against {r['baseline_ms']:9.2f} ms: "
+                  f"{r['speedup']:.2f}x faster")  # fmt: skip
     args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps({"adapter": a, "scene": args.scene, "times": args.times, "rows": rows}, indent=2))
+    args.out.write_text(json.dumps(report, indent=2))
     print(f"wrote {args.out}")
     return 0
 
