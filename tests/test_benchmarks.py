@@ -40,3 +40,17 @@ def test_export_overlap_reports_the_exporter_over_rendering_alone(tmp_path):
     report = json.loads(out.read_text())
     assert set(report["frames_per_s"]) == {"render only", "plain loop", "exporter"}
     assert report["exporter_over_render_only"] > 0
+
+
+def test_shader_ab_times_a_copy_of_the_sources_against_them(tmp_path):
+    copy = tmp_path / "wgsl"
+    copy.mkdir()
+    for f in (ROOT / "wgsl").glob("*.wgsl"):
+        (copy / f.name).write_text(f.read_text())
+    out = tmp_path / "ab.json"
+    table = run("shader_ab.py", "-", str(copy), f"{copy}:seed", "--size", "32x18", "--rounds", "1", "--tries", "1",
+                "--json", str(out))  # fmt: skip
+    rows = json.loads(out.read_text())["rows"]
+    assert [r["variant"] for r in rows] == ["-", str(copy), f"{copy}:seed"] and rows[0]["ratio"] == 1.0
+    assert rows[0]["mean_steps"] == rows[1]["mean_steps"] != rows[2]["mean_steps"]  # same sources, other preset
+    assert "steps" in table
