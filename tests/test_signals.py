@@ -110,6 +110,28 @@ def test_an_interrupt_in_a_finaliser_is_not_lost():
     assert err.value.signum == signal.SIGINT
 
 
+def test_a_ctrl_c_that_kills_the_frame_count_is_an_interrupt(tmp_path, monkeypatch):
+    """The MP4's frames are counted back by an ffmpeg in this process group, which a terminal's
+    Ctrl-C kills too: the export is interrupted (the earlier file kept), not 'does not read back'."""
+    import imageio_ffmpeg
+
+    target = tmp_path / "clip.mp4"
+    target.write_bytes(b"earlier")
+
+    def killed_count(path):
+        os.kill(os.getpid(), signal.SIGINT)  # the group's Ctrl-C, as the counting ffmpeg dies of it
+        for _ in range(1000):
+            if signals.pending():
+                break
+        raise RuntimeError("ffmpeg: killed by SIGINT")
+
+    monkeypatch.setattr(imageio_ffmpeg, "count_frames_and_secs", killed_count)
+    with signals.handled(), pytest.raises(signals.Interrupted) as err:
+        export(Renderer("lattice", (32, 18)), target, frames=2, progress=False)
+    assert err.value.signum == signal.SIGINT and "the earlier clip.mp4 is kept" in err.value.outcome
+    assert target.read_bytes() == b"earlier"
+
+
 def test_handlers_are_restored_after_a_command(capsys):
     before = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
     assert main(["scenes"]) == 0

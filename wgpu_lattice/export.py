@@ -182,6 +182,9 @@ class _Writer:
             try:
                 count = imageio_ffmpeg.count_frames_and_secs(str(self.path))[0]
             except (RuntimeError, OSError):
+                # a Ctrl-C reaches the counting ffmpeg too (it shares this process group): that
+                # is the interrupt, not a file that does not read back
+                signals.check()
                 count = None
             if count != self.index:
                 found = "it does not read back" if count is None else f"{count} of {self.index} frames are in it"
