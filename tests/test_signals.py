@@ -20,7 +20,7 @@ from wgpu_lattice.cli import main
 from wgpu_lattice.export import export
 
 KINDS = ("mp4", "gif", "series")
-WRITING_S = 0.5  # at 64x36 the 60 frames take about 0.5 to 1 s to write on lavapipe (2 cores)
+WRITING_S = 0.5  # at 64x36 the 240 frames take about 0.5 to 1 s to write on lavapipe (2 cores)
 
 
 @pytest.fixture(scope="module")

@@ -195,13 +195,13 @@ class Xvfb:
 # kind -> (command after `wgpu-lattice`, {out} its folder; the file an earlier run leaves there, or
 # None for a series)
 TRIES = {
-    "mp4": ("render --size 64x36 --frames 60 -q -o {out}/clip.mp4", "clip.mp4"),
-    "gif": ("render --size 64x36 --frames 60 -q -o {out}/loop.gif", "loop.gif"),
+    "mp4": ("render --size 64x36 --frames 240 -q -o {out}/clip.mp4", "clip.mp4"),
+    "gif": ("render --size 64x36 --frames 240 -q -o {out}/loop.gif", "loop.gif"),
     "png": ("render --size 640x360 --quality high -q -o {out}/still.png", "still.png"),
-    "series": ("render --size 64x36 --frames 60 -q -o {out}/f_%03d.png", None),
+    "series": ("render --size 64x36 --frames 240 -q -o {out}/f_%03d.png", None),
     "profile": ("profile --size 64x36 --frames 30 --warmup 1 -q --json {out}/p.json --trace {out}/t.json", "p.json"),
 }
-SERIES_FRAMES = 60
+SERIES_FRAMES = 240  # the series try's --frames
 LINE = re.compile(r"^wgpu-lattice: interrupted by (SIGINT|SIGTERM): (.+)$")
 
 
