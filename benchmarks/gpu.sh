@@ -14,6 +14,7 @@ cd "$(dirname "$0")/.."
 SIZES=${SIZES:-"1920x1080 3840x2160"}
 PRESETS=${PRESETS:-"seed low medium high"}
 OUT=${OUT:-benchmarks/results/bench-gpu.json}
+case "$OUT" in /*) ;; *) OUT="$PWD/$OUT" ;; esac   # the bench runs from another folder
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
@@ -31,4 +32,4 @@ fi
 "$work/venv/bin/wgpu-lattice" info
 # from outside the checkout, so the installed wheel is what runs
 (cd "$work" && "$work/venv/bin/python" "$OLDPWD/benchmarks/bench.py" --sizes $SIZES --presets $PRESETS \
-    --frames 60 --out "$OLDPWD/$OUT")
+    --frames 60 --out "$OUT")
