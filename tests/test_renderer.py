@@ -184,3 +184,17 @@ def test_map_evaluations_are_counted_by_purpose():
     coned = Renderer(load_scene("lattice").with_knobs(cone=True), (64, 36))
     coned.render(2.0)
     assert coned.steps().evals["trace"] < st.evals["trace"]
+
+
+@pytest.mark.parametrize("t", [2.0, 30.0])
+def test_the_cone_start_skips_no_surface(t):
+    """Rays that start where their block's cone stopped find what rays from the eye find: the
+    frames differ only where a hit moves within its epsilon (edges; measured 0.7% of pixels by
+    more than 8 levels). A cone 20 times too narrow, which runs into frames, moved 6.7%."""
+    images = []
+    for cone in (False, True):
+        r = Renderer(load_scene("lattice").with_knobs(cone=cone, render_scale=1.0), (160, 90))
+        r.render(t)
+        images.append(r.read()[..., :3].astype(int))
+    off = np.abs(images[0] - images[1]).max(axis=2) > 8
+    assert off.mean() < 0.025

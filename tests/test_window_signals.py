@@ -69,12 +69,16 @@ def test_a_one_frame_title_says_where_its_pass_times_come_from(display):
     """--frames 1 gets the wall-clock check a longer run gets: where this adapter's timestamps fail
     it (lavapipe; the profiler's verdict, timing.trusted, at the same size) the title says its
     times are wall times, where before it showed the timestamps as they came."""
+    from wgpu_lattice import load_scene
     from wgpu_lattice.profile import run_profile
 
-    proc = window(display, "--frames", "1")
+    # the high preset: at the default's render scale a 96x54 march pass takes well under a
+    # millisecond, where the check's verdict turns on the wall clock's noise
+    proc = window(display, "--frames", "1", "--quality", "high")
     out, err = proc.communicate(timeout=240)
     assert proc.returncode == 0, err[-2000:]
     title = out.strip().splitlines()[-1]
-    verdict = run_profile("lattice", (96, 54), frames=3, warmup=1, progress=False, isolated_frames=1).timing_source()
+    high = load_scene("lattice").with_quality("high")
+    verdict = run_profile(high, (96, 54), frames=3, warmup=1, progress=False, isolated_frames=1).timing_source()
     wall = "(wall, at start: timestamps fail the check)" in title
     assert wall == (verdict == "isolated-wall-clock"), (title, verdict)

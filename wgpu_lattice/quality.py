@@ -10,7 +10,8 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
                     epsilon world units, as most shaders do
     epsilon         see epsilon_mode
     safe_step       divide steps by the twist's local stretch (march.wgsl step_scale)
-    cone            cone march each 8x8 tile first, and start its rays where the cone stopped
+    cone            cone march each block of 4x2 pixels first, and start its rays where the cone
+                    stopped
     normals         "tetrahedral" (4 taps, Quilez) or "central" (6 taps, central differences)
     normal_epsilon  the normals' finite-difference step, in epsilon_mode's unit (pixel footprints,
                     or world units; with supersampling, footprints of a sample)
@@ -63,7 +64,7 @@ PRESETS = {
     "low": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.1,
             "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.1, "specular_aa": 1.0,
             "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 0.4},
-    # Rays at 0.1 pixel footprints with a cone march per tile, normals at a tenth of a footprint, the
+    # Rays at 0.1 pixel footprints with a cone march per 4x2 block, normals at a tenth of a footprint, the
     # GGX lobe widened where they turn within a pixel; at 0.55 of the size each way, upscaled: the
     # cheapest setting measured whose FLIP against the reference is below the seed's.
     "medium": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.1,

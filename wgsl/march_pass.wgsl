@@ -230,30 +230,42 @@ fn end_stats(local: u32, index: u32) {
     }
 }
 
-var<workgroup> wg_start: f32;
+// The tile's blocks of 4 x 2 pixels (see tile_pixel), a cone each: GROUP * GROUP / 8 of them,
+// up to the 32 of a 16 x 16 tile.
+const MAX_BLOCKS = 32u;
+var<workgroup> wg_start: array<f32, MAX_BLOCKS>;
 
-// Where this workgroup's tile of GROUP x GROUP pixels may start tracing: one invocation cone
-// marches the ray through the tile's centre, wide enough for every sample of every pixel in it
-// (its corners, and half a pixel more), and the others wait for it. Each ray then skips the open
-// space every ray of the tile shares; the cost is one ray a tile.
+// The cone over a rectangle of the image (in pixels from its top-left corner): the ray through
+// its centre, and the chord from it to the ray through the farthest corner, half a pixel and a
+// little more out (a pixel's samples reach half a pixel from its centre).
+fn cone_over(lo: vec2f, hi: vec2f) -> vec4f {
+    let axis = camera_ray(screen_uv_at(0.5 * (lo + hi)));
+    var chord = 0.0;
+    for (var k = 0u; k < 4u; k++) {
+        let corner = select(lo - 0.6, hi + 0.6, vec2u(k % 2u, k / 2u) == vec2u(1u));
+        chord = max(chord, length(camera_ray(screen_uv_at(corner)) - axis));
+    }
+    return vec4f(axis, chord);
+}
+
+// Where this invocation's block of its tile may start tracing. The first GROUP * GROUP / 8
+// invocations each cone march one block's rays, and the others wait for them; each ray then
+// skips the open space its block shares. On a CPU driver those invocations share one SIMD
+// register (8 lanes) at 8 x 8, so eight cones cost what one would, and a cone over 8 pixels gets
+// further than one over 64 (measured: 15% fewer trace steps, the march pass 4% faster).
 fn tile_start(tile: vec2u, local: u32) -> f32 {
     if (!CONE || VIEW == VIEW_STEP_COST) {
         return 0.0;   // the cost views show plain sphere tracing
     }
-    if (local == 0u) {
+    if (local < GROUP * GROUP / 8u) {
         let start = map_calls;
-        let centre = vec2f(tile * GROUP) + 0.5 * f32(GROUP);
-        let axis = camera_ray(screen_uv_at(centre));
-        var chord = 0.0;
-        for (var k = 0u; k < 4u; k++) {
-            let corner = vec2f(tile * GROUP + vec2u(k % 2u, k / 2u) * GROUP);
-            let reach = select(vec2f(-0.6), vec2f(0.6), vec2u(k % 2u, k / 2u) == vec2u(1u));
-            chord = max(chord, length(camera_ray(screen_uv_at(corner + reach)) - axis));
-        }
-        wg_start = cone_start(frame.eye, axis, chord);
+        let lo = vec2f(tile * GROUP + tile_pixel(local * 8u));   // the block's first pixel
+        let cone = cone_over(lo, lo + vec2f(4.0, 2.0));
+        wg_start[local] = cone_start(frame.eye, cone.xyz, cone.w);
         evals.x += since(start);
     }
-    return workgroupUniformLoad(&wg_start);
+    workgroupBarrier();
+    return wg_start[local / 8u];
 }
 
 // The pixel of its tile an invocation takes: each run of 8 invocations covers a 4 x 2 block
