@@ -21,16 +21,18 @@ def srgb_to_linear(c):
     return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
 
 
-def post_of(hdr: np.ndarray, **effects) -> np.ndarray:
-    """The post pass alone on an (H, W) grey HDR image: the output in linear light."""
+def post_of(hdr: np.ndarray, scale: float = 1.0, **effects) -> np.ndarray:
+    """The post pass alone on an (H, W) grey HDR image, as the march pass would have left it at a
+    render scale (its size, over the scale, is the output's): the output in linear light."""
     h, w = hdr.shape
-    data = {**BLOOM_ONLY, "effects": {**BLOOM_ONLY["effects"], **effects}}
-    r = Renderer(from_dict(data, "bloom-only"), (w, h))
+    data = {**BLOOM_ONLY, "effects": {**BLOOM_ONLY["effects"], **effects}, "quality": {"render_scale": scale}}
+    r = Renderer(from_dict(data, "bloom-only"), (round(w / scale), round(h / scale)))
+    assert r.march_size == (w, h)
     rgba = np.zeros((h, w, 4), dtype=np.float16)
     rgba[..., :3] = hdr[..., None]
     rgba[..., 3] = 1.0
     gpu.device().queue.write_texture(
-        {"texture": r.hdr}, rgba.tobytes(), {"bytes_per_row": w * 8, "rows_per_image": h}, (w, h, 1)
+        {"texture": r.post_source}, rgba.tobytes(), {"bytes_per_row": w * 8, "rows_per_image": h}, (w, h, 1)
     )
     r.render(0.0, passes=["post"])
     return srgb_to_linear(r.read()[..., :3].astype(np.float64)).mean(axis=-1)
@@ -84,6 +86,19 @@ def test_the_glow_is_the_same_share_of_the_image_at_any_size():
     narrow = post_of(large, bloom_radius=0.015) - np.minimum(large, 1.0)
     narrow_down = narrow.reshape(90, 2, 160, 2).mean(axis=(1, 3))
     assert np.abs(narrow_down - glow_small)[outside].sum() / glow_small[outside].sum() > 2 * err
+
+
+def test_a_scaled_render_glows_as_the_full_size_one():
+    """At a render scale the bright pass runs on the smaller image: the glow, outside the shapes,
+    is within a fifth of the full-size render's (measured 0.09 at scale 0.5)."""
+    full = scene_at(320, 180)
+    half = full.reshape(90, 2, 160, 2).mean(axis=(1, 3))  # what a march pass at 0.5 renders
+    glow_full = post_of(full) - np.minimum(full, 1.0)
+    scaled = post_of(half, scale=0.5)
+    outside = (full < 1.0) & (np.kron(half, np.ones((2, 2))) < 1.0)
+    glow_scaled = scaled - np.minimum(np.kron(half, np.ones((2, 2))), 1.0)
+    err = np.abs(glow_scaled - glow_full)[outside].sum() / glow_full[outside].sum()
+    assert err < 0.2, f"relative difference {err:.3f}"
 
 
 @pytest.mark.parametrize("height", [18, 90, 180, 360, 1080, 2160])

@@ -209,7 +209,7 @@ class Renderer:
                 label="small",
                 size=(*self.march_size, 1),
                 format="rgba16float",
-                usage=usage.STORAGE_BINDING | usage.TEXTURE_BINDING,
+                usage=usage.STORAGE_BINDING | usage.TEXTURE_BINDING | usage.COPY_DST,  # tests write it
             )
         self.march_groups = (_groups(self.march_size[0], MARCH_GROUP), _groups(self.march_size[1], MARCH_GROUP))
         pixels = self.march_size[0] * self.march_size[1]
@@ -284,7 +284,7 @@ class Renderer:
         def texture(label, size):
             return self.device.create_texture(label=label, size=(*size, 1), format="rgba16float", usage=usage)
 
-        bright = texture("bloom bright", self.size)
+        bright = texture("bloom bright", self.march_size)  # the bright pass runs at the march pass's size
         down = [texture(f"bloom down {i + 1}", sz) for i, sz in enumerate(sizes)]
         up = [texture(f"bloom up {i + 1}", sz) for i, sz in enumerate(sizes[:-1])]
         # what each upsample and the composite add: (below's weight, own level's weight)
@@ -308,8 +308,8 @@ class Renderer:
 
         work = []
         if self.scene.effects["bloom"]:
-            group = bind("bright_pass", src=self.post_source, linear=self.sampler, dst=bright)
-            work.append((pipes["bright_pass"], group, _covering(self.size, POST_GROUP)))
+            group = bind("bright_pass", src=self.post_source, dst=bright)
+            work.append((pipes["bright_pass"], group, _covering(self.march_size, POST_GROUP)))
             work.append((pipes["down_first"], bind("down_first", src=bright, linear=self.sampler, dst=down[0]),
                          _covering(sizes[0], POST_GROUP)))  # fmt: skip
             for i in range(1, n):

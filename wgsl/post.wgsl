@@ -113,8 +113,8 @@ fn downsample_to(pixel: vec2u, first: bool) {
     textureStore(dst, pixel, vec4f(downsample(centre_uv(pixel, size), texel, first), 1.0));
 }
 
-// The HDR image at a pixel of the output: its own texel, or, where the march pass rendered a
-// smaller image, the bilinear sample of it there (pixel centres map to pixel centres).
+// The HDR image at a pixel of the output (the composite's): its own texel, or, where the march
+// pass rendered a smaller image, the bilinear sample of it there (pixel centres map to centres).
 fn hdr_at(pixel: vec2u, size: vec2u) -> vec3f {
     if (SCALED) {
         return textureSampleLevel(src, linear, centre_uv(pixel, size), 0.0).rgb;
@@ -122,15 +122,16 @@ fn hdr_at(pixel: vec2u, size: vec2u) -> vec3f {
     return textureLoad(src, pixel, 0).rgb;
 }
 
-// The bright pass of each pixel of the HDR image, at full resolution: before any filtering, so
-// that a hot pixel's energy is what the clamp leaves it, whatever the taps share.
+// The bright pass of each texel of the HDR image as the march pass rendered it (at a render
+// scale, smaller than the output): before any filtering, so that a hot pixel's energy is what
+// the clamp leaves it, whatever the taps share. The pyramid's first level, half the output's
+// size, filters it over its own texels.
 @compute @workgroup_size(GROUP, GROUP)
 fn bright_pass(@builtin(global_invocation_id) gid: vec3u) {
-    let size = textureDimensions(dst);
-    if (any(gid.xy >= size)) {
+    if (any(gid.xy >= textureDimensions(dst))) {
         return;
     }
-    textureStore(dst, gid.xy, vec4f(bright(hdr_at(gid.xy, size)), 1.0));
+    textureStore(dst, gid.xy, vec4f(bright(textureLoad(src, gid.xy, 0).rgb), 1.0));
 }
 
 // The bright image to the pyramid's first level (half resolution), with the Karis average.
