@@ -165,8 +165,8 @@ def cmd_render(args) -> int:
         f"wrote {where}: {frames} frame(s){span} of {scene.name} at {args.size[0]}x{args.size[1]} "
         f"in {elapsed:.1f} s ({frames / elapsed:.2f} fps)"
     )
-    print(f"march steps per pixel (last frame): mean {steps.mean:.1f}, max {steps.max}")
-    print(f"map evaluations per pixel (last frame): {describe_evals(steps.evals_per_pixel())}")
+    print(f"march steps per ray (last frame): mean {steps.mean:.1f}, max {steps.max}")
+    print(f"map evaluations per traced pixel (last frame): {describe_evals(steps.evals_per_pixel())}")
     if steps.non_finite:
         print(f"warning: {steps.non_finite} pixels of the last frame were NaN or infinite")
     print(how)

@@ -238,9 +238,9 @@ def format_table(prof: Profile) -> str:
     )
     lines.append("")
     lines.append(
-        f"about {data['fps']:.1f} fps (one frame at a time); mean march steps per pixel {data['mean_steps']:.1f}"
+        f"about {data['fps']:.1f} fps (one frame at a time); mean march steps per ray {data['mean_steps']:.1f}"
     )
-    lines.append(f"map evaluations per pixel: {describe_evals(data['evals_per_pixel'])}")
+    lines.append(f"map evaluations per traced pixel: {describe_evals(data['evals_per_pixel'])}")
     if prof.warmup == 0:
         lines.append(
             "note: no warm-up frames, so these figures include the first frame's one-off costs "

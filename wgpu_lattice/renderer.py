@@ -59,7 +59,8 @@ class StepStats:
     evals: dict = None  # map() evaluations: trace, normal, thickness, antialias (totals)
 
     def evals_per_pixel(self) -> dict[str, float]:
-        """map() evaluations per pixel, by what they were for, and their total."""
+        """map() evaluations per pixel the march pass rendered (at a render scale, fewer than the
+        image has), by what they were for, and their total."""
         per = {name: count / self.pixels for name, count in self.evals.items()} if self.pixels else {}
         return {**per, "total": sum(per.values())}
 
