@@ -156,3 +156,18 @@ def test_geometry_parameters_reach_the_shader():
 def test_missing_scene_file_is_a_clear_error(tmp_path):
     with pytest.raises(SceneError, match="not found"):
         load_scene(str(tmp_path / "nope.toml"))
+
+
+def test_the_normals_view_is_written_linear():
+    """Figure 4 writes n * 0.5 + 0.5 as it is: the sphere's centre faces the camera, n = (0, 0, -1),
+    so its red and green read back as 127.5 (sRGB-encoded they were 187); across the sphere red is
+    0.5 + 0.5 n_x, rising from near 0 at its left rim to near 255 at its right."""
+    r = Renderer("normals", SIZE)
+    r.render(0.0)
+    image = r.read()[..., :3].astype(float)
+    h, w = SIZE[1] // 2, SIZE[0] // 2
+    centre = image[h - 1 : h + 1, w - 1 : w + 1].reshape(-1, 3).mean(axis=0)
+    assert abs(centre[0] - 127.5) <= 1.5 and abs(centre[1] - 127.5) <= 1.5 and centre[2] <= 1.0
+    row = image[h]
+    red = row[np.flatnonzero(np.abs(row - image[0, 0]).sum(axis=1) > 0), 0]  # the sphere, not the background
+    assert red[0] < 60 and red[-1] > 195 and np.all(np.diff(red) > 0)

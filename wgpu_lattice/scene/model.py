@@ -216,9 +216,10 @@ class Scene:
 
     def display_constants(self) -> dict:
         """Override constants of the display curve, for whichever pass writes the final image:
-        the tone curve in the shaded view only (the debug views show their values as they are)."""
-        e = self.effects
-        return {"TONE_MAP": self.view["mode"] == "shaded" and e["tone_map"], "WHITE_POINT": e["white_point"]}
+        the tone curve and the sRGB encoding in the shaded view only (the debug views are written
+        linear: their values as they are, as the Shadertoy figures write them)."""
+        e, shaded = self.effects, self.view["mode"] == "shaded"
+        return {"TONE_MAP": shaded and e["tone_map"], "WHITE_POINT": e["white_point"], "SRGB": shaded}
 
     def post_constants(self) -> dict:
         """Override constants of the bloom/vignette pipeline."""

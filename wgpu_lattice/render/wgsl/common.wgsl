@@ -90,6 +90,7 @@ fn half_safe(c: vec3f) -> vec3f {
 // The display curve of whichever pass writes the final image (Scene.display_constants).
 override TONE_MAP: bool;      // off for the debug views: they show their values as they are
 override WHITE_POINT: f32;    // HDR value that maps to white
+override SRGB: bool;          // off for the debug views: written linear, as the Shadertoy figures are
 
 // Extended Reinhard, per channel, with a white point (Reinhard et al. 2002, eq. 4): close to
 // linear in the darks, so the seed's look is kept, and highlights roll off to white at
@@ -100,9 +101,11 @@ fn tone_map(c: vec3f) -> vec3f {
     return x * (1.0 + x / (WHITE_POINT * WHITE_POINT)) / (1.0 + x);
 }
 
-// HDR to the 8-bit displayable image: the tone curve, then the sRGB transfer curve.
+// HDR to the 8-bit displayable image: the tone curve, then the sRGB transfer curve (a debug view's
+// values are stored as they are, clamped to [0, 1], so a normal's n * 0.5 + 0.5 reads back as written).
 fn display(c: vec3f) -> vec3f {
-    return srgb_encode(select(c, tone_map(c), TONE_MAP));
+    let toned = select(c, tone_map(c), TONE_MAP);
+    return select(clamp(toned, vec3f(0.0), vec3f(1.0)), srgb_encode(toned), SRGB);
 }
 
 // Linear light to the sRGB transfer curve, for the 8-bit displayable image.
