@@ -129,12 +129,13 @@ def cmd_render(args) -> int:
     from .render.renderer import describe_evals
 
     frames = args.frames if args.frames is not None else (1 if args.output.lower().endswith(".png") else 90)
-    clip = as_clip(time=args.time, fps=args.fps, first=args.first, frames=frames)
+    scene = _scene(args)
+    time = args.time if args.time is not None else (scene.time if scene.time is not None else 0.0)
+    clip = as_clip(time=time, fps=args.fps, first=args.first, frames=frames)
     check_target(args.output, clip, args.size)
     on_dask = args.workers is not None or args.cluster is not None
     if not on_dask and (args.chunk is not None or args.shared_dir is not None):
         raise LatticeError(f"{'--chunk' if args.chunk is not None else '--shared-dir'} needs --workers or --cluster")
-    scene = _scene(args)
     start = clock.perf_counter()
     done = render_files(
         scene, args.size, args.output, clip, gop=args.gop, workers=args.workers, address=args.cluster,
@@ -360,7 +361,10 @@ def _add_render(sub) -> None:
     """`render`: frames to PNG, MP4 or GIF, here or on Dask."""
     r = sub.add_parser("render", help="render frames to PNG, MP4 or GIF")
     _scene_args(r)
-    r.add_argument("--time", type=scene_time, default=0.0, help="scene time of the first frame, seconds")
+    r.add_argument(
+        "--time", type=scene_time,
+        help="scene time of the first frame, seconds (default: the scene file's time where it holds a view, else 0)",
+    )  # fmt: skip
     r.add_argument("--frames", type=at_least(1), help="number of frames (default 1 for .png, 90 otherwise)")
     r.add_argument("--first", type=at_least(0), default=0, help="first frame number: render frames FIRST..FIRST+N-1")
     r.add_argument("--fps", type=fps, default=30.0, help="frames per second; frame k is at TIME + k/FPS")

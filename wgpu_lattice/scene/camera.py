@@ -54,6 +54,29 @@ class Pose:
     yaw: float = 0.0
     pitch: float = 0.0
 
+    def as_dict(self) -> dict:
+        """The pose as a scene file's [pose] table holds it (model.POSE): no flight where it is None."""
+        flight = {} if self.flight is None else {"flight": float(self.flight)}
+        return {**flight, "yaw": float(self.yaw), "pitch": float(self.pitch)}
+
+    @classmethod
+    def from_dict(cls, values: dict) -> Pose:
+        """The pose that as_dict() gave `values`."""
+        return cls(values.get("flight"), values.get("yaw", 0.0), values.get("pitch", 0.0))
+
+
+def scene_pose(scene, time: float) -> Pose:
+    """The pose the view in a scene file (Scene.pose, Scene.time) gives the frame at scene time
+    `time`: its yaw and pitch, and its flight moved on by time - scene.time, so at the view's own
+    time it is the view exactly and later the camera flies on from there at its path's speed; the
+    default pose where the scene holds none."""
+    if scene.pose is None:
+        return Pose()
+    pose = Pose.from_dict(scene.pose)
+    if pose.flight is not None and time != scene.time:
+        pose = Pose(pose.flight + (time - scene.time), pose.yaw, pose.pitch)
+    return pose
+
 
 def look_axes(yaw: float, pitch: float) -> tuple:
     """(right, up, forward) of a camera turned by yaw about +y, then pitched up by pitch; exactly
@@ -82,10 +105,11 @@ class View:
 
 def view_at(scene, time: float, pose: Pose | None = None) -> View:
     """The view of a Scene at scene time `time` (seconds): its [camera] path, its twist spin
-    (rad/s) and the z of its SDF-slice plane; a Pose moves the camera along the path and turns it.
-    A time that is not finite, or beyond limits.TIME_LIMIT, is a ValueError naming it."""
+    (rad/s) and the z of its SDF-slice plane; a Pose moves the camera along the path and turns it
+    (without one, the scene file's own view, scene_pose). A time that is not finite, or beyond
+    limits.TIME_LIMIT, is a ValueError naming it."""
     time = check_time(time)
-    pose = pose or Pose()
+    pose = scene_pose(scene, time) if pose is None else pose
     cam = scene.camera
     flight = float(time) if pose.flight is None else float(pose.flight)
     z = float(cam["z"]) + float(cam["speed"]) * flight

@@ -4,6 +4,11 @@ The built-in scenes ship in ``wgpu_lattice/scene/scenes/``; a user's file loads 
 for which is which). Every value is checked against SCHEMA; a mistake is one ``SceneError`` line
 naming the key, what was given and what is allowed. A loaded Scene's tables are read-only
 (Table): a changed scene is made with with_quality, with_knobs or dataclasses.replace.
+
+A scene file may also hold a view (writer.py writes one for the window's S): a top-level `time`
+(the scene time it was taken at; `render`'s default --time) and a [pose] table (camera.Pose:
+`flight`, the camera's place on its path at that time, and `yaw` and `pitch` in radians). A scene
+with a pose is rendered from it unless a pose is given (camera.view_at).
 """
 
 from __future__ import annotations
@@ -19,6 +24,7 @@ from importlib import resources
 from pathlib import Path
 
 from . import quality as quality_model
+from .limits import TIME_LIMIT
 from .rules import Choice, Number, SceneError, check, closest, shown
 
 # Fixed by the seed, shared with the camera (which reduces their phases in float64) and the shader.
@@ -92,7 +98,13 @@ SCHEMA: dict[str, dict[str, tuple[object, object]]] = {
 }
 # Keys that moved, and where to.
 MOVED = {"marcher.safe_step": "quality.safe_step", "quality.precision": "quality.epsilon (in pixel footprints)"}
-TOP_LEVEL = {"description": (str, "")}
+TOP_LEVEL = {"description": (str, ""), "time": (Number(-TIME_LIMIT, TIME_LIMIT), None)}
+# The view a file may hold (camera.Pose): flight time along the camera path at `time`, yaw and pitch in radians.
+POSE = {
+    "flight": Number(-TIME_LIMIT, TIME_LIMIT),
+    "yaw": Number(-2.0 * math.pi, 2.0 * math.pi),
+    "pitch": Number(-math.pi / 2.0, math.pi / 2.0),
+}
 
 
 class Table(dict):
@@ -128,10 +140,14 @@ class Scene:
     effects: dict = field(repr=False)
     quality: dict = field(repr=False)
     quality_overrides: dict = field(default_factory=dict, repr=False)  # keys the file set itself
+    time: float | None = None  # the scene time of the view the file holds (render's default --time)
+    pose: dict | None = field(default=None, repr=False)  # the view's camera: flight, yaw, pitch (camera.Pose)
 
     def __post_init__(self):
         for name in TABLES:  # frozen: the read-only copies replace the given tables
             object.__setattr__(self, name, Table(getattr(self, name)))
+        if self.pose is not None:
+            object.__setattr__(self, "pose", Table(self.pose))
 
     @property
     def post_effects(self) -> tuple[str, ...]:
@@ -234,9 +250,11 @@ class Scene:
 def from_dict(data: dict, name: str) -> Scene:
     """Validate a parsed TOML table and fill in the defaults."""
     for key in data:
-        if key not in SCHEMA and key not in TOP_LEVEL:
-            raise SceneError(f"{name}: unknown key {key!r}{closest(key, [*TOP_LEVEL, *SCHEMA])}")
+        if key not in SCHEMA and key not in TOP_LEVEL and key != "pose":
+            raise SceneError(f"{name}: unknown key {key!r}{closest(key, [*TOP_LEVEL, *SCHEMA, 'pose'])}")
     description = check("description", data.get("description", ""), str)
+    time = check("time", data["time"], TOP_LEVEL["time"][0]) if "time" in data else None
+    pose = _pose(data["pose"], time, name) if "pose" in data else None
     sections = {}
     for section, keys in SCHEMA.items():
         given = data.get(section, {})
@@ -256,7 +274,22 @@ def from_dict(data: dict, name: str) -> Scene:
     overrides = {key: quality_model.check_knob(key, quality[key]) for key in quality_model.KNOBS if key in quality}
     preset = sections["quality"]["preset"]
     sections["quality"] = {"preset": preset, **quality_model.PRESETS[preset], **overrides}
-    return Scene(name=name, description=description, quality_overrides=overrides, **sections)
+    return Scene(name=name, description=description, quality_overrides=overrides, time=time, pose=pose, **sections)
+
+
+def _pose(given, time: float | None, name: str) -> dict:
+    """The [pose] table, checked: yaw and pitch default to 0; a flight needs the time it was at."""
+    if not isinstance(given, dict):
+        raise SceneError(f"pose = {shown(given)}: expected a table [pose]")
+    for key in given:
+        if key not in POSE:
+            raise SceneError(f"{name}: unknown key pose.{key!r}{closest(key, POSE)}")
+    if "flight" in given and time is None:
+        raise SceneError(f"{name}: pose.flight is the camera's place at the view's time: give a top-level time too")
+    pose = {key: check(f"pose.{key}", given.get(key, 0.0), rule) for key, rule in POSE.items() if key != "flight"}
+    if "flight" in given:
+        pose = {"flight": check("pose.flight", given["flight"], POSE["flight"]), **pose}
+    return pose
 
 
 def builtin_dir():
