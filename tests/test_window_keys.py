@@ -119,7 +119,7 @@ def test_each_key_does_what_its_line_says(window):
 def test_s_saves_the_next_frame_and_l_records(window, tmp_path):
     press(window, "s")
     window.canvas.draw()
-    saved = re.fullmatch(r"saved (\S+\.png): lattice at T = \S+ s, 64x36", window.reported[-1][0])
+    saved = re.match(r"saved (\S+\.png): lattice at T = \S+ s, 64x36; its view in ", window.reported[-1][0])
     assert saved and (tmp_path / saved.group(1)).is_file()
     press(window, "l")
     assert re.fullmatch(r"recording \S+\.mp4 at 24 fps \(L stops\)", window.reported[-1][0])

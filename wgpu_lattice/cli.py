@@ -330,8 +330,8 @@ def cmd_run(args) -> int:
     try:
         title = run(
             args.scene, args.size, quality=args.quality, max_fps=args.max_fps, frames=args.frames,
-            watch=args.watch, record_fps=args.record_fps, backend=args.backend, on_loop=_watch_signals,
-            report=_report,
+            watch=args.watch, record_fps=args.record_fps, shot_size=args.shot_size, backend=args.backend,
+            on_loop=_watch_signals, report=_report,
         )  # fmt: skip
     except WindowError as err:
         raise WindowError(_window_hint(err)) from None
@@ -430,6 +430,10 @@ def _add_run(sub) -> None:
         "--watch", action="store_true", help="reload the WGSL files and the scene file when one is saved"
     )  # fmt: skip
     w.add_argument("--record-fps", type=fps, default=30.0, help="frame rate of the MP4 that L records (default 30)")
+    w.add_argument(
+        "--shot-size", type=parse_size, metavar="WxH",
+        help="the size S saves the view at, rendered anew at that size (default: the window's size)",
+    )  # fmt: skip
     w.add_argument("--backend", choices=("glfw", "qt"), default="glfw", help="rendercanvas backend (qt: PySide6)")
     w.set_defaults(func=cmd_run)
 

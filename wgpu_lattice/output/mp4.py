@@ -87,6 +87,23 @@ def tag_file(metadata: dict | None):
         yield ["-f", "ffmetadata", "-i", str(file), "-map_metadata", "1"]
 
 
+def retag(source: Path, path: Path, metadata: dict) -> None:
+    """Copy the MP4 `source` into `path` with `metadata` in its comment tag (tag_file), its packets
+    as they are: for a file whose metadata is known only once its frames are (the window's
+    recording). A failure is an OSError carrying ffmpeg's last line."""
+    with tag_file(metadata) as tags:
+        proc = subprocess.run(
+            [
+                imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-nostdin", "-y", "-v", "error", "-i", str(source),
+                *tags, "-map", "0:v:0", "-c", "copy", "-f", "mp4", str(path),
+            ],
+            capture_output=True, text=True, start_new_session=True,
+        )  # fmt: skip
+    if proc.returncode != 0:
+        lines = proc.stderr.strip().splitlines()
+        raise OSError(f"ffmpeg: {lines[-1] if lines else f'exit status {proc.returncode}'}")
+
+
 def command(path: Path, size: tuple[int, int], fps: float, encoder: Encoder, tags: list[str] = ()) -> list[str]:
     """ffmpeg's arguments: raw RGB frames of `size` on its standard input, encoded with `encoder`
     into `path`, with `tags` (tag_file's options)."""

@@ -1,16 +1,24 @@
-"""Captures from the window: the frame on screen as a PNG (S) and a recording to MP4 (L).
+"""Captures from the window: the view on screen as a PNG and a scene file (S), and a recording to
+MP4 (L).
 
 Captures is the window's part that makes them; the functions and Recording below write the files.
-Both go into the working folder, named for the scene and the scene time of their (first) frame,
-e.g. ``lattice-T12.345.png``, with -2, -3, ... where that name is taken. A PNG carries the scene,
-the exact time and the camera pose in its text chunks. A recording is written through the
-exporter's H.264 writer (export.mp4_writer) at its own fixed frame rate. Both are written by the
-outputs' one policy (output/atomic.py): whole or not at all.
+They go into the working folder, named for the scene and the scene time of their (first) frame,
+e.g. ``lattice-T12.345.png``, with -2, -3, ... where that name is taken. S writes the frame at a
+size of its own (`shot_size`, `run --shot-size`; by default the window's, where the frame on screen
+is the one saved), rendered by a Renderer of that size from the same scene, quality, time and pose,
+and beside it the scene file of that view (writer.to_toml: ``lattice-T12.345.toml``), so
+``render --scene lattice-T12.345.toml --size WxH -o x.png`` renders the same frame; the PNG's text
+chunks hold the scene, the exact time and that scene file too. A recording is written through
+the exporter's H.264 writer (export.mp4_writer) at its own fixed frame rate and carries the
+metadata a rendered MP4 does (export.chunk_metadata: the scene with the view of its first frame,
+size, clip, encoder). All are written by the outputs' one policy (output/atomic.py): whole or not
+at all.
 """
 
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 from pathlib import Path
 
 import imageio_ffmpeg
@@ -20,19 +28,61 @@ from PIL.PngImagePlugin import PngInfo
 
 from ..errors import LatticeError
 from ..output import atomic
-from ..output.export import ExportError, check_writable, mp4_writer
+from ..output.export import ExportError, check_writable, chunk_metadata, mp4_writer
+from ..output.mp4 import retag
+from ..scene.camera import Pose
+from ..scene.clip import Clip
+from ..scene.writer import to_toml
 
 RECORD_FPS = 30.0  # a recording's frame rate unless the window is given another
 
 
-def capture_path(scene_name: str, time: float, suffix: str, folder: str | Path | None = None) -> Path:
-    """A new file name in `folder` (default: the working folder) for a capture at scene time `time`."""
+def capture_path(
+    scene_name: str, time: float, suffix: str, folder: str | Path | None = None, also: tuple[str, ...] = ()
+) -> Path:
+    """A new file name in `folder` (default: the working folder) for a capture at scene time `time`,
+    whose stem is free with the suffixes `also` too (the PNG's scene file beside it)."""
     folder = Path.cwd() if folder is None else Path(folder)
     stem = f"{scene_name}-T{time:.3f}"
     path, k = folder / f"{stem}{suffix}", 2
-    while path.exists():
+    while any(path.with_suffix(s).exists() for s in (suffix, *also)):
         path, k = folder / f"{stem}-{k}{suffix}", k + 1
+    for s in also:
+        check_writable(path.with_suffix(s))
     return check_writable(path)
+
+
+def view_scene(scene, time: float, pose: Pose):
+    """`scene` holding the view at scene time `time` from `pose` (what its scene file says)."""
+    return dataclasses.replace(scene, time=float(time), pose=pose.as_dict())
+
+
+def render_shot(scene, time: float, pose: Pose, size: tuple[int, int]) -> np.ndarray:
+    """The frame of `scene` at `time` from `pose`, rendered by a Renderer of `size`: the frame
+    `render --size WxH` gives of the view's scene file."""
+    from ..render.renderer import Renderer
+
+    renderer = Renderer(scene, size)
+    renderer.render(time, pose=pose)
+    return renderer.read()
+
+
+def save_view(
+    scene, time: float, pose: Pose, size: tuple[int, int] | None = None, image: np.ndarray | None = None, folder=None
+) -> tuple[Path, Path, np.ndarray]:
+    """S's files: the frame of `scene` at `time` from `pose` as a PNG of `size` (rendered here;
+    `image`, a frame already rendered at that size by a Renderer of `scene`, is saved as it is)
+    and the view's scene file beside it. Returns the PNG's path, the scene file's and the image."""
+    if image is None or (size is not None and (image.shape[1], image.shape[0]) != tuple(size)):
+        image = render_shot(scene, time, pose, size)
+    path = capture_path(scene.name, time, ".png", folder, also=(".toml",))
+    text = to_toml(scene, pose=pose, time=time)
+    view = path.with_suffix(".toml")
+    info = {"scene": scene.name, "time": repr(time), "quality": scene.quality["preset"], "view": view.name}
+    save_png(image, path, {**info, "scene.toml": text})
+    with atomic.replacing(view) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    return path, view, image
 
 
 def save_png(image: np.ndarray, path: Path, info: dict[str, str]) -> Path:
@@ -48,16 +98,22 @@ def save_png(image: np.ndarray, path: Path, info: dict[str, str]) -> Path:
 
 class Recording:
     """Frames appended to an MP4 at `fps`, each with its scene time. H.264 in yuv420p needs an
-    even size: an odd width or height loses its last column or row. Every frame has `size`."""
+    even size: an odd width or height loses its last column or row. Every frame has `size`. The
+    finished file carries a rendered MP4's metadata (export.chunk_metadata), the scene and view
+    those of its first frame (add's `scene` and `pose`): the frames a render of that scene file
+    gives where the view was left alone while recording (no turn, step or speed change)."""
 
     def __init__(self, path: Path, fps: float, size: tuple[int, int]):
         self.path, self.fps, self.size = path, fps, (int(size[0]), int(size[1]))
         self.frames = 0
         self.times: tuple[float, float] | None = None  # the first frame's and the last one's
+        self.scene = None  # with the first frame's view, once it is added
         self._placing = contextlib.ExitStack()  # puts the finished file in place (atomic.replacing)
         self.tmp = self._placing.enter_context(atomic.replacing(path))
+        self.untagged = self.tmp.with_name(self.tmp.name + ".untagged.mp4")  # before close adds the metadata
+        self._placing.callback(self.untagged.unlink, missing_ok=True)
         try:
-            self.writer = mp4_writer(self.tmp, fps)
+            self.writer = mp4_writer(self.untagged, fps)
         except OSError as err:
             self._placing.__exit__(type(err), err, err.__traceback__)
             raise ExportError(f"cannot write {path}: {err}") from None
@@ -70,10 +126,12 @@ class Recording:
     def fits(self, size: tuple[int, int]) -> bool:
         return (int(size[0]), int(size[1])) == self.size
 
-    def add(self, image: np.ndarray, time: float) -> None:
+    def add(self, image: np.ndarray, time: float, scene=None, pose: Pose | None = None) -> None:
         height, width = image.shape[:2]
         if (width, height) != self.size:
             raise ValueError(f"frame of {width}x{height} in a {self.size[0]}x{self.size[1]} recording")
+        if self.frames == 0 and scene is not None:
+            self.scene = view_scene(scene, time, pose or Pose())
         self.writer.append_data(np.ascontiguousarray(image[: height - height % 2, : width - width % 2, :3]))
         self.frames += 1
         self.times = (time if self.times is None else self.times[0], time)
@@ -84,15 +142,20 @@ class Recording:
         if self.frames == 0:
             self._discard(ExportError("no frame"))
             return f"recording ended with no frame: {self.path.name} not written"
+        width, height = self.size[0] - self.size[0] % 2, self.size[1] - self.size[1] % 2
         try:
+            if self.scene is not None:
+                clip = Clip(self.times[0], self.fps, 0, self.frames)
+                retag(self.untagged, self.tmp, chunk_metadata(self.scene, (width, height), clip, self.writer.encoder))
+            else:
+                self.untagged.replace(self.tmp)
             found = imageio_ffmpeg.count_frames_and_secs(str(self.tmp))[0]
-        except (RuntimeError, OSError):
+        except (RuntimeError, OSError, ValueError):
             found = None
         if found != self.frames:
             self._discard(ExportError("frames missing"))
             raise ExportError(f"writing {self.path} failed: {found} of {self.frames} frames are in it")
         self._placing.close()
-        width, height = self.size[0] - self.size[0] % 2, self.size[1] - self.size[1] % 2
         return (
             f"recorded {self.path}: {self.frames} frames at {self.fps:g} fps, "
             f"T = {self.times[0]!r} .. {self.times[1]!r} s, {width}x{height}"
@@ -104,8 +167,9 @@ class Captures:
     a Recording of the frames drawn while playing, during which `playback` (playback.Playback)
     runs on a fixed step of 1/`fps`. `report(line, error=False)` says what was written, or why not."""
 
-    def __init__(self, playback, fps: float, report):
+    def __init__(self, playback, fps: float, report, shot_size: tuple[int, int] | None = None):
         self.playback, self.fps, self.report = playback, fps, report
+        self.shot_size = shot_size  # S's PNG size; None: the window's
         self.save_next = False
         self.recording: Recording | None = None
 
@@ -116,26 +180,27 @@ class Captures:
     def _recording_now(self) -> bool:
         return self.recording is not None and not self.playback.paused
 
-    def take(self, image: np.ndarray, time: float, scene) -> None:
-        """The frame drawn at scene time `time` of `scene`: saved where S asked for it, added to
-        the recording where one runs, the playback then on to the next frame's time."""
+    def take(self, image: np.ndarray, time: float, scene, pose: Pose | None = None) -> None:
+        """The frame drawn at scene time `time` of `scene` from `pose` (default: the playback's
+        now): saved where S asked for it, added to the recording where one runs, the playback then
+        on to the next frame's time."""
+        pose = self.playback.pose() if pose is None else pose
         if self.save_next:
             self.save_next = False
-            self.save(image, time, scene)
+            self.save(image, time, scene, pose)
         if self._recording_now():
-            self.recording.add(image, time)
+            self.recording.add(image, time, scene, pose)
             self.playback.advance()
 
-    def save(self, image: np.ndarray, time: float, scene) -> None:
+    def save(self, image: np.ndarray, time: float, scene, pose: Pose) -> None:
         try:
-            path = capture_path(scene.name, time, ".png")
-            pose = self.playback.pose()
-            info = {"scene": scene.name, "time": repr(time), "quality": scene.quality["preset"], "pose": repr(pose)}
-            save_png(image, path, info)
+            path, view, image = save_view(scene, time, pose, self.shot_size, image)
         except LatticeError as err:
             self.report(str(err), error=True)
             return
-        self.report(f"saved {path}: {scene.name} at T = {time!r} s, {image.shape[1]}x{image.shape[0]}")
+        self.report(
+            f"saved {path}: {scene.name} at T = {time!r} s, {image.shape[1]}x{image.shape[0]}; its view in {view.name}"
+        )
 
     def toggle_recording(self, scene_name: str, size: tuple[int, int]) -> None:
         """Start recording frames of `size`, named for the scene and the time now; or stop."""

@@ -137,7 +137,7 @@ KEYS = KeyTable(
         scene,
     ),
     Key("Q", ("q",), "the next quality preset (" + ", ".join(PRESETS) + ")", quality),
-    Key("S", ("s",), "save the frame as a PNG in the working folder", save),
+    Key("S", ("s",), "save the view as a PNG (at --shot-size) and its scene file, in the working folder", save),
     Key("L", ("l",), "start / stop recording an MP4 in the working folder, at {record_fps} fps", record),
     Key("F", ("f",), "fullscreen on / off (glfw, Qt)", fullscreen),
     Key("H", ("h",), "print these keys", show_help),

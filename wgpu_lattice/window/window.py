@@ -39,7 +39,7 @@ class LatticeWindow:
     `max_fps` paces it (backend.pacing): None at the display's refresh rate with vsync, N at most
     N fps with vsync, 0 as fast as it can without vsync (tearing); `frames` closes the window
     after that many; `watch` reloads the WGSL and the scene file when saved; `record_fps` is the
-    frame rate L records at.
+    frame rate L records at; `shot_size` the size S saves at (None: the window's).
     `report(line, error=False)` is given what the window has to say: captures written, a reload,
     the keys (H), errors it survives.
     """
@@ -56,6 +56,7 @@ class LatticeWindow:
         frames: int | None = None,
         watch: bool = False,
         record_fps: float = RECORD_FPS,
+        shot_size: tuple[int, int] | None = None,
         report=print_report,
     ):
         self.source, self.quality, self.report = scene, quality, report
@@ -68,7 +69,7 @@ class LatticeWindow:
         self.context.configure(device=self.device, format=self.format)
         self.renderer, self.blit = self.build(first, self.canvas.get_physical_size())
         self.playback = Playback()
-        self.captures = Captures(self.playback, record_fps, report)
+        self.captures = Captures(self.playback, record_fps, report, shot_size)
         self.title = Title(self.canvas, self.playback, self.captures)
         self.frames_left = frames
         self.last_draw = None  # when the previous frame was drawn, while playing
@@ -168,15 +169,15 @@ class LatticeWindow:
         self.captures.fit(size)
         target = self.context.get_current_texture()
         now = clock.perf_counter()
-        time, capture = self.playback.time, self.captures.wanted()
+        time, pose, capture = self.playback.time, self.playback.pose(), self.captures.wanted()
         try:
             n = self.renderer.render(
-                time, pose=self.playback.pose(), image=capture, stats=False, after=lambda e: self.blit_to(e, target)
+                time, pose=pose, image=capture, stats=False, after=lambda e: self.blit_to(e, target)
             )
         except signals.Interrupted:  # noted between a heavy frame's bands: the loop's watch closes the window
             return
         if capture:
-            self.captures.take(self.renderer.read(n), time, self.renderer.scene)
+            self.captures.take(self.renderer.read(n), time, self.renderer.scene, pose)
         last = self.frames_left is not None and self.frames_left <= 1
         # the previous frame's times (this one is still in flight), or this one's where waiting for
         # it costs nothing: the last frame, one read back already, or a paused window's one frame
@@ -221,6 +222,7 @@ def run(
     frames: int | None = None,
     watch: bool = False,
     record_fps: float = RECORD_FPS,
+    shot_size: tuple[int, int] | None = None,
     backend: str = "glfw",
     on_loop=None,
     report=print_report,
@@ -237,7 +239,7 @@ def run(
     module = choose_backend(backend)
     window = LatticeWindow(
         scene, size, backend=module, quality=quality, max_fps=max_fps, frames=frames, watch=watch,
-        record_fps=record_fps, report=report,
+        record_fps=record_fps, shot_size=shot_size, report=report,
     )  # fmt: skip
     if on_loop is not None:
         on_loop(module.loop)
