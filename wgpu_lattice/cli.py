@@ -19,7 +19,7 @@ import time as clock
 
 from . import signals
 from .errors import LatticeError
-from .scene.limits import FPS_RANGE, GOP, TIME_RULE, parse_size, time_ok
+from .scene.limits import CRF, CRF_RANGE, FPS_RANGE, GOP, TIME_RULE, parse_size, time_ok
 
 DEFAULT_SIZE = (640, 360)
 WINDOW_SIZE = (960, 540)  # run's window
@@ -59,6 +59,16 @@ def fps(text: str) -> float:
     value = _number(text)
     if not (math.isfinite(value) and FPS_RANGE[0] <= value <= FPS_RANGE[1]):
         raise argparse.ArgumentTypeError(f"must be between {FPS_RANGE[0]:g} and {FPS_RANGE[1]:g}, got {text}")
+    return value
+
+
+def crf(text: str) -> int:
+    value = _number(text, int)
+    if not CRF_RANGE[0] <= value <= CRF_RANGE[1]:
+        raise argparse.ArgumentTypeError(
+            f"must be an integer from {CRF_RANGE[0]} to {CRF_RANGE[1]} (lower: closer to the frames, a larger file), "
+            f"got {value}"
+        )
     return value
 
 
@@ -138,7 +148,7 @@ def cmd_render(args) -> int:
         raise LatticeError(f"{'--chunk' if args.chunk is not None else '--shared-dir'} needs --workers or --cluster")
     start = clock.perf_counter()
     done = render_files(
-        scene, args.size, args.output, clip, gop=args.gop, workers=args.workers, address=args.cluster,
+        scene, args.size, args.output, clip, gop=args.gop, crf=args.crf, workers=args.workers, address=args.cluster,
         chunk=args.chunk, shared_dir=args.shared_dir, progress=False if args.quiet else None,
     )  # fmt: skip
     elapsed = clock.perf_counter() - start
@@ -369,6 +379,11 @@ def _add_render(sub) -> None:
     r.add_argument("--first", type=at_least(0), default=0, help="first frame number: render frames FIRST..FIRST+N-1")
     r.add_argument("--fps", type=fps, default=30.0, help="frames per second; frame k is at TIME + k/FPS")
     r.add_argument("--gop", type=at_least(1), default=GOP, help=f"MP4 frames per closed GOP (default {GOP})")
+    r.add_argument(
+        "--crf", type=crf, default=CRF, metavar="N",
+        help=f"MP4 quality: x264's constant rate factor, {CRF_RANGE[0]} (closest to the frames, largest) to "
+        f"{CRF_RANGE[1]} (smallest) (default {CRF}); chunks join only at one CRF",
+    )  # fmt: skip
     r.add_argument("-o", "--output", default="lattice.mp4", help="out.png, frame_%%04d.png, out.mp4 or out.gif")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     where = r.add_mutually_exclusive_group()

@@ -46,13 +46,14 @@ from .. import signals
 from .._version import __version__
 from ..progress import bar as progress_bar
 from ..scene.clip import Clip
-from ..scene.limits import GOP
+from ..scene.limits import CRF, GOP
 from ..scene.model import Scene, load
 from . import atomic
 from .dask_job import ChunkResult, ClusterError, Job, distributed, read_progress_event
 from .dask_worker import cpu_seconds, render_chunk
 from .export import as_clip, check_target
 from .join import join
+from .mp4 import check_crf
 
 __all__ = [
     "ClusterError",
@@ -464,6 +465,7 @@ def render(
     frames: int | None = None,
     fps: float | None = None,
     gop: int = GOP,
+    crf: int = CRF,
     chunk: int | None = None,
     shared_dir: str | Path | None = None,
     retries: int = RETRIES,
@@ -487,7 +489,7 @@ def render(
     _check_chunking(path, clip, chunk, gop)
     shared = check_shared_dir(shared_dir) if shared_dir is not None else None
     topic = f"wgpu-lattice-{uuid.uuid4().hex[:12]}"
-    job = Job(scene, tuple(size), path.name, gop, topic, shared and str(shared / topic))
+    job = Job(scene, tuple(size), path.name, gop, topic, shared and str(shared / topic), check_crf(crf))
     existed = path.exists()
     try:
         try:

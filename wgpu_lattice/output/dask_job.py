@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 
 from ..errors import LatticeError, MissingExtra
 from ..scene.clip import Clip
+from ..scene.limits import CRF
 from ..scene.model import Scene
 
 if TYPE_CHECKING:
@@ -39,6 +40,7 @@ class Job:
     gop: int
     topic: str  # the progress events' topic, unique to this render
     shared: str | None  # this render's folder in the shared folder, or None: bytes come back
+    crf: int = CRF  # an MP4's x264 CRF (mp4.Encoder)
 
     @property
     def mp4(self) -> bool:

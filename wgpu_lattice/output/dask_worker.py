@@ -86,7 +86,13 @@ def render_chunk(job: Job, chunk: Clip) -> ChunkResult:
             renderer, built = worker_renderer(job.scene, job.size)
             on_frame = _reporter(job.topic, chunk)
             files = export(
-                renderer, folder / job.chunk_name(chunk), chunk, gop=job.gop, progress=False, on_frame=on_frame
+                renderer,
+                folder / job.chunk_name(chunk),
+                chunk,
+                gop=job.gop,
+                crf=job.crf,
+                progress=False,
+                on_frame=on_frame,
             )
             steps = renderer.stats()
         if job.shared is not None:

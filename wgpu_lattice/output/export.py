@@ -34,7 +34,7 @@ from .. import signals
 from ..errors import ExportError
 from ..progress import bar as progress_bar
 from ..scene.clip import Clip
-from ..scene.limits import GOP
+from ..scene.limits import CRF, GOP
 from . import atomic
 from .atomic import check_writable
 from .gif import GifWriter
@@ -134,11 +134,11 @@ def chunk_metadata(scene, size, clip: Clip, encoder: Encoder) -> dict:
     }
 
 
-def mp4_writer(path: Path, fps: float, gop: int = GOP, metadata: dict | None = None) -> Mp4Writer:
-    """The project's H.264 writer (mp4.py: the Encoder settings with closed GOPs of `gop` frames),
-    `metadata` in its comment tag; for the exporter, the window's recorder and the overlap
+def mp4_writer(path: Path, fps: float, gop: int = GOP, metadata: dict | None = None, crf: int = CRF) -> Mp4Writer:
+    """The project's H.264 writer (mp4.py: the Encoder settings with closed GOPs of `gop` frames, at
+    `crf`), `metadata` in its comment tag; for the exporter, the window's recorder and the overlap
     benchmark's plain loop."""
-    return Mp4Writer(path, fps, Encoder(gop=gop), metadata)
+    return Mp4Writer(path, fps, Encoder(gop=gop, crf=crf), metadata)
 
 
 class _Writer:
@@ -337,12 +337,14 @@ def export(
     fps: float | None = None,
     first: int | None = None,
     gop: int = GOP,
+    crf: int = CRF,
     progress: bool | None = None,
     on_frame: Callable[[int], None] | None = None,
 ) -> list[Path]:
     """Render `clip` (or the Clip of time, frames, fps and first: frames first .. first + frames
     - 1, frame k at time + k / fps) and write it to `out` (a numbered PNG name counts from the
-    clip's first frame; an MP4 has closed GOPs of `gop` frames and the clip in its metadata);
+    clip's first frame; an MP4 has closed GOPs of `gop` frames, x264's CRF `crf`, and the clip in
+    its metadata);
     returns the files. `progress` shows a bar (progress.py); on_frame(k) is called once k frames
     are rendered and handed to the encoder.
 
@@ -352,7 +354,7 @@ def export(
     clip = as_clip(clip, time=time, frames=frames, fps=fps, first=first)
     path = check_target(out, clip, renderer.size)
     mp4 = path.suffix.lower() == ".mp4"
-    encoder = Encoder(gop=gop) if mp4 else None
+    encoder = Encoder(gop=gop, crf=crf) if mp4 else None
     signals.check()  # before a temporary file exists
     pump = functools.partial(_pump, renderer, clip.times(), progress=progress, on_frame=on_frame)
     if is_series(path):

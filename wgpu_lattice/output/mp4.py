@@ -7,9 +7,10 @@ errno ENOSPC where that line says the disk is full.
 
 The encoder settings are one object, Encoder: the same value gives ffmpeg its arguments and an
 MP4's metadata its record of them, so chunks that join (join.py) are chunks whose settings match.
-The settings: libx264 at CRF 10, yuv420p, any even size, x264's "superfast" preset (light on the
-CPU, which the renderer shares on a software adapter; BENCHMARKS.md, Export, has the presets
-measured) and closed GOPs of a fixed length.
+The settings: libx264 at CRF 10 (`render --crf`: 0 to 51, lower is closer to the frames and
+larger), yuv420p, any even size, x264's "superfast" preset (light on the CPU, which the renderer
+shares on a software adapter; BENCHMARKS.md, Export, has the presets measured) and closed GOPs of
+a fixed length.
 
 An MP4's tags (the chunk metadata, export.py) reach ffmpeg in an ffmetadata file (tag_file), not
 on its command line, so a tag of any size fits.
@@ -32,9 +33,19 @@ import imageio_ffmpeg
 import numpy as np
 
 from ..errors import ExportError
-from ..scene.limits import GOP
+from ..scene.limits import CRF, CRF_RANGE, GOP
 
 ffmpeg_version = functools.cache(imageio_ffmpeg.get_ffmpeg_version)
+
+
+def check_crf(value) -> int:
+    """`value` as a CRF, or an ExportError saying what a CRF is."""
+    if isinstance(value, bool) or not isinstance(value, int) or not CRF_RANGE[0] <= value <= CRF_RANGE[1]:
+        raise ExportError(
+            f"crf must be an integer from {CRF_RANGE[0]} to {CRF_RANGE[1]} (lower: closer to the frames and a "
+            f"larger file; default {CRF}), got {value!r}"
+        )
+    return value
 
 
 @dataclass(frozen=True)
@@ -44,13 +55,14 @@ class Encoder:
 
     codec: str = "libx264"
     pixelformat: str = "yuv420p"
-    crf: int = 10  # imageio's ffmpeg writer at quality 8 of 10: int((1 - 0.8) * 51)
+    crf: int = CRF  # x264's constant rate factor (CRF_RANGE)
     preset: str = "superfast"  # x264's speed against file size
     gop: int = GOP  # frames per GOP, closed: each starts with an IDR frame no later frame looks past
 
     def __post_init__(self):
         if self.gop < 1:
             raise ExportError(f"gop must be at least 1 frame, got {self.gop}")
+        check_crf(self.crf)
 
     def arguments(self) -> list[str]:
         """ffmpeg's output options: a keyframe every gop frames and at no scene cut, x264's open

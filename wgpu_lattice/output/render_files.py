@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 
 from ..errors import ExportError
 from ..scene.clip import Clip
-from ..scene.limits import GOP
+from ..scene.limits import CRF, GOP
 from ..scene.model import Scene
 
 if TYPE_CHECKING:  # annotations only: the GPU and Dask load when a render starts
@@ -30,6 +30,7 @@ def render_files(
     clip: Clip,
     *,
     gop: int = GOP,
+    crf: int = CRF,
     workers: int | None = None,
     address: str | None = None,
     chunk: int | None = None,
@@ -38,22 +39,22 @@ def render_files(
 ) -> Rendered:
     """Render `clip` of `scene` at `size` to `out`: on Dask with `workers` (a local cluster) or
     `address` (a scheduler), where `chunk` and `shared_dir` apply (dask_client.render), else in this
-    process (export)."""
+    process (export). An MP4 has closed GOPs of `gop` frames at x264's CRF `crf`."""
     if workers is not None or address is not None:
-        return _on_dask(scene, size, out, clip, gop, workers, address, chunk, shared_dir, progress)
+        return _on_dask(scene, size, out, clip, gop, crf, workers, address, chunk, shared_dir, progress)
     if chunk is not None or shared_dir is not None:
         raise ExportError(
             f"{'chunk' if chunk is not None else 'shared_dir'} is for a render on Dask: give workers or an address"
         )
-    return _here(scene, size, out, clip, gop, progress)
+    return _here(scene, size, out, clip, gop, crf, progress)
 
 
-def _here(scene, size, out, clip: Clip, gop: int, progress: bool | None) -> Rendered:
+def _here(scene, size, out, clip: Clip, gop: int, crf: int, progress: bool | None) -> Rendered:
     from ..render.renderer import Renderer
     from .export import export
 
     renderer = Renderer(scene, size)
-    files = export(renderer, out, clip, gop=gop, progress=progress)
+    files = export(renderer, out, clip, gop=gop, crf=crf, progress=progress)
     d = renderer.describe()
     effects = ", ".join(d["march_effects"] + d["post_effects"]) or "none"
     return Rendered(
@@ -61,11 +62,12 @@ def _here(scene, size, out, clip: Clip, gop: int, progress: bool | None) -> Rend
     )
 
 
-def _on_dask(scene, size, out, clip: Clip, gop, workers, address, chunk, shared_dir, progress) -> Rendered:
+def _on_dask(scene, size, out, clip: Clip, gop, crf, workers, address, chunk, shared_dir, progress) -> Rendered:
     from .dask_client import render
 
     result = render(
-        scene, size, out, clip, workers=workers, address=address, gop=gop, chunk=chunk, shared_dir=shared_dir,
+        scene, size, out, clip, workers=workers, address=address, gop=gop, crf=crf, chunk=chunk,
+        shared_dir=shared_dir,
         progress=progress,
     )  # fmt: skip
     s = result.seconds

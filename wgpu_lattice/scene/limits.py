@@ -12,6 +12,8 @@ from ..errors import LatticeError
 TIME_LIMIT = 1e12  # |scene time| in seconds; camera.py reduces phases in float64 up to here
 FPS_RANGE = (0.01, 1000.0)  # frames per second of an export
 GOP = 60  # frames per closed GOP of an MP4 (2 s at 30 fps); chunks that join are whole GOPs
+CRF = 10  # an MP4's x264 constant rate factor; imageio's ffmpeg writer at quality 8 of 10: int((1 - 0.8) * 51)
+CRF_RANGE = (0, 51)  # x264's, 8-bit: 0 closest to the frames (the largest file), 51 the smallest file
 
 # Probe positions (probes.py). z is split in float64 into an integer cell and an offset, so it is
 # exact as far as the camera may fly (the scene's camera.z range). x and y reach the shader as
