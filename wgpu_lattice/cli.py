@@ -356,12 +356,43 @@ def cmd_run(args) -> int:
     return 0
 
 
+def shown_default(value) -> str:
+    """An option's default as the command line writes it: 640x360, 30, 2 30, lattice.mp4."""
+    if isinstance(value, tuple) and len(value) == 2 and all(isinstance(v, int) for v in value):
+        return f"{value[0]}x{value[1]}"
+    if isinstance(value, (list, tuple)):
+        return " ".join(map(shown_default, value))
+    if isinstance(value, float):
+        return f"{value:g}"
+    return str(value)
+
+
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Every option's help ends with its default, "(default 30)", unless it says it already or has
+    none (None, or off for a flag); descriptions and epilogs keep their own line breaks."""
+
+    def _get_help_string(self, action) -> str:
+        text = action.help or ""
+        default = action.default
+        if (
+            "default" in text
+            or default is None
+            or default is False
+            or default is argparse.SUPPRESS
+            or not action.option_strings
+        ):
+            return text
+        return f"{text} (default {shown_default(default).replace('%', '%%')})"
+
+
 def _scene_args(q, size: tuple[int, int] = DEFAULT_SIZE) -> None:
     """The options every command that renders a scene takes."""
     from .scene.quality import PRESETS
 
     q.add_argument("--scene", default="lattice", help="built-in scene name or path to a .toml file")
-    q.add_argument("--size", type=parse_size, default=size, help=f"WxH (default {size[0]}x{size[1]})")
+    q.add_argument(
+        "--size", type=parse_size, default=size, metavar="WxH", help="the image's width and height in pixels"
+    )
     q.add_argument(
         "--quality", type=preset, metavar="|".join(PRESETS), help="the quality preset (default: the scene's own)"
     )
@@ -391,7 +422,10 @@ def _add_render(sub) -> None:
     where.add_argument(
         "--cluster", type=scheduler_address, metavar="tcp://HOST:PORT", help="render on the Dask scheduler there"
     )
-    r.add_argument("--chunk", type=at_least(1), metavar="FRAMES", help="frames per task (MP4: whole GOPs)")
+    r.add_argument(
+        "--chunk", type=at_least(1), metavar="FRAMES",
+        help="frames per Dask task, for an MP4 whole GOPs (default: about 4 tasks a worker)",
+    )  # fmt: skip
     r.add_argument("--shared-dir", metavar="PATH", help="a folder every worker writes chunks to (else bytes travel)")
     r.set_defaults(func=cmd_render)
 
@@ -400,14 +434,14 @@ def _add_join(sub) -> None:
     """`join`: MP4 chunks into one file."""
     j = sub.add_parser("join", help="join MP4 chunks of consecutive frame ranges without re-encoding")
     j.add_argument("chunks", nargs="+", metavar="CHUNK.mp4", help="MP4s written by render (any order)")
-    j.add_argument("-o", "--output", required=True, metavar="OUT.mp4")
+    j.add_argument("-o", "--output", required=True, metavar="OUT.mp4", help="the joined MP4 to write (required)")
     j.set_defaults(func=cmd_join)
 
 
 def _add_info(sub) -> None:
     """`info`: the adapter, or the credits."""
     i = sub.add_parser("info", help="the adapter, its features and limits")
-    i.add_argument("--json", action="store_true")
+    i.add_argument("--json", action="store_true", help="print the same as JSON, for scripts")
     i.add_argument("--credits", action="store_true", help="the works this project draws on, and its licence")
     i.set_defaults(func=cmd_info)
 
@@ -481,11 +515,19 @@ def _add_scenes(sub) -> None:
 def build_parser() -> argparse.ArgumentParser:
     from ._version import __version__
 
-    p = argparse.ArgumentParser(prog="wgpu-lattice", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(
+        prog="wgpu-lattice",
+        description="An infinite lattice of wireframe cube frames, sphere traced on the GPU through wgpu: "
+        "in a window (run), to PNG, MP4 or GIF (render), profiled (profile) and measured (accuracy).",
+        epilog="Start with `wgpu-lattice run` (a window; H for its keys) or `wgpu-lattice render -o lattice.mp4`; "
+        "`wgpu-lattice COMMAND --help` for a command's options.",
+    )
     p.add_argument("--version", action="version", version=f"wgpu-lattice {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     for add in (_add_render, _add_join, _add_info, _add_profile, _add_run, _add_accuracy, _add_scenes):
         add(sub)
+    for parser in (p, *sub.choices.values()):  # every option's default in its help (HelpFormatter)
+        parser.formatter_class = HelpFormatter
     return p
 
 
@@ -509,7 +551,11 @@ def _joined_sizes(argv: list[str]) -> list[str]:
 def main(argv=None) -> int:
     with signals.handled():
         try:
-            args = build_parser().parse_args(_joined_sizes(list(sys.argv[1:] if argv is None else argv)))
+            argv = list(sys.argv[1:] if argv is None else argv)
+            if not argv:  # a bare wgpu-lattice: what it does, not an error
+                build_parser().print_help()
+                return 0
+            args = build_parser().parse_args(_joined_sizes(argv))
             signals.check()  # a signal during the imports
             return args.func(args)
         except signals.Interrupted as err:
