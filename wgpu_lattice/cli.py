@@ -19,7 +19,7 @@ import time as clock
 
 from . import signals
 from .errors import LatticeError
-from .scene.limits import FPS_RANGE, GOP, TIME_RULE, parse_size, time_ok
+from .scene.limits import CRF, CRF_RANGE, FPS_RANGE, GOP, TIME_RULE, parse_size, time_ok
 
 DEFAULT_SIZE = (640, 360)
 WINDOW_SIZE = (960, 540)  # run's window
@@ -59,6 +59,16 @@ def fps(text: str) -> float:
     value = _number(text)
     if not (math.isfinite(value) and FPS_RANGE[0] <= value <= FPS_RANGE[1]):
         raise argparse.ArgumentTypeError(f"must be between {FPS_RANGE[0]:g} and {FPS_RANGE[1]:g}, got {text}")
+    return value
+
+
+def crf(text: str) -> int:
+    value = _number(text, int)
+    if not CRF_RANGE[0] <= value <= CRF_RANGE[1]:
+        raise argparse.ArgumentTypeError(
+            f"must be an integer from {CRF_RANGE[0]} to {CRF_RANGE[1]} (lower: closer to the frames, a larger file), "
+            f"got {value}"
+        )
     return value
 
 
@@ -129,15 +139,16 @@ def cmd_render(args) -> int:
     from .render.renderer import describe_evals
 
     frames = args.frames if args.frames is not None else (1 if args.output.lower().endswith(".png") else 90)
-    clip = as_clip(time=args.time, fps=args.fps, first=args.first, frames=frames)
+    scene = _scene(args)
+    time = args.time if args.time is not None else (scene.time if scene.time is not None else 0.0)
+    clip = as_clip(time=time, fps=args.fps, first=args.first, frames=frames)
     check_target(args.output, clip, args.size)
     on_dask = args.workers is not None or args.cluster is not None
     if not on_dask and (args.chunk is not None or args.shared_dir is not None):
         raise LatticeError(f"{'--chunk' if args.chunk is not None else '--shared-dir'} needs --workers or --cluster")
-    scene = _scene(args)
     start = clock.perf_counter()
     done = render_files(
-        scene, args.size, args.output, clip, gop=args.gop, workers=args.workers, address=args.cluster,
+        scene, args.size, args.output, clip, gop=args.gop, crf=args.crf, workers=args.workers, address=args.cluster,
         chunk=args.chunk, shared_dir=args.shared_dir, progress=False if args.quiet else None,
     )  # fmt: skip
     elapsed = clock.perf_counter() - start
@@ -329,8 +340,8 @@ def cmd_run(args) -> int:
     try:
         title = run(
             args.scene, args.size, quality=args.quality, max_fps=args.max_fps, frames=args.frames,
-            watch=args.watch, record_fps=args.record_fps, backend=args.backend, on_loop=_watch_signals,
-            report=_report,
+            watch=args.watch, record_fps=args.record_fps, shot_size=args.shot_size, backend=args.backend,
+            on_loop=_watch_signals, report=_report,
         )  # fmt: skip
     except WindowError as err:
         raise WindowError(_window_hint(err)) from None
@@ -345,12 +356,43 @@ def cmd_run(args) -> int:
     return 0
 
 
+def shown_default(value) -> str:
+    """An option's default as the command line writes it: 640x360, 30, 2 30, lattice.mp4."""
+    if isinstance(value, tuple) and len(value) == 2 and all(isinstance(v, int) for v in value):
+        return f"{value[0]}x{value[1]}"
+    if isinstance(value, (list, tuple)):
+        return " ".join(map(shown_default, value))
+    if isinstance(value, float):
+        return f"{value:g}"
+    return str(value)
+
+
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Every option's help ends with its default, "(default 30)", unless it says it already or has
+    none (None, or off for a flag); descriptions and epilogs keep their own line breaks."""
+
+    def _get_help_string(self, action) -> str:
+        text = action.help or ""
+        default = action.default
+        if (
+            "default" in text
+            or default is None
+            or default is False
+            or default is argparse.SUPPRESS
+            or not action.option_strings
+        ):
+            return text
+        return f"{text} (default {shown_default(default).replace('%', '%%')})"
+
+
 def _scene_args(q, size: tuple[int, int] = DEFAULT_SIZE) -> None:
     """The options every command that renders a scene takes."""
     from .scene.quality import PRESETS
 
     q.add_argument("--scene", default="lattice", help="built-in scene name or path to a .toml file")
-    q.add_argument("--size", type=parse_size, default=size, help=f"WxH (default {size[0]}x{size[1]})")
+    q.add_argument(
+        "--size", type=parse_size, default=size, metavar="WxH", help="the image's width and height in pixels"
+    )
     q.add_argument(
         "--quality", type=preset, metavar="|".join(PRESETS), help="the quality preset (default: the scene's own)"
     )
@@ -360,11 +402,19 @@ def _add_render(sub) -> None:
     """`render`: frames to PNG, MP4 or GIF, here or on Dask."""
     r = sub.add_parser("render", help="render frames to PNG, MP4 or GIF")
     _scene_args(r)
-    r.add_argument("--time", type=scene_time, default=0.0, help="scene time of the first frame, seconds")
+    r.add_argument(
+        "--time", type=scene_time,
+        help="scene time of the first frame, seconds (default: the scene file's time where it holds a view, else 0)",
+    )  # fmt: skip
     r.add_argument("--frames", type=at_least(1), help="number of frames (default 1 for .png, 90 otherwise)")
     r.add_argument("--first", type=at_least(0), default=0, help="first frame number: render frames FIRST..FIRST+N-1")
     r.add_argument("--fps", type=fps, default=30.0, help="frames per second; frame k is at TIME + k/FPS")
     r.add_argument("--gop", type=at_least(1), default=GOP, help=f"MP4 frames per closed GOP (default {GOP})")
+    r.add_argument(
+        "--crf", type=crf, default=CRF, metavar="N",
+        help=f"MP4 quality: x264's constant rate factor, {CRF_RANGE[0]} (closest to the frames, largest) to "
+        f"{CRF_RANGE[1]} (smallest) (default {CRF}); chunks join only at one CRF",
+    )  # fmt: skip
     r.add_argument("-o", "--output", default="lattice.mp4", help="out.png, frame_%%04d.png, out.mp4 or out.gif")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     where = r.add_mutually_exclusive_group()
@@ -372,7 +422,10 @@ def _add_render(sub) -> None:
     where.add_argument(
         "--cluster", type=scheduler_address, metavar="tcp://HOST:PORT", help="render on the Dask scheduler there"
     )
-    r.add_argument("--chunk", type=at_least(1), metavar="FRAMES", help="frames per task (MP4: whole GOPs)")
+    r.add_argument(
+        "--chunk", type=at_least(1), metavar="FRAMES",
+        help="frames per Dask task, for an MP4 whole GOPs (default: about 4 tasks a worker)",
+    )  # fmt: skip
     r.add_argument("--shared-dir", metavar="PATH", help="a folder every worker writes chunks to (else bytes travel)")
     r.set_defaults(func=cmd_render)
 
@@ -381,14 +434,14 @@ def _add_join(sub) -> None:
     """`join`: MP4 chunks into one file."""
     j = sub.add_parser("join", help="join MP4 chunks of consecutive frame ranges without re-encoding")
     j.add_argument("chunks", nargs="+", metavar="CHUNK.mp4", help="MP4s written by render (any order)")
-    j.add_argument("-o", "--output", required=True, metavar="OUT.mp4")
+    j.add_argument("-o", "--output", required=True, metavar="OUT.mp4", help="the joined MP4 to write (required)")
     j.set_defaults(func=cmd_join)
 
 
 def _add_info(sub) -> None:
     """`info`: the adapter, or the credits."""
     i = sub.add_parser("info", help="the adapter, its features and limits")
-    i.add_argument("--json", action="store_true")
+    i.add_argument("--json", action="store_true", help="print the same as JSON, for scripts")
     i.add_argument("--credits", action="store_true", help="the works this project draws on, and its licence")
     i.set_defaults(func=cmd_info)
 
@@ -426,6 +479,10 @@ def _add_run(sub) -> None:
         "--watch", action="store_true", help="reload the WGSL files and the scene file when one is saved"
     )  # fmt: skip
     w.add_argument("--record-fps", type=fps, default=30.0, help="frame rate of the MP4 that L records (default 30)")
+    w.add_argument(
+        "--shot-size", type=parse_size, metavar="WxH",
+        help="the size S saves the view at, rendered anew at that size (default: the window's size)",
+    )  # fmt: skip
     w.add_argument("--backend", choices=("glfw", "qt"), default="glfw", help="rendercanvas backend (qt: PySide6)")
     w.set_defaults(func=cmd_run)
 
@@ -458,11 +515,19 @@ def _add_scenes(sub) -> None:
 def build_parser() -> argparse.ArgumentParser:
     from ._version import __version__
 
-    p = argparse.ArgumentParser(prog="wgpu-lattice", description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(
+        prog="wgpu-lattice",
+        description="An infinite lattice of wireframe cube frames, sphere traced on the GPU through wgpu: "
+        "in a window (run), to PNG, MP4 or GIF (render), profiled (profile) and measured (accuracy).",
+        epilog="Start with `wgpu-lattice run` (a window; H for its keys) or `wgpu-lattice render -o lattice.mp4`; "
+        "`wgpu-lattice COMMAND --help` for a command's options.",
+    )
     p.add_argument("--version", action="version", version=f"wgpu-lattice {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
     for add in (_add_render, _add_join, _add_info, _add_profile, _add_run, _add_accuracy, _add_scenes):
         add(sub)
+    for parser in (p, *sub.choices.values()):  # every option's default in its help (HelpFormatter)
+        parser.formatter_class = HelpFormatter
     return p
 
 
@@ -486,7 +551,11 @@ def _joined_sizes(argv: list[str]) -> list[str]:
 def main(argv=None) -> int:
     with signals.handled():
         try:
-            args = build_parser().parse_args(_joined_sizes(list(sys.argv[1:] if argv is None else argv)))
+            argv = list(sys.argv[1:] if argv is None else argv)
+            if not argv:  # a bare wgpu-lattice: what it does, not an error
+                build_parser().print_help()
+                return 0
+            args = build_parser().parse_args(_joined_sizes(argv))
             signals.check()  # a signal during the imports
             return args.func(args)
         except signals.Interrupted as err:
