@@ -18,6 +18,7 @@ import wgpu
 from wgpu.backends.wgpu_native import extras
 
 from ..errors import LatticeError
+from . import ffi_types
 from .limits import loop_limit
 
 # Features this project uses when the adapter has them.
@@ -57,6 +58,7 @@ def _instance() -> None:
     if sys.platform.startswith("linux") and not os.environ.get("XDG_RUNTIME_DIR"):
         # Mesa's window-system probe prints an error per adapter without one; give it a private dir.
         os.environ["XDG_RUNTIME_DIR"] = _runtime_dir()
+    ffi_types.warm()  # wgpu-py's C types parsed at once, not one by one as the first frame needs them
     # Timestamps in nanoseconds on every backend (see timing.py); must precede the instance.
     extras.set_instance_extras(flags=["Default", "AutomaticTimestampNormalization"])
 
