@@ -81,7 +81,8 @@ def _labelled(kind: str):
 
 
 class _AfterImport(importlib.abc.MetaPathFinder):
-    """Calls hook(module) once a module named in `hooks` has been executed (imported)."""
+    """For the modules named in `hooks` (name -> (label, hook)): their import timed under `label`
+    (where not None), and hook(module) called once it has been executed (where not None)."""
 
     def __init__(self, hooks):
         self.hooks = hooks
@@ -96,11 +97,14 @@ class _AfterImport(importlib.abc.MetaPathFinder):
             sys.meta_path.insert(0, self)
         if spec is None or spec.loader is None:
             return None
-        run, hook = spec.loader.exec_module, self.hooks[fullname]
+        run, (label, hook) = spec.loader.exec_module, self.hooks[fullname]
+        if label is not None:
+            run = _timed(lambda _kwargs: label, run)
 
         def exec_module(module):
             run(module)
-            hook(module)
+            if hook is not None:
+                hook(module)
 
         spec.loader.exec_module = exec_module
         return spec
@@ -116,17 +120,15 @@ def _hook_export(module) -> None:
     _wrap(module, "write_png", "PNG write")
 
 
-def child(out: str, size: str, extra: list[str]) -> None:
-    start = time.perf_counter()
-    sys.meta_path.insert(
-        0, _AfterImport({"wgpu_lattice.render.renderer": _hook_renderer, "wgpu_lattice.output.export": _hook_export})
-    )
-    t0 = time.perf_counter()
-    import wgpu
-    from wgpu.backends.wgpu_native import _api, extras
+def _hook_ffi_types(module) -> None:
+    _wrap(module, "warm", "cffi types (one parse)")
 
-    _totals["import wgpu"] = time.perf_counter() - t0
-    _wrap(extras, "set_instance_extras", "instance")
+
+def _hook_extras(module) -> None:
+    _wrap(module, "set_instance_extras", "instance")
+
+
+def _hook_api(_api) -> None:
     _wrap(_api, "get_wgpu_instance", "instance")
     for name in ("enumerate_adapters_sync", "request_adapter_sync"):
         _wrap(_api.GPU, name, "adapter")
@@ -134,12 +136,26 @@ def child(out: str, size: str, extra: list[str]) -> None:
     _wrap(_api.GPUDevice, "create_shader_module", _labelled("shader module"))
     for name in ("create_compute_pipeline", "create_compute_pipeline_async", "create_render_pipeline"):
         _wrap(_api.GPUDevice, name, _labelled("pipeline"))
+
+
+def child(out: str, size: str, extra: list[str]) -> None:
+    start = time.perf_counter()
+    hooks = {
+        "wgpu": ("import wgpu", None),  # the package, then its backend (cffi reads wgpu-native's header)
+        "wgpu.backends.wgpu_native": ("import wgpu", None),
+        "wgpu.backends.wgpu_native._api": (None, _hook_api),
+        "wgpu.backends.wgpu_native.extras": (None, _hook_extras),
+        "wgpu_lattice.render.ffi_types": (None, _hook_ffi_types),  # where the checkout has it
+        "wgpu_lattice.render.renderer": (None, _hook_renderer),
+        "wgpu_lattice.output.export": (None, _hook_export),
+    }
+    sys.meta_path.insert(0, _AfterImport(hooks))
     from wgpu_lattice import cli
 
     status = cli.main(["render", "--size", size, "-o", out, *extra])
     sys.stdout.flush()
     total = time.perf_counter() - start
-    report = {"package": cli.__file__, "status": status, "total": total, "parts": _totals, "wgpu": wgpu.__version__}
+    report = {"package": cli.__file__, "status": status, "total": total, "parts": _totals}
     Path(out).with_suffix(".json").write_text(json.dumps(report))
 
 

@@ -3,6 +3,7 @@ and the pipelines of the passes a frame dispatches, each compiled once per proce
 Timings are in benchmarks/start_time.py; these check what is built, not how fast."""
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -30,7 +31,7 @@ print(json.dumps({"one_by_one": one_by_one, "warmed": len(ffi._parsed_types), "l
 def test_a_first_frame_parses_no_c_type_one_at_a_time():
     proc = subprocess.run(
         [sys.executable, "-c", COUNT_PARSES], capture_output=True, text=True, timeout=300, cwd=ROOT,
-        env={**__import__("os").environ, "PYTHONPATH": str(ROOT)},
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr
     got = json.loads(proc.stdout.strip().splitlines()[-1])
@@ -54,3 +55,95 @@ def test_the_types_warmed_are_the_ones_cffi_builds_itself():
         item = ours.item if ours.kind in ("pointer", "array") and ours.item.kind == "struct" else None
         if item is not None:  # the struct's layout: its fields and their offsets
             assert [(n, f.offset) for n, f in item.fields] == [(n, f.offset) for n, f in theirs.item.fields], text
+
+
+# --- pipelines: only the frame's, and each once per process -------------------------------------
+
+
+def created(monkeypatch) -> list[str]:
+    """The labels of the compute and render pipelines the device creates from now on."""
+    import wgpu
+
+    from wgpu_lattice.render import gpu
+
+    labels = []
+    kind = type(gpu.device())
+    for name in ("create_compute_pipeline", "create_render_pipeline"):
+        make = getattr(kind, name)
+
+        def counting(self, *args, _make=make, **kwargs):
+            labels.append(kwargs.get("label", ""))
+            return _make(self, *args, **kwargs)
+
+        monkeypatch.setattr(kind, name, counting)
+    assert isinstance(gpu.device(), wgpu.GPUDevice)
+    return labels
+
+
+def variant(strength: float, *, bloom: bool, cone: bool, antialias: str):
+    """The default scene with bloom, the cone pass and adaptive anti-aliasing as asked, and a
+    vignette strength no other test uses, so that its pipelines are not in the cache yet."""
+    import dataclasses
+
+    from wgpu_lattice.scene.model import load
+
+    scene = load("lattice").with_knobs(cone=cone, antialias=antialias, samples=4, render_scale=1.0)
+    return dataclasses.replace(scene, effects={**scene.effects, "bloom": bloom, "vignette_strength": strength})
+
+
+def test_a_frame_without_refine_cone_or_bloom_compiles_none_of_their_pipelines(monkeypatch):
+    from wgpu_lattice.render.renderer import Renderer
+
+    labels = created(monkeypatch)
+    plain = Renderer(variant(0.3125, bloom=False, cone=False, antialias="off"), (32, 18))
+    plain.render(1.0)
+    assert plain.read()[..., :3].any()
+    assert sorted(labels) == ["march main", "post composite"]
+    labels.clear()
+    Renderer(variant(0.3125, bloom=True, cone=True, antialias="adaptive"), (32, 18)).render(1.0)
+    assert sorted(labels) == sorted(
+        ["march main", "march cone_main", "march refine_main", "post bright_pass", "post down_first", "post down",
+         "post up", "post composite"]
+    )  # fmt: skip
+
+
+def test_a_scene_or_quality_seen_before_compiles_nothing_again(monkeypatch):
+    """Switching back and forth between scenes and qualities, as the window does, at other sizes,
+    and the window's blit for a canvas format seen before: no pipeline is created twice."""
+    from wgpu_lattice.render import shaders
+    from wgpu_lattice.render.renderer import Renderer
+    from wgpu_lattice.scene.model import load
+
+    labels = created(monkeypatch)
+    scenes = [variant(0.296875, bloom=True, cone=True, antialias="off"), load("lattice").with_quality("low"),
+              load("normals").with_quality("medium")]  # fmt: skip
+    for scene in scenes:
+        Renderer(scene, (24, 16)).render(0.5)
+        shaders.render_pipeline("blit", "bgra8unorm", {"DECODE_SRGB": False})
+    first_time = len(labels)
+    assert first_time > 0
+    for scene in scenes[::-1] + scenes:
+        r = Renderer(scene, (40, 20))
+        r.render(2.0)
+        r.resize((20, 12))
+        r.render(2.0)
+        shaders.render_pipeline("blit", "bgra8unorm", {"DECODE_SRGB": False})
+    assert len(labels) == first_time, labels[first_time:]
+
+
+# --- render says what it does at once ------------------------------------------------------------
+
+
+def test_render_says_what_it_renders_before_the_gpu_is_touched(tmp_path):
+    """The start line comes before the adapter is looked for: with no adapter to be had it is
+    there, and then the error."""
+    out = tmp_path / "a.png"
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "WGPU_LATTICE_ADAPTER": "no-such-adapter"}
+    proc = subprocess.run(
+        [sys.executable, "-m", "wgpu_lattice.cli", "render", "--size", "16x9", "-o", str(out)],
+        env=env, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stdout == f"rendering lattice at 16x9: 1 frame to {out}\n"
+    assert proc.stderr.startswith("wgpu-lattice: error: no adapter matches WGPU_LATTICE_ADAPTER")
+    assert not out.exists()

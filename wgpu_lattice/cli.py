@@ -124,9 +124,6 @@ def scheduler_address(text: str) -> str:
 
 def cmd_render(args) -> int:
     from .output.export import as_clip, check_target
-    from .output.gif import timing_note
-    from .output.render_files import render_files
-    from .render.renderer import describe_evals
 
     frames = args.frames if args.frames is not None else (1 if args.output.lower().endswith(".png") else 90)
     clip = as_clip(time=args.time, fps=args.fps, first=args.first, frames=frames)
@@ -135,6 +132,13 @@ def cmd_render(args) -> int:
     if not on_dask and (args.chunk is not None or args.shared_dir is not None):
         raise LatticeError(f"{'--chunk' if args.chunk is not None else '--shared-dir'} needs --workers or --cluster")
     scene = _scene(args)
+    # said at once, before the GPU's libraries load: the rest takes a second or more
+    on = f" on Dask ({args.cluster or f'{args.workers} local workers'})" if on_dask else ""
+    frames_said = f"{clip.frames} frame{'s' if clip.frames != 1 else ''}"
+    print(f"rendering {scene.name} at {args.size[0]}x{args.size[1]}{on}: {frames_said} to {args.output}", flush=True)
+    from .output.render_files import render_files
+    from .render.renderer import describe_evals
+
     start = clock.perf_counter()
     done = render_files(
         scene, args.size, args.output, clip, gop=args.gop, workers=args.workers, address=args.cluster,
@@ -153,6 +157,8 @@ def cmd_render(args) -> int:
     if steps.non_finite:
         print(f"warning: {steps.non_finite} pixels of the last frame were NaN or infinite")
     print(done.how)
+    from .output.gif import timing_note
+
     if files[0].suffix.lower() == ".gif" and (note := timing_note(clip.frames, clip.fps)):
         print(f"note: {note}")
     return 0

@@ -28,20 +28,20 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import imageio_ffmpeg
-from PIL import Image
 
 from .. import signals
 from ..errors import ExportError
-from ..progress import bar as progress_bar
 from ..scene.clip import Clip
 from ..scene.limits import GOP
 from . import atomic
 from .atomic import check_writable
-from .gif import GifWriter
-from .mp4 import Encoder, Mp4Writer
 
 if TYPE_CHECKING:  # annotations only: join and the cli load no wgpu through this module
     from ..render.renderer import Renderer
+    from .mp4 import Encoder, Mp4Writer
+
+# PIL, numpy (gif.py, mp4.py) and tqdm load where they are used, not with this module:
+# the cli checks its target through it before it says what it renders
 
 FORMATS = (".png", ".mp4", ".gif")
 CHUNK_FORMAT = "wgpu-lattice-chunk/1"  # the "format" of chunk_metadata
@@ -114,6 +114,8 @@ def check_output(
 def write_png(path: Path, image) -> None:
     """One PNG, encoded in memory and then written: a failed write (a full disk) raises here, and
     no half-closed encoder is left to fail again in a finaliser."""
+    from PIL import Image
+
     buffer = io.BytesIO()
     Image.fromarray(image).save(buffer, format="PNG")
     path.write_bytes(buffer.getbuffer())
@@ -138,6 +140,8 @@ def mp4_writer(path: Path, fps: float, gop: int = GOP, metadata: dict | None = N
     """The project's H.264 writer (mp4.py: the Encoder settings with closed GOPs of `gop` frames),
     `metadata` in its comment tag; for the exporter, the window's recorder and the overlap
     benchmark's plain loop."""
+    from .mp4 import Encoder, Mp4Writer
+
     return Mp4Writer(path, fps, Encoder(gop=gop), metadata)
 
 
@@ -158,8 +162,16 @@ class _Writer:
         self.path = into if into is not None else target
         suffix = target.suffix.lower()
         self.series = is_series(target)
-        self.video = Mp4Writer(self.path, clip.fps, encoder, metadata) if suffix == ".mp4" else None
-        self.gif = GifWriter(self.path, clip.fps, clip.frames) if suffix == ".gif" else None
+        self.video = None
+        if suffix == ".mp4":
+            from .mp4 import Mp4Writer
+
+            self.video = Mp4Writer(self.path, clip.fps, encoder, metadata)
+        self.gif = None
+        if suffix == ".gif":
+            from .gif import GifWriter
+
+            self.gif = GifWriter(self.path, clip.fps, clip.frames)
         self.index = 0  # frames written
 
     def write(self, image) -> None:
@@ -264,6 +276,8 @@ def _pump(
     """Render at `times` and hand the frames to `writer` on an encoder thread, calling on_frame(k)
     once k frames are handed over; raise the first failure (on this thread) or an interrupt
     (signals.check, between frames)."""
+    from ..progress import bar as progress_bar  # tqdm, once frames are to be counted
+
     bar = progress_bar(len(times), "rendering", "frame", progress)
     encoder = _EncoderThread(writer)
     try:
@@ -352,7 +366,11 @@ def export(
     clip = as_clip(clip, time=time, frames=frames, fps=fps, first=first)
     path = check_target(out, clip, renderer.size)
     mp4 = path.suffix.lower() == ".mp4"
-    encoder = Encoder(gop=gop) if mp4 else None
+    encoder = None
+    if mp4:
+        from .mp4 import Encoder
+
+        encoder = Encoder(gop=gop)
     signals.check()  # before a temporary file exists
     pump = functools.partial(_pump, renderer, clip.times(), progress=progress, on_frame=on_frame)
     if is_series(path):

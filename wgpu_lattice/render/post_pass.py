@@ -41,7 +41,8 @@ class PostPass:
         self.device, self.sampler = device, sampler
         size = tuple(output.size[:2])
         constants = {**scene.post_constants(), **scene.display_constants(), "GROUP": GROUP, "SCALED": scaled}
-        self.pipelines = {entry: shaders.compute_pipeline("post", constants, entry=entry) for entry in ENTRIES}
+        entries = ENTRIES if scene.effects["bloom"] else ("composite",)  # the pyramid's only with bloom
+        self.pipelines = {entry: shaders.compute_pipeline("post", constants, entry=entry) for entry in entries}
         sizes = bloom.level_sizes(size)
         weights = bloom.level_weights(size[1], scene.effects["bloom_radius"])
         self.weights = self._weights_buffer(weights)
