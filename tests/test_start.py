@@ -8,6 +8,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 ROOT = Path(__file__).resolve().parent.parent
 
 # In a fresh process (cffi's cache is per process): count the types cffi parses one at a time
@@ -147,3 +149,21 @@ def test_render_says_what_it_renders_before_the_gpu_is_touched(tmp_path):
     assert proc.stdout == f"rendering lattice at 16x9: 1 frame to {out}\n"
     assert proc.stderr.startswith("wgpu-lattice: error: no adapter matches WGPU_LATTICE_ADAPTER")
     assert not out.exists()
+
+
+@pytest.mark.benchmarks
+def test_start_time_reports_each_part_for_both_checkouts(tmp_path):
+    out = tmp_path / "start.json"
+    proc = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / "start_time.py"), "--runs", "1", "--size", "16x9",
+         "--compare", str(ROOT), "--out", str(out)],
+        capture_output=True, text=True, timeout=300, env={**os.environ, "PYTHONPATH": str(ROOT)},
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads(out.read_text())
+    for result in report["results"].values():
+        parts = result["parts_median_s"]
+        for part in ("import wgpu", "device", "pipeline march main", "first frame", "PNG write"):
+            assert parts[part] > 0, part
+        assert 0 < result["first_output_median_s"] < result["wall_median_s"]
+    assert "new / old" in proc.stdout and "first output line at" in proc.stdout

@@ -157,10 +157,11 @@ def cmd_render(args) -> int:
     if steps.non_finite:
         print(f"warning: {steps.non_finite} pixels of the last frame were NaN or infinite")
     print(done.how)
-    from .output.gif import timing_note
+    if files[0].suffix.lower() == ".gif":
+        from .output.gif import timing_note  # numpy and PIL's GIF plugin: for a GIF only
 
-    if files[0].suffix.lower() == ".gif" and (note := timing_note(clip.frames, clip.fps)):
-        print(f"note: {note}")
+        if note := timing_note(clip.frames, clip.fps):
+            print(f"note: {note}")
     return 0
 
 
