@@ -1,24 +1,50 @@
-"""wgpu_lattice.show(): rendercanvas' notebook canvas, drawn by the same Renderer (no notebook
-server here: the canvas is asked for frames as jupyter_rfb's front end would ask)."""
+"""wgpu_lattice.show(): rendercanvas' notebook canvas, drawn by the same Renderer: driven as
+jupyter_rfb's front end would drive it, drawn with no front end at all, and in a notebook that
+nbclient executes headless (a real kernel, no browser)."""
 
 import asyncio
+import base64
+import io
+import json
 import re
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
+from PIL import Image
 
 import wgpu_lattice
 from wgpu_lattice.errors import MissingExtra
 
+SIZE = (64, 36)
+
+
+def differs(a: np.ndarray, b: np.ndarray) -> float:
+    """The share of pixels that differ by more than 2 in some channel."""
+    return float((np.abs(a.astype(int) - b.astype(int)).max(axis=-1) > 2).mean())
+
+
+def rendered(time: float, size=SIZE) -> np.ndarray:
+    renderer = wgpu_lattice.Renderer("lattice", size)
+    renderer.render(time)
+    return renderer.read()
+
+
+def png_image(data: bytes) -> np.ndarray:
+    with Image.open(io.BytesIO(data)) as image:
+        assert image.format == "PNG"
+        return np.asarray(image.convert("RGBA"))
+
 
 def test_show_returns_the_notebook_canvas_drawn_by_the_renderer():
     jupyter = pytest.importorskip("rendercanvas.jupyter", reason="jupyter_rfb is not installed")
-    canvas = wgpu_lattice.show("lattice", size=(64, 36))
+    canvas = wgpu_lattice.show("lattice", size=SIZE)
     assert isinstance(canvas, jupyter.JupyterRenderCanvas)
     sent = []
     canvas.send_frame = sent.append  # what would go to the browser
-    # what the browser would send: the canvas's size, then Space (pause)
+    # what the browser would send: that it shows the canvas, its size, then Space (pause)
+    canvas._has_visible_views = True
     canvas.handle_event({"event_type": "resize", "width": 64, "height": 36, "pixel_ratio": 1.0})
     canvas.submit_event({"event_type": "key_down", "key": " ", "modifiers": ()})
 
@@ -34,10 +60,65 @@ def test_show_returns_the_notebook_canvas_drawn_by_the_renderer():
     assert paused, canvas.title
     frame = np.asarray(sent[-1])
     assert frame.shape == (36, 64, 4)
-    renderer = wgpu_lattice.Renderer("lattice", (64, 36))
-    renderer.render(canvas.lattice_window.playback.time)
-    assert (np.abs(frame.astype(int) - renderer.read()).max(axis=-1) > 2).mean() < 0.002
+    assert differs(frame, rendered(canvas.lattice_window.playback.time)) < 0.002
     canvas.close()
+
+
+def test_show_draws_with_no_front_end():
+    """No browser: the first frame is drawn at the size asked for before show() returns, the
+    cell's output carries it as a PNG, and a snapshot after a resize and a pause is that frame."""
+    pytest.importorskip("rendercanvas.jupyter", reason="jupyter_rfb is not installed")
+    canvas = wgpu_lattice.show("lattice", size=SIZE)
+    bundle = canvas._repr_mimebundle_()
+    data = bundle[0] if isinstance(bundle, tuple) else bundle
+    assert "application/vnd.jupyter.widget-view+json" in data  # the live widget, for a browser
+    first = png_image(data["image/png"])
+    assert first.shape == (36, 64, 4) and first.reshape(-1, 4).std(axis=0).max() > 5  # not one flat colour
+    canvas.handle_event({"event_type": "resize", "width": 96, "height": 54, "pixel_ratio": 1.0})
+    canvas.submit_event({"event_type": "key_down", "key": " ", "modifiers": ()})
+    snapshot = canvas.snapshot()
+    assert canvas.lattice_window.playback.paused
+    image = png_image(snapshot._repr_png_())
+    assert image.shape == (54, 96, 4)
+    assert np.array_equal(image, snapshot.data)
+    assert differs(image, rendered(canvas.lattice_window.playback.time, (96, 54))) < 0.002
+    canvas.close()
+
+
+NOTEBOOK_CELLS = [
+    "import sys\nsys.path.insert(0, {root!r})\nimport wgpu_lattice",
+    "canvas = wgpu_lattice.show('lattice', size=(64, 36))\ncanvas",
+    "canvas.submit_event({{'event_type': 'key_down', 'key': ' ', 'modifiers': ()}})  # Space: pause\n"
+    "snapshot = canvas.snapshot()\nprint(canvas.lattice_window.playback.time)\nsnapshot",
+]
+
+
+@pytest.mark.slow
+def test_a_notebook_executed_headless_shows_the_lattice(tmp_path):
+    """nbclient runs a notebook in a real kernel with no browser: show()'s output and its
+    snapshot are PNGs of the lattice at 64x36, the snapshot the Renderer's frame at its time."""
+    nbformat = pytest.importorskip("nbformat")
+    nbclient = pytest.importorskip("nbclient")
+    pytest.importorskip("ipykernel")
+    root = str(Path(wgpu_lattice.__file__).resolve().parents[1])
+    notebook = nbformat.v4.new_notebook()
+    notebook.cells = [nbformat.v4.new_code_cell(cell.format(root=root)) for cell in NOTEBOOK_CELLS]
+    resources = {"metadata": {"path": str(tmp_path)}}  # the kernel's working folder
+    nbclient.NotebookClient(notebook, timeout=600, kernel_name="python3", resources=resources).execute()
+    nbformat.write(notebook, tmp_path / "show.ipynb")  # a file that opens, as a user would save it
+    json.loads((tmp_path / "show.ipynb").read_text())
+
+    def images(cell) -> list[np.ndarray]:
+        pngs = [o["data"]["image/png"] for o in cell.outputs if "image/png" in o.get("data", {})]
+        return [png_image(base64.b64decode(png)) for png in pngs]
+
+    shown, snapped = images(notebook.cells[1]), images(notebook.cells[2])
+    assert len(shown) == 1 and len(snapped) == 1, [cell.outputs for cell in notebook.cells]
+    for image in (shown[0], snapped[0]):
+        assert image.shape == (36, 64, 4) and image.reshape(-1, 4).std(axis=0).max() > 5
+    printed = "".join(o.get("text", "") for o in notebook.cells[2].outputs if o["output_type"] == "stream")
+    time = float(printed.split()[0])
+    assert differs(snapped[0], rendered(time)) < 0.002
 
 
 def test_show_without_jupyter_rfb_names_the_extra(monkeypatch):
