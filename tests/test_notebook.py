@@ -85,6 +85,25 @@ def test_show_draws_with_no_front_end():
     canvas.close()
 
 
+def test_a_renderer_shows_itself_as_the_png_of_its_latest_frame():
+    """A Renderer at the end of a cell: IPython shows the PNG of its latest frame, a frame at time
+    0 rendered first where none was; the PNG holds exactly what read() gives."""
+    renderer = wgpu_lattice.Renderer("lattice", SIZE)
+    first = png_image(renderer._repr_png_())
+    assert renderer.frame_count == 1
+    assert first.shape == (36, 64, 4) and np.array_equal(first, renderer.read())
+    assert np.array_equal(first, rendered(0.0))  # time 0
+    renderer.render(2.0)
+    later = png_image(renderer._repr_png_())
+    assert renderer.frame_count == 2 and np.array_equal(later, renderer.read())
+    assert differs(later, first) > 0.1  # the frame at 2 s, not the first again
+    formatters = pytest.importorskip("IPython.core.formatters")
+    data, _ = formatters.DisplayFormatter().format(renderer)
+    assert np.array_equal(png_image(data["image/png"]), later)
+    renderer.render(3.0, image=False)  # no image to show: IPython falls back to the repr
+    assert renderer._repr_png_() is None
+
+
 NOTEBOOK_CELLS = [
     "import sys\nsys.path.insert(0, {root!r})\nimport wgpu_lattice",
     "canvas = wgpu_lattice.show('lattice', size=(64, 36))\ncanvas",

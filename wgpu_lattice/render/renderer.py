@@ -356,6 +356,25 @@ class Renderer:
         if pending is not None:
             yield self.read(pending)
 
+    def _repr_png_(self) -> bytes | None:
+        """The latest frame as the bytes of a PNG, so that a Renderer that ends a notebook cell shows
+        its picture (IPython asks for this); a frame at time 0 is rendered first where none has been.
+        None (IPython then shows the repr) where the latest frame was rendered with image=False or
+        can no longer be read, since a display hook must not raise."""
+        import io
+
+        from PIL import Image
+
+        if self.frame_count == 0:
+            self.render(0.0)
+        try:
+            image = self.read()
+        except RuntimeError:
+            return None
+        buffer = io.BytesIO()
+        Image.fromarray(image).save(buffer, format="PNG")
+        return buffer.getvalue()
+
     def describe(self) -> dict:
         """Which passes are dispatched and which effects are compiled in."""
         return {
