@@ -1,16 +1,23 @@
-"""wgpu-lattice: an infinite lattice of wireframe cube frames, sphere traced on WGSL compute shaders.
+"""wgpu-lattice: flies through an infinite lattice of wireframe cube frames, drawn by sphere tracing
+signed distance functions on WGSL compute shaders (wgpu), in a window, to PNG/MP4/GIF files, or
+into numpy arrays as here:
 
-    from wgpu_lattice import Renderer
-    renderer = Renderer("lattice", size=(640, 360))
-    renderer.render(time=2.0)
-    image = renderer.read()          # (360, 640, 4) uint8
+>>> import wgpu_lattice
+>>> scene = wgpu_lattice.load_scene("lattice").with_quality("low")
+>>> renderer = wgpu_lattice.Renderer(scene, size=(320, 180))
+>>> frame = renderer.render(time=2.0)
+>>> renderer.read(frame).shape               # (height, width, RGBA) uint8, sRGB
+(180, 320, 4)
 
-The public names: Renderer, MarchStats (StepStats), Scene, SceneError, load_scene, the probes sdf
-and march (MarchResult), and show (a notebook canvas). The package's layers, each importing only
-those below it: scene (scenes as data, quality, the camera path), render (the device, the WGSL,
-the Renderer), output (PNG, MP4, GIF, chunks, Dask), window and measure (profile, accuracy), and
-the command line (cli.py). Each public name loads its layer when first used, so the command line
-starts without numpy or wgpu.
+Renderer      renders a scene at a size: render(time), read(), stats(), frames(times)
+Scene         a scene as checked data: load_scene(name or .toml path), Scene.from_dict(...),
+              .with_quality(preset), .with_knobs(...); SceneError names a wrong key or value
+MarchStats    what a frame's march counted (steps per ray, map() evaluations)
+sdf, march    the distance field at points you give, and rays traced through it (MarchResult)
+show          the window in a Jupyter notebook (pip install 'wgpu-lattice[notebook]')
+
+From a shell: `wgpu-lattice run` opens the window, `wgpu-lattice render -o lattice.mp4` writes a
+clip, `wgpu-lattice --help` lists the rest.
 """
 
 from __future__ import annotations
@@ -18,7 +25,9 @@ from __future__ import annotations
 import importlib
 from typing import TYPE_CHECKING
 
-# name -> (module, attribute)
+# name -> (module, attribute): each public name loads its layer when first used, so that the
+# command line starts without numpy or wgpu. The layers, each importing only those below it:
+# scene, render, output, window and measure, cli.
 _LAZY = {
     "Renderer": (".render.renderer", "Renderer"),
     "MarchStats": (".render.stats", "MarchStats"),

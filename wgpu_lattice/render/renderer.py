@@ -118,12 +118,30 @@ def one_thread_at_a_time(method):
 
 
 class Renderer:
-    """Renders one scene at one size; see the module docstring.
+    """Renders one scene at one size on the GPU: frames at scene times, read back as images.
 
-    scene         a built-in scene's name, a .toml path or a Scene
+    >>> from wgpu_lattice import Renderer
+    >>> renderer = Renderer("lattice", size=(160, 90))
+    >>> frame = renderer.render(time=2.0)    # encoded and submitted; returns the frame's number
+    >>> image = renderer.read(frame)         # waits for it: (height, width, 4) uint8, sRGB
+    >>> image.shape, image.dtype.name
+    ((90, 160, 4), 'uint8')
+    >>> renderer.stats(frame).mean > 1       # march steps per ray
+    True
+    >>> images = list(renderer.frames([0.0, 1 / 30, 2 / 30]))   # a clip, one frame in flight
+
+    In a notebook a Renderer shows itself as the PNG of its latest frame. Arguments:
+
+    scene         a built-in scene's name ("lattice"; `wgpu-lattice scenes` lists them), a .toml
+                  path or a Scene (Scene.from_dict, load_scene(...).with_quality("high"))
     size          (width, height) of the output image
-    timestamps    time each pass on the GPU (where the adapter has timestamp queries)
+    timestamps    time each pass on the GPU (where the adapter has timestamp queries): timings()
     extra_passes  more passes the caller encodes into the frame and wants timed (the window's blit)
+
+    The methods: render (a frame at a time, optionally at a pose of the camera), read, stats,
+    timings and pass_spans (of a rendered frame, by default the latest), frames (a sequence of
+    times), resize, wait and describe (its passes and effects). The pipelines are compiled once
+    per process for a scene's constants, so a second Renderer of the scene starts fast.
 
     It takes calls from one thread at a time (one_thread_at_a_time), and refuses a scene whose
     loops the adapter would cut short (limits.check_loops) or a size it cannot render (check_fits).

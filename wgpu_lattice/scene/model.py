@@ -119,6 +119,28 @@ TABLES = ("geometry", "camera", "view", "marcher", "effects", "quality", "qualit
 
 @dataclass(frozen=True)
 class Scene:
+    """A scene: what to draw and how well, as checked data (a frozen dataclass of read-only tables).
+
+    Its tables are those of a scene file (README's "Scenes" lists every key): `geometry` (the
+    lattice or a sphere, the twist, the frames' sizes), `camera` (speed, fov, z at T = 0), `view`
+    (shaded or a debug view), `marcher`, `effects` (lighting, colour, fog, bloom, vignette) and
+    `quality` (a preset and its knobs, scene/quality.py). Make one from a built-in scene or a file
+    with load_scene, or in Python with Scene.from_dict, whose table is a scene file's as a dict;
+    change one with with_quality (a preset) and with_knobs (single quality knobs), each a new Scene:
+
+    >>> from wgpu_lattice import Scene, load_scene
+    >>> load_scene("lattice").with_quality("low").quality["preset"]
+    'low'
+    >>> mine = Scene.from_dict({"geometry": {"twist": 0.5}, "effects": {"bloom": False}}, name="calm")
+    >>> mine.geometry["twist"], mine.post_effects
+    (0.5, ('vignette',))
+    >>> mine.with_knobs(samples=4).quality["samples"]
+    4
+
+    A Renderer takes a Scene wherever it takes a scene's name (Renderer(mine, size=(640, 360))).
+    A wrong key or value is a SceneError that names it and what is allowed.
+    """
+
     name: str
     description: str
     geometry: dict = field(repr=False)
@@ -146,6 +168,13 @@ class Scene:
         if self.view["mode"] != "shaded":
             return ()
         return tuple(e for e in MARCH_EFFECTS if self.effects[e])
+
+    @classmethod
+    def from_dict(cls, data: dict, name: str = "custom") -> Scene:
+        """A scene from the tables of a scene file as a dict (what tomllib.loads gives of one),
+        checked, with every key left out at its default; `name` is what reports and file names
+        call it. A wrong key or value is a SceneError naming it."""
+        return from_dict(data, name)
 
     def with_quality(self, preset: str) -> Scene:
         """The scene at another quality preset; knobs the scene file set itself still apply."""
