@@ -1,4 +1,5 @@
 import json
+import re
 
 import pytest
 
@@ -122,6 +123,8 @@ def test_lavapipe_compute_timestamps_are_caught_and_its_raster_pass_is_not():
     without the cone pass before it) gets timestamps that miss its work, and they are rejected,
     with the reason; the post pass's (raster, right on lavapipe) are not, and the fixed cost of a
     submit-and-wait does not make them look wrong."""
+    from wgpu_lattice.measure import profile
+
     if not gpu.has_feature("timestamp-query") or not gpu.describe()["name"].startswith("llvmpipe"):
         pytest.skip("lavapipe's timestamps")
     scene = load_scene("lattice").with_knobs(cone=False)
@@ -131,6 +134,9 @@ def test_lavapipe_compute_timestamps_are_caught_and_its_raster_pass_is_not():
     assert "under 20% of the" in reasons["march"]
     assert prof.timing_source() == "isolated-wall-clock"
     assert prof.to_json()["timestamp_rejections"] == reasons
+    table = profile.format_table(prof)  # the known-bad row is marked, never shown as a time
+    assert re.search(r"^march \(GPU\) +untrusted: its timestamps span [\d.]+ ms, under 20% of the", table, re.M)
+    assert re.search(r"^post \(GPU\) +[\d.]+ ", table, re.M)
 
 
 def test_trusted_says_where_the_pass_times_come_from():
@@ -174,3 +180,66 @@ def test_the_json_records_the_warmup(tmp_path):
 
     prof = run_profile("lattice", (32, 18), frames=1, warmup=2, progress=False, isolated_frames=1)
     assert prof.to_json()["warmup"] == 2
+
+
+def test_shares_add_up_to_100_among_one_kind_of_row(profile_files):
+    """The share column is each reported pass's part of the reported passes' summed medians:
+    the GPU rows among themselves where the timestamps are believed, else the wall rows."""
+    data, _ = profile_files
+    assert set(data["shares"]) == set(data["passes"])
+    assert sum(data["shares"].values()) == pytest.approx(100.0, abs=0.1)
+    total = sum(s["median_ms"] for s in data["passes"].values())
+    for name, share in data["shares"].items():
+        assert share == pytest.approx(100.0 * data["passes"][name]["median_ms"] / total)
+    assert data["shares_of"] == ("timestamps" if data["timing"] == "timestamp-query" else "isolated wall times")
+
+
+def test_the_table_shares_add_up_and_say_which_rows():
+    from wgpu_lattice.measure import profile
+
+    prof = run_profile("lattice-lambert", (32, 18), frames=3, warmup=1, progress=False, isolated_frames=1)
+    table = profile.format_table(prof)
+    kind = "(GPU)" if prof.timing_source() == "timestamp-query" else "(wall)"
+    shared = [line for line in table.splitlines() if line.endswith("%") and not line.startswith("warning")]
+    assert shared and all(line[: profile.LABEL].rstrip().endswith(kind) for line in shared), table
+    assert sum(float(line.rsplit(None, 1)[1][:-1]) for line in shared) == pytest.approx(100.0, abs=0.1)
+    assert f"share: of the summed medians of the {kind} rows only" in table
+
+
+def test_the_trace_has_one_frame_slice_per_frame_and_flags_each_gpu_span(profile_files):
+    data, trace = profile_files
+    events = [e for e in trace["traceEvents"] if e["ph"] == "X"]
+    threads = {(e["pid"], e["tid"]): e["args"]["name"] for e in trace["traceEvents"] if e["name"] == "thread_name"}
+    frames = [e for e in events if threads[(e["pid"], e["tid"])] == "frames"]
+    assert [e["args"]["frame"] for e in frames] == list(range(data["frames"]))
+    encodes = {e["args"]["frame"]: e for e in events if e["name"] == "encode+submit"}
+    for e in frames:  # a frame's slice runs from its encoding to its results being readable
+        assert e["ts"] == encodes[e["args"]["frame"]]["ts"] and e["dur"] >= encodes[e["args"]["frame"]]["dur"]
+    spans = [e for e in events if e["cat"] == "gpu"]
+    if gpu.has_feature("timestamp-query"):
+        assert len(spans) == data["frames"] * len(data["timestamp_passes"])
+    for e in spans:
+        assert e["args"]["trusted"] is (e["name"] not in data["untrusted"])
+        assert ("untrusted" in e["args"]) is (not e["args"]["trusted"])
+
+
+def test_compile_time_is_a_figure_of_its_own():
+    """A scene whose march pipeline this process has not compiled: the set-up reports it compiled,
+    with the time the Renderer took and the first frame's, apart from the measured frames."""
+    from wgpu_lattice.measure import profile
+
+    gpu.device()  # opened before, as by any earlier test
+    scene = load_scene("lattice-lambert").with_knobs(thick_steps=7, max_steps=97)  # constants seen nowhere else
+    prof = run_profile(scene, (32, 18), frames=2, warmup=1, progress=False, isolated_frames=1)
+    setup = prof.to_json()["setup"]
+    assert setup["pipelines_compiled"] >= 1 and setup["pipelines_ms"] > 0 and setup["first_frame_ms"] > 0
+    assert setup["device_opened"] is False and 0 <= setup["device_ms"] < setup["pipelines_ms"]
+    parts = setup["device_ms"] + setup["pipelines_ms"] + setup["first_frame_ms"]
+    assert setup["total_ms"] == pytest.approx(parts)
+    table = profile.format_table(prof)
+    assert re.search(r"^set-up   \d+ ms: device open already, Renderer \d+ ms \(\d+ pipelines? compiled", table, re.M)
+    trace = prof.trace_events()
+    stages = [e["name"] for e in trace if e.get("cat") == "setup"]
+    assert stages == ["open device", "Renderer (pipelines)", "first frame"]
+    first_frame = next(e for e in trace if e.get("cat") == "frame")
+    assert all(e["ts"] + e["dur"] <= first_frame["ts"] + 1e-3 for e in trace if e.get("cat") == "setup")

@@ -142,3 +142,29 @@ def test_the_pass_timer_counts_in_the_queues_period():
     frame = r.render(0.5, image=False)
     begin, end = r.pass_spans(frame)["march"]
     assert begin > 0 and end >= begin
+
+
+def test_an_untrusted_pass_is_marked_in_the_table_the_json_and_the_trace():
+    """A real profile whose march timestamps then read 0, as Metal's compute timestamps do: its
+    (GPU) row says "untrusted" and why, with none of its figures; the shares are the wall rows';
+    its trace spans carry trusted: false and the reason, the other pass's trusted: true."""
+    from wgpu_lattice.measure.profile import format_table, run_profile
+
+    if not gpu.has_feature("timestamp-query"):
+        pytest.skip("no timestamp-query")
+    prof = run_profile("lattice-lambert", (32, 18), frames=3, warmup=1, progress=False, isolated_frames=1)
+    for f in prof.frames:
+        f.spans["march"] = (0, 0)
+    data = prof.to_json()
+    assert data["untrusted"]["march"] == "both timestamps are 0"
+    assert data["timing"] == "isolated-wall-clock" and data["shares_of"] == "isolated wall times"
+    rows = {line[:16].rstrip(): line[16:] for line in format_table(prof).splitlines()}
+    assert rows["march (GPU)"] == "untrusted: both timestamps are 0"
+    assert rows["march (wall)"].endswith("%") and not rows.get("upscale (GPU)", "").endswith("%")
+    spans = [e for e in prof.trace_events() if e.get("cat") == "gpu"]
+    assert {e["name"] for e in spans} == {"march", "upscale"}
+    for e in spans:
+        if e["name"] == "march":
+            assert e["args"]["trusted"] is False and e["args"]["untrusted"] == "both timestamps are 0"
+        else:
+            assert e["args"]["trusted"] is ("upscale" not in data["untrusted"])

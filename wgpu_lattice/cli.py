@@ -395,12 +395,20 @@ def _add_info(sub) -> None:
 
 def _add_profile(sub) -> None:
     """`profile`: per-pass times."""
-    pr = sub.add_parser("profile", help="per-pass GPU times from timestamp queries")
+    pr = sub.add_parser(
+        "profile",
+        help="per-pass times (GPU timestamps where the wall clock confirms them), shares, set-up and compile time",
+    )
     _scene_args(pr)
     pr.add_argument("--frames", type=at_least(1), default=120, help="frames measured (default 120)")
     pr.add_argument("--warmup", type=at_least(0), default=10, help="frames rendered first and not counted")
     pr.add_argument("--json", metavar="FILE", help="write the figures as JSON")
-    pr.add_argument("--trace", metavar="FILE", help="write a Chrome trace-event file (Perfetto)")
+    pr.add_argument(
+        "--trace",
+        metavar="FILE",
+        help="write a Chrome trace-event file (Perfetto): a slice per frame, the CPU's work, the set-up, "
+        "and the GPU's pass spans, each marked trusted or not",
+    )
     pr.add_argument("--wall-clock", action="store_true", help="time whole frames only, no timestamp queries")
     pr.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     pr.set_defaults(func=cmd_profile)

@@ -7,6 +7,17 @@ submitted alone and waited for. Where some pass's timestamps fail that check (ti
 a zero or empty span, one longer than its frame, one far below the pass's wall time alone, as on
 lavapipe), or the adapter has no `timestamp-query`, the report's per-pass figures are the wall
 times, and it says so and why. The report records the queue's timestamp period too.
+
+What the table shows: a (GPU) row for each pass whose timestamps pass that check, and for the
+others the word "untrusted" and the reason, never their figures as if they were good; a (wall)
+row for each pass submitted alone; a share column that adds up to 100%, on the rows of one kind,
+those the report's "passes" are (the (GPU) rows where the timestamps are believed, else the
+(wall) rows), and the table says which. The set-up is a figure of its own, apart from the frames:
+opening the device (where this process had not), making the Renderer (compiling its pipelines,
+those this process had not compiled yet, and its textures and buffers), and the first frame, in
+which a driver may compile the shaders' machine code (lavapipe does). The Chrome trace has a
+frame track (one slice per measured frame, encode to readable), the CPU's encode and wait, the
+set-up, and the GPU's pass spans, each with `trusted` in its args (and why not where it is not).
 """
 
 from __future__ import annotations
@@ -18,9 +29,9 @@ from dataclasses import dataclass, field
 from .. import signals
 from ..output import atomic
 from ..progress import bar as progress_bar
-from ..render import gpu
+from ..render import gpu, shaders
 from ..render.renderer import Renderer, describe_evals
-from ..render.timing import REPEATS, durations_ms, rejections, summary, time_isolated, trusted
+from ..render.timing import REPEATS, durations_ms, rejections, shares, summary, time_isolated, trusted, untrusted
 from ..scene.limits import check_time
 
 PROFILE_FPS = 60.0  # frame k of a profile is at start_time + k / PROFILE_FPS
@@ -35,6 +46,29 @@ class FrameRecord:
     steps_mean: float
     steps_max: int
     evals: dict = field(default_factory=dict)  # map() evaluations per pixel, by purpose
+    time: float = 0.0  # the frame's scene time, seconds
+
+
+@dataclass
+class SetUp:
+    """What a profile's start cost, apart from the frames (perf_counter_ns)."""
+
+    start_ns: int  # before the device
+    device_ns: int  # opening the adapter and device; about 0 where the process had opened it
+    device_opened: bool  # whether it was opened here (False: earlier in this process)
+    renderer_ns: int  # Renderer(): its pipelines compiled, its textures and buffers made
+    pipelines_compiled: int  # compute pipelines compiled for it (the rest were this process's already)
+    first_frame_ns: int = 0  # the first frame, encode to readable: a driver's own compile is in it
+
+    def to_json(self) -> dict:
+        return {
+            "device_ms": self.device_ns / 1e6,
+            "device_opened": self.device_opened,
+            "pipelines_ms": self.renderer_ns / 1e6,
+            "pipelines_compiled": self.pipelines_compiled,
+            "first_frame_ms": self.first_frame_ns / 1e6,
+            "total_ms": (self.device_ns + self.renderer_ns + self.first_frame_ns) / 1e6,
+        }
 
 
 @dataclass
@@ -44,6 +78,7 @@ class Profile:
     isolated: dict[str, list[float]] = field(default_factory=dict)  # wall ms, one pass per submit
     repeats: int = REPEATS  # tries per isolated pass, the least kept
     warmup: int = 0  # frames rendered before the measured ones
+    setup: SetUp | None = None  # what the start cost (run_profile measures it)
 
     @property
     def timestamps(self) -> bool:
@@ -88,13 +123,20 @@ class Profile:
         stamped, isolated, frames = self.check_inputs()
         return {} if stamped is None else rejections(stamped, isolated, frames)
 
+    def untrusted(self) -> dict[str, str]:
+        """The passes whose timestamps are not believed, each with why (timing.untrusted)."""
+        return untrusted(self.renderer.passes, self.rejections())
+
     def to_json(self) -> dict:
         """The report. "passes" holds the timestamp figures, or, where they fail the wall-clock
-        check, each pass's isolated wall time (see "timing"); both are kept apart too."""
+        check, each pass's isolated wall time (see "timing"); both are kept apart too. "shares"
+        are each pass's percentage of the "passes" medians' sum (adding up to 100), "untrusted"
+        the passes whose timestamps are not believed and why, "setup" the start's costs."""
         r = self.renderer
         wall = [f.wall_ns / 1e6 for f in self.frames]
         isolated = {name: summary(v) for name, v in self.isolated.items()}
         source = self.timing_source()
+        passes = self.pass_summary() if source == "timestamp-query" else isolated
         data = {
             "adapter": gpu.describe(),
             "scene": r.scene.name,
@@ -104,7 +146,11 @@ class Profile:
             "warmup": self.warmup,
             "timing": source,
             "timestamp_rejections": self.rejections(),
-            "passes": self.pass_summary() if source == "timestamp-query" else isolated,
+            "passes": passes,
+            "shares": shares({name: s["median_ms"] for name, s in passes.items()}),
+            "shares_of": "timestamps" if source == "timestamp-query" else "isolated wall times",
+            "untrusted": self.untrusted(),
+            "setup": self.setup.to_json() if self.setup is not None else None,
             "timestamp_passes": self.pass_summary(),
             "frame_wall_ms": summary(wall),
             "cpu_encode_ms": summary(f.encode_ns / 1e6 for f in self.frames),
@@ -121,58 +167,55 @@ class Profile:
         return data
 
     def trace_events(self) -> list[dict]:
-        """Chrome trace events: pid 1 'GPU' track with the passes, pid 2 'CPU' with encode and wait."""
+        """Chrome trace events. pid 1 'GPU': the passes' spans, each with `trusted` (and the
+        reason where it is false) in its args; pid 2 'CPU': 'frames' (one slice per measured
+        frame, encode to readable), 'main' (encode+submit and the wait) and 'set-up' (device,
+        Renderer, first frame). Times in microseconds from the start of the set-up."""
         events = [
             {"ph": "M", "pid": 1, "name": "process_name", "args": {"name": "GPU"}},
             {"ph": "M", "pid": 1, "tid": 1, "name": "thread_name", "args": {"name": "passes"}},
             {"ph": "M", "pid": 2, "name": "process_name", "args": {"name": "CPU"}},
             {"ph": "M", "pid": 2, "tid": 1, "name": "thread_name", "args": {"name": "main"}},
+            {"ph": "M", "pid": 2, "tid": 2, "name": "thread_name", "args": {"name": "frames"}},
+            {"ph": "M", "pid": 2, "tid": 3, "name": "thread_name", "args": {"name": "set-up"}},
         ]
         if not self.frames:
             return events
-        cpu0 = self.frames[0].cpu_start_ns
+        origin = self.setup.start_ns if self.setup is not None else self.frames[0].cpu_start_ns
+
+        def slice_(pid: int, tid: int, name: str, cat: str, start_ns: float, dur_ns: float, **args) -> dict:
+            ts = (start_ns - origin) / 1e3
+            return {
+                "ph": "X",
+                "pid": pid,
+                "tid": tid,
+                "name": name,
+                "cat": cat,
+                "ts": ts,
+                "dur": dur_ns / 1e3,
+                "args": args,
+            }
+
+        if self.setup is not None:
+            u = self.setup
+            device_end = u.start_ns + u.device_ns
+            events.append(slice_(2, 3, "open device", "setup", u.start_ns, u.device_ns, opened=u.device_opened))
+            events.append(
+                slice_(2, 3, "Renderer (pipelines)", "setup", device_end, u.renderer_ns, compiled=u.pipelines_compiled)
+            )
+            events.append(slice_(2, 3, "first frame", "setup", device_end + u.renderer_ns, u.first_frame_ns))
+        bad = self.untrusted()
         for k, f in enumerate(self.frames):
-            start_us = (f.cpu_start_ns - cpu0) / 1e3
-            events.append(
-                {
-                    "ph": "X",
-                    "pid": 2,
-                    "tid": 1,
-                    "name": "encode+submit",
-                    "cat": "cpu",
-                    "ts": start_us,
-                    "dur": f.encode_ns / 1e3,
-                    "args": {"frame": k},
-                }
-            )
-            events.append(
-                {
-                    "ph": "X",
-                    "pid": 2,
-                    "tid": 1,
-                    "name": "wait",
-                    "cat": "cpu",
-                    "ts": start_us + f.encode_ns / 1e3,
-                    "dur": (f.wall_ns - f.encode_ns) / 1e3,
-                    "args": {"frame": k},
-                }
-            )
+            events.append(slice_(2, 2, f"frame {k}", "frame", f.cpu_start_ns, f.wall_ns, frame=k, time=f.time))
+            events.append(slice_(2, 1, "encode+submit", "cpu", f.cpu_start_ns, f.encode_ns, frame=k))
+            events.append(slice_(2, 1, "wait", "cpu", f.cpu_start_ns + f.encode_ns, f.wall_ns - f.encode_ns, frame=k))
             if f.spans:
                 # GPU clock to the CPU timeline: the first pass starts when submission ends.
                 gpu0 = min(b for b, _ in f.spans.values())
                 for name, (b, e) in sorted(f.spans.items(), key=lambda kv: kv[1][0]):
-                    events.append(
-                        {
-                            "ph": "X",
-                            "pid": 1,
-                            "tid": 1,
-                            "name": name,
-                            "cat": "gpu",
-                            "ts": start_us + f.encode_ns / 1e3 + (b - gpu0) / 1e3,
-                            "dur": (e - b) / 1e3,
-                            "args": {"frame": k},
-                        }
-                    )
+                    why = {"untrusted": bad[name]} if name in bad else {}
+                    start = f.cpu_start_ns + f.encode_ns + (b - gpu0)
+                    events.append(slice_(1, 1, name, "gpu", start, e - b, frame=k, trusted=name not in bad, **why))
         return events
 
 
@@ -201,8 +244,15 @@ def run_profile(
     few frames pass by pass on the wall clock. Frame k is at start_time + k / fps: a frame past
     the scene times the renderer takes is a TimeError before any is rendered."""
     check_times(start_time, warmup + frames, fps)
+    t_start = clock.perf_counter_ns()
+    opened = gpu.device.cache_info().currsize == 0  # not yet opened in this process
+    gpu.device()
+    t_device = clock.perf_counter_ns()
+    pipelines = shaders.compiled_pipelines()
     renderer = Renderer(scene, size, timestamps=timestamps)
-    prof = Profile(renderer, repeats=repeats, warmup=warmup)
+    t_renderer = clock.perf_counter_ns()
+    setup = SetUp(t_start, t_device - t_start, opened, t_renderer - t_device, shaders.compiled_pipelines() - pipelines)
+    prof = Profile(renderer, repeats=repeats, warmup=warmup, setup=setup)
     isolated_frames = min(isolated_frames, frames)
     bar = progress_bar(warmup + frames + isolated_frames, "profiling", "frame", progress)
     for k in range(warmup + frames):
@@ -213,8 +263,12 @@ def run_profile(
         spans = renderer.pass_spans(n)  # waits for this frame
         steps = renderer.stats(n)
         t2 = clock.perf_counter_ns()
+        if k == 0:
+            setup.first_frame_ns = t2 - t0
         if k >= warmup:
-            prof.frames.append(FrameRecord(t0, t1 - t0, t2 - t0, spans, steps.mean, steps.max, steps.evals_per_pixel()))
+            evals = steps.evals_per_pixel()
+            time = start_time + k / fps
+            prof.frames.append(FrameRecord(t0, t1 - t0, t2 - t0, spans, steps.mean, steps.max, evals, time))
         bar.update()
     for k in range(isolated_frames):
         signals.check()
@@ -223,6 +277,54 @@ def run_profile(
         bar.update()
     bar.close()
     return prof
+
+
+LABEL = 16  # the width of a row's label
+
+
+def _row(label: str, s: dict, share: float | None = None) -> str:
+    figures = f"{s['min_ms']:9.2f}{s['median_ms']:9.2f}{s['p95_ms']:9.2f}{s['max_ms']:9.2f}"
+    return f"{label:<{LABEL}}{figures}" + (f"{share:7.1f}%" if share is not None else "")
+
+
+def pass_rows(prof: Profile, data: dict) -> list[str]:
+    """The table's rows of times: a (GPU) row per pass, "untrusted" with the reason where its
+    timestamps fail the wall-clock check; a (wall) row per pass submitted alone; CPU encode and
+    the frame's wall time; the share column on the rows the report's "passes" are, and a note
+    saying which."""
+    on_gpu = data["timing"] == "timestamp-query"  # which rows the shares are on
+    shares = data["shares"]
+    lines = [f"{'':<{LABEL}}{'min':>9}{'median':>9}{'p95':>9}{'max':>9}{'share':>8}"]
+    for name, s in data["timestamp_passes"].items():
+        label = f"{name} (GPU)"
+        if name in data["untrusted"]:
+            lines.append(f"{label:<{LABEL}}untrusted: {data['untrusted'][name]}")
+        else:
+            lines.append(_row(label, s, shares.get(name) if on_gpu else None))
+    for name, s in data["isolated_wall_ms"].items():
+        lines.append(_row(f"{name} (wall)", s, None if on_gpu else shares.get(name)))
+    lines += [_row("CPU encode", data["cpu_encode_ms"]), _row("frame wall", data["frame_wall_ms"])]
+    kind = "(GPU)" if on_gpu else "(wall)"
+    lines.append(
+        "(GPU: timestamp queries inside the frame; wall: each pass submitted alone and waited for,\n"
+        f" the least of {prof.repeats} tries, less the same frame with no pass in it;\n"
+        f" share: of the summed medians of the {kind} rows only, the figures reported)"
+    )
+    return lines
+
+
+def setup_line(data: dict) -> str | None:
+    """The set-up's costs, as one line: the device, the pipelines, the first frame."""
+    u = data["setup"]
+    if u is None:
+        return None
+    device = f"device {u['device_ms']:.0f} ms" if u["device_opened"] else "device open already"
+    compiled = u["pipelines_compiled"]
+    pipelines = f"{compiled} pipeline{'s' if compiled != 1 else ''} compiled" if compiled else "pipelines cached"
+    return (
+        f"set-up   {u['total_ms']:.0f} ms: {device}, Renderer {u['pipelines_ms']:.0f} ms ({pipelines}; textures,\n"
+        f"         buffers), first frame {u['first_frame_ms']:.0f} ms (with the driver's own shader compile)"
+    )
 
 
 def format_table(prof: Profile) -> str:
@@ -240,24 +342,11 @@ def format_table(prof: Profile) -> str:
             else "timestamp queries were turned off"
         )
         lines.append(f"timing   wall clock per submitted frame only ({why}): no per-pass GPU times")
+    setup = setup_line(data)
+    if setup is not None:
+        lines.append(setup)
     lines.append("")
-    lines.append(f"{'':<14}{'min':>9}{'median':>9}{'p95':>9}{'max':>9}{'share':>8}")
-    wall_median = data["frame_wall_ms"]["median_ms"]
-    for name, s in data["timestamp_passes"].items():
-        share = s["median_ms"] / wall_median if wall_median else 0.0
-        lines.append(
-            f"{name + ' (GPU)':<14}{s['min_ms']:9.2f}{s['median_ms']:9.2f}{s['p95_ms']:9.2f}"
-            f"{s['max_ms']:9.2f}{share:8.0%}"
-        )
-    rows = [(f"{name} (wall)", s) for name, s in data["isolated_wall_ms"].items()]
-    rows += [("CPU encode", data["cpu_encode_ms"]), ("frame wall", data["frame_wall_ms"])]
-    for label, s in rows:
-        share = f"{s['median_ms'] / wall_median:8.0%}" if label.endswith("(wall)") and wall_median else ""
-        lines.append(f"{label:<14}{s['min_ms']:9.2f}{s['median_ms']:9.2f}{s['p95_ms']:9.2f}{s['max_ms']:9.2f}{share}")
-    lines.append(
-        "(GPU: timestamp queries inside the frame; wall: each pass submitted alone and waited for,\n"
-        f" the least of {prof.repeats} tries, less the same frame with no pass in it)"
-    )
+    lines.extend(pass_rows(prof, data))
     lines.append("")
     lines.append(
         f"about {data['fps']:.1f} fps (one frame at a time); mean march steps per ray {data['mean_steps']:.1f}"
@@ -272,7 +361,7 @@ def format_table(prof: Profile) -> str:
         why = "; ".join(f"{name}: {reason}" for name, reason in data["timestamp_rejections"].items())
         lines.append(
             f"warning: this adapter's timestamps fail the wall-clock check ({why}); "
-            "trust the (wall) rows, not the (GPU) rows"
+            "the (wall) rows are the figures reported, and the (GPU) rows marked untrusted are not times"
         )
     bad = prof.inconsistent_frames()
     if bad:

@@ -184,6 +184,22 @@ def rejections(
     return reasons
 
 
+def untrusted(names: Iterable[str], reasons: dict[str, str]) -> dict[str, str]:
+    """The passes among `names` whose timestamps are not believed, each with why, given the
+    reasons rejections() found: a pass's own, or one found for the whole frame ("frame", "all
+    passes"), which holds for each of its passes."""
+    whole = reasons.get("frame") or reasons.get("all passes")
+    return {name: reasons.get(name) or whole for name in names if name in reasons or whole}
+
+
+def shares(ms: dict[str, float]) -> dict[str, float]:
+    """Each figure's percentage of their sum, so that the shares add up to 100 (a pass's share of
+    the passes' time); {} where they sum to nothing. Figures of one kind only: the timestamps'
+    among themselves, or the wall clock's among themselves."""
+    total = sum(ms.values())
+    return {name: 100.0 * value / total for name, value in ms.items()} if total > 0 else {}
+
+
 def undercounts(stamped_ms: dict[str, float], isolated_ms: dict[str, float]) -> bool:
     """Whether the timestamp figures miss the work the wall clock sees (rejections, without the
     raw spans): some pass's, or all the passes' together."""
