@@ -112,6 +112,67 @@ def test_json_schema_and_plot_through_the_command(tmp_path, capsys):
     assert image.shape[0] > 200 and image.shape[1] > 300 and image[..., :3].std() > 10
 
 
+def test_clip_json_table_and_plot_through_the_command(tmp_path, capsys):
+    """--clip: every row has the clip's figures, finite; the reference's clip FLIP and flicker excess
+    are 0 (its clip against itself, through the same flows); frame 0 of each clip is the still."""
+    out, png = tmp_path / "c.json", tmp_path / "c.png"
+    args = ["accuracy", "--size", "80x45", "--time", "2", "--knob", "max_steps=8", "--frames", "1", "--clip", "3"]
+    assert main([*args, "--fps", "24", "-q", "--json", str(out), "--plot", str(png)]) == 0
+    table = capsys.readouterr().out
+    assert "3 frames at 24 fps" in table and "flicker" in table and "excess" in table
+    data = json.loads(out.read_text())
+    assert data["clip"]["frames"] == 3 and data["clip"]["fps"] == 24.0 and 0 < data["clip"]["mask_share"] <= 1
+    rows = {r["name"]: r for r in data["rows"]}
+    assert set(rows) == {*PRESETS, "max_steps=8"}
+    for r in rows.values():
+        for key in ("clip_flip", "clip_flip_p95", "flicker", "flicker_excess"):
+            assert isinstance(r[key], float) and np.isfinite(r[key]), (r["name"], key)
+        assert r["clip_flip_p95"] >= r["clip_flip"] * 0.999 or r["name"] == "reference"
+        assert r["flicker"] == pytest.approx(rows["reference"]["flicker"] + r["flicker_excess"])
+    ref = rows["reference"]
+    assert ref["clip_flip"] == 0.0 and ref["clip_flip_p95"] == 0.0 and ref["flicker_excess"] == 0.0
+    assert ref["flicker"] > 0  # the scene's own motion: the light rides with the camera
+    assert rows["max_steps=8"]["clip_flip"] > rows["high"]["clip_flip"]
+    image = iio.imread(png)
+    assert image.shape[1] > 1.5 * image.shape[0] and image[..., :3].std() > 10  # two panels side by side
+
+
+def test_clip_rows_match_the_clip_recomputed_from_renders():
+    """A row's clip figures equal those recomputed here from the renders, with the flows of motion.py
+    (the still FLIP is the clip's frame 0)."""
+    from wgpu_lattice.measure import motion
+    from wgpu_lattice.measure.accuracy import Clip, measure_rows
+
+    scene = load_scene("lattice")
+    size, times = (80, 45), (2.0,)
+    clip = Clip.of(scene, size, times, 3, 30.0, progress=False)
+    todo = [v for v in variants(scene, "medium", {}) if v.name in ("reference", "low")]
+    rows = {r["name"]: r for r in measure_rows(todo, size, times, frames=1, warmup=0, clip=clip, progress=False)}
+    frames = {}
+    for preset in ("reference", "low"):
+        r = Renderer(scene.with_quality(preset), size)
+        frames[preset] = []
+        for t in clip.times(2.0):
+            r.render(t)
+            frames[preset].append(r.read())
+    flips = [image_error.flip_error(a, b) for a, b in zip(frames["reference"], frames["low"], strict=True)]
+    low = rows["low"]
+    assert low["flip"] == pytest.approx(flips[0], rel=1e-9)
+    assert low["clip_flip"] == pytest.approx(np.mean(flips), rel=1e-9)
+    assert low["clip_flip_p95"] == pytest.approx(np.percentile(flips, 95), rel=1e-9)
+    want = motion.flicker(frames["low"], clip.flows[0]) - motion.flicker(frames["reference"], clip.flows[0])
+    assert low["flicker_excess"] == pytest.approx(want, rel=1e-9)
+
+
+def test_a_clip_beyond_the_time_limit_is_refused_before_rendering(capsys):
+    from wgpu_lattice.scene.limits import TIME_LIMIT
+
+    start = TIME_LIMIT - 0.03  # the profile's two frames at 60 fps fit; the clip's third at 30 fps does not
+    assert main(["accuracy", "--time", repr(start), "--frames", "1", "--clip", "3", "-q"]) == 2
+    err = capsys.readouterr().err
+    assert "frame 2 at 30 fps" in err and len(err.strip().splitlines()) == 1
+
+
 @pytest.mark.parametrize(
     "args, message",
     [
@@ -126,6 +187,12 @@ def test_bad_knobs_are_one_clear_line(args, message, capsys):
     assert main(args) == 2
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_clip_of_one_frame_is_refused(capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(["accuracy", "--clip", "1"])
+    assert exit_.value.code == 2 and "argument --clip: must be at least 2, got 1" in capsys.readouterr().err
 
 
 def test_unknown_preset_names_the_closest(capsys):

@@ -276,7 +276,7 @@ def cmd_accuracy(args) -> int:
     scene = _scene(args)
     report = run_accuracy(
         scene, args.size, args.time, base=args.quality or scene.quality["preset"], sweeps=sweeps,
-        frames=args.frames, progress=None if not args.quiet else False,
+        frames=args.frames, clip=args.clip, fps=args.fps, progress=None if not args.quiet else False,
     )  # fmt: skip
     print(format_table(report))
     _write_outputs(
@@ -442,8 +442,13 @@ def _add_accuracy(sub) -> None:
         help="sweep only this knob (repeat for more), optionally through these values; default: every knob",
     )  # fmt: skip
     a.add_argument("--frames", type=at_least(1), default=3, help="frames timed per row (default 3)")
+    a.add_argument(
+        "--clip", type=at_least(2), metavar="N",
+        help="also render N consecutive frames from each time: per-frame FLIP and the motion-compensated flicker",
+    )  # fmt: skip
+    a.add_argument("--fps", type=fps, default=30.0, help="the clip's frame rate (default 30)")
     a.add_argument("--json", metavar="FILE", help="write the rows as JSON")
-    a.add_argument("--plot", metavar="FILE.png", help="draw error against time, the front marked")
+    a.add_argument("--plot", metavar="FILE.png", help="draw error (and flicker, with --clip) against time")
     a.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     a.set_defaults(func=cmd_accuracy)
 

@@ -13,6 +13,18 @@ the wall clock) and its frames at the same times are held against the reference:
 A row's time is the sum of its passes' median (and 95th-percentile) milliseconds. Rows not beaten
 by another on both time and FLIP form the Pareto front (times within 3% and FLIP within 1%
 count as equal).
+
+With a clip (`clip=Clip.of(...)`, the command's `--clip N --fps F`) every row, the reference's too,
+also renders N consecutive frames from each time (frame k at t + k / F; frame 0 is the still), and
+adds:
+
+    clip_flip       mean FLIP of every frame of the clips against the reference's same frame
+    clip_flip_p95   its 95th percentile over those frames
+    flicker         the motion-compensated flicker (motion.py), mean over the times, 8-bit luma levels
+    flicker_excess  flicker less the reference's: what the row adds to the motion the scene has
+
+The flows of the known motion depend on the scene, size and times only: they are traced once per
+clip (Clip.of) and serve every row.
 """
 
 from __future__ import annotations
@@ -23,13 +35,14 @@ import json
 import numpy as np
 
 from .. import signals
+from ..errors import LatticeError
 from ..output import atomic
 from ..progress import bar as progress_bar
 from ..render import gpu
 from ..scene.limits import check_time
 from ..scene.model import Scene
 from ..scene.quality import KNOBS, PRESETS, check_knob_name, parse_knob_value
-from . import image_error
+from . import image_error, motion
 from .profile import check_times, run_profile
 
 # The values each knob is swept through, around the base preset (the base's own value is its row).
@@ -62,6 +75,7 @@ TIMES = (2.0, 30.0)
 # image (a far distance no ray reaches) measured 3% apart in one run on lavapipe.
 TIME_NOISE = 0.03
 FLIP_NOISE = 0.01  # and mean FLIP within 1%: a difference no one can see
+CLIP_FPS = 30.0
 
 
 def parse_sweep(text: str) -> tuple[str, tuple]:
@@ -103,25 +117,92 @@ def variants(scene: Scene, base: str = "medium", sweeps: dict[str, tuple] | None
     return rows
 
 
-def measure(variant: Variant, size, times, reference, *, frames: int, warmup: int) -> tuple[dict, list]:
+@dataclasses.dataclass(frozen=True)
+class Clip:
+    """`frames` consecutive frames at `fps` from each start time, and the flows between them:
+    flows[i][k] maps frame k + 1 of the clip from starts[i] onto frame k (motion.clip_flows)."""
+
+    frames: int
+    fps: float
+    starts: tuple
+    flows: tuple
+
+    @staticmethod
+    def check(starts, frames: int, fps: float = CLIP_FPS) -> None:
+        """A TimeError unless every frame of the clips is at a time the renderer takes."""
+        for t in starts:
+            check_times(t, frames, fps)
+
+    @classmethod
+    def of(cls, scene: Scene, size, starts, frames: int, fps: float = CLIP_FPS, progress: bool | None = None):
+        """Trace the flows of the clips of `frames` frames from each start (a progress bar of frames)."""
+        if frames < 2:
+            raise ValueError(f"a clip has two frames or more, got {frames}")
+        cls.check(starts, frames, fps)
+        bar = progress_bar(len(starts) * frames, "motion", "frame", progress)
+        flows = []
+        for start in starts:
+            signals.check()
+            flows.append(tuple(motion.clip_flows(scene, size, clip_times(start, frames, fps), bar=bar)))
+        bar.close()
+        clip = cls(frames, float(fps), tuple(starts), tuple(flows))
+        for start, clip_flows in zip(starts, flows, strict=True):
+            if not any(f.mask.any() for f in clip_flows):
+                w, h = size
+                raise LatticeError(
+                    f"at {w}x{h} the known motion sees no pixel of the clip from {start:g} s "
+                    "(all misses or depth edges): take a larger --size"
+                )
+        return clip
+
+    def times(self, start: float) -> list[float]:
+        return clip_times(start, self.frames, self.fps)
+
+    @property
+    def mask_share(self) -> float:
+        """The mean share of pixels the warps see."""
+        return float(np.mean([f.share for flows in self.flows for f in flows]))
+
+    def describe(self) -> dict:
+        return {"frames": self.frames, "fps": self.fps, "mask_share": self.mask_share}
+
+
+def clip_times(start: float, frames: int, fps: float) -> list[float]:
+    """Frame k of a clip is at start + k / fps, as an export's."""
+    return [start + k / fps for k in range(frames)]
+
+
+def _render(renderer, times) -> tuple[list, float, int]:
+    """The images at `times`, with the first frame's mean steps and NaN count."""
+    images, steps, non_finite = [], 0.0, 0
+    for k, t in enumerate(times):
+        signals.check()
+        renderer.render(t)
+        images.append(renderer.read())
+        if k == 0:
+            stats = renderer.stats()
+            steps, non_finite = stats.mean, stats.non_finite
+    return images, steps, non_finite
+
+
+def measure(
+    variant: Variant, size, times, reference, *, frames: int, warmup: int, clip: Clip | None = None
+) -> tuple[dict, list]:
     """Time one variant with the profiler, render it at `times`, and compare with `reference`
-    (a list of images, or None for the reference itself). Returns the row and its images."""
+    (None for the reference itself). Returns the row and its images: without a clip a list of
+    images, one a time; with one, a list of clips (each a list of images, the still first), and
+    `reference` is of the same kind. A row with a clip has clip_flip, clip_flip_p95 and flicker
+    (flicker_excess is the caller's: measure_rows)."""
     prof = run_profile(
         variant.scene, size, frames=frames, warmup=warmup, start_time=times[0], progress=False, isolated_frames=2
     )
     report = prof.to_json()
-    renderer = prof.renderer
-    images, steps, non_finite = [], [], 0
-    for t in times:
-        signals.check()
-        renderer.render(t)
-        images.append(renderer.read())
-        stats = renderer.stats()
-        steps.append(stats.mean)
-        non_finite += stats.non_finite
+    runs = [_render(prof.renderer, clip.times(t) if clip else [t]) for t in times]
+    images = [run[0] if clip else run[0][0] for run in runs]
     if reference is None:
         reference = images
-    err = image_error.mean_errors([image_error.errors(r, im) for r, im in zip(reference, images, strict=True)])
+    stills, ref_stills = ([c[0] for c in x] for x in (images, reference)) if clip else (images, reference)
+    per_time = [image_error.errors(r, im) for r, im in zip(ref_stills, stills, strict=True)]
     row = {
         "name": variant.name,
         "preset": variant.preset,
@@ -131,11 +212,60 @@ def measure(variant: Variant, size, times, reference, *, frames: int, warmup: in
             "p95": sum(p["p95_ms"] for p in report["passes"].values()),
         },
         "timing": report["timing"],
-        "mean_steps": float(np.mean(steps)),
-        "non_finite": non_finite,
-        **err,
+        "mean_steps": float(np.mean([run[1] for run in runs])),
+        "non_finite": sum(run[2] for run in runs),
+        **image_error.mean_errors(per_time),
     }
+    if clip is not None:
+        row.update(clip_errors(images, reference, clip, [e["flip"] for e in per_time]))
     return row, images
+
+
+def clip_errors(clips, reference, clip: Clip, still_flips=None) -> dict:
+    """clip_flip, clip_flip_p95 and flicker of `clips` (one a start time) against the reference's;
+    `still_flips`: the FLIP of each clip's first frame, where it is known already."""
+    flips = []
+    for i, (frames, ref) in enumerate(zip(clips, reference, strict=True)):
+        first = [still_flips[i]] if still_flips is not None else []
+        rest = zip(ref[len(first) :], frames[len(first) :], strict=True)
+        flips += first + [image_error.flip_error(r, f) for r, f in rest]
+    flicker = [motion.flicker(frames, flows) for frames, flows in zip(clips, clip.flows, strict=True)]
+    return {
+        "clip_flip": float(np.mean(flips)),
+        "clip_flip_p95": float(np.percentile(flips, 95)),
+        "flicker": float(np.mean(flicker)),
+    }
+
+
+def measure_rows(
+    todo: list[Variant],
+    size,
+    times,
+    *,
+    frames: int = 3,
+    warmup: int = 1,
+    clip: Clip | None = None,
+    progress: bool | None = None,
+) -> list[dict]:
+    """Measure every variant in `todo`, the one named "reference" first (the others are held against
+    it; it must be among them), in the order given otherwise; rows with a clip get flicker_excess."""
+    todo = sorted(todo, key=lambda v: v.name != "reference")
+    if not todo or todo[0].name != "reference":
+        raise ValueError("the rows to measure must include the reference")
+    bar = progress_bar(len(todo), "accuracy", "row", progress)
+    rows, reference = [], None
+    for variant in todo:
+        bar.set_postfix_str(variant.name)
+        row, images = measure(variant, size, tuple(times), reference, frames=frames, warmup=warmup, clip=clip)
+        if reference is None:
+            reference = images
+        rows.append(row)
+        bar.update()
+    bar.close()
+    if clip is not None:
+        for row in rows:
+            row["flicker_excess"] = row["flicker"] - rows[0]["flicker"]
+    return rows
 
 
 def run_accuracy(
@@ -147,33 +277,29 @@ def run_accuracy(
     sweeps: dict[str, tuple] | None = None,
     frames: int = 3,
     warmup: int = 1,
+    clip: int | None = None,
+    fps: float = CLIP_FPS,
     progress: bool | None = None,
 ) -> dict:
     """Measure every variant of `scene` against its reference; the report as `to_json` gives it.
-    A time the renderer cannot take, among `times` or the profiled frames after the first, is a
-    TimeError before anything is rendered."""
+    With `clip` (frames, at least 2) each row also renders that many frames at `fps` from each time
+    (module docstring). A time the renderer cannot take, among `times`, the profiled frames after
+    the first or a clip's frames, is a TimeError before anything is rendered."""
     for t in times:
         check_time(t)
     check_times(times[0], warmup + frames)  # each row's profile (measure)
+    if clip is not None:
+        Clip.check(times, clip, fps)
     todo = variants(scene, base, sweeps)
-    todo.sort(key=lambda v: v.name != "reference")  # the reference first: the others need it
-    bar = progress_bar(len(todo), "accuracy", "row", progress)
-    rows, reference = [], None
-    for variant in todo:
-        bar.set_postfix_str(variant.name)
-        row, images = measure(variant, size, tuple(times), reference, frames=frames, warmup=warmup)
-        if reference is None:
-            reference = images
-        rows.append(row)
-        bar.update()
-    bar.close()
+    motion_clip = None if clip is None else Clip.of(scene, size, tuple(times), clip, fps, progress)
+    rows = measure_rows(todo, size, times, frames=frames, warmup=warmup, clip=motion_clip, progress=progress)
     front = image_error.pareto_front(
         rows, cost=lambda r: r["ms"]["median"], error="flip", cost_tolerance=TIME_NOISE, error_tolerance=FLIP_NOISE
     )
     for row, on in zip(rows, front, strict=True):
         row["pareto"] = on
     rows.sort(key=lambda r: r["ms"]["median"])
-    return {
+    report = {
         "adapter": gpu.describe(),
         "scene": scene.name,
         "size": list(size),
@@ -181,30 +307,49 @@ def run_accuracy(
         "base": base,
         "rows": rows,
     }
+    if motion_clip is not None:
+        report["clip"] = motion_clip.describe()
+    return report
 
 
 def format_table(report: dict) -> str:
     a = report["adapter"]
     w, h = report["size"]
+    clip = report.get("clip")
     lines = [
         f"adapter  {a['name']} ({a['backend']}, {a['type']})",
         f"scene    {report['scene']} at {w}x{h}, times {', '.join(f'{t:g}' for t in report['times'])} s; "
         f"sweeps around {report['base']}; error against the reference preset",
-        "",
-        f"{'':2}{'row':<26}{'ms':>9}{'p95':>9}{'steps':>8}{'FLIP':>9}{'PSNR dB':>9}{'p99':>6}{'>2 lv':>8}",
     ]
+    if clip:
+        lines.append(
+            f"clip     {clip['frames']} frames at {clip['fps']:g} fps from each time; "
+            f"the warp sees {clip['mask_share']:.0%} of the pixels"
+        )
+    head = f"{'':2}{'row':<26}{'ms':>9}{'p95':>9}{'steps':>8}{'FLIP':>9}{'PSNR dB':>9}{'p99':>6}{'>2 lv':>8}"
+    if clip:
+        head += f"{'clip FLIP':>11}{'p95':>8}{'flicker':>9}{'excess':>8}"
+    lines += ["", head]
     for r in report["rows"]:
         psnr = "inf" if r["psnr_db"] is None or r["psnr_db"] == float("inf") else f"{r['psnr_db']:.1f}"
-        lines.append(
+        line = (
             f"{'*' if r['pareto'] else '':2}{r['name']:<26}{r['ms']['median']:9.1f}{r['ms']['p95']:9.1f}"
             f"{r['mean_steps']:8.1f}{r['flip']:9.4f}{psnr:>9}{r['p99_error']:6.0f}{r['share_over_2']:8.1%}"
         )
+        if clip:
+            line += f"{r['clip_flip']:11.4f}{r['clip_flip_p95']:8.4f}{r['flicker']:9.2f}{r['flicker_excess']:+8.2f}"
+        lines.append(line)
     sources = sorted({r["timing"] for r in report["rows"]})
     lines.append("")
     lines.append(
         "* on the Pareto front (no row is both faster and closer); "
         f"ms: the sum of the passes' medians ({', '.join(sources)})"
     )
+    if clip:
+        lines.append(
+            "clip FLIP: mean and p95 over the clips' frames; flicker: mean |luma change| after the known "
+            "motion, 8-bit levels; excess: less the reference's"
+        )
     bad = [r["name"] for r in report["rows"] if r["non_finite"]]
     if bad:
         lines.append(f"warning: NaN or infinite pixels in {', '.join(bad)}")
@@ -217,8 +362,15 @@ def write_json(report: dict, path) -> None:
 
 
 def plot(report: dict, path) -> None:
+    """FLIP against time; with a clip, a second panel of flicker against time."""
     a = report["adapter"]
     w, h = report["size"]
-    title = f"{report['scene']} at {w}x{h} on {a['name']} ({a['backend']}): FLIP against time"
+    title = f"{report['scene']} at {w}x{h} on {a['name']} ({a['backend']})"
+    panels = [("flip", "mean FLIP error (stills)")]
+    if report.get("clip"):
+        clip = report["clip"]
+        panels.append(("flicker", f"flicker, 8-bit luma levels ({clip['frames']} frames at {clip['fps']:g} fps)"))
+    else:
+        title += ": FLIP against time"
     with atomic.replacing(path) as tmp:
-        image_error.plot(report["rows"], tmp, title, cost=lambda r: r["ms"]["median"], error="flip", presets=PRESETS)
+        image_error.plot(report["rows"], tmp, title, cost=lambda r: r["ms"]["median"], presets=PRESETS, panels=panels)

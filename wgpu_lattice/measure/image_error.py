@@ -196,6 +196,7 @@ def plot(
     presets: Iterable[str] = (),
     xlabel: str = "time per frame (ms)",
     ylabel: str = "mean FLIP error",
+    panels: Sequence[tuple[Key, str]] | None = None,
 ) -> Path:
     """Draw error against cost per row and write it as a PNG at ``path``; returns the path.
 
@@ -206,6 +207,8 @@ def plot(
     non-finite or non-positive cost, or a missing error, are left out. The Pareto front (of the
     rows drawn) is a step line. Rows with ``"preset": True``, or whose name is in ``presets``, are
     labelled with their name (``name``: a key or a callable). ``title`` is the caller's (adapter, size).
+    ``panels``, a list of (error, ylabel), draws one such panel beside the other per error, on
+    the same cost axis (default: the one of ``error`` and ``ylabel``).
     """
     try:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -213,24 +216,29 @@ def plot(
     except ImportError as exc:
         raise MissingExtra("plotting needs matplotlib: pip install 'wgpu-lattice[plot]'") from exc
 
-    drawn = _points(rows, _getter(cost), _getter(error), name, set(presets))
-    positive = [e for _, e, _, _ in drawn if e > 0]
-    log_y = bool(positive)
-    floor = min(positive) / 2 if log_y else 0.0
+    panels = list(panels) if panels else [(error, ylabel)]
     # The Agg canvas directly, not pyplot: no global backend is switched, nothing opens a window.
-    figure = Figure(figsize=(8, 5), dpi=120)
+    figure = Figure(figsize=(8 if len(panels) == 1 else 6.5 * len(panels), 5), dpi=120)
     FigureCanvasAgg(figure)
-    axes = figure.add_subplot()
-    _draw(axes, drawn, floor if log_y else None)
-    axes.set_xscale("log")
-    if log_y:
-        axes.set_yscale("log")
-    axes.set_xlabel(xlabel)
-    axes.set_ylabel(ylabel)
-    axes.set_title(title)
-    axes.grid(True, which="both", alpha=0.3)
-    if drawn:
-        axes.legend(loc="best", fontsize=8)
+    for i, (panel_error, panel_ylabel) in enumerate(panels):
+        axes = figure.add_subplot(1, len(panels), i + 1)
+        drawn = _points(rows, _getter(cost), _getter(panel_error), name, set(presets))
+        positive = [e for _, e, _, _ in drawn if e > 0]
+        log_y = bool(positive)
+        floor = min(positive) / 2 if log_y else 0.0
+        _draw(axes, drawn, floor if log_y else None)
+        axes.set_xscale("log")
+        if log_y:
+            axes.set_yscale("log")
+        axes.set_xlabel(xlabel)
+        axes.set_ylabel(panel_ylabel)
+        axes.grid(True, which="both", alpha=0.3)
+        if drawn:
+            axes.legend(loc="best", fontsize=8)
+    if len(panels) == 1:
+        axes.set_title(title)
+    else:
+        figure.suptitle(title)
     figure.tight_layout()
     path = Path(path)
     figure.savefig(path, format="png")

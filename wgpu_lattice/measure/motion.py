@@ -290,9 +290,13 @@ def pair_flicker(before: np.ndarray, after: np.ndarray, flow: Flow) -> float:
 
 def flicker(frames: Sequence[np.ndarray], flows: Sequence[Flow]) -> float:
     """The motion-compensated flicker of a clip: the mean over consecutive pairs of pair_flicker, in
-    8-bit levels of luma. flows[k] maps frame k+1 onto frame k (clip_flows)."""
+    8-bit levels of luma. flows[k] maps frame k+1 onto frame k (clip_flows). A pair whose flow sees
+    no pixel (a tiny frame all edges) is left out; a ValueError if every pair is."""
     if len(frames) < 2:
         raise ValueError(f"flicker needs two frames or more, got {len(frames)}")
     if len(flows) != len(frames) - 1:
         raise ValueError(f"{len(frames)} frames need {len(frames) - 1} flows, got {len(flows)}")
-    return float(np.mean([pair_flicker(a, b, f) for a, b, f in zip(frames[:-1], frames[1:], flows, strict=True)]))
+    pairs = [(a, b, f) for a, b, f in zip(frames[:-1], frames[1:], flows, strict=True) if f.mask.any()]
+    if not pairs:
+        raise ValueError("the flows see no pixel of the clip: nothing to compare")
+    return float(np.mean([pair_flicker(a, b, f) for a, b, f in pairs]))
