@@ -200,3 +200,21 @@ def test_gpu_py_records_nvidia_smi_and_notes_flip_missing(tmp_path):
     proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 3 and not out.exists()
     assert "nvidia-smi -L: GPU 0: NVIDIA H100 80GB HBM3" in proc.stderr and "MIG mode Enabled" in proc.stderr
+
+
+def test_clip_table_rows_by_size_scene_and_preset_with_a_knob_variant(tmp_path):
+    out = tmp_path / "clip.json"
+    table = run("clip_table.py", "--sizes", "64x36", "--scenes", "lattice", "lattice-ggx", "--presets", "seed",
+                "--frames", "3", "--times", "2", "--profile-frames", "1", "--variant", "cand=medium:specular_aa=0",
+                "-q", "--out", str(out))  # fmt: skip
+    report = json.loads(out.read_text())
+    rows = {(r["scene"], r["row"]): r for r in report["rows"]}
+    assert set(rows) == {(s, n) for s in ("lattice", "lattice-ggx") for n in ("reference", "seed", "cand")}
+    for r in rows.values():
+        assert r["size"] == [64, 36] and r["ms"] > 0 and r["reference_ms"] > 0
+        for key in ("flip", "clip_flip_p95", "flicker", "reference_flicker"):
+            assert r[key] is not None and r[key] >= 0, key
+    assert rows[("lattice", "reference")]["flip"] == 0 and rows[("lattice", "seed")]["flip"] > 0
+    assert rows[("lattice", "cand")]["settings"]["specular_aa"] == 0.0
+    assert report["variants"] == {"cand": {"base": "medium", "knobs": {"specular_aa": 0.0}}}
+    assert "lattice-ggx" in table and "cand" in table
