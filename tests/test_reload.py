@@ -13,7 +13,7 @@ import pytest
 from tests.xwindow import Window
 from wgpu_lattice.render import shaders
 from wgpu_lattice.scene.model import Scene, SceneError, builtin_dir, load
-from wgpu_lattice.window.reload import failure, scene_file
+from wgpu_lattice.window.reload import broken_line, failure, scene_file
 
 LATTICE = (builtin_dir() / "lattice.toml").read_text()
 
@@ -54,7 +54,9 @@ def test_saving_the_scene_file_changes_the_picture(watched):
 def test_a_bad_scene_file_keeps_the_last_good_picture(watched):
     good = watched.still()
     (watched.folder / "mine.toml").write_text(LATTICE.replace('kind = "lattice"', 'kind = "latice"'))
-    line = watched.wait_line(r"^wgpu-lattice: error: (.*) \(the last good pipeline keeps running\)$", stream="err")
+    line = watched.wait_line(
+        r"^wgpu-lattice: reload failed: (.*) \(the last good pipeline keeps running\)$", stream="err"
+    )
     assert line.group(1) == "mine.toml: geometry.kind = 'latice': expected one of 'lattice', 'sphere'"
     watched.wait_title(r"\| ERROR mine\.toml: geometry\.kind = 'latice'")
     assert watched.proc.poll() is None
@@ -70,7 +72,7 @@ def test_broken_wgsl_keeps_the_window_running_and_a_fix_resumes(watched):
     (watched.wgsl / "common.wgsl").write_text(common + "fn broken( {\n")
     line = common.count("\n") + 1
     watched.wait_title(rf"\| ERROR common\.wgsl:{line}:12: expected identifier")
-    watched.wait_line(rf"^wgpu-lattice: error: common\.wgsl:{line}:12: expected identifier", stream="err")
+    watched.wait_line(rf"^wgpu-lattice: reload failed: common\.wgsl:{line}:12: expected identifier", stream="err")
     assert watched.proc.poll() is None
     assert np.array_equal(watched.shot(), good)
     assert f"paused at T = {watched.paused_at} s" in watched.title()
@@ -93,11 +95,52 @@ def test_scene_file_is_the_file_a_scene_comes_from(tmp_path):
     assert scene_file(load("normals")) is None and isinstance(load("normals"), Scene)
 
 
+@pytest.fixture
+def wgsl_copy(tmp_path, monkeypatch):
+    """A copy of the WGSL that the shader loader reads, its caches cleared before and after."""
+    folder = tmp_path / "wgsl"
+    shutil.copytree(shaders.wgsl_dir(), folder)
+    monkeypatch.setenv(shaders.SHADERS_ENV, str(folder))
+    shaders.clear()
+    yield folder
+    monkeypatch.delenv(shaders.SHADERS_ENV)
+    shaders.clear()
+
+
+def test_a_missing_semicolon_is_reported_on_its_own_line(wgsl_copy):
+    """naga reports a missing `;` at the next token, lines further on; the reload's error names
+    the line that lacks it, with that line's source."""
+    lines = (wgsl_copy / "common.wgsl").read_text().split("\n")
+    # the first `const ...;` followed by a blank or comment line: the next token is 2+ lines on
+    n = next(
+        i for i, line in enumerate(lines[:-1])
+        if line.startswith("const ") and ";" in line and lines[i + 1].strip()[:2] in ("", "//")
+    )  # fmt: skip
+    broken = lines[n].replace(";", "", 1)
+    (wgsl_copy / "common.wgsl").write_text("\n".join(lines[:n] + [broken] + lines[n + 1 :]))
+    with pytest.raises(shaders.ShaderError) as caught:
+        shaders.module("post")
+    assert caught.value.line > n + 1  # naga's place: past the broken line
+    got = failure(caught.value)
+    assert (got.file, got.line, got.source) == ("common.wgsl", n + 1, broken)
+    assert str(got).startswith(f"common.wgsl:{n + 1}:{len(broken.split('//')[0].rstrip()) + 1}: expected")
+    assert got.lines() == [f"reload failed: {got}", f"  {n + 1} | {broken.strip()}"]
+
+
+def test_an_error_with_a_token_before_it_on_its_line_keeps_its_place():
+    text = "fn a() {\n    let x = 1 let y = 2;\n}\n"
+    assert broken_line(text, 2, 15, "expected `;`, found 'let'") == (2, 15)
+    assert broken_line("let x = 1 // one\n\n// two\nlet y = 2;\n", 4, 1, "expected `;`") == (1, 10)
+    assert broken_line("a\nb\n", 2, 1, "unknown identifier: `b`") == (2, 1)
+
+
 def test_failure_is_one_line():
     class Fake(Exception):
         pass
 
     text = "Validation Error\n\nCaused by:\n  In wgpuDeviceCreateComputePipeline\n    Pipeline constant error: 'X'"
-    assert failure(Fake(text)) == "Pipeline constant error: 'X'"
+    assert str(failure(Fake(text))) == "Pipeline constant error: 'X'"
     syntax = SceneError("mine: TOML syntax error: Expected '=' (at line 3, column 5)")
-    assert failure(syntax, Path("/a/mine.toml")) == "mine.toml: TOML syntax error: Expected '=' (at line 3, column 5)"
+    assert str(failure(syntax, Path("/a/mine.toml"))) == (
+        "mine.toml: TOML syntax error: Expected '=' (at line 3, column 5)"
+    )

@@ -1,14 +1,17 @@
 """The window's key table (window/keys.py): every key in it reaches its action, H's help lists
 exactly its keys, and in a window (an offscreen canvas, no display needed) each key does what its
-line of the help says."""
+line of the help says, and the overlay (window/overlay.py) shows what it should."""
 
 from __future__ import annotations
 
 import dataclasses
 import re
 
+import imageio.v3 as iio
+import numpy as np
 import pytest
 
+from wgpu_lattice import Renderer
 from wgpu_lattice.window.keys import KEYS, KeyTable, Press
 
 
@@ -42,13 +45,13 @@ def test_every_key_in_the_table_reaches_its_action(key):
 def test_a_key_not_in_the_table_does_nothing():
     calls = []
     table = KeyTable(*(dataclasses.replace(entry, action=lambda *args: calls.append(args)) for entry in KEYS))
-    for name in ("x", "0", "Tab", "F1", ""):
+    for name in ("x", "0", "Tab", "F2", ""):
         assert table.dispatch(object(), event(name)) is False
     assert calls == []
 
 
-def test_only_drag_has_no_key():
-    assert [key.label for key in KEYS if not key.names] == ["drag"]
+def test_only_the_pointer_gestures_have_no_key():
+    assert [key.label for key in KEYS if not key.names] == ["scroll", "drag"]
 
 
 def test_a_key_in_two_entries_is_refused():
@@ -78,13 +81,20 @@ def window(tmp_path, monkeypatch):
         report=lambda line, error=False: reported.append((line, error)),
     )  # fmt: skip
     w.reported = reported
-    w.canvas.draw()
+    draw(w, 2)  # the first frame says "compiling", the second builds
     yield w
     w.finish()
 
 
-def press(w, name: str, shift: bool = False) -> None:
-    w.on_key(event(name, shift))
+def press(w, name: str, shift: bool = False, modifiers=()) -> None:
+    w.on_key({**event(name, shift), "modifiers": tuple(modifiers) + (("Shift",) if shift else ())})
+
+
+def draw(w, frames: int = 1):
+    """The window's pixels after `frames` frames, (H, W, 4) uint8."""
+    for _ in range(frames):
+        image = np.asarray(w.canvas.draw())
+    return image
 
 
 def test_each_key_does_what_its_line_says(window):
@@ -102,18 +112,85 @@ def test_each_key_does_what_its_line_says(window):
     assert play.speed == 2.0
     press(window, "r")
     assert (play.time, play.speed, play.paused) == (0.0, 1.0, True)
-    press(window, "2")
-    assert window.renderer.scene.name == "sdf-slice"
-    press(window, "q")
+    press(window, "2")  # a scene not built yet: one frame says "compiling", the next builds it
+    draw(window)
+    assert window.overlay.lines["compiling"] == ["compiling sdf-slice (medium)..."]
+    assert window.renderer.scene.name == "lattice"
+    draw(window)
+    assert window.renderer.scene.name == "sdf-slice" and "compiling" not in window.overlay.lines
+    press(window, "]")
+    draw(window, 2)
     assert window.renderer.scene.quality["preset"] == "high"
-    press(window, "f")
-    assert window.reported[-1] == ("fullscreen is not available with this backend", False)
+    press(window, "[")  # built before: at once
+    assert window.renderer.scene.quality["preset"] == "medium"
+    press(window, "[")
+    draw(window, 2)
+    assert window.renderer.scene.quality["preset"] == "low"
+    t = play.time
+    press(window, ".")
+    press(window, ".")
+    press(window, ",")
+    assert play.time == pytest.approx(t + 1 / 60)
+    for key in ("f", "F11"):
+        press(window, key)
+        assert window.reported[-1] == ("fullscreen is not available with this backend", False)
     press(window, "h")
     line, error = window.reported[-1]
     assert not error and line == "keys:\n" + KEYS.help(record_fps="24")
     assert [label for label, _ in help_lines(line.split("\n", 1)[1])] == [key.label for key in KEYS]
     press(window, "Escape")
     assert window.canvas.get_closed()
+
+
+@pytest.mark.parametrize("keys", [("q", ()), ("q", ("Control",)), ("Escape", ())], ids=["Q", "Ctrl+Q", "Esc"])
+def test_q_and_esc_quit(window, keys):
+    press(window, keys[0], modifiers=keys[1])
+    assert window.canvas.get_closed()
+
+
+def test_the_wheel_changes_the_flight_speed(window):
+    window.on_wheel({"event_type": "wheel", "dy": -100.0})  # one notch away from the user
+    assert window.playback.speed == 2.0
+    for _ in range(4):  # a touchpad: a notch in small steps
+        window.on_wheel({"event_type": "wheel", "dy": 50.0})
+    assert window.playback.speed == 0.5
+
+
+def test_the_overlay_shows_the_state_help_and_hint_and_o_hides_it(window):
+    play = window.playback
+    press(window, " ")
+    shown = draw(window)
+    status = window.overlay.lines["status"]
+    assert status[0] == "lattice | medium, render scale 0.55"
+    assert status[3] == f"T = {play.time:.3f} s, paused"
+    assert status[2] == "GPU times: checking..." or status[2].startswith(("GPU march ", "GPU times untrusted"))
+    press(window, "h")  # the keys panel: every key of the table, as the table says it
+    draw(window)
+    assert window.overlay.lines["help"] == [f"{k.label}: {k.what.format(record_fps='24')}" for k in KEYS]
+    press(window, "h")
+    draw(window)
+    assert "help" not in window.overlay.lines
+    press(window, "x")  # not a key: a hint in the overlay, and once on the terminal
+    press(window, "y")
+    draw(window)
+    assert window.overlay.lines["status"][-1] == "unknown key: H for help"
+    assert [line for line, _ in window.reported if "H for help" in line] == ["no key 'x' here: H for help"]
+    press(window, "Shift")  # a modifier alone is no unknown key
+    assert len([line for line, _ in window.reported if "H for help" in line]) == 1
+    press(window, "o")
+    hidden = draw(window)
+    assert window.overlay.lines == {}
+    # (the status panel covers most of a window this small)
+    moved = np.abs(shown[..., :3].astype(int) - hidden[..., :3].astype(int)).max(axis=-1) > 8
+    assert moved[:20, :40].mean() > 0.2
+    # what S saves holds no overlay: the Renderer's frame, overlay on or off
+    press(window, "o")
+    press(window, "s")
+    draw(window)
+    saved = re.fullmatch(r"saved (\S+\.png): .*", window.reported[-1][0]).group(1)
+    renderer = Renderer("lattice", (64, 36))
+    renderer.render(play.time)
+    assert np.array_equal(iio.imread(saved)[..., :3], renderer.read()[..., :3])
 
 
 def test_s_saves_the_next_frame_and_l_records(window, tmp_path):
@@ -134,5 +211,6 @@ def test_a_broken_scene_is_reported_as_an_error_and_the_window_keeps_its_own(win
     (tmp_path / "broken.toml").write_text('[geometry]\nkind = "latice"\n')
     assert window.rebuild(source=str(tmp_path / "broken.toml")) is False
     line, error = window.reported[-1]
-    assert error and line.startswith("broken.toml: ") and line.endswith("(the last good pipeline keeps running)")
+    assert error == "reload failed"
+    assert line.startswith("broken.toml: ") and line.endswith("(the last good pipeline keeps running)")
     assert window.renderer.scene.name == "lattice"

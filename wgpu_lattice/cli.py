@@ -288,9 +288,11 @@ def cmd_accuracy(args) -> int:
     return 0
 
 
-def _report(line: str, error: bool = False) -> None:
-    """How `run` prints what the window reports: a line after the program's name, errors on stderr."""
-    print(f"wgpu-lattice: {'error: ' if error else ''}{line}", file=sys.stderr if error else sys.stdout, flush=True)
+def _report(line: str, error: bool | str = False) -> None:
+    """How `run` prints what the window reports: a line after the program's name; errors on
+    stderr, after "error: " or the window's own word for them ("reload failed: ")."""
+    label = f"{'error' if error is True else error}: " if error else ""
+    print(f"wgpu-lattice: {label}{line}", file=sys.stderr if error else sys.stdout, flush=True)
 
 
 def _window_hint(err) -> str:
@@ -330,7 +332,7 @@ def cmd_run(args) -> int:
         title = run(
             args.scene, args.size, quality=args.quality, max_fps=args.max_fps, frames=args.frames,
             watch=args.watch, record_fps=args.record_fps, backend=args.backend, on_loop=_watch_signals,
-            report=_report,
+            report=_report, overlay=args.overlay,
         )  # fmt: skip
     except WindowError as err:
         raise WindowError(_window_hint(err)) from None
@@ -411,8 +413,8 @@ def _add_run(sub) -> None:
     from .window.backend import PACING_HELP
 
     w = sub.add_parser(
-        "run", help="the lattice in a window, pass times in the title",
-        epilog=f"{PACING_HELP}\n\nIn the window, H prints the keys.",
+        "run", help="the lattice in a window, with an on-screen overlay",
+        epilog=f"{PACING_HELP}\n\nIn the window, H lists the keys; O hides the overlay.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )  # fmt: skip
     _scene_args(w, WINDOW_SIZE)
@@ -427,6 +429,9 @@ def _add_run(sub) -> None:
     )  # fmt: skip
     w.add_argument("--record-fps", type=fps, default=30.0, help="frame rate of the MP4 that L records (default 30)")
     w.add_argument("--backend", choices=("glfw", "qt"), default="glfw", help="rendercanvas backend (qt: PySide6)")
+    w.add_argument(
+        "--no-overlay", dest="overlay", action="store_false", help="start with no on-screen overlay and no ImGui"
+    )  # fmt: skip
     w.set_defaults(func=cmd_run)
 
 

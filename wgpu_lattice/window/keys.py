@@ -58,10 +58,13 @@ class KeyTable:
 
     def dispatch(self, window, event: dict) -> bool:
         """Run the action of the key pressed in `event` (a rendercanvas key_down event); returns
-        whether the window should draw again (False for a key the table does not have)."""
+        whether the window should draw again (False for a key the table does not have, and
+        window.unknown_key() is told of it unless it is a modifier)."""
         press = Press.of(event)
         key = self.by_name.get(press.name)
         if key is None:
+            if press.name not in MODIFIERS and hasattr(window, "unknown_key"):
+                window.unknown_key(press.name)
             return False
         key.action(window, press)
         return key.redraw
@@ -81,7 +84,7 @@ def pause(window, _press: Press) -> None:
 
 
 def step(window, press: Press) -> None:
-    window.playback.step(1 if press.name == "ArrowRight" else -1, press.shift)
+    window.playback.step(1 if press.name in ("ArrowRight", ".") else -1, press.shift)
 
 
 def reset(window, _press: Press) -> None:
@@ -95,13 +98,15 @@ def speed(window, press: Press) -> None:
 def scene(window, press: Press) -> None:
     scenes = in_figure_order()
     if int(press.name) <= len(scenes):
-        window.rebuild(source=scenes[int(press.name) - 1][1])
+        window.switch(source=scenes[int(press.name) - 1][1])
 
 
-def quality(window, _press: Press) -> None:
+def quality(window, press: Press) -> None:
+    """One preset up (]) or down ([), stopping at either end rather than wrapping round."""
     names = list(PRESETS)
-    current = window.renderer.scene.quality["preset"]
-    window.rebuild(quality=names[(names.index(current) + 1) % len(names)])
+    i = names.index(window.renderer.scene.quality["preset"]) + (1 if press.name == "]" else -1)
+    if 0 <= i < len(names):
+        window.switch(quality=names[i])
 
 
 def save(window, _press: Press) -> None:
@@ -118,7 +123,13 @@ def fullscreen(window, _press: Press) -> None:
 
 
 def show_help(window, _press: Press) -> None:
-    window.report("keys:\n" + KEYS.help(record_fps=f"{window.captures.fps:g}"))
+    """The keys panel on or off (the overlay shown with it); the keys printed as it opens."""
+    if window.toggle_help():
+        window.report("keys:\n" + KEYS.help(record_fps=f"{window.captures.fps:g}"))
+
+
+def overlay(window, _press: Press) -> None:
+    window.toggle_overlay()
 
 
 def quit_window(window, _press: Press) -> None:
@@ -127,7 +138,12 @@ def quit_window(window, _press: Press) -> None:
 
 KEYS = KeyTable(
     Key("Space", (" ",), "pause / resume; paused, nothing is re-rendered until something changes", pause),
-    Key("Left / Right", ("ArrowLeft", "ArrowRight"), "step time: 1/60 s paused, 1 s playing (Shift: 10x)", step),
+    Key(
+        "Left / Right, , / .",
+        ("ArrowLeft", "ArrowRight", ",", "."),
+        "step time: 1/60 s paused, 1 s playing (Shift: 10x); or type or drag T in the overlay",
+        step,
+    ),
     Key("R", ("r",), "reset time, flight speed and view to the start", reset),
     Key("Up / Down", ("ArrowUp", "ArrowDown"), "flight speed x2 / x0.5 (1/16x to 16x)", speed),
     Key(
@@ -136,11 +152,16 @@ KEYS = KeyTable(
         "the built-in scenes in the seed's figure order (1 lattice, 2 sdf-slice, ...)",
         scene,
     ),
-    Key("Q", ("q",), "the next quality preset (" + ", ".join(PRESETS) + ")", quality),
+    Key("[ / ]", ("[", "]"), "quality preset down / up (" + ", ".join(PRESETS) + ")", quality),
     Key("S", ("s",), "save the frame as a PNG in the working folder", save),
     Key("L", ("l",), "start / stop recording an MP4 in the working folder, at {record_fps} fps", record),
-    Key("F", ("f",), "fullscreen on / off (glfw, Qt)", fullscreen),
-    Key("H", ("h",), "print these keys", show_help),
-    Key("Esc", ("Escape",), "quit", quit_window, redraw=False),
+    Key("F / F11", ("f", "F11"), "fullscreen on / off (glfw, Qt)", fullscreen),
+    Key("H", ("h",), "this list of keys on / off (also printed)", show_help),
+    Key("O / F1", ("o", "F1"), "the overlay on / off (never in S or L captures)", overlay),
+    Key("Esc / Q / Ctrl+Q", ("Escape", "q"), "quit", quit_window, redraw=False),
+    Key("scroll", (), "flight speed, as Up / Down"),
     Key("drag", (), "look around: yaw and pitch about the flight direction"),
 )
+
+# Keys that say nothing on their own: no hint for them (rendercanvas' names).
+MODIFIERS = frozenset({"Shift", "Control", "Alt", "Meta", "CapsLock", "NumLock", "ScrollLock", ""})

@@ -10,6 +10,7 @@ Pure Python, no window: the window calls these methods from its key and mouse ha
 - The flight speed multiplies the camera's speed along its path, not time: the camera's place on
   the path (its flight time, camera.Pose) then runs ahead of or behind the scene time, and stays
   where it was when the speed changes.
+- The mouse wheel steps the flight speed as Up/Down do, one step per notch (scroll).
 - Look-around turns the camera by a yaw and a pitch about the flight direction; dragging across
   the window's height turns it by one field of view.
 """
@@ -25,6 +26,7 @@ PAUSED_STEP = 1.0 / 60.0  # seconds per Left/Right while paused: one frame at 60
 PLAYING_STEP = 1.0  # seconds per Left/Right while playing
 BIG_STEP = 10.0  # with Shift
 SPEEDS = tuple(2.0**k for k in range(-4, 5))  # flight speeds, 1/16x to 16x, Up/Down step through them
+SCROLL_NOTCH = 100.0  # rendercanvas' wheel dy per notch of a mouse wheel (a touchpad sends less, more often)
 PITCH_LIMIT = math.radians(85.0)  # look no further up or down than this
 
 
@@ -80,6 +82,7 @@ class Playback:
         """Back to the start: time, flight speed and view (the pause stays as it is)."""
         self._anchor, self._since, self._frames = self.start, self.clock(), 0
         self.speed = 1.0
+        self._scrolled = 0.0  # wheel movement not yet a whole notch
         self._flight_shift = 0.0  # flight time = speed * time + shift
         self.yaw = self.pitch = 0.0
 
@@ -93,6 +96,14 @@ class Playback:
         self.speed = SPEEDS[i]
         self._flight_shift = flight - self.speed * now
         return self.speed
+
+    def scroll(self, dy: float) -> float:
+        """The mouse wheel: each SCROLL_NOTCH of `dy` (rendercanvas' units, negative away from
+        the user) one step up through SPEEDS, towards the user one down. Returns the speed."""
+        self._scrolled += -dy
+        steps = int(self._scrolled / SCROLL_NOTCH)
+        self._scrolled -= steps * SCROLL_NOTCH
+        return self.change_speed(steps) if steps else self.speed
 
     def flight(self, t: float | None = None) -> float:
         """The camera's flight time (its place on the scene's camera path) at scene time t."""

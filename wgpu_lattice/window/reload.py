@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import wgpu
@@ -28,16 +29,68 @@ def scene_file(source) -> Path | None:
     return scene_mod.source_file(source).resolve()
 
 
-def failure(err: Exception, scene: Path | None = None) -> str:
-    """One line for a reload that failed: a LatticeError's message (a ShaderError names the file,
-    line and column; a SceneError gets the name of the scene file, where there is one), or what
-    wgpu said (gpu.error_text)."""
+@dataclass(frozen=True)
+class Failure:
+    """Why a reload failed: one line (str()), and for a WGSL error the file, line and that
+    line's source (lines() gives both, for the overlay)."""
+
+    text: str
+    file: str | None = None
+    line: int | None = None
+    source: str | None = None
+
+    def __str__(self) -> str:
+        return self.text
+
+    def lines(self) -> list[str]:
+        shown = [f"reload failed: {self.text}"]
+        if self.source is not None:
+            shown.append(f"  {self.line} | {self.source.strip()}")
+        return shown
+
+
+def failure(err: Exception, scene: Path | None = None) -> Failure:
+    """A reload that failed: a LatticeError's message (a ShaderError names the file, line and
+    column, moved to the broken line by broken_line; a SceneError gets the name of the scene file,
+    where there is one), or what wgpu said (gpu.error_text)."""
     if isinstance(err, scene_mod.SceneError) and scene is not None:
         message = str(err).removeprefix(f"{scene.stem}: ")
-        return f"{scene.name}: {message}"
+        return Failure(f"{scene.name}: {message}", scene.name)
+    if isinstance(err, shaders.ShaderError) and err.line is not None:
+        return shader_failure(err)
     if isinstance(err, LatticeError):
-        return str(err)
-    return gpu.error_text(err)
+        return Failure(str(err))
+    return Failure(gpu.error_text(err))
+
+
+def broken_line(text: str, line: int, column: int, message: str) -> tuple[int, int]:
+    """The (line, column) to report for naga's error at (line, column) of source `text`. naga
+    reports where it found the token it did not expect, so a missing `;` at the end of line 24
+    is reported at the next token, 26:1. Where the message is an "expected ..." and nothing but
+    blanks and comments lies between the token before and the reported place, the broken line is
+    that token's: the place just after it."""
+    lines = text.split("\n")
+    if not message.startswith("expected") or not 1 <= line <= len(lines):
+        return line, column
+    if lines[line - 1][: column - 1].split("//")[0].strip():
+        return line, column  # a token before it on the same line: the place is right
+    for n in range(line - 1, 0, -1):
+        code = lines[n - 1].split("//")[0].rstrip()
+        if code.strip():
+            return n, len(code) + 1
+    return line, column
+
+
+def shader_failure(err) -> Failure:
+    """A ShaderError's Failure, at the broken line, with that line of the file on disk."""
+    path = shaders.wgsl_dir() / err.file
+    try:
+        text = path.read_text()
+    except (OSError, UnicodeDecodeError):  # the generated codes, or a file gone since
+        return Failure(str(err), err.file, err.line)
+    line, column = broken_line(text, err.line, err.column or 1, err.message)
+    source = text.split("\n")[line - 1]
+    return Failure(f"{err.file}:{line}:{column}: {err.message}", err.file, line, source)
 
 
 RELOAD_ERRORS = (LatticeError, wgpu.GPUError)  # what a reload may raise and the window survives

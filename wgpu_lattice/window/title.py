@@ -1,6 +1,7 @@
-"""The window's title: the scene, its quality, the size, a failed reload's error, the time (or
-where it is paused), the flight speed, a recording's frame count, and the median pass times of
-the last frames.
+"""The window's title, kept short (a window manager cuts a long one): the scene, its quality, the
+size, a failed reload's error (cut short; the overlay has it whole), the time (or where it is
+paused), the flight speed, a recording's frame count and the frame rate. The median pass times of
+the last frames are in the overlay, and in summary(), the line `run` prints as it ends.
 
 The pass times are checked against the wall clock once per pipeline, as the profiler checks them
 (timing.trusted); where the timestamps fail that check (lavapipe), the title shows each pass's
@@ -19,6 +20,7 @@ WALL_NOTES = {
     "wall-clock": "(wall, at start: no timestamp queries)",
 }
 TITLE_EVERY = 0.5  # seconds between title updates while playing
+ERROR_CHARS = 60  # of a failed reload's message in the title
 
 
 class RollingTimes:
@@ -57,6 +59,7 @@ class Title:
     def __init__(self, canvas, playback, captures):
         self.canvas, self.playback, self.captures = canvas, playback, captures
         self.text = ""
+        self.state = ""  # the title last written, less its fps (summary() adds the pass times)
         self.due = 0.0  # when the title is next written (0: at the next frame)
         self.size = None  # the size the title shows
         self.restart()
@@ -86,19 +89,27 @@ class Title:
         self.size, self.due = size, now + TITLE_EVERY
         self.canvas.set_title(self.text)
 
-    def compose(self, scene, size, time: float, error: str | None) -> str:
-        """e.g. 'wgpu-lattice: lattice | medium | 960x540 | T = 12.3 s | march 3.10 ms | ...'."""
+    def compose(self, scene, size, time: float, error) -> str:
+        """e.g. 'wgpu-lattice: lattice | medium | 960x540 | T = 12.3 s | 60 fps'."""
         play = self.playback
         parts = [f"wgpu-lattice: {scene.name}", scene.quality["preset"], f"{size[0]}x{size[1]}"]
         if error:
-            parts.append(f"ERROR {error}")
+            text = str(error)
+            parts.append("ERROR " + (text if len(text) <= ERROR_CHARS else text[: ERROR_CHARS - 3] + "..."))
         parts.append(f"paused at T = {time:.3f} s" if play.paused else f"T = {time:.1f} s")
         if play.speed != 1.0:
             parts.append(f"speed {play.speed:g}x")
         if self.captures.recording is not None:
             parts.append(f"REC {self.captures.recording.frames} frames")
+        self.state = " | ".join(parts)
+        frame = self.times.medians().get("frame")
+        return self.state + (f" | {1000.0 / frame:.0f} fps" if frame and not play.paused else "")
+
+    def summary(self) -> str:
+        """The last title with the pass times of the last frames (what `run` prints as it ends):
+        e.g. '... | T = 3.0 s | march 3.10 ms | post 0.42 ms | frame 16.7 ms (60 fps)'."""
         body = self.pass_times()
-        return " | ".join(parts + ([body] if body else []))
+        return " | ".join([self.state] + ([body] if body else []))
 
     def pass_times(self) -> str:
         fps = not self.playback.paused

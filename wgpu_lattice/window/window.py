@@ -1,16 +1,23 @@
 """`wgpu-lattice run`: the lattice in a native window (rendercanvas), drawn by the same Renderer.
 
-LatticeWindow runs the frame loop and wires its parts: each frame the Renderer encodes its passes
-and the blit (blit.py) draws its output into the window; the title (title.py) shows the state and
-the pass times; the keys (keys.py, printed by H) drive the playback state (playback.py), captures
-(capture.py) and, with `watch`, hot reload (reload.py). The backend and its canvas come from
-backend.py. While paused the canvas draws only on request, so a paused window leaves the GPU idle.
+LatticeWindow runs the frame loop and wires its parts: each frame the Renderer encodes its passes,
+the blit (blit.py) draws its output into the window and the overlay (overlay.py) draws over it;
+the title (title.py) shows the state in short; the keys (keys.py, listed by H) drive the playback
+state (playback.py), captures (capture.py) and, with `watch`, hot reload (reload.py). The backend
+and its canvas come from backend.py. While paused the canvas draws only on request, so a paused
+window leaves the GPU idle.
+
+Pipelines are built between frames: a scene or quality not built before in this window (the first
+one too) is built at the frame after one that shows "compiling ..." (switch), so the window never
+sits black or frozen without saying why.
 """
 
 from __future__ import annotations
 
+import json
 import sys
 import time as clock
+from pathlib import Path
 
 from .. import signals
 from ..render import gpu
@@ -21,14 +28,23 @@ from .backend import choose_backend, close_gone, open_canvas, pacing, window_gon
 from .blit import Blit
 from .capture import RECORD_FPS, Captures
 from .keys import KEYS
+from .overlay import Overlay
 from .playback import Playback
 from .reload import RELOAD_ERRORS, Watcher, failure, scene_file
 from .title import Title
 
 
-def print_report(line: str, error: bool = False) -> None:
-    """The window's report by default: a line on stdout, or on stderr after "error: "."""
-    print(f"error: {line}" if error else line, file=sys.stderr if error else sys.stdout, flush=True)
+def print_report(line: str, error: bool | str = False) -> None:
+    """The window's report by default: a line on stdout, or on stderr after "error: " (or after
+    `error` and ": ", where it is a word such as "reload failed")."""
+    if error:
+        line = f"{'error' if error is True else error}: {line}"
+    print(line, file=sys.stderr if error else sys.stdout, flush=True)
+
+
+def scene_key(scene) -> str:
+    """What a built pipeline depends on, to tell a scene already built in this window."""
+    return json.dumps(scene.__dict__, sort_keys=True, default=str)
 
 
 class LatticeWindow:
@@ -41,7 +57,8 @@ class LatticeWindow:
     after that many; `watch` reloads the WGSL and the scene file when saved; `record_fps` is the
     frame rate L records at.
     `report(line, error=False)` is given what the window has to say: captures written, a reload,
-    the keys (H), errors it survives.
+    the keys (H), errors it survives (`error` True, or "reload failed"). `overlay` draws the ImGui
+    overlay (O hides it too).
     """
 
     def __init__(
@@ -57,16 +74,23 @@ class LatticeWindow:
         watch: bool = False,
         record_fps: float = RECORD_FPS,
         report=print_report,
+        overlay: bool = True,
     ):
         self.source, self.quality, self.report = scene, quality, report
-        first = self.load_scene()
+        self.live = None  # the scene as the settings panel edited it, over the file's
+        self.load_scene()  # a broken scene is the caller's error, before any window opens
         self.mode = pacing(max_fps)["update_mode"]  # while playing
         self.canvas = canvas if canvas is not None else open_canvas(backend, size, max_fps)
         self.device = gpu.device()
         self.context = self.canvas.get_wgpu_context()
         self.format = self.context.get_preferred_format(gpu.adapter())
         self.context.configure(device=self.device, format=self.format)
-        self.renderer, self.blit = self.build(first, self.canvas.get_physical_size())
+        self.renderer, self.blit = None, Blit(self.device, self.format)  # the Renderer: at the second frame
+        self.overlay = Overlay(self.device, self.canvas, self.format) if overlay else None
+        self.seen: set[str] = set()  # the scenes built in this window (scene_key)
+        self.pending = None  # a switch waiting for its "compiling" frame (switch)
+        self.pending_drawn = False
+        self.hinted = False  # the unknown key's hint went to the terminal
         self.playback = Playback()
         self.captures = Captures(self.playback, record_fps, report)
         self.title = Title(self.canvas, self.playback, self.captures)
@@ -79,12 +103,20 @@ class LatticeWindow:
         self.watcher = Watcher(scene_file(scene), self.canvas.request_draw) if watch else None
         self.canvas.add_event_handler(self.on_key, "key_down")
         self.canvas.add_event_handler(self.on_pointer, "pointer_down", "pointer_move", "pointer_up")
+        self.canvas.add_event_handler(self.on_wheel, "wheel")
+        if self.overlay is not None:  # before ImGui's own handlers: a paused window draws for it
+            self.canvas.add_event_handler(self.wake, "pointer_down", "pointer_move", "pointer_up", "char", order=-100)
+        self.switch()  # at the second frame: the first says "compiling"
         self.canvas.request_draw(self.draw)
 
     # --- the pipelines ------------------------------------------------------------------
 
     def load_scene(self, source=None, quality=None):
-        scene = load(self.source if source is None else source)
+        """The scene of `source` (None: the one shown, as the settings panel left it) at `quality`."""
+        if source is None and self.live is not None:
+            scene = self.live
+        else:
+            scene = load(self.source if source is None else source)
         quality = quality or self.quality
         return scene.with_quality(quality) if quality else scene
 
@@ -94,17 +126,20 @@ class LatticeWindow:
         size = tuple(max(1, int(v)) for v in size)
         return Renderer(scene, size, timestamps=True, extra_passes=("blit",)), Blit(self.device, self.format)
 
-    def rebuild(self, source=None, quality=None) -> bool:
-        """Switch to another scene or quality, or reload: new pipelines, or the old ones kept and
-        the error shown. Time, pause and view carry on either way."""
-        source = self.source if source is None else source
+    def rebuild(self, source=None, quality=None, scene=None) -> bool:
+        """Switch to another scene (`source`, or a Scene as the settings panel edited it) or
+        quality, or reload, now: new pipelines, or the old ones kept and the error shown. Time,
+        pause and view carry on either way."""
+        given, source = source, self.source if source is None else source
+        size = self.renderer.size if self.renderer is not None else self.canvas.get_physical_size()
         try:
-            self.renderer, self.blit = self.build(self.load_scene(source, quality), self.renderer.size)
+            new = scene if scene is not None else self.load_scene(given, quality)
+            self.renderer, self.blit = self.build(new, size)
         except RELOAD_ERRORS as err:
-            self.error = failure(err, scene_file(source))
-            self.report(f"{self.error} (the last good pipeline keeps running)", error=True)
-            self.changed()
+            self.failed(err, source)
             return False
+        self.seen.add(scene_key(new))
+        self.live = new if scene is not None or (given is None and self.live is not None) else None
         self.source, self.quality, self.error = source, quality or self.quality, None
         self.title.restart()
         self.previous = self.last_draw = None
@@ -113,17 +148,113 @@ class LatticeWindow:
         self.changed()
         return True
 
+    def failed(self, err, source) -> None:
+        """A build that failed: the error kept for the overlay and the title, and reported."""
+        self.error = failure(err, scene_file(source))
+        shown = f"\n    {self.error.line} | {self.error.source.strip()}" if self.error.source else ""
+        if self.renderer is None:  # nothing built yet: no last good pipeline to keep
+            raise err
+        self.report(f"{self.error} (the last good pipeline keeps running){shown}", error="reload failed")
+        self.changed()
+
+    def switch(self, source=None, quality=None, scene=None, then=None) -> None:
+        """rebuild(), at once where this window has built that scene before, else at the frame
+        after one that shows "compiling ..."; then(ok) after it."""
+        try:
+            new = scene if scene is not None else self.load_scene(source, quality)
+        except RELOAD_ERRORS as err:
+            self.failed(err, self.source if source is None else source)
+            return
+        if scene_key(new) in self.seen:
+            ok = self.rebuild(source, quality, scene)
+            if then is not None:
+                then(ok)
+            return
+        self.pending, self.pending_drawn = (source, quality, scene, then), False
+        if self.overlay is not None:
+            self.overlay.compiling = f"{new.name} ({new.quality['preset']})"
+        self.canvas.request_draw()
+
+    def build_pending(self) -> None:
+        """The switch whose "compiling" frame is on screen, built now (first frame: fatal where it
+        fails, since no pipeline runs yet)."""
+        (source, quality, scene, then), self.pending = self.pending, None
+        if self.overlay is not None:
+            self.overlay.compiling = None
+        try:
+            ok = self.rebuild(source, quality, scene)
+        except (*RELOAD_ERRORS, SizeError) as err:  # the first build: nothing to fall back on
+            self.fatal = err
+            self.canvas.close()
+            return
+        if then is not None:
+            then(ok)
+
     def reload(self) -> None:
-        """Rebuild where a watched file has changed since the last frame."""
+        """Rebuild where a watched file has changed since the last frame (the saved file wins
+        over the settings panel's edits)."""
         changed = self.watcher.take() if self.watcher is not None else None
-        if changed and self.rebuild():
-            self.report(f"reloaded after {', '.join(sorted(p.name for p in changed))} changed")
+        if not changed:
+            return
+        if any(p.suffix == ".wgsl" for p in changed):
+            self.seen.clear()  # the shader caches were cleared: everything compiles again
+        names = ", ".join(sorted(p.name for p in changed))
+        self.live = None
+        self.switch(then=lambda ok: ok and self.report(f"reloaded after {names} changed"))
 
     # --- input --------------------------------------------------------------------------
 
     def on_key(self, event) -> None:
+        if self.renderer is None or (self.overlay is not None and self.overlay.typing()):
+            return  # nothing to act on yet, or the keys are typing into the overlay
         if KEYS.dispatch(self, event):
             self.changed()
+
+    def unknown_key(self, name: str) -> None:
+        """A key the table does not have: the overlay hints at H (and, once, the terminal)."""
+        if self.overlay is not None:
+            self.overlay.hint()
+            self.changed()
+        if not self.hinted:
+            self.hinted = True
+            self.report(f"no key {name!r} here: H for help")
+
+    def on_wheel(self, event) -> None:
+        if self.renderer is not None:
+            speed = self.playback.speed
+            if self.playback.scroll(event.get("dy", 0.0)) != speed:
+                self.changed()
+
+    def wake(self, _event) -> None:
+        """Pointer and typing for the overlay: a paused window draws again to show it."""
+        if self.playback.paused and self.overlay is not None and self.overlay.visible:
+            self.canvas.request_draw()
+
+    def toggle_help(self) -> bool:
+        """The keys panel on or off (with the overlay shown); returns whether it is now on."""
+        if self.overlay is None:
+            return True
+        self.overlay.help = not self.overlay.help or not self.overlay.visible
+        self.overlay.visible = True
+        return self.overlay.help
+
+    def toggle_overlay(self) -> None:
+        if self.overlay is not None:
+            self.overlay.visible = not self.overlay.visible
+
+    def save_scene(self, path: str) -> str:
+        """Write the scene as shown (the settings panel's edits, the quality) as a scene file;
+        returns what happened, for the overlay."""
+        try:
+            from ..scene.writer import to_toml
+        except ImportError:
+            return "saving needs the scene writer (scene/writer.py), not in this build"
+        try:
+            Path(path).write_text(to_toml(self.renderer.scene))
+        except OSError as err:
+            return f"could not write {path}: {err.strerror or err}"
+        self.report(f"saved the scene as {path}")
+        return f"saved {path}"
 
     def on_pointer(self, event) -> None:
         kind, x, y = event["event_type"], event.get("x", 0.0), event.get("y", 0.0)
@@ -155,9 +286,19 @@ class LatticeWindow:
         if window_gone(self.canvas):  # destroyed by another X client: no surface to draw to
             close_gone(self.canvas)
             return
+        if self.pending is not None and self.pending_drawn:
+            self.build_pending()
+            if self.fatal is not None:
+                return
         self.reload()
         size = tuple(int(v) for v in self.canvas.get_physical_size())
         if min(size) < 1:
+            return
+        if self.pending is not None:  # this frame says "compiling"; the next one builds
+            self.pending_drawn = True
+            self.canvas.request_draw()
+        if self.renderer is None:
+            self.draw_compiling()
             return
         try:
             self.renderer.resize(size)
@@ -172,7 +313,7 @@ class LatticeWindow:
         try:
             n = self.renderer.render(
                 time, pose=self.playback.pose(), image=capture, stats=False, after=lambda e: self.blit_to(e, target)
-            )
+            )  # (the overlay is drawn after the image is copied out: captures never hold it)
         except signals.Interrupted:  # noted between a heavy frame's bands: the loop's watch closes the window
             return
         if capture:
@@ -183,6 +324,8 @@ class LatticeWindow:
         self.note_times(n if last or capture or self.playback.paused else self.previous, now, time, last)
         self.previous = n
         self.title.update(now, size, self.renderer.scene, time, self.error, force=last)
+        if self.pending is not None:
+            self.canvas.set_title(f"{self.title.text} | compiling...")
         self.last_draw = None if self.playback.paused else now
         if self.frames_left is not None:
             self.frames_left -= 1
@@ -191,6 +334,22 @@ class LatticeWindow:
 
     def blit_to(self, encoder, target) -> None:
         self.blit.encode(encoder, self.renderer.output, target, self.renderer.timestamp_writes("blit"))
+        if self.overlay is not None:
+            self.overlay.encode(encoder, target, self)
+
+    def draw_compiling(self) -> None:
+        """The first frame, before any pipeline: black, and the overlay's "compiling" notice."""
+        target = self.context.get_current_texture()
+        encoder = self.device.create_command_encoder()
+        encoder.begin_render_pass(
+            color_attachments=[
+                {"view": target.create_view(), "load_op": "clear", "store_op": "store", "clear_value": (0, 0, 0, 1)}
+            ]
+        ).end()
+        if self.overlay is not None:
+            self.overlay.encode(encoder, target, self)
+        self.device.queue.submit([encoder.finish()])
+        self.canvas.set_title(f"wgpu-lattice: compiling {self.overlay.compiling if self.overlay else ''}...")
 
     def note_times(self, frame: int | None, now: float, time: float, last: bool) -> None:
         """Give the title the pass times of `frame` and the wall time since the last draw."""
@@ -224,12 +383,14 @@ def run(
     backend: str = "glfw",
     on_loop=None,
     report=print_report,
+    overlay: bool = True,
 ) -> str:
-    """Open the window and run until it is closed (Esc, or after `frames` frames); returns the
-    last title. `on_loop(loop)` is called with the backend's event loop before it runs (the
-    command line schedules its signal watch there); `report` as for LatticeWindow. A size the
-    adapter cannot render is a SizeError, before the window opens or, where the window grows past
-    it, when it closes."""
+    """Open the window and run until it is closed (Esc or Q, or after `frames` frames); returns
+    the last title with the last frames' pass times (Title.summary). It reports one line as it
+    opens: the scene, size, adapter and "H for help". `on_loop(loop)` is called with the backend's
+    event loop before it runs (the command line schedules its signal watch there); `report` as for
+    LatticeWindow. A size the adapter cannot render is a SizeError, before the window opens or,
+    where the window grows past it, when it closes."""
     # a broken scene, loops or a size the adapter cannot run are the user's error before any window
     first = load(scene)
     check_loops(first.with_quality(quality) if quality else first, gpu.adapter().info)
@@ -237,8 +398,10 @@ def run(
     module = choose_backend(backend)
     window = LatticeWindow(
         scene, size, backend=module, quality=quality, max_fps=max_fps, frames=frames, watch=watch,
-        record_fps=record_fps, report=report,
+        record_fps=record_fps, report=report, overlay=overlay,
     )  # fmt: skip
+    info = gpu.adapter().info
+    report(f"opened {first.name} at {size[0]}x{size[1]} on {info.get('device') or 'the adapter'}: H for help")
     if on_loop is not None:
         on_loop(module.loop)
     try:
@@ -247,4 +410,4 @@ def run(
         window.finish()
     if window.fatal is not None:
         raise window.fatal
-    return window.title.text
+    return window.title.summary()
