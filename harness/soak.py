@@ -132,6 +132,8 @@ def window_resizes(resizes: int = 500) -> dict:
 
     def draw_and_resize() -> None:
         draw()
+        if window.renderer is None:  # the first frame only says "compiling"
+            return
         size = window.renderer.size
         if size != state["drawn"]:  # a frame at the new size: on to the next
             state["drawn"] = size

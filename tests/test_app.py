@@ -184,8 +184,8 @@ def test_f_toggles_fullscreen_and_the_picture_follows(window):
     window.wait_title(r"\| 160x90 \|")
 
 
-def test_q_cycles_the_quality_and_a_number_key_changes_the_scene(window):
-    window.key("q")
+def test_a_bracket_raises_the_quality_and_a_number_key_changes_the_scene(window):
+    window.key("bracketright")
     window.wait_title(r"^wgpu-lattice: lattice \| high \|")
     paused(window)
     lattice = window.still()

@@ -214,3 +214,53 @@ def test_a_broken_scene_is_reported_as_an_error_and_the_window_keeps_its_own(win
     assert error == "reload failed"
     assert line.startswith("broken.toml: ") and line.endswith("(the last good pipeline keeps running)")
     assert window.renderer.scene.name == "lattice"
+
+
+def test_a_settings_edit_rebuilds_the_picture_and_keeps_the_rest(window):
+    from wgpu_lattice.scene.rules import SceneError
+    from wgpu_lattice.window.overlay import edited, settings_rules
+
+    scene = window.renderer.scene
+    offered = {(table, key) for table, key, _ in settings_rules()}
+    assert {("geometry", "twist"), ("effects", "colour"), ("quality", "samples")} <= offered
+    press(window, " ")
+    before = draw(window)
+    untwisted = edited(scene, "geometry", "twist", 0.0)
+    assert untwisted.geometry["twist"] == 0.0 and untwisted.effects == scene.effects
+    window.switch(scene=untwisted)
+    after = draw(window, 2)  # "compiling", then the new pipelines
+    assert window.renderer.scene.geometry["twist"] == 0.0
+    assert np.abs(after[..., :3].astype(int) - before[..., :3].astype(int)).max() > 40
+    press(window, "]")  # a quality key keeps the edit
+    draw(window, 2)
+    assert window.renderer.scene.quality["preset"] == "high" and window.renderer.scene.geometry["twist"] == 0.0
+    sharper = edited(window.renderer.scene, "quality", "samples", 9)
+    assert sharper.quality["samples"] == 9 and sharper.quality_overrides["samples"] == 9
+    with pytest.raises(SceneError, match="geometry.twist"):
+        edited(scene, "geometry", "twist", 9.0)
+
+
+def test_a_window_of_its_own_says_compiling_before_its_first_picture(tmp_path, monkeypatch):
+    from types import SimpleNamespace
+
+    from rendercanvas.offscreen import RenderCanvas
+
+    from wgpu_lattice.window.window import LatticeWindow
+
+    class Titled(RenderCanvas):  # an offscreen canvas that keeps its title
+        def _rc_set_title(self, title):
+            self.title = title
+
+    monkeypatch.chdir(tmp_path)
+    w = LatticeWindow("lattice", (160, 90), backend=SimpleNamespace(RenderCanvas=Titled), report=print)
+    try:
+        first = draw(w)
+        assert w.renderer is None and w.overlay.lines == {"compiling": ["compiling lattice (medium)..."]}
+        assert w.canvas.title == "wgpu-lattice: compiling lattice (medium)..."
+        lit = first[..., :3].max(axis=-1) > 0
+        assert 0.05 < lit.mean() < 0.5 and not lit[:, :8].any()  # the notice in the middle, on black
+        picture = draw(w)
+        assert w.renderer is not None and "compiling" not in w.overlay.lines
+        assert (picture[..., :3].max(axis=-1) > 0).mean() > 0.5
+    finally:
+        w.finish()

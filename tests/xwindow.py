@@ -54,14 +54,15 @@ def stop(proc) -> None:
 
 
 class Window:
-    """One `python -m wgpu_lattice run ...` process and its window."""
+    """One `python -m wgpu_lattice run ...` process and its window; without `overlay`, run with
+    --no-overlay, so that its screenshots are the picture alone."""
 
-    def __init__(self, display: str, *args: str, cwd=None, env=None, timeout: float = 60.0):
+    def __init__(self, display: str, *args: str, cwd=None, env=None, timeout: float = 60.0, overlay=False):
         self.display = display
         self.env = {**os.environ, "DISPLAY": display, **(env or {})}
         self.env.pop("WAYLAND_DISPLAY", None)
         self.proc = subprocess.Popen(
-            [sys.executable, "-m", "wgpu_lattice", "run", *args],
+            [sys.executable, "-m", "wgpu_lattice", "run", *args, *([] if overlay else ["--no-overlay"])],
             stdout=subprocess.PIPE,
             stderr=subprocess.PIPE,
             text=True,

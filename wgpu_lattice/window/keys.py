@@ -104,7 +104,7 @@ def scene(window, press: Press) -> None:
 def quality(window, press: Press) -> None:
     """One preset up (]) or down ([), stopping at either end rather than wrapping round."""
     names = list(PRESETS)
-    i = names.index(window.renderer.scene.quality["preset"]) + (1 if press.name == "]" else -1)
+    i = names.index(window.coming().quality["preset"]) + (1 if press.name == "]" else -1)
     if 0 <= i < len(names):
         window.switch(quality=names[i])
 

@@ -88,6 +88,7 @@ class Overlay:
         self.visible, self.help, self.settings = True, False, False
         self.hint_until = 0.0
         self.compiling: str | None = None
+        self.compiling_laid_out: str | None = None
         self.save_path = ""
         self.saved = ""  # what the save button last did
         self.lines: dict[str, list[str]] = {}  # each panel's text as shown, for the tests
@@ -108,24 +109,32 @@ class Overlay:
         ratio = context.pixel_ratio
         io.display_size = context.logical_size
         io.display_framebuffer_scale = (ratio, ratio)
-        imgui.new_frame()
-        try:
-            self.lines = {}
-            if self.compiling is not None:
-                self.compiling_panel()
-            if self.visible and window.renderer is not None:
-                self.status_panel(window)
-                if self.help:
-                    self.help_panel(window)
-                if self.settings:
-                    self.settings_panel(window)
-        finally:
-            imgui.render()
+        # ImGui sizes a new panel on its first frame and shows it on the next: a "compiling" notice
+        # has one frame to be seen, so it is laid out twice, the first time not drawn
+        fresh = self.compiling is not None and self.compiling != self.compiling_laid_out
+        self.compiling_laid_out = self.compiling
+        for _ in range(2 if fresh else 1):
+            imgui.new_frame()
+            try:
+                self.layout(window)
+            finally:
+                imgui.render()
         rpass = encoder.begin_render_pass(
             color_attachments=[{"view": target.create_view(), "load_op": "load", "store_op": "store"}]
         )
         self.gui.backend.render(imgui.get_draw_data(), rpass)
         rpass.end()
+
+    def layout(self, window) -> None:
+        self.lines = {}
+        if self.compiling is not None:
+            self.compiling_panel()
+        if self.visible and window.renderer is not None:
+            self.status_panel(window)
+            if self.help:
+                self.help_panel(window)
+            if self.settings:
+                self.settings_panel(window)
 
     # --- the panels -----------------------------------------------------------------------
 

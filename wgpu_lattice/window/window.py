@@ -8,8 +8,8 @@ and its canvas come from backend.py. While paused the canvas draws only on reque
 window leaves the GPU idle.
 
 Pipelines are built between frames: a scene or quality not built before in this window (the first
-one too) is built at the frame after one that shows "compiling ..." (switch), so the window never
-sits black or frozen without saying why.
+one too, in a window of its own) is built at the frame after one that shows "compiling ..."
+(switch), so the window never sits black or frozen without saying why.
 """
 
 from __future__ import annotations
@@ -79,6 +79,7 @@ class LatticeWindow:
         self.source, self.quality, self.report = scene, quality, report
         self.live = None  # the scene as the settings panel edited it, over the file's
         self.load_scene()  # a broken scene is the caller's error, before any window opens
+        given_canvas = canvas is not None
         self.mode = pacing(max_fps)["update_mode"]  # while playing
         self.canvas = canvas if canvas is not None else open_canvas(backend, size, max_fps)
         self.device = gpu.device()
@@ -106,7 +107,10 @@ class LatticeWindow:
         self.canvas.add_event_handler(self.on_wheel, "wheel")
         if self.overlay is not None:  # before ImGui's own handlers: a paused window draws for it
             self.canvas.add_event_handler(self.wake, "pointer_down", "pointer_move", "pointer_up", "char", order=-100)
-        self.switch()  # at the second frame: the first says "compiling"
+        if given_canvas:  # a notebook's or a test's canvas: the pipelines now, its first frame the picture
+            self.rebuild()
+        else:  # a window of its own: at the second frame, the first saying "compiling"
+            self.switch()
         self.canvas.request_draw(self.draw)
 
     # --- the pipelines ------------------------------------------------------------------
@@ -170,15 +174,20 @@ class LatticeWindow:
             if then is not None:
                 then(ok)
             return
-        self.pending, self.pending_drawn = (source, quality, scene, then), False
+        self.pending, self.pending_drawn = (source, quality, scene, then, new), False
         if self.overlay is not None:
             self.overlay.compiling = f"{new.name} ({new.quality['preset']})"
         self.canvas.request_draw()
 
+    def coming(self):
+        """The scene being switched to (keys pressed while it compiles step on from it), else
+        the one shown."""
+        return self.pending[4] if self.pending is not None else self.renderer.scene
+
     def build_pending(self) -> None:
         """The switch whose "compiling" frame is on screen, built now (first frame: fatal where it
         fails, since no pipeline runs yet)."""
-        (source, quality, scene, then), self.pending = self.pending, None
+        (source, quality, scene, then, _), self.pending = self.pending, None
         if self.overlay is not None:
             self.overlay.compiling = None
         try:

@@ -1,0 +1,62 @@
+"""The overlay and the keys people expect, in a real window under Xvfb (tests/xwindow.py): `run`
+says what it opened, the overlay is on screen where it is drawn (O hides it), [ and ] step the
+quality both ways, an unknown key hints at H, and Q quits with status 0. One window for all."""
+
+import numpy as np
+import pytest
+
+from tests.xwindow import Window
+
+SIZE = (320, 180)  # room for the status panel and a corner it leaves alone
+
+
+@pytest.fixture(scope="module")
+def window(display, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("overlay")
+    w = Window(display, "--size", f"{SIZE[0]}x{SIZE[1]}", cwd=folder, overlay=True)
+    yield w
+    w.close()
+
+
+def test_run_says_what_it_opened(window):
+    window.wait_line(rf"^wgpu-lattice: opened lattice at {SIZE[0]}x{SIZE[1]} on \S.*: H for help$")
+
+
+def test_the_overlay_is_on_screen_and_o_hides_it(window):
+    window.toggle("space", r"paused at T = ")
+    shown = window.still()
+    window.key("o")
+    window.wait(lambda: not np.array_equal(window.shot(), shown), 10, "the overlay to go")
+    hidden = window.still()
+    assert overlaid(shown, hidden) > 0.2, "no overlay in the top left corner"
+    assert not moved(shown, hidden)[-20:, -40:].any(), "the overlay reached the bottom right corner"
+    window.key("o")
+    window.wait(lambda: overlaid(window.shot(), hidden) > 0.2, 10, "the overlay back")
+
+
+def moved(a, b):
+    return np.abs(a.astype(int) - b.astype(int)).max(axis=-1) > 8
+
+
+def overlaid(a, b) -> float:
+    """Share of the top left corner (where the status panel opens) that differs."""
+    return float(moved(a, b)[:40, :120].mean())
+
+
+def test_brackets_step_the_quality_both_ways(window):
+    window.key("bracketleft")
+    window.wait_title(r"^wgpu-lattice: lattice \| low \|", 60)
+    window.key("bracketright")
+    window.wait_title(r"^wgpu-lattice: lattice \| medium \|", 60)
+    window.key("bracketleft", "bracketleft", "bracketleft")  # seed, then it stays there
+    window.wait_title(r"^wgpu-lattice: lattice \| seed \|", 60)
+
+
+def test_an_unknown_key_hints_at_h(window):
+    window.key("x")
+    window.wait_line(r"^wgpu-lattice: no key 'x' here: H for help$")
+
+
+def test_q_quits_with_status_0(window):
+    window.key("q")
+    assert window.proc.wait(timeout=10) == 0
