@@ -258,7 +258,7 @@ def test_a_window_of_its_own_says_compiling_before_its_first_picture(tmp_path, m
         assert w.renderer is None and w.overlay.lines == {"compiling": ["compiling lattice (medium)..."]}
         assert w.canvas.title == "wgpu-lattice: compiling lattice (medium)..."
         lit = first[..., :3].max(axis=-1) > 0
-        assert 0.05 < lit.mean() < 0.5 and not lit[:, :8].any()  # the notice in the middle, on black
+        assert 0.05 < lit.mean() < 0.5 and not lit[:10].any() and not lit[-10:].any()  # mid-height, on black
         picture = draw(w)
         assert w.renderer is not None and "compiling" not in w.overlay.lines
         assert (picture[..., :3].max(axis=-1) > 0).mean() > 0.5
