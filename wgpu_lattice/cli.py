@@ -306,9 +306,11 @@ def cmd_accuracy(args) -> int:
     return 0
 
 
-def _report(line: str, error: bool = False) -> None:
-    """How `run` prints what the window reports: a line after the program's name, errors on stderr."""
-    print(f"wgpu-lattice: {'error: ' if error else ''}{line}", file=sys.stderr if error else sys.stdout, flush=True)
+def _report(line: str, error: bool | str = False) -> None:
+    """How `run` prints what the window reports: a line after the program's name; errors on
+    stderr, after "error: " or the window's own word for them ("reload failed: ")."""
+    label = f"{'error' if error is True else error}: " if error else ""
+    print(f"wgpu-lattice: {label}{line}", file=sys.stderr if error else sys.stdout, flush=True)
 
 
 def _window_hint(err) -> str:
@@ -348,7 +350,7 @@ def cmd_run(args) -> int:
         title = run(
             args.scene, args.size, quality=args.quality, max_fps=args.max_fps, frames=args.frames,
             watch=args.watch, record_fps=args.record_fps, shot_size=args.shot_size, backend=args.backend,
-            on_loop=_watch_signals, report=_report,
+            on_loop=_watch_signals, report=_report, overlay=args.overlay,
         )  # fmt: skip
     except WindowError as err:
         raise WindowError(_window_hint(err)) from None
@@ -479,8 +481,8 @@ def _add_run(sub) -> None:
     from .window.backend import PACING_HELP
 
     w = sub.add_parser(
-        "run", help="the lattice in a window, pass times in the title",
-        epilog=f"{PACING_HELP}\n\nIn the window, H prints the keys.",
+        "run", help="the lattice in a window, with an on-screen overlay",
+        epilog=f"{PACING_HELP}\n\nIn the window, H lists the keys; O hides the overlay.",
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )  # fmt: skip
     _scene_args(w, WINDOW_SIZE)
@@ -499,6 +501,9 @@ def _add_run(sub) -> None:
         help="the size S saves the view at, rendered anew at that size (default: the window's size)",
     )  # fmt: skip
     w.add_argument("--backend", choices=("glfw", "qt"), default="glfw", help="rendercanvas backend (qt: PySide6)")
+    w.add_argument(
+        "--no-overlay", dest="overlay", action="store_false", help="start with no on-screen overlay and no ImGui"
+    )  # fmt: skip
     w.set_defaults(func=cmd_run)
 
 
