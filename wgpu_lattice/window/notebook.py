@@ -95,11 +95,13 @@ def canvas_class():
     return NotebookCanvas
 
 
-def show(scene="lattice", size=(640, 360), *, quality: str | None = None, max_fps: float = 30.0):
+def show(scene="lattice", size=(640, 360), *, quality: str | None = None, max_fps: float = 30.0, overlay: bool = False):
     """A notebook canvas showing `scene` (a built-in name, a .toml path or a Scene) at `size`
     (width, height), flying in real time; it is the cell's output when it is the cell's last
     value. Its first frame is drawn before it returns, and canvas.snapshot() is a still of it
-    as a PNG, in a browser or in a notebook executed with none (nbclient)."""
+    as a PNG, in a browser or in a notebook executed with none (nbclient). The window's ImGui
+    overlay is off by default here (`overlay=True` draws it, and O toggles it): a notebook's
+    picture is usually kept, and the overlay would be in it."""
     try:
         import rendercanvas.jupyter  # noqa: F401  (jupyter_rfb's canvas)
     except ImportError as err:
@@ -112,6 +114,6 @@ def show(scene="lattice", size=(640, 360), *, quality: str | None = None, max_fp
 
     size = check_size(size)
     canvas = canvas_class()(size=size, title="wgpu-lattice", **pacing(max_fps))
-    canvas.lattice_window = LatticeWindow(scene, size, canvas=canvas, quality=quality, max_fps=max_fps)
+    canvas.lattice_window = LatticeWindow(scene, size, canvas=canvas, quality=quality, max_fps=max_fps, overlay=overlay)
     canvas.draw_now()
     return canvas
