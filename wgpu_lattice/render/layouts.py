@@ -94,6 +94,8 @@ FRAME = _layout(
         ("band_origin", U32, 2),
         ("spin", F32, 2),
         ("x_stretch", F32, 1),
+        ("accumulated", F32, 1),
+        ("jitter", F32, 2),
     ]
 )
 

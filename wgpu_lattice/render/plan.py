@@ -6,6 +6,9 @@
                                  pass found an edge in, dispatched indirectly
     upscale  (upscale.wgsl)      at a render scale with no post pass: the small image resampled
                                  to the full-size 8-bit output
+    accumulate (accumulate.wgsl) accumulating frames only (a paused window's): the full-size HDR
+                                 image added to a running mean, which the post pass reads (or
+                                 which it writes as the 8-bit output where no post pass runs)
     post     (post.wgsl)         bloom and vignette: the bloom pyramid and the composite into the
                                  8-bit output (post_pass.py); at a render scale it samples the
                                  march pass's small image itself
@@ -32,6 +35,7 @@ class FramePlan:
     scaled: bool  # the march pass traces fewer pixels than the output has
     adaptive: bool  # the refine pass supersamples the edges the march pass lists
     post: bool  # bloom or vignette: the post pass makes the output
+    accumulate: bool = False  # frames added to a running mean (accumulating(): full size, HDR)
 
     @classmethod
     def of(cls, scene: Scene) -> FramePlan:
@@ -47,10 +51,18 @@ class FramePlan:
         )
         return cls(passes=passes, scaled=scaled, adaptive=adaptive, post=post)
 
+    def accumulating(self) -> FramePlan:
+        """The plan of accumulating frames: every pixel traced (no render scale: each frame's
+        samples land at their own sub-pixel place), into a full-size HDR image that the accumulate
+        pass adds to the running mean before the post pass, where one runs, makes the output."""
+        refine, post = ("refine",) if self.adaptive else (), ("post",) if self.post else ()
+        passes = ("march", *refine, "accumulate", *post)
+        return FramePlan(passes=passes, scaled=False, adaptive=self.adaptive, post=self.post, accumulate=True)
+
     @property
     def march_writes_output(self) -> bool:
         """The march pass writes the final 8-bit image: nothing runs after it."""
-        return not self.post and not self.scaled
+        return not self.post and not self.scaled and not self.accumulate
 
     @property
     def march_format(self) -> str:

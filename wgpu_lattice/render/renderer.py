@@ -3,6 +3,8 @@
     renderer = Renderer("lattice", size=(640, 360))
     renderer.render(time=2.0)
     image = renderer.read()          # (360, 640, 4) uint8, sRGB
+    for k in range(16):              # a still converging: 16 jittered frames, averaged
+        renderer.render(time=2.0, accumulate=k)
 
 The exporter, the window, the profiler and the tests all drive this object; none of them
 dispatches on its own. Its parts, each in its own module:
@@ -13,6 +15,7 @@ dispatches on its own. Its parts, each in its own module:
     readback.py    frames back to the CPU while the next ones render (Readback)
     stats.py       what the march pass counts (MarchStats)
     timing.py      GPU time per pass (PassTimer)
+    accumulate.py  jittered frames added to a running mean (Accumulation), made on first use
 
 The pipelines come compiled from shaders.compute_pipeline (once per process for a scene's
 constants); the textures and buffers are made once per size (resize).
@@ -32,6 +35,8 @@ from ..errors import LatticeError
 from ..scene import camera
 from ..scene.model import Scene, load
 from . import gpu, limits, shaders, uniforms
+from .accumulate import Accumulation
+from .accumulate import jitter as jitter_at
 from .layouts import FRAME
 from .march_pass import BAND_ORIGIN, MarchPass
 from .plan import HDR_FORMAT, OUTPUT_FORMAT, FramePlan
@@ -178,6 +183,7 @@ class Renderer:
             return
         self._check_limits(width, height)
         self.size = (width, height)
+        self.accumulation = None  # made by the first accumulating frame at this size
         self.march_size = self.plan.march_size(self.size, self.scene.quality["render_scale"])
         self.tracing = self.scene.tracing(self.march_size[1])
         self.output = self._texture("output", self.size, OUTPUT_FORMAT, wgpu.TextureUsage.COPY_SRC)
@@ -219,29 +225,44 @@ class Renderer:
         """The timestamp_writes of a pass, for passes encoded here and by the window."""
         return self.timer.writes(name) if self.timer is not None else None
 
-    def _passes(self, passes) -> list[str]:
-        passes = self.passes if passes is None else list(passes)
-        unknown = [name for name in passes if name not in self.passes]
+    def _passes(self, passes, frames=None) -> list[str]:
+        own = (self if frames is None else frames).passes
+        passes = own if passes is None else list(passes)
+        unknown = [name for name in passes if name not in own]
         if unknown:
-            raise ValueError(f"unknown pass {unknown[0]!r}: this Renderer's passes are {', '.join(self.passes)}")
-        return [name for name in self.passes if name in passes]
+            raise ValueError(f"unknown pass {unknown[0]!r}: this Renderer's passes are {', '.join(own)}")
+        return [name for name in own if name in passes]
 
-    def _encode_pass(self, encoder, name: str, band: int | None = None) -> None:
+    def _accumulating(self) -> Accumulation:
+        """The accumulating frames' passes at this size, made the first time they are asked for."""
+        if self.accumulation is None:
+            budget = limits.submit_evals(gpu.adapter().info)
+            self.accumulation = Accumulation(
+                self.device, self.scene, self.plan, self.uniforms, self.output, self.sampler, budget
+            )
+        return self.accumulation
+
+    def _encode_pass(self, encoder, name: str, band: int | None = None, frames=None) -> None:
         """One pass of the frame; the march pass a band at a time (timestamps: the first band's
-        beginning, the last one's end)."""
-        writes = self.timestamp_writes(name)
-        if name == "march" and writes is not None and len(self.march.bands) > 1:
-            ends = {0: "beginning_of_pass_write_index", len(self.march.bands) - 1: "end_of_pass_write_index"}
+        beginning, the last one's end). `frames` holds the march and post passes: the Renderer
+        itself, or its Accumulation."""
+        frames = self if frames is None else frames
+        timed = self.timer is not None and name in self.timer.names
+        writes = self.timestamp_writes(name) if timed else None
+        if name == "march" and writes is not None and len(frames.march.bands) > 1:
+            ends = {0: "beginning_of_pass_write_index", len(frames.march.bands) - 1: "end_of_pass_write_index"}
             writes = {"query_set": writes["query_set"], ends[band]: writes[ends[band]]} if band in ends else None
         cpass = encoder.begin_compute_pass(label=name, timestamp_writes=writes)
         if name == "march":
-            self.march.encode(cpass, band)
+            frames.march.encode(cpass, band)
         elif name == "refine":
-            self.march.encode_refine(cpass)
+            frames.march.encode_refine(cpass)
         elif name == "upscale":
             self._encode_upscale(cpass)
+        elif name == "accumulate":
+            frames.encode(cpass)
         else:
-            self.post.encode(cpass)
+            frames.post.encode(cpass)
         cpass.end()
 
     def _encode_upscale(self, cpass) -> None:
@@ -264,6 +285,8 @@ class Renderer:
         passes=None,
         after=None,
         pose=None,
+        accumulate: int | None = None,
+        jitter: tuple[float, float] | None = None,
     ) -> int:
         """Encode and submit one frame at scene time `time` (seconds); returns its frame number.
 
@@ -274,33 +297,45 @@ class Renderer:
         into the frame (the window's blit). `pose` (camera.Pose) is where the window's user has
         taken the camera; by default the scene's own path. A heavy frame's march pass is
         submitted in bands (march_pass.py), the rest of the frame after the last one.
+
+        `accumulate` k adds this frame to the running mean of the k accumulating frames before
+        it (0 starts afresh) and makes the output from the mean (accumulate.py): every pixel is
+        traced whatever the render scale, each frame's samples moved by `jitter` (default:
+        accumulate.jitter(k)), and the march statistics are not kept (`stats` is ignored).
+        `jitter` (dx, dy) alone moves a frame's samples by that much of a traced pixel.
         """
         n = self.frame_count
-        self.dispatched = self._passes(passes)
+        frames = self if accumulate is None else self._accumulating()
+        self.dispatched = self._passes(passes, frames)
+        if jitter is None:
+            jitter = (0.0, 0.0) if accumulate is None else jitter_at(accumulate)
         view = camera.view_at(self.scene, time, pose)
-        self.device.queue.write_buffer(
-            self.uniforms, 0, uniforms.frame_uniforms(view, self.march_size, self.tracing, self.size)
+        frame = uniforms.frame_uniforms(
+            view, frames.march_size, frames.tracing, self.size, jitter=jitter, accumulated=accumulate or 0
         )
+        self.device.queue.write_buffer(self.uniforms, 0, frame)
+        march = frames.march
         encoder = self.device.create_command_encoder(label=f"frame {n}")
         if "march" in self.dispatched:  # always the first pass
-            self.march.prepare(encoder)
-            bands = len(self.march.bands)
+            march.prepare(encoder)
+            bands = len(march.bands)
             for band in range(bands):
                 if bands > 1:
-                    self.device.queue.write_buffer(self.uniforms, BAND_ORIGIN, self.march.band_origin(band))
-                self._encode_pass(encoder, "march", band)
+                    self.device.queue.write_buffer(self.uniforms, BAND_ORIGIN, march.band_origin(band))
+                self._encode_pass(encoder, "march", band, frames)
                 if band < bands - 1:  # every band but the last in a submission of its own
                     self._submit(encoder)
                     signals.check()  # a signal noted while a band ran stops the frame here
                     encoder = self.device.create_command_encoder(label=f"frame {n}")
         for name in self.dispatched:
             if name == "refine":
-                self.march.copy_refine_dispatch(encoder)
+                march.copy_refine_dispatch(encoder)
             if name != "march":
-                self._encode_pass(encoder, name)
+                self._encode_pass(encoder, name, frames=frames)
         if after is not None:
             after(encoder)
         if readback:
+            stats = stats and accumulate is None  # the readback holds the scaled march pass's records
             self.readback.encode(encoder, n, self.output, self.march.stats, image, stats)
         self._submit(encoder)
         if readback:

@@ -31,6 +31,7 @@ GENERATED = "codes"  # the chain's first part, declared from scene.CODES rather 
 CHAINS = {
     "march": ("codes", "common", "sdf", "march", "shade", "legend", "march_pass"),
     "upscale": ("codes", "common", "upscale"),
+    "accumulate": ("codes", "common", "accumulate"),
     "post": ("codes", "common", "post"),
     "probe": ("codes", "common", "sdf", "march", "probe"),
     "blit": ("blit",),

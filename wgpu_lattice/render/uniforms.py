@@ -13,11 +13,19 @@ from .layouts import FRAME
 
 
 def frame_uniforms(
-    view: View, march_size: tuple[int, int], tracing: dict[str, float], output_size: tuple[int, int] | None = None
+    view: View,
+    march_size: tuple[int, int],
+    tracing: dict[str, float],
+    output_size: tuple[int, int] | None = None,
+    *,
+    jitter: tuple[float, float] = (0.0, 0.0),
+    accumulated: int = 0,
 ) -> np.ndarray:
     """The Frame struct of common.wgsl (layouts.FRAME) for a march pass of `march_size` pixels
     making an image of `output_size` (default: the same); `tracing` holds its hit-test,
-    normal-step and footprint fields (Scene.tracing)."""
+    normal-step and footprint fields (Scene.tracing). `jitter` moves every sample by that much of
+    a traced pixel (x right, y down) and `accumulated` is how many frames the accumulation already
+    holds (accumulate.py); both are zero for a frame of its own."""
     u = np.zeros((), dtype=FRAME)
     right, up, forward = view.axes
     u["eye"], u["tan_half_fov"] = view.eye, view.tan_half_fov
@@ -31,6 +39,7 @@ def frame_uniforms(
     u["band_origin"] = (0, 0)  # one march dispatch over the whole image
     width, height = output_size or march_size
     u["x_stretch"] = (width / height) / (march_size[0] / march_size[1])  # 1.0 exactly where the aspects agree
+    u["jitter"], u["accumulated"] = jitter, accumulated
     for name, value in tracing.items():
         u[name] = value
     return u

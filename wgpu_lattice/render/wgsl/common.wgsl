@@ -45,6 +45,9 @@ struct Frame {
     spin: vec2f,         // (cos, sin) of twist, for the turn of sdf.wgsl's twist
     x_stretch: f32,      // the output's aspect over march_size's: a traced pixel's width over its
                          // height, so the traced image spans the output's field of view (1 at full size)
+    accumulated: f32,    // frames already in the accumulation (accumulate.wgsl): 0 starts it afresh
+    jitter: vec2f,       // this frame's sub-pixel offset of every sample, in traced pixels (0 unless
+                         // accumulating: accumulate.py's sequence), added by screen_uv_at
 }
 
 // The integer cell the shader's local coordinates are measured from. The render pass

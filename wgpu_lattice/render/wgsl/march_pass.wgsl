@@ -136,10 +136,12 @@ fn screen_uv(pixel: vec2u, offset: vec2f) -> vec2f {
     return screen_uv_at(vec2f(pixel) + 0.5 + offset);
 }
 
-// A point of the image, in pixels from its top-left corner, to screen coordinates. At a render
-// scale the traced size is rounded each way, so its aspect is not quite the output's: x is
-// stretched by the difference, and the image spans the output's field of view exactly.
-fn screen_uv_at(xy: vec2f) -> vec2f {
+// A point of the image, in pixels from its top-left corner, to screen coordinates, moved by the
+// frame's sub-pixel jitter (zero unless accumulating). At a render scale the traced size is rounded
+// each way, so its aspect is not quite the output's: x is stretched by the difference, and the
+// image spans the output's field of view exactly.
+fn screen_uv_at(point: vec2f) -> vec2f {
+    let xy = point + frame.jitter;
     let x = (xy.x - 0.5 * frame.march_size.x) * frame.x_stretch;
     return vec2f(x, 0.5 * frame.march_size.y - xy.y) / frame.march_size.y;
 }

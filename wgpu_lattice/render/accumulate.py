@@ -1,0 +1,126 @@
+"""Accumulation: frames whose samples are moved by a sub-pixel jitter, added to a running mean that
+converges to the supersampled picture (a paused window's frames; Renderer.render(accumulate=k)).
+
+    jitter(k)      frame k's offset of every sample, in pixels: the `reference` preset's 4x4 rotated
+                   grid for the first 16 frames (so 16 frames hold the reference's own sample
+                   positions), then the R2 sequence over the pixel
+    Accumulation   the accumulating frames' passes at one size: the march pass over every pixel
+                   (no render scale) into a full-size HDR image, the accumulate pass
+                   (accumulate.wgsl) adding it to the running mean (a storage buffer of float32
+                   RGBA, one a pixel), then the post pass from the mean, or, where the scene has no
+                   post pass, the accumulate pass itself writes the 8-bit output
+
+What is averaged is the linear HDR colour the march pass writes, before bloom, vignette, tone map
+and sRGB, as the reference's samples are. The pipelines are the Renderer's own (shaders.py caches
+them by their constants; a scaled scene's march pipeline is the one a full-size one uses), so
+starting to accumulate compiles only the accumulate pass, once a process.
+"""
+
+from __future__ import annotations
+
+import math
+
+import wgpu
+
+from ..scene import quality as quality_model
+from ..scene.model import Scene
+from . import shaders
+from .march_pass import MarchPass
+from .plan import HDR_FORMAT, OUTPUT_FORMAT, FramePlan
+from .post_pass import PostPass
+
+GROUP = 8  # accumulate.wgsl's GROUP: workgroups of 8x8 pixels
+GRID_SIDE = 4  # the first frames: the reference's 4x4 rotated grid (march_pass.wgsl grid_offset)
+R2 = 1.32471795724474602596  # the plastic number: R2's two steps are 1/R2 and 1/R2^2 (Roberts 2018)
+
+
+def grid_offset(i: int, j: int, n: int = GRID_SIDE) -> tuple[float, float]:
+    """Sample (i, j) of march_pass.wgsl's rotated n x n grid over a pixel, in pixels from its centre
+    (the grid turned by atan(1/2), so that no two samples share a row or a column)."""
+    gx, gy = (i + 0.5) / n - 0.5, (j + 0.5) / n - 0.5
+    c, s = 2.0 / math.sqrt(5.0), 1.0 / math.sqrt(5.0)
+    return c * gx - s * gy, s * gx + c * gy
+
+
+def _grid_order(n: int = GRID_SIDE) -> list[tuple[int, int]]:
+    """The 4x4 grid's cells in the order frames take them: the grid's orbits under a quarter turn
+    about the pixel's centre, each as two opposite pairs (so after every even count the samples'
+    centroid is the pixel's centre), the first two orbits each a rook pattern (no two samples in a
+    row or a column, as a 2x2 rotated grid), then the corners and the inner four."""
+    turn = lambda c: (n - 1 - c[1], c[0])  # noqa: E731  a quarter turn, in cell indices
+    order = []
+    for start in ((2, 0), (1, 0), (0, 0), (1, 1)):
+        a = start
+        b = turn(a)
+        order += [a, turn(b), b, turn(turn(b))]  # a, its opposite, a turned, its opposite
+    assert sorted(order) == sorted((i, j) for i in range(n) for j in range(n))
+    return order
+
+
+GRID_ORDER = _grid_order()
+
+
+def jitter(k: int) -> tuple[float, float]:
+    """Frame k's sub-pixel offset (x right, y down, pixels from the centre): the 4x4 rotated grid
+    for k < 16, then R2 (Roberts' low-discrepancy sequence) over the pixel's square."""
+    if k < len(GRID_ORDER):
+        return grid_offset(*GRID_ORDER[k])
+    n = k - len(GRID_ORDER)
+    return (0.5 + n / R2) % 1.0 - 0.5, (0.5 + n / R2**2) % 1.0 - 0.5
+
+
+def sample_tracing(scene: Scene, height: int) -> dict[str, float]:
+    """The Frame's tracing fields for accumulating frames: each frame is one of GRID_SIDE^2 (or
+    more) samples of the pixel, so the normals' step, the specular filter and the edge tests work
+    on a sample's footprint, as the 4x4-sampled `reference` does (quality.tracing); the hit test
+    keeps its share of the pixel's."""
+    q = scene.quality
+    side = math.isqrt(q["samples"]) if q["antialias"] != "off" else 1
+    spread = {**q, "antialias": "full", "samples": (side * GRID_SIDE) ** 2}
+    return quality_model.tracing(spread, scene.camera["fov"], height)
+
+
+class Accumulation:
+    """The accumulating frames of one Renderer at one size (see the module docstring): its own
+    march pass, HDR image, running mean and post pass; the output is the Renderer's.
+
+    scene      the scene (its quality as it is, traced at full size)
+    plan       the Renderer's plan (plan.accumulating() is this one's)
+    uniforms   the Frame uniform buffer, shared with the Renderer
+    output     the Renderer's 8-bit output texture
+    sampler    the Renderer's bilinear sampler (the bloom pyramid's taps)
+    budget     estimated map evaluations a submission may carry (limits.submit_evals)
+    """
+
+    def __init__(self, device, scene: Scene, plan: FramePlan, uniforms, output, sampler, budget: float):
+        self.plan = plan.accumulating()
+        self.passes = list(self.plan.passes)
+        self.size = self.march_size = tuple(output.size[:2])
+        self.tracing = sample_tracing(scene, self.size[1])
+        usage = wgpu.TextureUsage.STORAGE_BINDING | wgpu.TextureUsage.TEXTURE_BINDING
+        texture = {"size": (*self.size, 1), "format": HDR_FORMAT, "usage": usage}
+        self.hdr = device.create_texture(label="accumulating frame", **texture)
+        self.march = MarchPass(device, scene, self.plan, uniforms, self.hdr, budget)
+        pixels = self.size[0] * self.size[1]
+        self.mean = device.create_buffer(label="accumulation", size=16 * pixels, usage=wgpu.BufferUsage.STORAGE)
+        shown, fmt = output, OUTPUT_FORMAT
+        if self.plan.post:  # the mean, in HDR, for the post pass
+            shown = device.create_texture(label="accumulated", **texture)
+            fmt = HDR_FORMAT
+        constants = {**scene.display_constants(), "GROUP": GROUP, "ENCODE_SRGB": not self.plan.post}
+        self.pipeline = shaders.compute_pipeline("accumulate", constants, fmt)
+        resources = {
+            "frame": {"buffer": uniforms},
+            "samples": self.hdr.create_view(),
+            "mean": {"buffer": self.mean},
+            "shown": shown.create_view(),
+        }
+        self.bind_group = shaders.bind_group(self.pipeline, "accumulate", resources)
+        self.post = PostPass(device, scene, shown, output, sampler, scaled=False) if self.plan.post else None
+
+    def encode(self, cpass) -> None:
+        """The accumulate pass: this frame's HDR image into the mean (the Frame's `accumulated`
+        says how many frames it holds already)."""
+        cpass.set_pipeline(self.pipeline)
+        cpass.set_bind_group(0, self.bind_group)
+        cpass.dispatch_workgroups(*shaders.covering(self.size, GROUP), 1)
