@@ -59,6 +59,7 @@ class Title:
         self.text = ""
         self.due = 0.0  # when the title is next written (0: at the next frame)
         self.size = None  # the size the title shows
+        self.notes: list[str] = []  # the window's own, after the time (the governor, the samples)
         self.restart()
 
     def restart(self) -> None:
@@ -93,6 +94,7 @@ class Title:
         if error:
             parts.append(f"ERROR {error}")
         parts.append(f"paused at T = {time:.3f} s" if play.paused else f"T = {time:.1f} s")
+        parts += self.notes
         if play.speed != 1.0:
             parts.append(f"speed {play.speed:g}x")
         if self.captures.recording is not None:

@@ -4,7 +4,11 @@ LatticeWindow runs the frame loop and wires its parts: each frame the Renderer e
 and the blit (blit.py) draws its output into the window; the title (title.py) shows the state and
 the pass times; the keys (keys.py, printed by H) drive the playback state (playback.py), captures
 (capture.py) and, with `watch`, hot reload (reload.py). The backend and its canvas come from
-backend.py. While paused the canvas draws only on request, so a paused window leaves the GPU idle.
+backend.py. While paused the canvas draws only on request, so a paused window leaves the GPU idle,
+once it has converged: a paused window's frames (not dragged) add jittered samples to an
+accumulation (Renderer.render(accumulate=k)), up to ACCUMULATE_CAP frames, and any change of time,
+view, scene, quality or size starts it again. Without `quality` the governor (governor.py) picks
+the render scale and anti-aliasing that hold the frame budget from the frame times while playing.
 """
 
 from __future__ import annotations
@@ -17,13 +21,16 @@ from ..render import gpu
 from ..render.limits import check_loops
 from ..render.renderer import Renderer, SizeError, check_fits
 from ..scene.model import load
-from .backend import choose_backend, close_gone, open_canvas, pacing, window_gone
+from .backend import FALLBACK_HZ, choose_backend, close_gone, open_canvas, pacing, refresh_rate, window_gone
 from .blit import Blit
 from .capture import RECORD_FPS, Captures
+from .governor import Governor
 from .keys import KEYS
 from .playback import Playback
 from .reload import RELOAD_ERRORS, Watcher, failure, scene_file
 from .title import Title
+
+ACCUMULATE_CAP = 256  # a paused window's accumulated frames, after which it draws only on request
 
 
 def print_report(line: str, error: bool = False) -> None:
@@ -59,6 +66,8 @@ class LatticeWindow:
         report=print_report,
     ):
         self.source, self.quality, self.report = scene, quality, report
+        self.governor = None if quality else Governor(budget_fps(max_fps, backend), report=self.report)
+        self.accumulated, self.accumulating = 0, None  # frames in the accumulation, and of what
         first = self.load_scene()
         self.mode = pacing(max_fps)["update_mode"]  # while playing
         self.canvas = canvas if canvas is not None else open_canvas(backend, size, max_fps)
@@ -76,6 +85,7 @@ class LatticeWindow:
         self.error = None  # why the last reload failed; the last good pipeline keeps running
         self.drag = None  # where the pointer was, while the left button is down
         self.fatal = None  # why the window closed itself: a size the adapter cannot render
+        self.gpu_ms = None  # the last timed frame's GPU time, where the timestamps are trusted
         self.watcher = Watcher(scene_file(scene), self.canvas.request_draw) if watch else None
         self.canvas.add_event_handler(self.on_key, "key_down")
         self.canvas.add_event_handler(self.on_pointer, "pointer_down", "pointer_move", "pointer_up")
@@ -86,7 +96,10 @@ class LatticeWindow:
     def load_scene(self, source=None, quality=None):
         scene = load(self.source if source is None else source)
         quality = quality or self.quality
-        return scene.with_quality(quality) if quality else scene
+        scene = scene.with_quality(quality) if quality else scene
+        if self.governor is not None:  # adapting: the governor's rung over the scene's quality
+            scene = scene.with_knobs(**self.governor.knobs())
+        return scene
 
     def build(self, scene, size) -> tuple[Renderer, Blit]:
         """A Renderer and the blit for `scene`; raises (and changes nothing) where the WGSL or
@@ -98,6 +111,8 @@ class LatticeWindow:
         """Switch to another scene or quality, or reload: new pipelines, or the old ones kept and
         the error shown. Time, pause and view carry on either way."""
         source = self.source if source is None else source
+        if quality:  # a preset chosen (Q) pins the quality: no more adapting
+            self.governor = None
         try:
             self.renderer, self.blit = self.build(self.load_scene(source, quality), self.renderer.size)
         except RELOAD_ERRORS as err:
@@ -169,10 +184,12 @@ class LatticeWindow:
         target = self.context.get_current_texture()
         now = clock.perf_counter()
         time, capture = self.playback.time, self.captures.wanted()
+        accumulate = self.accumulation(time, size)
         try:
             n = self.renderer.render(
-                time, pose=self.playback.pose(), image=capture, stats=False, after=lambda e: self.blit_to(e, target)
-            )
+                time, pose=self.playback.pose(), image=capture, stats=False, after=lambda e: self.blit_to(e, target),
+                accumulate=accumulate,
+            )  # fmt: skip
         except signals.Interrupted:  # noted between a heavy frame's bands: the loop's watch closes the window
             return
         if capture:
@@ -182,12 +199,46 @@ class LatticeWindow:
         # it costs nothing: the last frame, one read back already, or a paused window's one frame
         self.note_times(n if last or capture or self.playback.paused else self.previous, now, time, last)
         self.previous = n
+        self.title.notes = self.notes()
         self.title.update(now, size, self.renderer.scene, time, self.error, force=last)
+        self.govern(now)
         self.last_draw = None if self.playback.paused else now
         if self.frames_left is not None:
             self.frames_left -= 1
             if self.frames_left <= 0:
                 self.canvas.close()
+
+    def accumulation(self, time: float, size) -> int | None:
+        """This frame's count for Renderer.render(accumulate=): while paused and not dragged, the
+        frames accumulated of this very picture (0 where time, view, pipeline or size changed),
+        another draw requested until ACCUMULATE_CAP; else None."""
+        if not self.playback.paused or self.drag is not None:
+            self.accumulating = None
+            return None
+        what = (time, self.playback.pose(), self.renderer, size)
+        if what != self.accumulating:
+            self.accumulated, self.accumulating = 0, what
+        k, self.accumulated = self.accumulated, self.accumulated + 1
+        if self.accumulated < ACCUMULATE_CAP:
+            self.canvas.request_draw()
+        return k
+
+    def govern(self, now: float) -> None:
+        """While playing, the frame's time to the governor; a new Renderer where it moves."""
+        if self.governor is None:
+            return
+        if self.playback.paused or self.captures.recording is not None:
+            self.governor.restart()  # the intervals are not frame costs
+            return
+        if self.governor.frame(now, self.gpu_ms) and self.rebuild():
+            self.report(f"quality: {self.governor.describe()}")
+
+    def notes(self) -> list[str]:
+        """What the title adds after the time: the governor's choice, the accumulated samples."""
+        notes = [self.governor.describe()] if self.governor is not None else []
+        if self.accumulating is not None:
+            notes.append(f"{self.accumulated} samples")
+        return notes
 
     def blit_to(self, encoder, target) -> None:
         self.blit.encode(encoder, self.renderer.output, target, self.renderer.timestamp_writes("blit"))
@@ -202,6 +253,8 @@ class LatticeWindow:
             times = {}
         if not self.playback.paused and self.last_draw is not None:
             times["frame"] = (now - self.last_draw) * 1000.0
+        trusted = self.title.timing is not None and self.title.timing[1] == "timestamp-query"
+        self.gpu_ms = sum(ms for name, ms in times.items() if name != "frame") if trusted and times else None
         # the wall-clock check at once where few frames come (paused, or the last one)
         self.title.add(times, self.renderer, time, check_now=self.playback.paused or last)
 
@@ -210,6 +263,14 @@ class LatticeWindow:
         self.captures.stop()
         if self.watcher is not None:
             self.watcher.stop()
+
+
+def budget_fps(max_fps: float | None, backend=None) -> float:
+    """The governor's frame budget: `max_fps` N, else the display's refresh rate (FALLBACK_HZ
+    where the backend names none, as under Xvfb)."""
+    if max_fps:
+        return float(max_fps)
+    return (refresh_rate(backend) if backend is not None else None) or FALLBACK_HZ
 
 
 def run(
