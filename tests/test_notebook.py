@@ -35,7 +35,7 @@ def test_show_returns_the_notebook_canvas_drawn_by_the_renderer():
     frame = np.asarray(sent[-1])
     assert frame.shape == (36, 64, 4)
     renderer = wgpu_lattice.Renderer("lattice", (64, 36))
-    renderer.render(canvas.lattice_window.playback.time)
+    renderer.render(canvas.lattice_window.playback.time, accumulate=0)  # paused: the accumulation's first
     assert (np.abs(frame.astype(int) - renderer.read()).max(axis=-1) > 2).mean() < 0.002
     canvas.close()
 

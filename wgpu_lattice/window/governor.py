@@ -11,9 +11,11 @@ trusted GPU times where it has them, and rebuilds its Renderer with `knobs()` wh
 - Up: only when the next rung's estimated cost (this rung's typical cost, GPU times where trusted,
   else the wall clock, times the ratio of traced samples) fits in UP_FIT of the budget.
 - After each change it holds for HOLD_FRAMES frames and HOLD_S seconds, and forgets the times of
-  the rung before. A rung it stepped up to and had to leave within PROBATION_FRAMES frames is
-  not tried again for BACKOFF_S seconds, doubling each time it fails (to BACKOFF_MAX_S), so a
-  budget that falls between two rungs does not make it pump.
+  the rung before. Where frames are slow, SLOW_FRAMES frames that took SLOW_S seconds in all
+  judge a rung (a window at 1 fps moves within seconds, not WINDOW of them). A rung it stepped
+  up to and had to leave within PROBATION_FRAMES frames is not tried again for BACKOFF_S
+  seconds, doubling each time it fails (to BACKOFF_MAX_S), so a budget that falls between two
+  rungs does not make it pump.
 - At the cheapest rung and still over budget it says so once (`report`).
 
 A change costs a new Renderer at the window's size (textures, buffers, bind groups): the pipelines
@@ -28,6 +30,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 WINDOW = 12  # frames whose middle half's mean is the rung's cost (typical)
+SLOW_FRAMES, SLOW_S = 4, 1.0  # or fewer, where that many frames took this long (a slow machine)
 HOLD_FRAMES = 8  # after a change, frames before the next (the new rung's times fill the window)
 HOLD_S = 0.5  # and seconds
 DOWN_SLACK = 1.10  # step down when the typical frame passes the budget by more than this
@@ -123,11 +126,13 @@ class Governor:
         self._walls = (self._walls + [(now - last) * 1000.0])[-WINDOW:]
         if gpu_ms is not None:
             self._gpus = (self._gpus + [gpu_ms])[-WINDOW:]
-        if len(self._walls) < WINDOW:
+        slow = len(self._walls) >= SLOW_FRAMES and sum(self._walls) >= 1000.0 * SLOW_S
+        if len(self._walls) < WINDOW and not slow:
             return False
         wall = typical(self._walls)
         self.frame_ms = wall
-        if self._held_frames < HOLD_FRAMES or (self._changed_at is not None and now - self._changed_at < HOLD_S):
+        held = self._held_frames >= HOLD_FRAMES or slow
+        if not held or (self._changed_at is not None and now - self._changed_at < HOLD_S):
             return False
         if wall > self.budget_ms * DOWN_SLACK:
             return self._down(now, wall)
