@@ -31,6 +31,7 @@ PIPELINES = [
     ("march", "refine_main", _march, {"GROUP", "ENCODE_SRGB"}),
     ("march", "cone_main", _march, {"GROUP", "ENCODE_SRGB"}),
     ("upscale", "main", model.Scene.display_constants, {"GROUP"}),
+    ("accumulate", "main", model.Scene.display_constants, {"GROUP", "ENCODE_SRGB"}),
     *[("post", entry, _post, {"GROUP", "SCALED"}) for entry in ("bright_pass", "down_first", "down", "up")],
     ("post", "composite", _post, {"GROUP", "SCALED"}),
     ("probe", "sdf_main", model.Scene.geometry_constants, {"GROUP"}),

@@ -21,7 +21,8 @@ from ..render import gpu
 from ..render.limits import check_loops
 from ..render.renderer import Renderer, SizeError, check_fits
 from ..scene.model import load
-from .backend import FALLBACK_HZ, choose_backend, close_gone, open_canvas, pacing, refresh_rate, window_gone
+from . import backend as backends
+from .backend import FALLBACK_HZ, choose_backend, close_gone, open_canvas, pacing, window_gone
 from .blit import Blit
 from .capture import RECORD_FPS, Captures
 from .governor import Governor
@@ -270,7 +271,7 @@ def budget_fps(max_fps: float | None, backend=None) -> float:
     where the backend names none, as under Xvfb)."""
     if max_fps:
         return float(max_fps)
-    return (refresh_rate(backend) if backend is not None else None) or FALLBACK_HZ
+    return (backends.refresh_rate(backend) if backend is not None else None) or FALLBACK_HZ
 
 
 def run(
