@@ -66,7 +66,7 @@ def test_uncapped_window_runs_and_shows_pass_times(display):
     )
     assert proc.returncode == 0, proc.stderr[-2000:]
     title = proc.stdout.strip().splitlines()[-1]
-    state = r"wgpu-lattice: lattice \| medium \| 96x54 \| T = [\d.]+ s"
+    state = r"wgpu-lattice: lattice \| medium \| 96x54 \| T = [\d.]+ s \| auto scale [\d.]+[^|]*"
     assert re.fullmatch(rf"{state} \| {TIMES} \| frame [\d.]+ ms \(\d+ fps\)", title), title
 
 
@@ -81,7 +81,8 @@ def test_one_frame_still_gets_a_title(display):
     )
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert re.match(
-        rf"wgpu-lattice: lattice \| medium \| 48x27 \| T = [\d.]+ s \| {TIMES}", proc.stdout.splitlines()[-1]
+        rf"wgpu-lattice: lattice \| medium \| 48x27 \| T = [\d.]+ s \| auto scale [\d.]+[^|]* \| {TIMES}",
+        proc.stdout.splitlines()[-1],
     )
 
 

@@ -31,7 +31,7 @@ from .playback import Playback
 from .reload import RELOAD_ERRORS, Watcher, failure, scene_file
 from .title import Title
 
-ACCUMULATE_CAP = 256  # a paused window's accumulated frames, after which it draws only on request
+ACCUMULATE_CAP = 64  # a paused window's frames accumulated, then idle (FLIP is flat past 16)
 
 
 def print_report(line: str, error: bool = False) -> None:
