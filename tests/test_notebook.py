@@ -60,7 +60,9 @@ def test_show_returns_the_notebook_canvas_drawn_by_the_renderer():
     assert paused, canvas.title
     frame = np.asarray(sent[-1])
     assert frame.shape == (36, 64, 4)
-    assert differs(frame, rendered(canvas.lattice_window.playback.time)) < 0.002
+    renderer = wgpu_lattice.Renderer("lattice", (64, 36))
+    renderer.render(canvas.lattice_window.playback.time, accumulate=0)  # paused: the accumulation's first
+    assert (np.abs(frame.astype(int) - renderer.read()).max(axis=-1) > 2).mean() < 0.002
     canvas.close()
 
 

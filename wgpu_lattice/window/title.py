@@ -62,6 +62,7 @@ class Title:
         self.state = ""  # the title last written, less its fps (summary() adds the pass times)
         self.due = 0.0  # when the title is next written (0: at the next frame)
         self.size = None  # the size the title shows
+        self.notes: list[str] = []  # the window's own, after the time (the governor, the samples)
         self.restart()
 
     def restart(self) -> None:
@@ -97,6 +98,7 @@ class Title:
             text = str(error)
             parts.append("ERROR " + (text if len(text) <= ERROR_CHARS else text[: ERROR_CHARS - 3] + "..."))
         parts.append(f"paused at T = {time:.3f} s" if play.paused else f"T = {time:.1f} s")
+        parts += self.notes
         if play.speed != 1.0:
             parts.append(f"speed {play.speed:g}x")
         if self.captures.recording is not None:

@@ -10,6 +10,12 @@ window leaves the GPU idle.
 Pipelines are built between frames: a scene or quality not built before in this window (the first
 one too, in a window of its own) is built at the frame after one that shows "compiling ..."
 (switch), so the window never sits black or frozen without saying why.
+
+While paused (and not dragged) a frame adds jittered samples to an accumulation
+(Renderer.render(accumulate=k)), up to ACCUMULATE_CAP frames, then the window is idle; any change
+of time, view, scene, quality or size starts it again. Without `quality` the governor
+(governor.py) picks the render scale and anti-aliasing that hold the frame budget from the frame
+times while playing.
 """
 
 from __future__ import annotations
@@ -26,14 +32,18 @@ from ..render.limits import check_loops
 from ..render.renderer import Renderer, SizeError, check_fits
 from ..scene.model import load
 from ..scene.writer import to_toml
-from .backend import choose_backend, close_gone, open_canvas, pacing, window_gone
+from . import backend as backends
+from .backend import FALLBACK_HZ, choose_backend, close_gone, open_canvas, pacing, window_gone
 from .blit import Blit
 from .capture import RECORD_FPS, Captures
+from .governor import Governor
 from .keys import KEYS
 from .overlay import Overlay
 from .playback import Playback
 from .reload import RELOAD_ERRORS, Watcher, failure, scene_file
 from .title import Title
+
+ACCUMULATE_CAP = 64  # a paused window's frames accumulated, then idle (FLIP is flat past 16)
 
 
 def print_report(line: str, error: bool | str = False) -> None:
@@ -81,6 +91,8 @@ class LatticeWindow:
     ):
         self.source, self.quality, self.report = scene, quality, report
         self.live = None  # the scene as the settings panel edited it, over the file's
+        self.governor = None if quality else Governor(budget_fps(max_fps, backend), report=self.report)
+        self.accumulated, self.accumulating = 0, None  # frames in the accumulation, and of what
         self.load_scene()  # a broken scene is the caller's error, before any window opens
         given_canvas = canvas is not None
         self.mode = pacing(max_fps)["update_mode"]  # while playing
@@ -104,6 +116,7 @@ class LatticeWindow:
         self.error = None  # why the last reload failed; the last good pipeline keeps running
         self.drag = None  # where the pointer was, while the left button is down
         self.fatal = None  # why the window closed itself: a size the adapter cannot render
+        self.gpu_ms = None  # the last timed frame's GPU time, where the timestamps are trusted
         self.watcher = Watcher(scene_file(scene), self.canvas.request_draw) if watch else None
         self.canvas.add_event_handler(self.on_key, "key_down")
         self.canvas.add_event_handler(self.on_pointer, "pointer_down", "pointer_move", "pointer_up")
@@ -125,7 +138,10 @@ class LatticeWindow:
         else:
             scene = load(self.source if source is None else source)
         quality = quality or self.quality
-        return scene.with_quality(quality) if quality else scene
+        scene = scene.with_quality(quality) if quality else scene
+        if self.governor is not None:  # adapting: the governor's rung over the scene's quality
+            scene = scene.with_knobs(**self.governor.knobs())
+        return scene
 
     def build(self, scene, size) -> tuple[Renderer, Blit]:
         """A Renderer and the blit for `scene`; raises (and changes nothing) where the WGSL or
@@ -139,6 +155,8 @@ class LatticeWindow:
         pause and view carry on either way."""
         given, source = source, self.source if source is None else source
         size = self.renderer.size if self.renderer is not None else self.canvas.get_physical_size()
+        if quality:  # a preset chosen ([ or ]) pins the quality: no more adapting
+            self.governor = None
         try:
             new = scene if scene is not None else self.load_scene(given, quality)
             self.renderer, self.blit = self.build(new, size)
@@ -167,6 +185,8 @@ class LatticeWindow:
     def switch(self, source=None, quality=None, scene=None, then=None) -> None:
         """rebuild(), at once where this window has built that scene before, else at the frame
         after one that shows "compiling ..."; then(ok) after it."""
+        if quality:  # a preset chosen pins the quality: no more adapting
+            self.governor = None
         try:
             new = scene if scene is not None else self.load_scene(source, quality)
         except RELOAD_ERRORS as err:
@@ -318,10 +338,13 @@ class LatticeWindow:
         target = self.context.get_current_texture()
         now = clock.perf_counter()
         time, pose, capture = self.playback.time, self.playback.pose(), self.captures.wanted()
+        accumulate = self.accumulation(time, size)
         try:
             n = self.renderer.render(
-                time, pose=pose, image=capture, stats=False, after=lambda e: self.blit_to(e, target)
-            )  # (the overlay is drawn after the image is copied out: captures never hold it)
+                time, pose=pose, image=capture, stats=False, after=lambda e: self.blit_to(e, target),
+                accumulate=accumulate,
+            )  # fmt: skip
+            # (the overlay is drawn after the image is copied out: captures never hold it)
         except signals.Interrupted:  # noted between a heavy frame's bands: the loop's watch closes the window
             return
         if capture:
@@ -331,14 +354,48 @@ class LatticeWindow:
         # it costs nothing: the last frame, one read back already, or a paused window's one frame
         self.note_times(n if last or capture or self.playback.paused else self.previous, now, time, last)
         self.previous = n
+        self.title.notes = self.notes()
         self.title.update(now, size, self.renderer.scene, time, self.error, force=last)
         if self.pending is not None:
             self.canvas.set_title(f"{self.title.text} | compiling...")
+        self.govern(now)
         self.last_draw = None if self.playback.paused else now
         if self.frames_left is not None:
             self.frames_left -= 1
             if self.frames_left <= 0:
                 self.canvas.close()
+
+    def accumulation(self, time: float, size) -> int | None:
+        """This frame's count for Renderer.render(accumulate=): while paused and not dragged, the
+        frames accumulated of this very picture (0 where time, view, pipeline or size changed),
+        another draw requested until ACCUMULATE_CAP; else None."""
+        if not self.playback.paused or self.drag is not None:
+            self.accumulating = None
+            return None
+        what = (time, self.playback.pose(), self.renderer, size)
+        if what != self.accumulating:
+            self.accumulated, self.accumulating = 0, what
+        k, self.accumulated = self.accumulated, self.accumulated + 1
+        if self.accumulated < ACCUMULATE_CAP:
+            self.canvas.request_draw()
+        return k
+
+    def govern(self, now: float) -> None:
+        """While playing, the frame's time to the governor; a new Renderer where it moves."""
+        if self.governor is None:
+            return
+        if self.playback.paused or self.captures.recording is not None:
+            self.governor.restart()  # the intervals are not frame costs
+            return
+        if self.governor.frame(now, self.gpu_ms) and self.rebuild():
+            self.report(f"quality: {self.governor.describe()}")
+
+    def notes(self) -> list[str]:
+        """What the title adds after the time: the governor's choice, the accumulated samples."""
+        notes = [self.governor.describe()] if self.governor is not None else []
+        if self.accumulating is not None:
+            notes.append(f"{self.accumulated} samples")
+        return notes
 
     def blit_to(self, encoder, target) -> None:
         self.blit.encode(encoder, self.renderer.output, target, self.renderer.timestamp_writes("blit"))
@@ -369,6 +426,8 @@ class LatticeWindow:
             times = {}
         if not self.playback.paused and self.last_draw is not None:
             times["frame"] = (now - self.last_draw) * 1000.0
+        trusted = self.title.timing is not None and self.title.timing[1] == "timestamp-query"
+        self.gpu_ms = sum(ms for name, ms in times.items() if name != "frame") if trusted and times else None
         # the wall-clock check at once where few frames come (paused, or the last one)
         self.title.add(times, self.renderer, time, check_now=self.playback.paused or last)
 
@@ -377,6 +436,14 @@ class LatticeWindow:
         self.captures.stop()
         if self.watcher is not None:
             self.watcher.stop()
+
+
+def budget_fps(max_fps: float | None, backend=None) -> float:
+    """The governor's frame budget: `max_fps` N, else the display's refresh rate (FALLBACK_HZ
+    where the backend names none, as under Xvfb)."""
+    if max_fps:
+        return float(max_fps)
+    return (backends.refresh_rate(backend) if backend is not None else None) or FALLBACK_HZ
 
 
 def run(
