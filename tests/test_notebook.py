@@ -83,7 +83,9 @@ def test_show_draws_with_no_front_end():
     image = png_image(snapshot._repr_png_())
     assert image.shape == (54, 96, 4)
     assert np.array_equal(image, snapshot.data)
-    assert differs(image, rendered(canvas.lattice_window.playback.time, (96, 54))) < 0.002
+    renderer = wgpu_lattice.Renderer("lattice", (96, 54))
+    renderer.render(canvas.lattice_window.playback.time, accumulate=0)  # paused: the accumulation's first
+    assert differs(image, renderer.read()) < 0.002
     canvas.close()
 
 

@@ -11,7 +11,6 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
-from wgpu_lattice import Renderer
 from wgpu_lattice.window.keys import KEYS, KeyTable, Press
 
 
@@ -69,7 +68,9 @@ def test_the_help_lists_exactly_the_table_keys():
 
 @pytest.fixture
 def window(tmp_path, monkeypatch):
-    """A LatticeWindow on an offscreen canvas, in a folder of its own; `reported` holds what it said."""
+    """A LatticeWindow on an offscreen canvas, in a folder of its own; `reported` holds what it said.
+    Its quality is pinned at medium (the governor's own tests are in test_governor.py and
+    test_window_converge.py), so the keys' effects are known."""
     from rendercanvas.offscreen import RenderCanvas
 
     from wgpu_lattice.window.window import LatticeWindow
@@ -77,7 +78,7 @@ def window(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     reported = []
     w = LatticeWindow(
-        "lattice", (64, 36), canvas=RenderCanvas(size=(64, 36)), record_fps=24,
+        "lattice", (64, 36), canvas=RenderCanvas(size=(64, 36)), record_fps=24, quality="medium",
         report=lambda line, error=False: reported.append((line, error)),
     )  # fmt: skip
     w.reported = reported
@@ -183,14 +184,13 @@ def test_the_overlay_shows_the_state_help_and_hint_and_o_hides_it(window):
     # (the status panel covers most of a window this small)
     moved = np.abs(shown[..., :3].astype(int) - hidden[..., :3].astype(int)).max(axis=-1) > 8
     assert moved[:20, :40].mean() > 0.2
-    # what S saves holds no overlay: the Renderer's frame, overlay on or off
+    # what S saves holds no overlay: the Renderer's frame (here the paused window's accumulation)
     press(window, "o")
     press(window, "s")
-    draw(window)
-    saved = re.fullmatch(r"saved (\S+\.png): .*", window.reported[-1][0]).group(1)
-    renderer = Renderer("lattice", (64, 36))
-    renderer.render(play.time)
-    assert np.array_equal(iio.imread(saved)[..., :3], renderer.read()[..., :3])
+    on_screen = draw(window)
+    saved = iio.imread(re.fullmatch(r"saved (\S+\.png): .*", window.reported[-1][0]).group(1))[..., :3]
+    assert np.array_equal(saved, window.renderer.read()[..., :3])
+    assert (np.abs(on_screen[:20, :40, :3].astype(int) - saved[:20, :40]).max(axis=-1) > 8).mean() > 0.2
 
 
 def test_s_saves_the_next_frame_and_l_records(window, tmp_path):

@@ -101,7 +101,8 @@ def show(scene="lattice", size=(640, 360), *, quality: str | None = None, max_fp
     value. Its first frame is drawn before it returns, and canvas.snapshot() is a still of it
     as a PNG, in a browser or in a notebook executed with none (nbclient). The window's ImGui
     overlay is off by default here (`overlay=True` draws it, and O toggles it): a notebook's
-    picture is usually kept, and the overlay would be in it."""
+    picture is usually kept, and the overlay would be in it. Its quality does not adapt to the
+    frame rate (the scene's own, or `quality`), so a notebook's pictures are the same anywhere."""
     try:
         import rendercanvas.jupyter  # noqa: F401  (jupyter_rfb's canvas)
     except ImportError as err:
@@ -114,6 +115,8 @@ def show(scene="lattice", size=(640, 360), *, quality: str | None = None, max_fp
 
     size = check_size(size)
     canvas = canvas_class()(size=size, title="wgpu-lattice", **pacing(max_fps))
-    canvas.lattice_window = LatticeWindow(scene, size, canvas=canvas, quality=quality, max_fps=max_fps, overlay=overlay)
+    canvas.lattice_window = LatticeWindow(
+        scene, size, canvas=canvas, quality=quality, max_fps=max_fps, overlay=overlay, adapt=False
+    )
     canvas.draw_now()
     return canvas

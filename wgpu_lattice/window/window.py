@@ -62,7 +62,9 @@ def scene_key(scene) -> str:
 class LatticeWindow:
     """A canvas driven by one Renderer: keys, mouse, title, captures and hot reload.
 
-    `scene` is a built-in name, a .toml path or a Scene; `quality` a preset over the scene's own.
+    `scene` is a built-in name, a .toml path or a Scene; `quality` a preset over the scene's own,
+    pinned; without one the governor adapts the render scale and anti-aliasing to the frame
+    budget, unless `adapt` is False (the scene's own quality, pinned: the notebook's canvas).
     `canvas` is a rendercanvas canvas, or one of `backend` (a module from choose_backend) is made.
     `max_fps` paces it (backend.pacing): None at the display's refresh rate with vsync, N at most
     N fps with vsync, 0 as fast as it can without vsync (tearing); `frames` closes the window
@@ -88,10 +90,11 @@ class LatticeWindow:
         shot_size: tuple[int, int] | None = None,
         report=print_report,
         overlay: bool = True,
+        adapt: bool = True,
     ):
         self.source, self.quality, self.report = scene, quality, report
         self.live = None  # the scene as the settings panel edited it, over the file's
-        self.governor = None if quality else Governor(budget_fps(max_fps, backend), report=self.report)
+        self.governor = None if quality or not adapt else Governor(budget_fps(max_fps, backend), report=self.report)
         self.accumulated, self.accumulating = 0, None  # frames in the accumulation, and of what
         self.load_scene()  # a broken scene is the caller's error, before any window opens
         given_canvas = canvas is not None
