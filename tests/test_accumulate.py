@@ -90,3 +90,35 @@ def test_the_first_16_frames_take_the_references_samples():
     # spread over the pixel: every quarter of it holds about a quarter of the later samples
     quarters = np.histogram2d(later[:, 0], later[:, 1], bins=2, range=[[-0.5, 0.5], [-0.5, 0.5]])[0]
     assert quarters.min() >= 56
+
+
+def test_render_accumulate_writes_the_converged_picture_and_its_scene_file_says_so(reference, tmp_path, capsys):
+    """`render --accumulate 16` averages 16 jittered frames into the PNG: what a paused window shows
+    after 16 frames (Renderer.picture), closer to the reference than one plain frame; a scene file
+    with `accumulate = 16` renders the same, and a count past the limit is one line."""
+    import dataclasses
+
+    from wgpu_lattice.cli import main
+    from wgpu_lattice.scene.writer import to_toml
+
+    out = tmp_path / "still.png"
+    assert main(["render", "--size", "160x90", "--time", "2", "--accumulate", "16", "-q", "-o", str(out)]) == 0
+    assert "none, for pictures of 16 accumulated frames" in capsys.readouterr().out
+    import imageio.v3 as iio
+
+    still = iio.imread(out)[..., :3]
+    r = Renderer("lattice", SIZE)
+    for k in range(16):
+        r.render(T, accumulate=k)
+    assert np.array_equal(still, rgb(r))
+    plain = Renderer("lattice", SIZE)
+    plain.render(T)
+    assert flip_error(reference, still) < 0.8 * flip_error(reference, rgb(plain))
+    view = tmp_path / "still.toml"
+    view.write_text(to_toml(dataclasses.replace(load("lattice"), accumulate=16), time=T), encoding="utf-8")
+    again = tmp_path / "again.png"
+    assert main(["render", "--scene", str(view), "--size", "160x90", "-q", "-o", str(again)]) == 0
+    assert np.array_equal(iio.imread(again)[..., :3], still)
+    with pytest.raises(SystemExit):
+        main(["render", "--accumulate", "5000", "-o", str(tmp_path / "x.png")])
+    assert "must be at most 4096" in capsys.readouterr().err

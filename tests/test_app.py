@@ -15,9 +15,10 @@ import numpy as np
 import pytest
 
 from tests.xwindow import Window
-from wgpu_lattice import Renderer
+from wgpu_lattice import Renderer, load_scene
 from wgpu_lattice.cli import main
 from wgpu_lattice.window.keys import KEYS
+from wgpu_lattice.window.window import ACCUMULATE_CAP
 
 SIZE = "160x90"
 PASSES = r"march \d+\.\d\d ms \| post \d+\.\d\d ms"
@@ -51,6 +52,14 @@ def differ(a, b) -> float:
 def render(scene, time, size=(160, 90)):
     renderer = Renderer(scene, size)
     renderer.render(time)
+    return renderer.read()
+
+
+def converged(scene, time, size=(160, 90), quality="medium"):
+    """What a paused window shows once it has converged: ACCUMULATE_CAP jittered frames."""
+    renderer = Renderer(load_scene(scene).with_quality(quality), size)
+    for k in range(ACCUMULATE_CAP):
+        renderer.render(time, accumulate=k, readback=k == ACCUMULATE_CAP - 1)
     return renderer.read()
 
 
@@ -117,14 +126,15 @@ def test_steps_and_reset_move_the_paused_time(window):
 def test_s_saves_the_frame_it_shows(window):
     paused(window)
     window.key("Right")  # a time of its own, whatever the earlier tests did
+    shown = window.still()  # converged: the paused window's accumulation is complete
     window.key("s")
-    saved = window.wait_line(r"^wgpu-lattice: saved (\S+\.png): lattice at T = (\S+) s, 160x90$")
+    saved = window.wait_line(r"^wgpu-lattice: saved (\S+\.png): lattice at T = (\S+) s, 160x90; its view in \S+\.toml$")
     path, t = saved.group(1), float(saved.group(2))
     assert os.path.dirname(path) == str(window.folder) and f"-T{t:.3f}" in path
     image = iio.imread(path)
     assert image.shape == (90, 160, 4)
-    assert differ(image[..., :3], render("lattice", t)[..., :3]) < 0.002
-    assert differ(image[..., :3], window.still()) < 0.01  # what the window shows
+    assert differ(image[..., :3], converged("lattice", t)[..., :3]) < 0.002
+    assert differ(image[..., :3], shown) < 0.01  # what the window shows
 
 
 def test_dragging_looks_around(window):
@@ -172,7 +182,7 @@ def test_resizing_a_paused_window_redraws_it_at_its_new_size(window):
     window._x("windowsize", "--sync", window.wid, "200", "120")
     window.wait_title(r"\| 200x120 \| paused at T = 0\.000 s")
     window.wait(lambda: window.still().shape == (120, 200, 3), 10, "a 200x120 picture")
-    assert differ(window.still(), render("lattice", 0.0, (200, 120))[..., :3]) < 0.01
+    assert differ(window.still(), converged("lattice", 0.0, (200, 120))[..., :3]) < 0.01
     window._x("windowsize", "--sync", window.wid, "160", "90")
     window.wait_title(r"\| 160x90 \|")
 

@@ -89,7 +89,9 @@ def test_s_at_the_window_size_saves_the_frame_on_screen_and_render_gives_it_agai
     assert window.rebuild(quality="high")  # another quality: the scene file holds it
     png, size, view = shot(window)
     assert size == WINDOW
-    assert 'preset = "high"' in (tmp_path / view).read_text(encoding="utf-8")
+    text = (tmp_path / view).read_text(encoding="utf-8")
+    assert 'preset = "high"' in text
+    assert re.search(r"^accumulate = \d+", text, re.M)  # paused: the picture shown is an accumulation
     render(view, size, tmp_path / "again.png")
     assert np.array_equal(pixels(tmp_path / "again.png"), pixels(png))
     png2, _, view2 = shot(window)  # the same time again: names of their own

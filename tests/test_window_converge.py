@@ -67,7 +67,7 @@ def test_the_window_adapts_by_default_and_a_quality_pins_it(tmp_path, monkeypatc
 
 
 def test_the_window_starts_adaptive_and_its_title_names_the_setting(display, tmp_path):
-    w = Window(display, "--size", "160x90", cwd=tmp_path)
+    w = Window(display, "--size", "160x90", cwd=tmp_path, adapt=True)
     try:
         match = w.wait_title(r"\| auto scale (0\.\d+|1)")
         assert float(match.group(1)) in (0.25, 0.35, 0.45, 0.55, 0.7, 0.85, 1.0)

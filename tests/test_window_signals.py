@@ -62,7 +62,7 @@ def test_a_signal_closes_the_window_with_its_status(display, sig):
     assert proc.returncode == 128 + sig, err[-2000:]
     # "nothing written" where it came before the window was there (the imports)
     assert re.fullmatch(f"wgpu-lattice: interrupted by {sig.name}: (closed the window|nothing written)\n", err), err
-    assert out == ""
+    assert re.fullmatch(r"(wgpu-lattice: opened lattice at \S+ on .*: H for help\n)?", out), out  # the start line only
 
 
 def test_a_one_frame_title_says_where_its_pass_times_come_from(display):

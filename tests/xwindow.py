@@ -55,9 +55,12 @@ def stop(proc) -> None:
 
 class Window:
     """One `python -m wgpu_lattice run ...` process and its window; without `overlay`, run with
-    --no-overlay, so that its screenshots are the picture alone."""
+    --no-overlay, so that its screenshots are the picture alone; without `adapt`, at the quality its
+    args name or else medium, pinned, so that its screenshots are that quality's renders."""
 
-    def __init__(self, display: str, *args: str, cwd=None, env=None, timeout: float = 60.0, overlay=False):
+    def __init__(self, display: str, *args: str, cwd=None, env=None, timeout: float = 60.0, overlay=False, adapt=False):
+        if not adapt and "--quality" not in args:
+            args = (*args, "--quality", "medium")
         self.display = display
         self.env = {**os.environ, "DISPLAY": display, **(env or {})}
         self.env.pop("WAYLAND_DISPLAY", None)

@@ -12,6 +12,7 @@ everything else (numpy, wgpu, the renderer) loads inside it.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import math
 import re
 import sys
@@ -19,7 +20,7 @@ import time as clock
 
 from . import signals
 from .errors import LatticeError
-from .scene.limits import CRF, CRF_RANGE, FPS_RANGE, GOP, TIME_RULE, parse_size, time_ok
+from .scene.limits import ACCUMULATE_LIMIT, CRF, CRF_RANGE, FPS_RANGE, GOP, TIME_RULE, parse_size, time_ok
 
 DEFAULT_SIZE = (640, 360)
 WINDOW_SIZE = (960, 540)  # run's window
@@ -33,6 +34,14 @@ def _number(text: str, kind=float):
         raise argparse.ArgumentTypeError(
             f"expected {'an integer' if kind is int else 'a number'}, got {text!r}"
         ) from None
+    return value
+
+
+def accumulate_count(text: str) -> int:
+    """--accumulate: 1 to ACCUMULATE_LIMIT frames."""
+    value = at_least(1)(text)
+    if value > ACCUMULATE_LIMIT:
+        raise argparse.ArgumentTypeError(f"must be at most {ACCUMULATE_LIMIT}, got {value}")
     return value
 
 
@@ -137,6 +146,8 @@ def cmd_render(args) -> int:
 
     frames = args.frames if args.frames is not None else (1 if args.output.lower().endswith(".png") else 90)
     scene = _scene(args)
+    if args.accumulate is not None:
+        scene = dataclasses.replace(scene, accumulate=args.accumulate)
     time = args.time if args.time is not None else (scene.time if scene.time is not None else 0.0)
     clip = as_clip(time=time, fps=args.fps, first=args.first, frames=frames)
     check_target(args.output, clip, args.size)
@@ -163,10 +174,13 @@ def cmd_render(args) -> int:
         f"wrote {where}: {clip.frames} frame(s){span} of {scene.name} at {args.size[0]}x{args.size[1]} "
         f"in {elapsed:.1f} s ({clip.frames / elapsed:.2f} fps)"
     )
-    print(f"march steps per ray (last frame): mean {steps.mean:.1f}, max {steps.max}")
-    print(f"map evaluations per traced pixel (last frame): {describe_evals(steps.evals_per_pixel())}")
-    if steps.non_finite:
-        print(f"warning: {steps.non_finite} pixels of the last frame were NaN or infinite")
+    if steps is None:
+        print(f"march statistics: none, for pictures of {scene.accumulate} accumulated frames")
+    else:
+        print(f"march steps per ray (last frame): mean {steps.mean:.1f}, max {steps.max}")
+        print(f"map evaluations per traced pixel (last frame): {describe_evals(steps.evals_per_pixel())}")
+        if steps.non_finite:
+            print(f"warning: {steps.non_finite} pixels of the last frame were NaN or infinite")
     print(done.how)
     if files[0].suffix.lower() == ".gif":
         from .output.gif import timing_note  # numpy and PIL's GIF plugin: for a GIF only
@@ -423,6 +437,11 @@ def _add_render(sub) -> None:
         "--crf", type=crf, default=CRF, metavar="N",
         help=f"MP4 quality: x264's constant rate factor, {CRF_RANGE[0]} (closest to the frames, largest) to "
         f"{CRF_RANGE[1]} (smallest) (default {CRF}); chunks join only at one CRF",
+    )  # fmt: skip
+    r.add_argument(
+        "--accumulate", type=accumulate_count, metavar="N",
+        help="average N jittered frames into each picture, every pixel traced: a still that converges, as a "
+        "paused window shows (default: the scene file's accumulate where it holds one, else one plain frame)",
     )  # fmt: skip
     r.add_argument("-o", "--output", default="lattice.mp4", help="out.png, frame_%%04d.png, out.mp4 or out.gif")
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar")

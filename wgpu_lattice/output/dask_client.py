@@ -92,7 +92,7 @@ class Result:
     workers: int
     chunks: int
     chunk: int  # frames per chunk (the last may be shorter)
-    steps: StepStats  # of the last frame
+    steps: StepStats | None  # of the last frame (None for accumulated pictures)
     builds: dict[str, int]  # worker -> Renderers its process built for this render (1 at most)
     seconds: dict[str, float]  # total, connect (and cluster start), render and render_cpu (summed over
     # the tasks: wall and CPU time), collect (moving chunks to the client), join (or moving PNGs)

@@ -94,7 +94,7 @@ def render_chunk(job: Job, chunk: Clip) -> ChunkResult:
                 progress=False,
                 on_frame=on_frame,
             )
-            steps = renderer.stats()
+            steps = None if renderer.scene.accumulate is not None else renderer.stats()  # none kept: accumulated
         if job.shared is not None:
             found = {"paths": tuple(str(f) for f in files)}
         else:

@@ -19,7 +19,7 @@ if TYPE_CHECKING:  # annotations only: the GPU and Dask load when a render start
 @dataclass(frozen=True)
 class Rendered:
     files: list[Path]
-    steps: StepStats  # of the last frame
+    steps: StepStats | None  # of the last frame (None for accumulated pictures)
     how: str  # one line on how the frames were rendered: the passes, or the Dask run
 
 
@@ -57,9 +57,8 @@ def _here(scene, size, out, clip: Clip, gop: int, crf: int, progress: bool | Non
     files = export(renderer, out, clip, gop=gop, crf=crf, progress=progress)
     d = renderer.describe()
     effects = ", ".join(d["march_effects"] + d["post_effects"]) or "none"
-    return Rendered(
-        files, renderer.stats(), f"passes dispatched: {', '.join(d['passes'])}; effects compiled in: {effects}"
-    )
+    stats = None if scene.accumulate is not None else renderer.stats()  # an accumulated picture keeps none
+    return Rendered(files, stats, f"passes dispatched: {', '.join(d['passes'])}; effects compiled in: {effects}")
 
 
 def _on_dask(scene, size, out, clip: Clip, gop, crf, workers, address, chunk, shared_dir, progress) -> Rendered:

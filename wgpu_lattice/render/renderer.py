@@ -397,12 +397,25 @@ class Renderer:
         """(begin, end) GPU nanoseconds per pass of a rendered frame, or None without timestamps."""
         return self.readback.spans(self._latest(frame))
 
+    def picture(self, time: float, pose=None) -> int:
+        """Render the scene's picture at `time` (from `pose`): one frame, or where the scene says
+        `accumulate` N (a paused window's view, render --accumulate), N jittered frames averaged
+        (render(accumulate=k); N = 1 is the accumulation's first frame, jittered, every pixel
+        traced); returns the frame number of the last, whose image is read back."""
+        count = self.scene.accumulate
+        if count is None:
+            return self.render(time, pose=pose)
+        for k in range(count - 1):
+            self.render(time, pose=pose, accumulate=k, readback=False)
+            signals.check()
+        return self.render(time, pose=pose, accumulate=count - 1)
+
     def frames(self, times):
-        """Render at each time and yield the images, keeping the next frame in flight while one
-        is read back."""
+        """Render the picture at each time (picture()) and yield the images, keeping the next
+        frame in flight while one is read back."""
         pending = None
         for t in times:
-            n = self.render(t)
+            n = self.picture(t)
             if pending is not None:
                 yield self.read(pending)
             pending = n

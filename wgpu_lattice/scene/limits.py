@@ -10,6 +10,7 @@ import re
 from ..errors import LatticeError
 
 TIME_LIMIT = 1e12  # |scene time| in seconds; camera.py reduces phases in float64 up to here
+ACCUMULATE_LIMIT = 4096  # jittered frames averaged into one picture (a scene's accumulate, render --accumulate)
 FPS_RANGE = (0.01, 1000.0)  # frames per second of an export
 GOP = 60  # frames per closed GOP of an MP4 (2 s at 30 fps); chunks that join are whole GOPs
 CRF = 10  # an MP4's x264 constant rate factor; imageio's ffmpeg writer at quality 8 of 10: int((1 - 0.8) * 51)

@@ -6,9 +6,11 @@ naming the key, what was given and what is allowed. A loaded Scene's tables are 
 (Table): a changed scene is made with with_quality, with_knobs or dataclasses.replace.
 
 A scene file may also hold a view (writer.py writes one for the window's S): a top-level `time`
-(the scene time it was taken at; `render`'s default --time) and a [pose] table (camera.Pose:
-`flight`, the camera's place on its path at that time, and `yaw` and `pitch` in radians). A scene
-with a pose is rendered from it unless a pose is given (camera.view_at).
+(the scene time it was taken at; `render`'s default --time), a [pose] table (camera.Pose:
+`flight`, the camera's place on its path at that time, and `yaw` and `pitch` in radians) and
+`accumulate`, the jittered frames averaged into each picture (what a paused window had added up:
+Renderer.frames renders that many a picture). A scene with a pose is rendered from it unless a
+pose is given (camera.view_at).
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from importlib import resources
 from pathlib import Path
 
 from . import quality as quality_model
-from .limits import TIME_LIMIT
+from .limits import ACCUMULATE_LIMIT, TIME_LIMIT
 from .rules import Choice, Number, SceneError, check, closest, shown
 
 # Fixed by the seed, shared with the camera (which reduces their phases in float64) and the shader.
@@ -98,7 +100,11 @@ SCHEMA: dict[str, dict[str, tuple[object, object]]] = {
 }
 # Keys that moved, and where to.
 MOVED = {"marcher.safe_step": "quality.safe_step", "quality.precision": "quality.epsilon (in pixel footprints)"}
-TOP_LEVEL = {"description": (str, ""), "time": (Number(-TIME_LIMIT, TIME_LIMIT), None)}
+TOP_LEVEL = {
+    "description": (str, ""),
+    "time": (Number(-TIME_LIMIT, TIME_LIMIT), None),
+    "accumulate": (Number(1, ACCUMULATE_LIMIT, integer=True), None),
+}
 # The view a file may hold (camera.Pose): flight time along the camera path at `time`, yaw and pitch in radians.
 POSE = {
     "flight": Number(-TIME_LIMIT, TIME_LIMIT),
@@ -164,6 +170,7 @@ class Scene:
     quality_overrides: dict = field(default_factory=dict, repr=False)  # keys the file set itself
     time: float | None = None  # the scene time of the view the file holds (render's default --time)
     pose: dict | None = field(default=None, repr=False)  # the view's camera: flight, yaw, pitch (camera.Pose)
+    accumulate: int | None = None  # jittered frames averaged into each picture (a paused window's; None: 1)
 
     def __post_init__(self):
         for name in TABLES:  # frozen: the read-only copies replace the given tables
@@ -285,6 +292,7 @@ def from_dict(data: dict, name: str) -> Scene:
     description = check("description", data.get("description", ""), str)
     time = check("time", data["time"], TOP_LEVEL["time"][0]) if "time" in data else None
     pose = _pose(data["pose"], time, name) if "pose" in data else None
+    accumulate = check("accumulate", data["accumulate"], TOP_LEVEL["accumulate"][0]) if "accumulate" in data else None
     sections = {}
     for section, keys in SCHEMA.items():
         given = data.get(section, {})
@@ -304,7 +312,10 @@ def from_dict(data: dict, name: str) -> Scene:
     overrides = {key: quality_model.check_knob(key, quality[key]) for key in quality_model.KNOBS if key in quality}
     preset = sections["quality"]["preset"]
     sections["quality"] = {"preset": preset, **quality_model.PRESETS[preset], **overrides}
-    return Scene(name=name, description=description, quality_overrides=overrides, time=time, pose=pose, **sections)
+    return Scene(
+        name=name, description=description, quality_overrides=overrides, time=time, pose=pose, accumulate=accumulate,
+        **sections,
+    )  # fmt: skip
 
 
 def _pose(given, time: float | None, name: str) -> dict:

@@ -84,6 +84,8 @@ def to_toml(scene: Scene, pose: Pose | None = None, time: float | None = None) -
     lines = [f"description = {toml_string(scene.description)}"]
     if time is not None:
         lines.append(f"time = {toml_value(float(time))}")
+    if scene.accumulate is not None:
+        lines.append(f"accumulate = {scene.accumulate}  # jittered frames averaged into the picture")
     lines.append("")
     for section in SCHEMA:
         values = dict(getattr(scene, section))

@@ -63,8 +63,7 @@ def render_shot(scene, time: float, pose: Pose, size: tuple[int, int]) -> np.nda
     from ..render.renderer import Renderer
 
     renderer = Renderer(scene, size)
-    renderer.render(time, pose=pose)
-    return renderer.read()
+    return renderer.read(renderer.picture(time, pose))
 
 
 def save_view(

@@ -20,6 +20,7 @@ times while playing.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import sys
 import time as clock
@@ -341,17 +342,26 @@ class LatticeWindow:
         target = self.context.get_current_texture()
         now = clock.perf_counter()
         time, pose, capture = self.playback.time, self.playback.pose(), self.captures.wanted()
-        accumulate = self.accumulation(time, size)
+        accumulate, passes = self.accumulation(time, size), None
+        samples = None if accumulate is None else min(accumulate + 1, ACCUMULATE_CAP)  # in the picture shown
+        if accumulate == ACCUMULATE_CAP:  # converged: shown (and saved) as it is, nothing added
+            if not capture:
+                self.present(target)
+                return
+            accumulate, passes = None, ()
         try:
             n = self.renderer.render(
                 time, pose=pose, image=capture, stats=False, after=lambda e: self.blit_to(e, target),
-                accumulate=accumulate,
+                accumulate=accumulate, passes=passes,
             )  # fmt: skip
             # (the overlay is drawn after the image is copied out: captures never hold it)
         except signals.Interrupted:  # noted between a heavy frame's bands: the loop's watch closes the window
             return
-        if capture:
-            self.captures.take(self.renderer.read(n), time, self.renderer.scene, pose)
+        if capture:  # the scene as shown: with the accumulated frames its picture holds
+            shown = (
+                self.renderer.scene if samples is None else dataclasses.replace(self.renderer.scene, accumulate=samples)
+            )
+            self.captures.take(self.renderer.read(n), time, shown, pose)
         last = self.frames_left is not None and self.frames_left <= 1
         # the previous frame's times (this one is still in flight), or this one's where waiting for
         # it costs nothing: the last frame, one read back already, or a paused window's one frame
@@ -378,20 +388,32 @@ class LatticeWindow:
         what = (time, self.playback.pose(), self.renderer, size)
         if what != self.accumulating:
             self.accumulated, self.accumulating = 0, what
-        k, self.accumulated = self.accumulated, self.accumulated + 1
-        if self.accumulated < ACCUMULATE_CAP:
-            self.canvas.request_draw()
+        k = self.accumulated
+        if k < ACCUMULATE_CAP:
+            self.accumulated += 1
+            if self.accumulated < ACCUMULATE_CAP:
+                self.canvas.request_draw()
         return k
 
+    def present(self, target) -> None:
+        """Draw the Renderer's last picture (and the overlay) again, rendering nothing: a paused
+        window that has converged, asked to draw by a key, a reload or the overlay."""
+        encoder = self.device.create_command_encoder(label="present")
+        self.blit_to(encoder, target)
+        self.device.queue.submit([encoder.finish()])
+        self.title.notes = self.notes()
+        self.title.update(clock.perf_counter(), self.renderer.size, self.renderer.scene, self.playback.time, self.error)
+
     def govern(self, now: float) -> None:
-        """While playing, the frame's time to the governor; a new Renderer where it moves."""
+        """While playing, the frame's time to the governor; a new Renderer where it moves (the
+        title and the overlay show the choice; only "at its cheapest" goes to the terminal)."""
         if self.governor is None:
             return
         if self.playback.paused or self.captures.recording is not None:
             self.governor.restart()  # the intervals are not frame costs
             return
-        if self.governor.frame(now, self.gpu_ms) and self.rebuild():
-            self.report(f"quality: {self.governor.describe()}")
+        if self.governor.frame(now, self.gpu_ms):
+            self.rebuild()
 
     def notes(self) -> list[str]:
         """What the title adds after the time: the governor's choice, the accumulated samples."""
