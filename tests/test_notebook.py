@@ -119,7 +119,8 @@ NOTEBOOK_CELLS = [
 @pytest.mark.slow
 def test_a_notebook_executed_headless_shows_the_lattice(tmp_path):
     """nbclient runs a notebook in a real kernel with no browser: show()'s output and its
-    snapshot are PNGs of the lattice at 64x36, the snapshot the Renderer's frame at its time."""
+    snapshot are PNGs of the lattice at 64x36, the snapshot (paused) the Renderer's first
+    accumulating frame at its time."""
     nbformat = pytest.importorskip("nbformat")
     nbclient = pytest.importorskip("nbclient")
     pytest.importorskip("ipykernel")
@@ -141,7 +142,9 @@ def test_a_notebook_executed_headless_shows_the_lattice(tmp_path):
         assert image.shape == (36, 64, 4) and image.reshape(-1, 4).std(axis=0).max() > 5
     printed = "".join(o.get("text", "") for o in notebook.cells[2].outputs if o["output_type"] == "stream")
     time = float(printed.split()[0])
-    assert differs(snapped[0], rendered(time)) < 0.002
+    renderer = wgpu_lattice.Renderer("lattice", SIZE)
+    renderer.render(time, accumulate=0)  # paused: the accumulation's first frame
+    assert differs(snapped[0], renderer.read()) < 0.002
 
 
 def test_show_without_jupyter_rfb_names_the_extra(monkeypatch):
