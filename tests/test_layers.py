@@ -108,8 +108,8 @@ def test_light_modules_load_no_wgpu(module):
 
 
 def test_the_readme_layout_matches_the_tree():
-    """README's layout block names every module and folder of the package, and nothing else."""
-    readme = (PACKAGE.parent / "README.md").read_text()
+    """docs/layout.md's block names every module and folder of the package, and nothing else."""
+    readme = (PACKAGE.parent / "docs" / "layout.md").read_text()
     block = readme[readme.index("\nwgpu_lattice/   ") : readme.index("\n```", readme.index("\nwgpu_lattice/   "))]
     sections = re.split(r"\n(?=\S)|\n  (?=\w+/ )", block)
     named = set()
@@ -121,4 +121,5 @@ def test_the_readme_layout_matches_the_tree():
         named |= {prefix + name for name in re.findall(r"\b(\w+\.py)\b", section)}
     actual = {str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*.py")}
     actual -= {"__main__.py"} | {p for p in actual if p.endswith("/__init__.py")}
-    assert named == actual, f"missing from README: {sorted(actual - named)}; not in the tree: {sorted(named - actual)}"
+    missing, extra = sorted(actual - named), sorted(named - actual)
+    assert named == actual, f"missing from docs/layout.md: {missing}; not in the tree: {extra}"
