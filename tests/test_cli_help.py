@@ -51,7 +51,12 @@ def test_every_option_is_explained_and_shows_its_default(command, capsys):
         entry = shown[action.option_strings[-1]]
         invocation = ", ".join(action.option_strings)
         assert action.help and len(entry) > len(invocation) + 2, f"{command} {invocation} has no help"
-        if action.default not in (None, False, argparse.SUPPRESS) and not isinstance(action, argparse._VersionAction):
+        flag = isinstance(action.default, bool)  # on or off is what its name says
+        if (
+            not flag
+            and action.default not in (None, argparse.SUPPRESS)
+            and not isinstance(action, argparse._VersionAction)
+        ):
             assert "default" in entry, f"{command} {invocation}: its default {action.default!r} is not shown"
             if "default:" not in entry:  # not described in words: the value itself
                 assert f"(default {shown_default(action.default)})" in entry, entry

@@ -392,7 +392,8 @@ def shown_default(value) -> str:
 
 class HelpFormatter(argparse.RawDescriptionHelpFormatter):
     """Every option's help ends with its default, "(default 30)", unless it says it already or has
-    none (None, or off for a flag); descriptions and epilogs keep their own line breaks."""
+    none (None, or a flag: on or off is what its name says); descriptions and epilogs keep their
+    own line breaks."""
 
     def _get_help_string(self, action) -> str:
         text = action.help or ""
@@ -400,7 +401,7 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
         if (
             "default" in text
             or default is None
-            or default is False
+            or isinstance(default, bool)
             or default is argparse.SUPPRESS
             or not action.option_strings
         ):
