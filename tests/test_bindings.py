@@ -17,7 +17,7 @@ def test_bindings_are_read_from_the_wgsl():
 
 def test_renumbered_bindings_render_the_same_frame(tmp_path, monkeypatch):
     """Swap two binding numbers in a copy of the sources: the Renderer follows them."""
-    scene = load_scene("lattice").with_knobs(antialias="adaptive", samples=4, render_scale=0.5)
+    scene = load_scene("lattice").with_knobs(antialias="adaptive", samples=4, render_scale=0.5, min_height=1)
     before = Renderer(scene, (48, 27))
     before.render(2.0)
     image = before.read()

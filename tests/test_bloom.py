@@ -27,7 +27,11 @@ def post_of(hdr: np.ndarray, scale: float = 1.0, **effects) -> np.ndarray:
     """The post pass alone on an (H, W) grey HDR image, as the march pass would have left it at a
     render scale (its size, over the scale, is the output's): the output in linear light."""
     h, w = hdr.shape
-    data = {**BLOOM_ONLY, "effects": {**BLOOM_ONLY["effects"], **effects}, "quality": {"render_scale": scale}}
+    data = {
+        **BLOOM_ONLY,
+        "effects": {**BLOOM_ONLY["effects"], **effects},
+        "quality": {"render_scale": scale, "min_height": 1},
+    }
     scene = from_dict(data, "bloom-only")
     size = (round(w / scale), round(h / scale))
     assert Renderer(scene, size).march_size == (w, h)

@@ -34,7 +34,12 @@ def test_slow_frames_take_the_scale_down_to_the_cheapest_and_say_so_once():
 def test_fast_frames_take_it_up_to_full_scale_and_anti_aliasing():
     g = Governor(60)
     rungs = drive(g, lambda k, rung: 2.0, 2000)
-    assert rungs[-1] == len(LADDER) - 1 and g.knobs() == {"render_scale": 1.0, "antialias": "full", "samples": 4}
+    assert rungs[-1] == len(LADDER) - 1 and g.knobs() == {
+        "render_scale": 1.0,
+        "min_height": 1,
+        "antialias": "full",
+        "samples": 4,
+    }
     assert all(m == 1 for m in moves(rungs))
 
 

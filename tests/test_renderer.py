@@ -150,7 +150,7 @@ def test_no_gpu_object_is_created_per_frame(monkeypatch):
     size or scene change does."""
     from wgpu_lattice.render import gpu
 
-    for knobs in ({}, {"antialias": "adaptive", "samples": 4}, {"render_scale": 0.5}):
+    for knobs in ({}, {"antialias": "adaptive", "samples": 4}, {"render_scale": 0.5, "min_height": 1}):
         r = Renderer(load_scene("lattice").with_knobs(**knobs), (48, 27))
         r.render(0.0)
         r.read()
@@ -205,7 +205,7 @@ def test_a_scene_and_quality_seen_before_compiles_nothing(monkeypatch):
     one seen in this process, creates no pipeline; another quality does."""
     from wgpu_lattice.render import gpu
 
-    scene = load_scene("lattice").with_knobs(antialias="adaptive", samples=4, render_scale=0.5)
+    scene = load_scene("lattice").with_knobs(antialias="adaptive", samples=4, render_scale=0.5, min_height=1)
     Renderer(scene, (48, 27))
     device, made = gpu.device(), []
     monkeypatch.setattr(device, "create_compute_pipeline", counting(device.create_compute_pipeline, "pipeline", made))
@@ -228,7 +228,7 @@ def test_a_scaled_render_spans_the_output_s_field_of_view():
     base = load_scene("lattice")
     full = Renderer(base.with_knobs(render_scale=1.0), size)
     full.render(2.0)
-    scaled = Renderer(base.with_knobs(render_scale=scale), size)
+    scaled = Renderer(base.with_knobs(render_scale=scale, min_height=1), size)
     scaled.render(2.0)
     assert scaled.march_size == (120, 68)
     a = full.read()[..., :3].astype(float).mean(-1)

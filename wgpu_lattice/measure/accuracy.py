@@ -61,6 +61,7 @@ SWEEPS = {
     "antialias": ("off", "adaptive", "full"),
     "samples": (1, 4, 9),
     "render_scale": (0.5, 0.75, 1.0),
+    "min_height": (1, 360),
 }
 # Knob values that only make sense together.
 COMPANIONS = {

@@ -73,7 +73,12 @@ class FramePlan:
         """A full-size HDR image between the march and the post pass (a scaled one is the small image)."""
         return self.post and not self.scaled
 
-    def march_size(self, size: tuple[int, int], scale: float) -> tuple[int, int]:
-        """The size the march pass traces for an output of `size` at a render scale."""
+    def march_size(self, size: tuple[int, int], scale: float, min_height: int = 1) -> tuple[int, int]:
+        """The size the march pass traces for an output of `size` at a render scale, and at least
+        `min_height` rows (every row of an image shorter than that): the width keeps the aspect."""
         width, height = size
-        return max(1, round(width * scale)), max(1, round(height * scale))
+        scaled = max(1, round(width * scale)), max(1, round(height * scale))
+        rows = min(height, min_height)
+        if scaled[1] >= rows:
+            return scaled
+        return (width, height) if rows == height else (max(1, round(width * rows / height)), rows)

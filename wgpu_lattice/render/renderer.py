@@ -202,7 +202,8 @@ class Renderer:
         self._check_limits(width, height)
         self.size = (width, height)
         self.accumulation = None  # made by the first accumulating frame at this size
-        self.march_size = self.plan.march_size(self.size, self.scene.quality["render_scale"])
+        q = self.scene.quality
+        self.march_size = self.plan.march_size(self.size, q["render_scale"], q["min_height"])
         self.tracing = self.scene.tracing(self.march_size[1])
         self.output = self._texture("output", self.size, OUTPUT_FORMAT, wgpu.TextureUsage.COPY_SRC)
         # what the march pass writes: the small image at a render scale, else the full-size HDR

@@ -26,6 +26,8 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
     samples         samples per pixel of the anti-aliasing grid (1, 4, 9, ...)
     render_scale    the march pass renders at this fraction of the size, resampled bilinearly (by the
                     post pass, or an upscale pass where none runs)
+    min_height      but traces at least this many rows (every row of a shorter image): a small image
+                    is not made smaller still
 
 The presets run from the seed's own naive choices to the ground truth the accuracy tool measures
 against.
@@ -52,6 +54,7 @@ KNOBS = {
     "antialias": Choice(("off", "adaptive", "full")),
     "samples": Number(1, 64, integer=True),
     "render_scale": Number(0.125, 1.0),
+    "min_height": Number(1, 100000, integer=True),
 }
 
 PRESETS = {
@@ -59,25 +62,31 @@ PRESETS = {
     # march, no bound on the twist's stretch, one sample a pixel.
     "seed": {"max_steps": 100, "max_dist": 40.0, "epsilon_mode": "absolute", "epsilon": 0.001,
              "safe_step": False, "cone": False, "normals": "central", "normal_epsilon": 0.0005, "specular_aa": 0.0,
-             "thick_steps": 32, "thick_step": 0.002, "antialias": "off", "samples": 1, "render_scale": 1.0},
+             "thick_steps": 32, "thick_step": 0.002, "antialias": "off", "samples": 1, "render_scale": 1.0,
+             "min_height": 1},
     # Medium's tracing at 0.4 of the size each way, upscaled: about a sixth of the rays.
     "low": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.1,
             "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.1, "specular_aa": 1.0,
-            "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 0.4},
-    # Rays at 0.1 pixel footprints with a cone march per 4x2 block, normals at a tenth of a footprint, the
-    # GGX lobe widened where they turn within a pixel; at 0.55 of the size each way, upscaled: the
-    # cheapest setting measured whose FLIP against the reference is below the seed's.
-    "medium": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.1,
-               "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.1, "specular_aa": 1.0,
-               "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 0.55},
+            "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 0.4,
+            "min_height": 1},
+    # Rays at 0.03 pixel footprints (the reference's) with a cone march per 4x2 block, normals at 0.015
+    # of a footprint, the GGX lobe left as it is (the widening put dots along grazing highlights), at
+    # 0.55 of the size each way, upscaled, but never fewer than 180 rows: every pixel of an image
+    # 180 rows tall or less (there a scaled image was further from the reference than the seed's).
+    "medium": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.03,
+               "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.015, "specular_aa": 0.0,
+               "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 0.55,
+               "min_height": 180},
     "high": {"max_steps": 600, "max_dist": 60.0, "epsilon_mode": "pixel", "epsilon": 0.05,
              "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.25, "specular_aa": 1.0,
-             "thick_steps": 32, "thick_step": 0.005, "antialias": "full", "samples": 4, "render_scale": 1.0},
+             "thick_steps": 32, "thick_step": 0.005, "antialias": "full", "samples": 4, "render_scale": 1.0,
+             "min_height": 1},
     # The ground truth: tight epsilon and normals, many steps, the safe step, 4x4 samples a pixel,
     # and no filtering that approximates what the samples resolve.
     "reference": {"max_steps": 1500, "max_dist": 80.0, "epsilon_mode": "pixel", "epsilon": 0.03,
                   "safe_step": True, "cone": False, "normals": "central", "normal_epsilon": 0.015, "specular_aa": 0.0,
-                  "thick_steps": 64, "thick_step": 0.002, "antialias": "full", "samples": 16, "render_scale": 1.0},
+                  "thick_steps": 64, "thick_step": 0.002, "antialias": "full", "samples": 16, "render_scale": 1.0,
+                  "min_height": 1},
 }  # fmt: skip
 DEFAULT = "medium"
 HIT_FLOOR = 1e-4  # the smallest hit epsilon in pixel mode, world units (float32 near t = 0)
@@ -155,4 +164,5 @@ def describe(name: str) -> str:
         f"anti-aliasing {q['antialias']}"
         + (f" ({q['samples']} samples)" if q["antialias"] != "off" else "")
         + f", scale {q['render_scale']:g}"
+        + (f" (at least {q['min_height']} rows)" if q["render_scale"] < 1.0 and q["min_height"] > 1 else "")
     )

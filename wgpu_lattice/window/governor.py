@@ -59,7 +59,7 @@ class Rung:
 
     def knobs(self) -> dict:
         """The quality knobs over the scene's own."""
-        knobs = {"render_scale": self.scale}
+        knobs = {"render_scale": self.scale, "min_height": 1}  # the rung's scale at every size
         if self.samples > 1:
             knobs.update(antialias="full", samples=self.samples)
         return knobs
