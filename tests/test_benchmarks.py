@@ -218,3 +218,29 @@ def test_clip_table_rows_by_size_scene_and_preset_with_a_knob_variant(tmp_path):
     assert rows[("lattice", "cand")]["settings"]["specular_aa"] == 0.0
     assert report["variants"] == {"cand": {"base": "medium", "knobs": {"specular_aa": 0.0}}}
     assert "lattice-ggx" in table and "cand" in table
+
+
+def test_taa_rows_plain_jittered_and_taa_with_alpha_one_the_jittered_clip(tmp_path):
+    out, strip = tmp_path / "taa.json", tmp_path / "strip.png"
+    table = run("taa.py", "--sizes", "64x36", "--scenes", "lattice", "--presets", "medium", "--frames", "3",
+                "--warmup", "1", "--times", "2", "--alphas", "0.1", "1", "--strip", str(strip),
+                "--out", str(out))  # fmt: skip
+    report = json.loads(out.read_text())
+    rows = {r["row"]: r for r in report["rows"]}
+    assert set(rows) == {"plain", "jittered", "taa a=0.1", "taa a=0.1 edges", "taa a=1", "taa a=1 edges"}
+    for r in rows.values():
+        assert r["size"] == [64, 36] and r["scene"] == "lattice" and r["preset"] == "medium"
+        assert 0 < r["clip_flip"] < 1 and 0 < r["clip_flip_p95"] < 1 and r["flicker"] > 0
+        assert [e["start"] for e in r["per_start"]] == [2.0]
+    # alpha 1 keeps no history: the jittered clip itself, whichever flows
+    for key in ("clip_flip", "clip_flip_p95", "flicker"):
+        assert rows["taa a=1"][key] == rows["taa a=1 edges"][key] == rows["jittered"][key]
+    assert rows["jittered"]["clip_flip"] != rows["plain"]["clip_flip"]  # the jitter moved the samples
+    assert rows["taa a=0.1"]["flicker"] != rows["jittered"]["flicker"]  # and the history changed the frames
+    (h,) = report["history"]
+    assert 0 < h["mask_share"] <= h["edges_kept_share"] <= 1
+    from PIL import Image
+
+    with Image.open(strip) as im:  # 5 rows (reference, plain, jittered, two TAAs) of 3 frames, 4x, 2 px apart
+        assert im.size == (3 * 64 * 4 + 2 * 2, 5 * 36 * 4 + 4 * 2)
+    assert "taa a=0.1 edges" in table
