@@ -26,30 +26,15 @@ from pathlib import Path
 
 from wgpu_lattice.cli import parse_size
 from wgpu_lattice.measure import image_error
-from wgpu_lattice.measure.accuracy import Clip, Variant, measure_rows
+from wgpu_lattice.measure.accuracy import Clip, Variant, measure_rows, parse_variant
 from wgpu_lattice.render import gpu
 from wgpu_lattice.scene.model import load
-from wgpu_lattice.scene.quality import PRESETS, check_preset, parse_knob_value
+from wgpu_lattice.scene.quality import PRESETS
 
 HERE = Path(__file__).resolve().parent
 SIZES = ("160x90", "320x180", "640x360", "1280x720", "1920x1080")
 SCENES = ("lattice", "lattice-ggx")
 PRESET_ROWS = ("seed", "low", "medium", "high")
-
-
-def parse_variant(text: str) -> tuple[str, str, dict]:
-    """'name=base:knob=v,knob=v' -> (name, base, knobs), each knob value checked."""
-    name, sep, rest = text.partition("=")
-    base, _, knobs = rest.partition(":")
-    if not sep or not name or not base:
-        raise ValueError(f"--variant {text!r}: expected NAME=BASE:knob=value,...")
-    values = {}
-    for item in filter(None, knobs.split(",")):
-        knob, eq, value = item.partition("=")
-        if not eq:
-            raise ValueError(f"--variant {text!r}: {item!r} is not knob=value")
-        values[knob.strip()] = parse_knob_value(knob.strip(), value.strip())
-    return name, check_preset(base), values
 
 
 def rows_for(scene, presets, extra) -> list[Variant]:

@@ -220,6 +220,17 @@ def test_clip_table_rows_by_size_scene_and_preset_with_a_knob_variant(tmp_path):
     assert "lattice-ggx" in table and "cand" in table
 
 
+def test_side_by_side_times_the_rows_against_seed_with_their_flip(tmp_path):
+    out = tmp_path / "sbs.json"
+    table = run("side_by_side.py", "--sizes", "64x36", "--scenes", "lattice", "--presets", "medium", "--reps", "2",
+                "--variant", "old=medium:epsilon=0.1", "--out", str(out))  # fmt: skip
+    rows = {r["row"]: r for r in json.loads(out.read_text())["rows"]}
+    assert set(rows) == {"seed", "medium", "old"} and "old" in table
+    assert rows["seed"]["faster_than_seed"] == 1.0 and rows["seed"]["flip_over_seed"] == 1.0
+    for r in rows.values():
+        assert r["cpu_ms"] > 0 and r["wall_ms"] > 0 and 0 < r["flip"] < 1
+
+
 def test_taa_rows_plain_jittered_and_taa_with_alpha_one_the_jittered_clip(tmp_path):
     out, strip = tmp_path / "taa.json", tmp_path / "strip.png"
     table = run("taa.py", "--sizes", "64x36", "--scenes", "lattice", "--presets", "medium", "--frames", "3",

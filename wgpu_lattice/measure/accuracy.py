@@ -41,7 +41,7 @@ from ..progress import bar as progress_bar
 from ..render import gpu
 from ..scene.limits import check_time
 from ..scene.model import Scene
-from ..scene.quality import KNOBS, PRESETS, check_knob_name, parse_knob_value
+from ..scene.quality import KNOBS, PRESETS, check_knob_name, check_preset, parse_knob_value
 from . import image_error, motion
 from .profile import check_times, run_profile
 
@@ -86,6 +86,22 @@ def parse_sweep(text: str) -> tuple[str, tuple]:
     if not values:
         return name, SWEEPS[name]
     return name, tuple(parse_knob_value(name, v.strip()) for v in values.split(","))
+
+
+def parse_variant(text: str) -> tuple[str, str, dict]:
+    """'name=base:knob=v,knob=v' -> (name, base, knobs), each knob value checked: a candidate row of
+    the benchmarks (clip_table, side_by_side), a preset with some knobs set."""
+    name, sep, rest = text.partition("=")
+    base, _, knobs = rest.partition(":")
+    if not sep or not name or not base:
+        raise ValueError(f"--variant {text!r}: expected NAME=BASE:knob=value,...")
+    values = {}
+    for item in filter(None, knobs.split(",")):
+        knob, eq, value = item.partition("=")
+        if not eq:
+            raise ValueError(f"--variant {text!r}: {item!r} is not knob=value")
+        values[knob.strip()] = parse_knob_value(knob.strip(), value.strip())
+    return name, check_preset(base), values
 
 
 @dataclasses.dataclass(frozen=True)

@@ -1,0 +1,124 @@
+"""Presets timed side by side against `seed`, taking turns in one process, with their still FLIP.
+
+    python -m benchmarks.side_by_side --sizes 160x90 640x360 --scenes lattice lattice-ggx
+    python -m benchmarks.side_by_side --variant old=medium:epsilon=0.1,normal_epsilon=0.1,specular_aa=1,min_height=1
+
+For each size and scene every row renders whole frames (render, then wait) in turn, `--reps`
+rounds, alternating the times 2 and 30 s; a row's figure is the median of its frames. Two clocks
+are kept: the wall clock, and the process's CPU time. On a software adapter (lavapipe renders on
+this process's own threads) the CPU time is the work a frame took, and it hardly moves when other
+programs load the machine, where the wall clock does; on a GPU only the wall clock means anything.
+FLIP is the mean over the two times against the `reference` preset (image_error.flip_error).
+`--variant NAME=BASE:knob=v,...` adds a row as benchmarks/clip_table.py does. Writes
+benchmarks/results/side_by_side.json (or --out).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from wgpu_lattice import Renderer
+from wgpu_lattice.cli import parse_size
+from wgpu_lattice.measure import image_error
+from wgpu_lattice.measure.accuracy import parse_variant
+from wgpu_lattice.render import gpu
+from wgpu_lattice.scene.model import load
+
+HERE = Path(__file__).resolve().parent
+TIMES = (2.0, 30.0)
+SIZES = ("160x90", "320x180", "640x360", "1280x720", "1920x1080")
+
+
+def rows_for(scene, presets, extra) -> dict:
+    rows = {name: scene.with_quality(name) for name in presets}
+    rows.update({name: scene.with_quality(base).with_knobs(**knobs) for name, base, knobs in extra})
+    return rows
+
+
+def still(scene, size, t) -> np.ndarray:
+    r = Renderer(scene, size)
+    r.render(t)
+    return r.read()[..., :3]
+
+
+def measure(scene, size, rows: dict, reps: int) -> dict:
+    """Each row's FLIP against the reference and its median wall and CPU ms, the rows taking turns."""
+    reference = [still(scene.with_quality("reference"), size, t) for t in TIMES]
+    renderers = {name: Renderer(s, size) for name, s in rows.items()}
+    out = {}
+    for name, r in renderers.items():
+        images = []
+        for t in TIMES:
+            r.render(t)
+            images.append(r.read()[..., :3])
+        flips = [image_error.flip_error(a, b) for a, b in zip(reference, images, strict=True)]
+        out[name] = {"flip": float(np.mean(flips))}
+        r.render(TIMES[0], readback=False)  # warm
+        r.wait()
+    wall = {name: [] for name in renderers}
+    cpu = {name: [] for name in renderers}
+    for k in range(reps):
+        for name, r in renderers.items():
+            w0, c0 = time.perf_counter(), time.process_time()
+            r.render(TIMES[k % 2] + 0.01 * k, readback=False)
+            r.wait()
+            wall[name].append(time.perf_counter() - w0)
+            cpu[name].append(time.process_time() - c0)
+    for name in renderers:
+        out[name]["wall_ms"] = 1000.0 * float(np.median(wall[name]))
+        out[name]["cpu_ms"] = 1000.0 * float(np.median(cpu[name]))
+    return out
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--sizes", nargs="+", default=list(SIZES), help="WxH ... (default: 160x90 to 1920x1080)")
+    p.add_argument("--scenes", nargs="+", default=["lattice", "lattice-ggx"])
+    p.add_argument("--presets", nargs="+", default=["seed", "low", "medium", "high"])
+    p.add_argument("--variant", action="append", default=[], metavar="NAME=BASE:knob=v,...")
+    p.add_argument("--reps", type=int, default=7, help="rounds of frames, the rows taking turns (default 7)")
+    p.add_argument("--out", type=Path, default=HERE / "results" / "side_by_side.json")
+    args = p.parse_args(argv)
+    try:
+        extra = [parse_variant(v) for v in args.variant]
+        sizes = [parse_size(s) for s in args.sizes]
+    except (ValueError, argparse.ArgumentTypeError) as err:
+        print(f"side_by_side: {err}", file=sys.stderr)
+        return 2
+    if "seed" not in args.presets:
+        args.presets.insert(0, "seed")
+    adapter = gpu.describe()
+    print(f"adapter {adapter['name']} ({adapter['backend']}, {adapter['type']}); {args.reps} rounds, rows taking turns")
+    print(f"{'size':>10} {'scene':<12} {'row':<14}{'cpu ms':>9}{'wall ms':>9}{'x seed':>8}{'FLIP':>9}{'/ seed':>8}")
+    results = []
+    for size in sizes:
+        for name in args.scenes:
+            scene = load(name)
+            got = measure(scene, size, rows_for(scene, args.presets, extra), args.reps)
+            seed = got["seed"]
+            for row, m in got.items():
+                line = {"size": list(size), "scene": name, "row": row, **m,
+                        "faster_than_seed": seed["cpu_ms"] / m["cpu_ms"],
+                        "flip_over_seed": m["flip"] / seed["flip"]}  # fmt: skip
+                results.append(line)
+                print(
+                    f"{size[0]:>5}x{size[1]:<4} {name:<12} {row:<14}{m['cpu_ms']:9.1f}{m['wall_ms']:9.1f}"
+                    f"{line['faster_than_seed']:8.2f}{m['flip']:9.4f}{line['flip_over_seed']:8.2f}",
+                    flush=True,
+                )
+    report = {"adapter": adapter, "reps": args.reps, "times": list(TIMES), "rows": results,
+              "variants": {n: {"base": b, "knobs": k} for n, b, k in extra}}  # fmt: skip
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(image_error.json_ready(report), indent=2))
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
