@@ -506,6 +506,12 @@ def _add_run(sub) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )  # fmt: skip
     _scene_args(w, WINDOW_SIZE)
+    for action in w._actions:
+        if "--quality" in action.option_strings:  # in the window a preset pins the quality
+            action.help = (
+                "pin this quality preset (default: none: the window picks the render scale and the "
+                "anti-aliasing that hold its frame budget, from its frame times)"
+            )
     w.add_argument(
         "--max-fps", type=max_fps, metavar="N",
         help="at most N frames a second, vsync on (default: the display's refresh rate; 0: uncapped, "
