@@ -137,7 +137,7 @@ def quit_window(window, _press: Press) -> None:
 
 
 KEYS = KeyTable(
-    Key("Space", (" ",), "pause / resume; paused, nothing is re-rendered until something changes", pause),
+    Key("Space", (" ",), "pause / resume; paused, the picture converges (64 frames), then the GPU idles", pause),
     Key(
         "Left / Right, , / .",
         ("ArrowLeft", "ArrowRight", ",", "."),
