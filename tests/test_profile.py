@@ -54,12 +54,17 @@ def test_timings_positive_and_within_wall_time(profile_files):
     data, _ = profile_files
     wall = data["frame_wall_ms"]
     assert 0 < wall["min_ms"] <= wall["median_ms"] <= wall["p95_ms"] <= wall["max_ms"]
+    # a pass timed alone on the wall clock is its frame less an empty frame's time: one far below
+    # the clock's noise (the post pass at 64x36 on a loaded machine) can read 0, never less; the
+    # march pass, the frame's work, is always there
     for s in data["passes"].values():
-        assert 0 < s["min_ms"] <= s["median_ms"] <= s["p95_ms"] <= s["max_ms"]
+        assert 0 <= s["min_ms"] <= s["median_ms"] <= s["p95_ms"] <= s["max_ms"]
+    assert data["passes"]["march"]["median_ms"] > 0
     # the timed passes of a frame cannot add up to more than its wall time
     assert sum(s["median_ms"] for s in data["timestamp_passes"].values()) <= wall["max_ms"]
     for s in data["isolated_wall_ms"].values():
-        assert s["min_ms"] > 0 and s["median_ms"] <= wall["max_ms"] * 1.5
+        assert s["min_ms"] >= 0 and s["median_ms"] <= wall["max_ms"] * 1.5
+    assert data["isolated_wall_ms"]["march"]["median_ms"] > 0
 
 
 def test_each_frame_passes_fit_inside_its_wall_time():
