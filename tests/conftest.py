@@ -6,6 +6,8 @@ with `pytest -q -m TIER`, or all of them with `pytest -q -m slow`; .ci/run runs 
 uses the `display` fixture (a private Xvfb) is in the `window` tier by that alone.
 """
 
+import shutil
+
 import pytest
 
 TIERS = ("window", "cluster", "packaging", "soak", "benchmarks")
@@ -27,6 +29,21 @@ def pytest_addoption(parser):
         help="rewrite the reference PNGs under tests/reference/ and the float64 reference tracer's stored "
         "traces under tests/reference/traces/ (tests/test_numerics.py) instead of comparing",
     )
+
+
+@pytest.fixture
+def wgsl_copy(tmp_path, monkeypatch):
+    """A copy of the WGSL folder that the shader loader reads (WGPU_LATTICE_SHADERS points at it),
+    the shader caches cleared before and after."""
+    from wgpu_lattice.render import shaders
+
+    folder = tmp_path / "wgsl"
+    shutil.copytree(shaders.wgsl_dir(), folder)
+    monkeypatch.setenv(shaders.SHADERS_ENV, str(folder))
+    shaders.clear()
+    yield folder
+    monkeypatch.delenv(shaders.SHADERS_ENV)
+    shaders.clear()
 
 
 @pytest.fixture

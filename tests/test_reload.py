@@ -95,18 +95,6 @@ def test_scene_file_is_the_file_a_scene_comes_from(tmp_path):
     assert scene_file(load("normals")) is None and isinstance(load("normals"), Scene)
 
 
-@pytest.fixture
-def wgsl_copy(tmp_path, monkeypatch):
-    """A copy of the WGSL that the shader loader reads, its caches cleared before and after."""
-    folder = tmp_path / "wgsl"
-    shutil.copytree(shaders.wgsl_dir(), folder)
-    monkeypatch.setenv(shaders.SHADERS_ENV, str(folder))
-    shaders.clear()
-    yield folder
-    monkeypatch.delenv(shaders.SHADERS_ENV)
-    shaders.clear()
-
-
 def test_a_missing_semicolon_is_reported_on_its_own_line(wgsl_copy):
     """naga reports a missing `;` at the next token, lines further on; the reload's error names
     the line that lacks it, with that line's source."""

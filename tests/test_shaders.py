@@ -1,25 +1,11 @@
 """The WGSL loader: where a line of a composed module comes from, WGSL errors reported in the
 source file's terms, and a shader folder of one's own (WGPU_LATTICE_SHADERS)."""
 
-import shutil
-
 import pytest
 
 from wgpu_lattice.cli import main
 from wgpu_lattice.errors import LatticeError
 from wgpu_lattice.render import shaders
-
-
-@pytest.fixture
-def own_shaders(tmp_path, monkeypatch):
-    """A copy of the WGSL folder that WGPU_LATTICE_SHADERS points at, the caches cleared around it."""
-    folder = tmp_path / "wgsl"
-    shutil.copytree(shaders.wgsl_dir(), folder)
-    monkeypatch.setenv(shaders.SHADERS_ENV, str(folder))
-    shaders.clear()
-    yield folder
-    monkeypatch.delenv(shaders.SHADERS_ENV)
-    shaders.clear()
 
 
 @pytest.mark.parametrize("chain", sorted(shaders.CHAINS))
@@ -33,10 +19,10 @@ def test_every_composed_line_maps_to_its_source_line(chain):
         shaders.locate(chain, len(composed) + 1)
 
 
-def test_a_syntax_error_names_the_source_file_and_line(own_shaders):
-    lines = (own_shaders / "sdf.wgsl").read_text().split("\n")
+def test_a_syntax_error_names_the_source_file_and_line(wgsl_copy):
+    lines = (wgsl_copy / "sdf.wgsl").read_text().split("\n")
     lines.insert(11, "fn broken( {")  # line 12
-    (own_shaders / "sdf.wgsl").write_text("\n".join(lines))
+    (wgsl_copy / "sdf.wgsl").write_text("\n".join(lines))
     with pytest.raises(shaders.ShaderError) as caught:
         shaders.module("march")
     err = caught.value
@@ -44,9 +30,9 @@ def test_a_syntax_error_names_the_source_file_and_line(own_shaders):
     assert str(err) == 'sdf.wgsl:12:12: expected identifier, found "{"'
 
 
-def test_a_validation_error_keeps_naga_s_reason(own_shaders):
-    text = (own_shaders / "post.wgsl").read_text()
-    (own_shaders / "post.wgsl").write_text(text + "fn broken() -> f32 { return vec2f(1.0); }\n")
+def test_a_validation_error_keeps_naga_s_reason(wgsl_copy):
+    text = (wgsl_copy / "post.wgsl").read_text()
+    (wgsl_copy / "post.wgsl").write_text(text + "fn broken() -> f32 { return vec2f(1.0); }\n")
     with pytest.raises(shaders.ShaderError) as caught:
         shaders.module("post")
     err = caught.value
@@ -54,8 +40,8 @@ def test_a_validation_error_keeps_naga_s_reason(own_shaders):
     assert "'broken' is invalid" in err.message and "does not match the declared return type" in err.message
 
 
-def test_render_with_broken_shaders_is_one_line_and_status_2(own_shaders, tmp_path, capsys):
-    (own_shaders / "common.wgsl").write_text((own_shaders / "common.wgsl").read_text() + "\nlet = 1;\n")
+def test_render_with_broken_shaders_is_one_line_and_status_2(wgsl_copy, tmp_path, capsys):
+    (wgsl_copy / "common.wgsl").write_text((wgsl_copy / "common.wgsl").read_text() + "\nlet = 1;\n")
     assert main(["render", "--size", "32x18", "-o", str(tmp_path / "f.png")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("wgpu-lattice: error: common.wgsl:"), err
@@ -67,19 +53,19 @@ def test_a_missing_shader_folder_is_a_clear_error(tmp_path, monkeypatch):
         shaders.wgsl_dir()
 
 
-def test_a_gpu_error_keeps_the_line_that_says_what(own_shaders, tmp_path, capsys):
-    text = (own_shaders / "march_pass.wgsl").read_text()
-    (own_shaders / "march_pass.wgsl").write_text(text.replace("fn main(", "fn main_renamed("))
+def test_a_gpu_error_keeps_the_line_that_says_what(wgsl_copy, tmp_path, capsys):
+    text = (wgsl_copy / "march_pass.wgsl").read_text()
+    (wgsl_copy / "march_pass.wgsl").write_text(text.replace("fn main(", "fn main_renamed("))
     assert main(["render", "--size", "32x18", "-o", str(tmp_path / "f.png")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("wgpu-lattice: GPU error: "), err
     assert "Unable to find entry point 'main'" in err and "Validation Error" not in err
 
 
-def test_a_wgsl_file_that_is_not_utf8_names_the_file_and_the_byte(own_shaders, tmp_path, capsys):
-    data = (own_shaders / "sdf.wgsl").read_bytes()
+def test_a_wgsl_file_that_is_not_utf8_names_the_file_and_the_byte(wgsl_copy, tmp_path, capsys):
+    data = (wgsl_copy / "sdf.wgsl").read_bytes()
     at = data.index(b"\n", 100) + 1  # the start of a line past the first 100 bytes
-    (own_shaders / "sdf.wgsl").write_bytes(data[:at] + b"// caf\xe9\n" + data[at:])
+    (wgsl_copy / "sdf.wgsl").write_bytes(data[:at] + b"// caf\xe9\n" + data[at:])
     line = data[:at].count(b"\n") + 1
     with pytest.raises(shaders.ShaderError) as caught:
         shaders.module("march")
