@@ -259,7 +259,7 @@ def test_render_scale_renders_smaller_and_upscales_in_linear_light():
     image decodes back to linear light)."""
     plain = load_scene("lattice-lambert")
     plain = dataclasses.replace(plain, effects={**plain.effects, "tone_map": False})
-    half = Renderer(plain.with_knobs(render_scale=0.5, min_height=1), (64, 36))
+    half = Renderer(plain.with_knobs(render_scale=0.5, min_height=1, fill=False), (64, 36))
     small = Renderer(plain.with_knobs(render_scale=1.0), (32, 18))
     assert half.passes == ["march", "upscale"] and half.march_size == (32, 18)
     half.render(2.0)
@@ -275,7 +275,7 @@ def test_a_post_pass_samples_the_scaled_image_as_the_upscale_pass_would():
     """With a bloom of zero strength and no vignette the post pass only encodes: a scaled render then
     matches the same scene with no post pass, whose upscale pass resamples the image. The post
     pass does it in place of an upscale pass, so none runs."""
-    base = load_scene("lattice").with_knobs(render_scale=0.5, min_height=1)
+    base = load_scene("lattice").with_knobs(render_scale=0.5, min_height=1, fill=False)
     faint = dataclasses.replace(base, effects={**base.effects, "bloom_strength": 0.0, "vignette": False})
     bare = dataclasses.replace(base, effects={**base.effects, "bloom": False, "vignette": False})
     post, upscale = Renderer(faint, (64, 36)), Renderer(bare, (64, 36))

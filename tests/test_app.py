@@ -21,7 +21,7 @@ from wgpu_lattice.window.keys import KEYS
 from wgpu_lattice.window.window import ACCUMULATE_CAP
 
 SIZE = "160x90"
-PASSES = r"march \d+\.\d\d ms \| post \d+\.\d\d ms"
+PASSES = r"march \d+\.\d\d ms( \| refine \d+\.\d\d ms)? \| post \d+\.\d\d ms"  # refine: the fill's traced pixels
 # where the timestamps fail the profiler's wall-clock check (lavapipe), wall times instead
 TIMES = rf"({PASSES} \| blit \d+\.\d\d ms|{PASSES} \(wall, at start: timestamps fail the check\))"
 

@@ -54,6 +54,7 @@ def wgsl_struct(file: str, name: str) -> tuple[list[tuple[str, int]], int]:
         ("probe", "ProbeResult", layouts.PROBE_RESULT),
         ("march_pass", "WorkgroupStats", layouts.WORKGROUP_STATS),
         ("march_pass", "ConeStop", layouts.CONE_STOP),
+        ("march_pass", "Traced", layouts.TRACED),
         ("post", "BloomWeights", layouts.BLOOM_WEIGHTS),
     ],
 )
@@ -126,7 +127,7 @@ def test_every_constant_python_sets_is_an_override_of_its_shader():
 def test_every_override_is_set_by_python():
     """An override Python never sets is a constant in disguise."""
     s = scene.load("lattice")
-    by_renderer = {"GROUP", "ENCODE_SRGB", *s.display_constants()}
+    by_renderer = {"GROUP", "ENCODE_SRGB", "FILL", *s.display_constants()}  # FILL: the frame plan's
     assert overrides("march") - set(s.march_constants()) == by_renderer
     assert overrides("post") - set(s.post_constants()) == {"GROUP", "SCALED", *s.display_constants()}
 

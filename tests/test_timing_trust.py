@@ -13,6 +13,7 @@ import pytest
 from wgpu_lattice.cli import main
 from wgpu_lattice.render import gpu
 from wgpu_lattice.render.timing import NOISE_MS, durations_ms, rejections, span_faults, trusted, undercounts
+from wgpu_lattice.scene.model import load as load_scene
 
 # A frame as a GPU would time it: each pass's true GPU time, in ms, and each pass submitted alone
 # on the wall clock (its GPU time plus a little launch and wait cost).
@@ -152,7 +153,8 @@ def test_an_untrusted_pass_is_marked_in_the_table_the_json_and_the_trace():
 
     if not gpu.has_feature("timestamp-query"):
         pytest.skip("no timestamp-query")
-    prof = run_profile("lattice-lambert", (32, 18), frames=3, warmup=1, progress=False, isolated_frames=1)
+    filled = load_scene("lattice-lambert").with_knobs(min_height=1)  # two passes: march, refine
+    prof = run_profile(filled, (32, 18), frames=3, warmup=1, progress=False, isolated_frames=1)
     for f in prof.frames:
         f.spans["march"] = (0, 0)
     data = prof.to_json()
@@ -160,11 +162,11 @@ def test_an_untrusted_pass_is_marked_in_the_table_the_json_and_the_trace():
     assert data["timing"] == "isolated-wall-clock" and data["shares_of"] == "isolated wall times"
     rows = {line[:16].rstrip(): line[16:] for line in format_table(prof).splitlines()}
     assert rows["march (GPU)"] == "untrusted: both timestamps are 0"
-    assert rows["march (wall)"].endswith("%") and not rows.get("upscale (GPU)", "").endswith("%")
+    assert rows["march (wall)"].endswith("%") and not rows.get("refine (GPU)", "").endswith("%")
     spans = [e for e in prof.trace_events() if e.get("cat") == "gpu"]
-    assert {e["name"] for e in spans} == {"march", "upscale"}
+    assert {e["name"] for e in spans} == {"march", "refine"}
     for e in spans:
         if e["name"] == "march":
             assert e["args"]["trusted"] is False and e["args"]["untrusted"] == "both timestamps are 0"
         else:
-            assert e["args"]["trusted"] is ("upscale" not in data["untrusted"])
+            assert e["args"]["trusted"] is ("refine" not in data["untrusted"])

@@ -27,9 +27,10 @@ def _post(s):
 # pass plan sets (renderer.py, probes.py, window.py: workgroup sizes and what the pass writes or
 # reads, which depend on the pass rather than on the scene).
 PIPELINES = [
-    ("march", "main", _march, {"GROUP", "ENCODE_SRGB"}),
-    ("march", "refine_main", _march, {"GROUP", "ENCODE_SRGB"}),
-    ("march", "cone_main", _march, {"GROUP", "ENCODE_SRGB"}),
+    ("march", "main", _march, {"GROUP", "ENCODE_SRGB", "FILL"}),
+    ("march", "refine_main", _march, {"GROUP", "ENCODE_SRGB", "FILL"}),
+    ("march", "cone_main", _march, {"GROUP", "ENCODE_SRGB", "FILL"}),
+    ("march", "fill_main", _march, {"GROUP", "ENCODE_SRGB", "FILL"}),
     ("upscale", "main", model.Scene.display_constants, {"GROUP"}),
     ("accumulate", "main", model.Scene.display_constants, {"GROUP", "ENCODE_SRGB"}),
     *[("post", entry, _post, {"GROUP", "SCALED"}) for entry in ("bright_pass", "down_first", "down", "up")],

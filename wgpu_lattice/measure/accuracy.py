@@ -62,6 +62,8 @@ SWEEPS = {
     "samples": (1, 4, 9),
     "render_scale": (0.5, 0.75, 1.0),
     "min_height": (1, 360),
+    "fill": (False, True),
+    "fill_contrast": (0.02, 0.05, 0.2),
 }
 # Knob values that only make sense together.
 COMPANIONS = {

@@ -12,6 +12,7 @@ parses the WGSL structs and checks names, offsets and sizes against these.
     CONE_STOP           march_pass.wgsl  ConeStop        where a block's cone march stopped (the cone pass)
     REFINE_LIST_HEADER  march_pass.wgsl  RefineList      the refine pass's indirect dispatch and count,
                                                          then REFINE_LIST_PIXEL entries
+    TRACED              march_pass.wgsl  Traced          what a traced pixel saw, for the fill pass
     BLOOM_WEIGHTS       post.wgsl        BloomWeights    what an upsample or the composite adds;
                                                          BLOOM_WEIGHTS_SLOT, one a dispatch
 """
@@ -123,6 +124,8 @@ CONE_STOP = _layout([("t", F32, 1), ("steps", U32, 1)])
 
 REFINE_LIST_HEADER = _layout([("dispatch", U32, (3,)), ("count", U32, 1)])  # dispatch: x, y, z workgroups
 REFINE_LIST_PIXEL = np.dtype(U32)  # y * width + x, in the march pass's image
+# what a traced pixel saw, for the fill pass
+TRACED = _layout([("colour", F32, 3), ("near", F32, 1), ("n", F32, 3), ("plane", F32, 1)])
 
 BLOOM_WEIGHTS = _layout([("source", F32, 1), ("level", F32, 1)])
 BLOOM_WEIGHTS_SLOT = _padded(BLOOM_WEIGHTS, _round_up(BLOOM_WEIGHTS.itemsize, UNIFORM_OFFSET_ALIGNMENT))

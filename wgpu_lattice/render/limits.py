@@ -70,9 +70,13 @@ def _loops(scene: Scene) -> dict:
     }
 
 
+def mode_shaded(scene: Scene) -> bool:
+    return scene.view["mode"] == "shaded"
+
+
 def loop_iterations(scene: Scene) -> dict[str, int]:
     """The most loop iterations one invocation of each of the scene's passes that loop can run:
-    {"march": n} and, with adaptive anti-aliasing, {"refine": n}."""
+    {"march": n} and, with adaptive anti-aliasing or fill, {"refine": n}."""
     c = _loops(scene)
     sample = c["steps"] + c["thickness"] if c["traced"] else 0  # render_sample: one ray
     grid = c["samples"] * (1 + sample)  # render_grid: its loop, and a sample each turn
@@ -81,6 +85,8 @@ def loop_iterations(scene: Scene) -> dict[str, int]:
     counts = {"march": march}
     if c["antialias"] == "adaptive":
         counts["refine"] = 2 * STATS_LOOP + grid
+    elif scene.quality["fill"] and mode_shaded(scene):  # a ray for each pixel fill could not fill
+        counts["refine"] = 2 * STATS_LOOP + sample
     return counts
 
 

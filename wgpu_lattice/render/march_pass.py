@@ -5,7 +5,10 @@ given, and, with adaptive anti-aliasing, the refine pass that supersamples the p
                   march over its block's rays, whose stops it writes for the march pass
     main          one invocation a pixel, workgroups of GROUP x GROUP pixels; each workgroup
                   writes one WorkgroupStats record (layouts.py) and appends the pixels it found an
-                  edge in to the RefineList, counting the refine pass's workgroups as it goes
+                  edge in to the RefineList, counting the refine pass's workgroups as it goes; with
+                  the fill knob, a pixel of each 2x2 only, each also writing what it saw (Traced)
+    fill_main     with fill, after the last band: the other pixels, each the mean of its traced
+                  neighbours where they agree, else appended to the RefineList
     refine_main   REFINE_GROUP listed pixels a workgroup, dispatched indirectly from the list's
                   count; its workgroups write their records after the march pass's
 
@@ -26,7 +29,7 @@ import wgpu
 
 from ..scene.model import Scene
 from . import shaders
-from .layouts import CONE_STOP, FRAME, REFINE_LIST_HEADER, REFINE_LIST_PIXEL, WORKGROUP_STATS
+from .layouts import CONE_STOP, FRAME, REFINE_LIST_HEADER, REFINE_LIST_PIXEL, TRACED, WORKGROUP_STATS
 from .plan import FramePlan
 
 GROUP = 8  # march_pass.wgsl's GROUP: workgroups of 8x8 pixels
@@ -74,27 +77,37 @@ class MarchPass:
     """
 
     def __init__(self, device, scene: Scene, plan: FramePlan, uniforms, target, budget: float):
-        self.device, self.adaptive = device, plan.adaptive
-        constants = {**scene.march_constants(), **scene.display_constants(), "GROUP": GROUP}
+        self.device, self.refines, self.fill = device, plan.refines, plan.fill
+        constants = {**scene.march_constants(), **scene.display_constants(), "GROUP": GROUP, "FILL": plan.fill}
         self.cone = constants["CONE"]  # the cone pass runs first
         constants["ENCODE_SRGB"] = plan.march_writes_output
         self.pipeline = shaders.compute_pipeline("march", constants, plan.march_format)
-        self.refine_pipeline = None
-        if self.adaptive:
+        self.refine_pipeline = self.fill_pipeline = None
+        if self.refines:
             self.refine_pipeline = shaders.compute_pipeline("march", constants, plan.march_format, entry="refine_main")
+        if self.fill:
+            self.fill_pipeline = shaders.compute_pipeline("march", constants, plan.march_format, entry="fill_main")
         self.refine_group = shaders.wgsl_const("march_pass", "REFINE_GROUP")  # refined pixels a workgroup
-        self.groups = shaders.covering(target.size, GROUP)
+        self.size = tuple(target.size[:2])
+        self.traced = self.size if not self.fill else tuple(-(-n // 2) for n in self.size)  # traced_grid()
+        self.groups = shaders.covering(self.traced, GROUP)
         self.bands = bands(self.groups, estimated_evals(scene), budget)
-        self._buffers(target.size[0] * target.size[1])
+        self._buffers(self.size[0] * self.size[1])
         resources = {
             "frame": {"buffer": uniforms},
             "output": target.create_view(),
             "stats": {"buffer": self.stats},
             "refine": {"buffer": self.refine_list},
+            "cones": {"buffer": self.cones},
+            "traced": {"buffer": self.traced_buffer},
         }
-        self.bind_group = shaders.bind_group(self.pipeline, "march", {**resources, "cones": {"buffer": self.cones}})
-        if self.adaptive:
-            self.refine_bind_group = shaders.bind_group(self.refine_pipeline, "march", resources)
+        self.bind_group = shaders.bind_group(self.pipeline, "march", self._used(resources, "main"))
+        if self.refines:
+            self.refine_bind_group = shaders.bind_group(
+                self.refine_pipeline, "march", self._used(resources, "refine_main")
+            )
+        if self.fill:
+            self.fill_bind_group = shaders.bind_group(self.fill_pipeline, "march", self._used(resources, "fill_main"))
         self.cone_pipeline = None
         if self.cone:
             self.cone_pipeline = shaders.compute_pipeline("march", constants, plan.march_format, entry="cone_main")
@@ -102,18 +115,29 @@ class MarchPass:
             self.cone_bind_group = shaders.bind_group(self.cone_pipeline, "march", cone_resources)
             self.cone_tiles = shaders.wgsl_const("march_pass", "BLOCK")  # a cone workgroup's tiles of a row
 
+    @staticmethod
+    def _used(resources: dict, entry: str) -> dict:
+        """The resources an entry point binds (wgpu's automatic layout holds only those it uses)."""
+        unused = {"main": (), "refine_main": (), "fill_main": ("stats", "cones")}[entry]
+        return {name: r for name, r in resources.items() if name not in unused}
+
     def _buffers(self, pixels: int) -> None:
         """The statistics (a record for each workgroup of either pass), the cone stops (with the
         cone pass, one for each block of the tiles), the refine list (its header, then a pixel for
-        each traced pixel) and the dispatch the refine pass reads."""
-        refine_groups = -(-pixels // self.refine_group) if self.adaptive else 0
+        each traced pixel), the dispatch the refine pass reads and, with fill, what each traced
+        pixel saw."""
+        refine_groups = -(-pixels // self.refine_group) if self.refines else 0
         records = self.groups[0] * self.groups[1] + refine_groups
         storage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST
         self.stats = self.device.create_buffer(label="stats", size=WORKGROUP_STATS.itemsize * records, usage=storage)
         blocks = self.groups[0] * self.groups[1] * GROUP * GROUP // shaders.wgsl_const("march_pass", "BLOCK")
         size = CONE_STOP.itemsize * (blocks if self.cone else 1)
         self.cones = self.device.create_buffer(label="cones", size=size, usage=wgpu.BufferUsage.STORAGE)
-        listed = pixels if self.adaptive else 1
+        listed = pixels if self.refines else 1
+        cells = self.traced[0] * self.traced[1] if self.fill else 1
+        self.traced_buffer = self.device.create_buffer(
+            label="traced", size=TRACED.itemsize * cells, usage=wgpu.BufferUsage.STORAGE
+        )
         size = REFINE_LIST_HEADER.itemsize + REFINE_LIST_PIXEL.itemsize * listed
         self.refine_list = self.device.create_buffer(label="refine list", size=size, usage=storage)
         usage = wgpu.BufferUsage.INDIRECT | wgpu.BufferUsage.COPY_DST
@@ -122,13 +146,14 @@ class MarchPass:
     def prepare(self, encoder) -> None:
         """Before a frame's march pass, with refinement: an empty list and no counts from before
         (the refine pass adds to the records it writes)."""
-        if self.adaptive:
+        if self.refines:
             self.device.queue.write_buffer(self.refine_list, 0, empty_refine_list())
             encoder.clear_buffer(self.stats)
 
     def encode(self, cpass, band: int = 0) -> None:
         """The dispatches of one band (the only one for most frames): the cone pass over its
-        blocks, then the march pass; the Frame's band_origin must be that band's origin (band_origin)."""
+        blocks, then the march pass, and after the last band, with fill, the fill pass over the
+        whole image; the Frame's band_origin must be that band's origin (band_origin)."""
         columns, rows = self.bands[band][1]
         if self.cone_pipeline is not None:
             cpass.set_pipeline(self.cone_pipeline)
@@ -137,6 +162,10 @@ class MarchPass:
         cpass.set_pipeline(self.pipeline)
         cpass.set_bind_group(0, self.bind_group)
         cpass.dispatch_workgroups(*self.bands[band][1], 1)
+        if self.fill_pipeline is not None and band == len(self.bands) - 1:
+            cpass.set_pipeline(self.fill_pipeline)
+            cpass.set_bind_group(0, self.fill_bind_group)
+            cpass.dispatch_workgroups(*self.groups, 1)  # an invocation a traced pixel
 
     def band_origin(self, band: int) -> np.ndarray:
         """The Frame's band_origin of one band, for queue.write_buffer at BAND_ORIGIN."""

@@ -3,7 +3,8 @@
     march    (march_pass.wgsl)   traces and shades; writes the HDR image, or the 8-bit output
                                  itself when nothing runs after it
     refine   (march_pass.wgsl)   with adaptive anti-aliasing: more samples for the pixels the march
-                                 pass found an edge in, dispatched indirectly
+                                 pass found an edge in, dispatched indirectly; with fill, a ray
+                                 for each pixel the fill pass could not fill in
     upscale  (upscale.wgsl)      at a render scale with no post pass: the small image resampled
                                  to the full-size 8-bit output
     accumulate (accumulate.wgsl) accumulating frames only (a paused window's): the full-size HDR
@@ -36,25 +37,42 @@ class FramePlan:
     adaptive: bool  # the refine pass supersamples the edges the march pass lists
     post: bool  # bloom or vignette: the post pass makes the output
     accumulate: bool = False  # frames added to a running mean (accumulating(): full size, HDR)
+    fill: bool = False  # the march pass traces one pixel of each 2x2, its fill pass the rest
+
+    @property
+    def refines(self) -> bool:
+        """The refine pass runs: supersampling adaptive AA's edges, or tracing what fill left."""
+        return "refine" in self.passes
 
     @classmethod
-    def of(cls, scene: Scene) -> FramePlan:
+    def of(cls, scene: Scene, size: tuple[int, int] | None = None) -> FramePlan:
+        """The plan of a scene's frames: at any size (the passes any size may run), or at a
+        `size`, where the least rows the first tracing may trace (min_height) may leave every pixel
+        traced: no render scale (no upscale pass: the image is the output's own size), and no
+        fill where its first pass would trace fewer rows."""
         q = scene.quality
         scaled = q["render_scale"] < 1.0
+        # the debug views show every pixel's own value
+        fill = q["fill"] and q["antialias"] == "off" and scene.view["mode"] == "shaded"
+        if size is not None:
+            traced = march_size(tuple(size), q["render_scale"], q["min_height"])
+            scaled = traced != tuple(size)
+            fill = fill and -(-traced[1] // 2) >= q["min_height"]
         adaptive = q["antialias"] == "adaptive" and q["samples"] > 1
         post = bool(scene.post_effects)
         passes = (
             ("march",)
-            + (("refine",) if adaptive else ())
+            + (("refine",) if adaptive or fill else ())
             + (("upscale",) if scaled and not post else ())
             + (("post",) if post else ())
         )
-        return cls(passes=passes, scaled=scaled, adaptive=adaptive, post=post)
+        return cls(passes=passes, scaled=scaled, adaptive=adaptive, post=post, fill=fill)
 
     def accumulating(self) -> FramePlan:
         """The plan of accumulating frames: every pixel traced (no render scale: each frame's
         samples land at their own sub-pixel place), into a full-size HDR image that the accumulate
-        pass adds to the running mean before the post pass, where one runs, makes the output."""
+        pass adds to the running mean before the post pass, where one runs, makes the output. No
+        pixel is filled in: each frame's samples are traced."""
         refine, post = ("refine",) if self.adaptive else (), ("post",) if self.post else ()
         passes = ("march", *refine, "accumulate", *post)
         return FramePlan(passes=passes, scaled=False, adaptive=self.adaptive, post=self.post, accumulate=True)
@@ -73,12 +91,15 @@ class FramePlan:
         """A full-size HDR image between the march and the post pass (a scaled one is the small image)."""
         return self.post and not self.scaled
 
-    def march_size(self, size: tuple[int, int], scale: float, min_height: int = 1) -> tuple[int, int]:
-        """The size the march pass traces for an output of `size` at a render scale, and at least
-        `min_height` rows (every row of an image shorter than that): the width keeps the aspect."""
-        width, height = size
-        scaled = max(1, round(width * scale)), max(1, round(height * scale))
-        rows = min(height, min_height)
-        if scaled[1] >= rows:
-            return scaled
-        return (width, height) if rows == height else (max(1, round(width * rows / height)), rows)
+
+def march_size(size: tuple[int, int], scale: float, min_height: int = 1) -> tuple[int, int]:
+    """The size the march pass traces for an output of `size` at a render scale, and at least
+    `min_height` rows (every row of an image shorter than that): the width keeps the aspect."""
+    width, height = size
+    if scale >= 1.0:
+        return width, height
+    scaled = max(1, round(width * scale)), max(1, round(height * scale))
+    rows = min(height, min_height)
+    if scaled[1] >= rows:
+        return scaled
+    return (width, height) if rows == height else (max(1, round(width * rows / height)), rows)

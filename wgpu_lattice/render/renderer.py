@@ -39,7 +39,7 @@ from .accumulate import Accumulation
 from .accumulate import jitter as jitter_at
 from .layouts import FRAME
 from .march_pass import BAND_ORIGIN, MarchPass
-from .plan import HDR_FORMAT, OUTPUT_FORMAT, FramePlan
+from .plan import HDR_FORMAT, OUTPUT_FORMAT, FramePlan, march_size
 from .post_pass import PostPass
 from .readback import Readback, row_bytes
 from .stats import MarchStats, describe_evals
@@ -164,8 +164,9 @@ class Renderer:
         self.scene = load(scene)
         self.device = gpu.device()
         limits.check_loops(self.scene, gpu.adapter().info)  # loops the adapter would cut short
-        self.plan = FramePlan.of(self.scene)
+        self.plan = FramePlan.of(self.scene)  # at any size: resize() takes the plan at its size
         self.passes = list(self.plan.passes)
+        self._may_run = tuple(self.passes)  # the passes the timer holds a span for
         self.timer = None
         if timestamps and gpu.has_feature("timestamp-query"):
             self.timer = PassTimer(self.device, self.passes + list(extra_passes))
@@ -203,7 +204,10 @@ class Renderer:
         self.size = (width, height)
         self.accumulation = None  # made by the first accumulating frame at this size
         q = self.scene.quality
-        self.march_size = self.plan.march_size(self.size, q["render_scale"], q["min_height"])
+        self.march_size = march_size(self.size, q["render_scale"], q["min_height"])
+        # where every pixel is traced, no upscale pass and no scaled sampling
+        self.plan = FramePlan.of(self.scene, self.size)
+        self.passes = list(self.plan.passes)
         self.tracing = self.scene.tracing(self.march_size[1])
         self.output = self._texture("output", self.size, OUTPUT_FORMAT, wgpu.TextureUsage.COPY_SRC)
         # what the march pass writes: the small image at a render scale, else the full-size HDR
@@ -395,8 +399,12 @@ class Renderer:
 
     @one_thread_at_a_time
     def pass_spans(self, frame: int | None = None) -> dict[str, tuple[int, int]] | None:
-        """(begin, end) GPU nanoseconds per pass of a rendered frame, or None without timestamps."""
-        return self.readback.spans(self._latest(frame))
+        """(begin, end) GPU nanoseconds per pass of a rendered frame, or None without timestamps:
+        the passes this size runs (the timer has room for all a scene's frames may), and any extra."""
+        spans = self.readback.spans(self._latest(frame))
+        if spans is None:
+            return None
+        return {name: span for name, span in spans.items() if name in self.passes or name not in self._may_run}
 
     def picture(self, time: float, pose=None) -> int:
         """Render the scene's picture at `time` (from `pose`): one frame, or where the scene says

@@ -251,6 +251,7 @@ class Scene:
             **self.geometry_constants(),
             **self.tracer_constants(),
             "CONE": q["cone"],
+            "FILL_CONTRAST": q["fill_contrast"],  # FILL itself is the frame plan's (plan.py)
             "NORMALS": CODES["normals"][q["normals"]],
             "SPECULAR_AA": q["specular_aa"],
             "SAMPLES_SIDE": math.isqrt(q["samples"]),

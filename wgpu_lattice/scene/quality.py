@@ -27,7 +27,12 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
     render_scale    the march pass renders at this fraction of the size, resampled bilinearly (by the
                     post pass, or an upscale pass where none runs)
     min_height      but traces at least this many rows (every row of a shorter image): a small image
-                    is not made smaller still
+                    is not made smaller still; nor does fill, where its first pass would trace fewer
+    fill            with antialias "off": trace one pixel of each 2x2 first; each of the others is
+                    the mean of the traced pixels about it where their colours agree within
+                    fill_contrast, and is traced where they do not (adaptive sampling by contrast:
+                    march_pass.wgsl fill_main)
+    fill_contrast   how far apart those colours may be, tone-mapped (c / (1 + c)), in any channel
 
 The presets run from the seed's own naive choices to the ground truth the accuracy tool measures
 against.
@@ -55,6 +60,8 @@ KNOBS = {
     "samples": Number(1, 64, integer=True),
     "render_scale": Number(0.125, 1.0),
     "min_height": Number(1, 100000, integer=True),
+    "fill": bool,
+    "fill_contrast": Number(0.0, 1.0),
 }
 
 PRESETS = {
@@ -63,30 +70,31 @@ PRESETS = {
     "seed": {"max_steps": 100, "max_dist": 40.0, "epsilon_mode": "absolute", "epsilon": 0.001,
              "safe_step": False, "cone": False, "normals": "central", "normal_epsilon": 0.0005, "specular_aa": 0.0,
              "thick_steps": 32, "thick_step": 0.002, "antialias": "off", "samples": 1, "render_scale": 1.0,
-             "min_height": 1},
-    # Medium's tracing at 0.4 of the size each way, upscaled: about a sixth of the rays.
+             "min_height": 1, "fill": False, "fill_contrast": 0.1},
+    # Coarser rays and normals at 0.4 of the size each way, upscaled: about a sixth of the rays.
     "low": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.1,
             "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.1, "specular_aa": 1.0,
             "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 0.4,
-            "min_height": 1},
+            "min_height": 1, "fill": False, "fill_contrast": 0.1},
     # Rays at 0.03 pixel footprints (the reference's) with a cone march per 4x2 block, normals at 0.015
-    # of a footprint, the GGX lobe left as it is (the widening put dots along grazing highlights), at
-    # 0.55 of the size each way, upscaled, but never fewer than 180 rows: every pixel of an image
-    # 180 rows tall or less (there a scaled image was further from the reference than the seed's).
+    # of a footprint, the GGX lobe left as it is (the widening put dots along grazing highlights);
+    # one pixel of each 2x2 traced, the rest filled in where their traced neighbours agree within
+    # 0.1 and traced where not, from 180 rows up (a first pass of at least 90 rows: below, the
+    # filled picture was further from the reference than the seed's, and every pixel is traced).
     "medium": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.03,
                "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.015, "specular_aa": 0.0,
-               "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 0.55,
-               "min_height": 180},
+               "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 1.0,
+               "min_height": 90, "fill": True, "fill_contrast": 0.1},
     "high": {"max_steps": 600, "max_dist": 60.0, "epsilon_mode": "pixel", "epsilon": 0.05,
              "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.25, "specular_aa": 1.0,
              "thick_steps": 32, "thick_step": 0.005, "antialias": "full", "samples": 4, "render_scale": 1.0,
-             "min_height": 1},
+             "min_height": 1, "fill": False, "fill_contrast": 0.1},
     # The ground truth: tight epsilon and normals, many steps, the safe step, 4x4 samples a pixel,
     # and no filtering that approximates what the samples resolve.
     "reference": {"max_steps": 1500, "max_dist": 80.0, "epsilon_mode": "pixel", "epsilon": 0.03,
                   "safe_step": True, "cone": False, "normals": "central", "normal_epsilon": 0.015, "specular_aa": 0.0,
                   "thick_steps": 64, "thick_step": 0.002, "antialias": "full", "samples": 16, "render_scale": 1.0,
-                  "min_height": 1},
+                  "min_height": 1, "fill": False, "fill_contrast": 0.1},
 }  # fmt: skip
 DEFAULT = "medium"
 HIT_FLOOR = 1e-4  # the smallest hit epsilon in pixel mode, world units (float32 near t = 0)
@@ -165,4 +173,5 @@ def describe(name: str) -> str:
         + (f" ({q['samples']} samples)" if q["antialias"] != "off" else "")
         + f", scale {q['render_scale']:g}"
         + (f" (at least {q['min_height']} rows)" if q["render_scale"] < 1.0 and q["min_height"] > 1 else "")
+        + (f", fill within {q['fill_contrast']:g} from {2 * q['min_height']} rows" if q["fill"] else "")
     )

@@ -74,7 +74,7 @@ class Rung:
 
 
 LADDER = tuple(Rung(s) for s in (0.25, 0.35, 0.45, 0.55, 0.7, 0.85, 1.0)) + (Rung(1.0, 4),)
-START = 3  # scale 0.55: the default preset's own
+START = 3  # scale 0.55: where a window starts, a few rungs from either end
 
 
 class Governor:

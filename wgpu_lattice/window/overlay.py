@@ -47,6 +47,8 @@ def status_lines(window) -> list[str]:
         quality = governor.describe()
     else:
         quality = f"{scene.quality['preset']}, render scale {scene.quality['render_scale']:g}"
+        if window.renderer.plan.fill:  # at this size
+            quality += f", fill within {scene.quality['fill_contrast']:g}"
     frame = title.times.medians().get("frame")
     fps = f"{1000.0 / frame:.1f} fps, {frame:.1f} ms a frame" if frame else "fps: -"
     when = f"T = {play.time:.3f} s, paused" if play.paused else f"T = {play.time:.1f} s"

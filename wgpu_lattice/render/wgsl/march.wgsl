@@ -44,7 +44,10 @@ struct Trace {
     steps: u32,    // each one map() evaluation
     d: f32,        // the field where the ray stopped
     graze: f32,    // the closest the ray came to a surface it passed, in sample footprints
+    passed: f32,   // where it first passed one within PASS_NEAR footprints (1e30: nowhere)
 }
+
+const PASS_NEAR = 1.5;   // sample footprints: what Trace.passed counts as passing close
 
 // Sphere tracing: step by the distance bound, so empty space is crossed in large jumps.
 // On the way it notes where the field had a local minimum (it fell, then rose again): there the
@@ -54,24 +57,27 @@ fn sphere_trace(ro: vec3f, rd: vec3f, t0: f32) -> Trace {
     var last = vec2f(1e30, 0.0);   // the previous step's field and distance
     var falling = false;
     var graze = 1e30;
+    var passed = 1e30;
     for (var i = 0u; i < MAX_STEPS; i++) {
         let p = ro + rd * t;
         let f = field(p);
         let d = f.d;
         if (d < hit_eps(t)) {
-            return Trace(t, i + 1u, d, graze);
+            return Trace(t, i + 1u, d, graze, passed);
         }
         if (falling && d > last.x) {
-            graze = min(graze, last.x / (frame.footprint * max(last.y, 1e-3)));
+            let g = last.x / (frame.footprint * max(last.y, 1e-3));
+            graze = min(graze, g);
+            passed = select(passed, min(passed, last.y), g < PASS_NEAR);
         }
         falling = d < last.x;
         last = vec2f(d, t);
         t += d * step_scale(p, f);
         if (t > MAX_DIST) {
-            return Trace(-1.0, i + 1u, d, graze);
+            return Trace(-1.0, i + 1u, d, graze, passed);
         }
     }
-    return Trace(-1.0, MAX_STEPS, 0.0, graze);
+    return Trace(-1.0, MAX_STEPS, 0.0, graze, passed);
 }
 
 // Fixed-step ray marching: the same surface, found by walking until the field turns negative.
@@ -80,14 +86,14 @@ fn fixed_march(ro: vec3f, rd: vec3f) -> Trace {
     for (var i = 0u; i < MAX_STEPS; i++) {
         let d = map(ro + rd * t);
         if (d < 0.0) {
-            return Trace(t, i + 1u, d, 1e30);
+            return Trace(t, i + 1u, d, 1e30, 1e30);
         }
         t += FIXED_STEP;
         if (t > MAX_DIST) {
-            return Trace(-1.0, i + 1u, d, 1e30);
+            return Trace(-1.0, i + 1u, d, 1e30, 1e30);
         }
     }
-    return Trace(-1.0, MAX_STEPS, 0.0, 1e30);
+    return Trace(-1.0, MAX_STEPS, 0.0, 1e30, 1e30);
 }
 
 // A ray from ro along rd, from distance t0 on (where a cone march found nothing before it).

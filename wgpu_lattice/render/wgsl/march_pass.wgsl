@@ -10,6 +10,8 @@ override ENCODE_SRGB: bool;   // this pass writes the final image
 override SAMPLES_SIDE: u32;   // anti-aliasing: a SAMPLES_SIDE x SAMPLES_SIDE grid per pixel
 override ANTIALIAS: u32;      // ANTIALIAS_OFF, ANTIALIAS_ADAPTIVE or ANTIALIAS_FULL
 override CONE: bool;          // start a block's rays where a cone march over the block stopped
+override FILL: bool;          // trace one pixel of each 2 x 2 first, and fill in the rest (fill_main)
+override FILL_CONTRAST: f32;  // fill: trace a pixel it cannot fill in where its neighbours differ more
 
 @group(0) @binding(1) var output: texture_storage_2d<OUTPUT_FORMAT, write>;
 
@@ -27,13 +29,17 @@ fn main(@builtin(local_invocation_index) local: u32,
     let tile = group.xy + frame.band_origin;   // in the whole image's grid of workgroups
     begin_stats(local);
     let start = block_start(tile, local);
-    let pixel = tile * GROUP + tile_pixel(local);
-    if (f32(pixel.x) < frame.march_size.x && f32(pixel.y) < frame.march_size.y) {
-        let px = render_pixel(pixel, start.t);
+    let cell = tile * GROUP + tile_pixel(local);   // of the traced grid: a pixel, or one of 2 x 2
+    if (all(cell < traced_grid())) {
+        let pixel = cell * stride();
+        let px = render_pixel(pixel, start.t, true);
         store(pixel, px.colour);
         count_pixel(px, start.evals);
         if (px.refined) {
             enlist(pixel);
+        }
+        if (FILL) {
+            traced[cell.y * traced_grid().x + cell.x] = px.trace;
         }
     }
     let grid = tile_grid();
@@ -42,17 +48,28 @@ fn main(@builtin(local_invocation_index) local: u32,
     }
 }
 
-// The image's grid of workgroups: columns and rows of GROUP x GROUP tiles covering the march
-// pass's image (march_pass.py MarchPass.groups for one dispatch). Record y * columns + x of the
-// statistics is tile (x, y)'s.
+// The image's grid of workgroups: columns and rows of GROUP x GROUP tiles covering the pixels
+// the march pass traces (march_pass.py MarchPass.groups for one dispatch). Record y * columns + x
+// of the statistics is tile (x, y)'s.
 fn tile_grid() -> vec2u {
-    return (vec2u(frame.march_size) + GROUP - 1u) / GROUP;
+    return (traced_grid() + GROUP - 1u) / GROUP;
+}
+
+// The pixels the march pass traces: every one, or with FILL the even columns of the even rows
+// (pixel 2 c for cell c), the rest left to the fill pass.
+fn traced_grid() -> vec2u {
+    return (vec2u(frame.march_size) + stride() - 1u) / stride();
+}
+
+fn stride() -> u32 {
+    return select(1u, 2u, FILL);
 }
 
 // A pixel: the mean of the rotated grid with ANTIALIAS_FULL, else the sample at its centre; with
-// ANTIALIAS_ADAPTIVE, a centre sample that finds an edge crossing the pixel lists it for refining.
-fn render_pixel(pixel: vec2u, t0: f32) -> Pixel {
-    var px = Pixel(vec3f(0.0), 0u, 0u, 0u, false, vec4u(0u));
+// ANTIALIAS_ADAPTIVE, a centre sample that finds an edge crossing the pixel lists it for refining
+// (with FILL it tells the fill pass: where find_edges, the march pass's pixels).
+fn render_pixel(pixel: vec2u, t0: f32, find_edges: bool) -> Pixel {
+    var px = Pixel(vec3f(0.0), 0u, 0u, 0u, false, vec4u(0u), Traced(vec3f(0.0), 1e30, vec3f(0.0), 0.0));
     if (VIEW == VIEW_STEP_COST) {
         let key = legend(pixel);
         if (key.covers) {
@@ -63,20 +80,23 @@ fn render_pixel(pixel: vec2u, t0: f32) -> Pixel {
     if (ANTIALIAS == ANTIALIAS_FULL) {
         return render_grid(pixel, t0);
     }
-    let centre = render_sample(screen_uv(pixel, vec2f(0.0)), t0);
+    let centre = render_sample(screen_uv(pixel, vec2f(0.0)), t0, find_edges);
     add_sample(&px, centre);
     px.refined = ANTIALIAS == ANTIALIAS_ADAPTIVE && centre.edge;
+    let near = select(centre.passed, min(centre.t, centre.passed), centre.t > 0.0);
+    px.trace = Traced(centre.colour, near, centre.n, centre.t * dot(centre.ray, centre.n));
     return px;
 }
 
-// One ray through the screen point uv, traced from t0: its colour, and what it cost.
-fn render_sample(uv: vec2f, t0: f32) -> Sample {
+// One ray through the screen point uv, traced from t0: its colour, what it cost, and where
+// find_edges, whether an edge crosses its pixel.
+fn render_sample(uv: vec2f, t0: f32, find_edges: bool) -> Sample {
     if (VIEW == VIEW_SDF_SLICE) {
-        return Sample(slice_view(uv), 0u, false, false, vec4u(0u));   // no ray
+        return Sample(slice_view(uv), 0u, false, false, vec4u(0u), -1.0, 1e30, vec3f(0.0), vec3f(0.0));   // no ray
     }
     let rd = camera_ray(uv);
     let tr = trace(frame.eye, rd, t0);
-    var out = Sample(BACKGROUND, tr.steps, true, grazed(tr), vec4u(tr.steps, 0u, 0u, 0u));
+    var out = Sample(BACKGROUND, tr.steps, true, grazed(tr), vec4u(tr.steps, 0u, 0u, 0u), tr.t, tr.passed, vec3f(0.0), rd);
     if (VIEW == VIEW_STEP_COST) {
         out.colour = cost_colour(tr.steps);
         out.edge = false;
@@ -88,7 +108,8 @@ fn render_sample(uv: vec2f, t0: f32) -> Sample {
     let p = frame.eye + rd * tr.t;
     let s = surface(p, tr.t, rd, tr.d);
     out.evals.y = s.evals;
-    if (ANTIALIAS == ANTIALIAS_ADAPTIVE) {
+    out.n = s.n;
+    if (find_edges && ANTIALIAS == ANTIALIAS_ADAPTIVE) {
         test_crease(&out, p, s.n, tr.t);
     }
     if (VIEW == VIEW_NORMALS) {
@@ -107,6 +128,10 @@ struct Sample {
     traced: bool,     // false where no ray was traced (the SDF slice)
     edge: bool,       // an edge crosses the pixel: a surface grazed, or a crease at the hit
     evals: vec4u,     // map() evaluations: trace (one a step), normal, thickness, antialias
+    t: f32,           // the hit's distance along the ray, -1 for a miss
+    passed: f32,      // where it first passed a surface within PASS_NEAR footprints (1e30: nowhere)
+    n: vec3f,         // the normal at the hit ((0, 0, 0) for a miss)
+    ray: vec3f,       // the ray's direction
 }
 
 struct Pixel {
@@ -116,6 +141,7 @@ struct Pixel {
     rays: u32,        // rays traced: none under the legend or in the SDF slice
     refined: bool,    // listed for the refine pass (adaptive anti-aliasing)
     evals: vec4u,     // over all its rays
+    trace: Traced,    // its centre sample, for the fill pass
 }
 
 fn store(pixel: vec2u, colour: vec3f) {
@@ -193,10 +219,10 @@ fn grid_offset(k: u32, n: u32) -> vec2f {
 
 // The mean of the SAMPLES_SIDE x SAMPLES_SIDE samples on the rotated grid over a pixel.
 fn render_grid(pixel: vec2u, t0: f32) -> Pixel {
-    var px = Pixel(vec3f(0.0), 0u, 0u, 0u, false, vec4u(0u));
+    var px = Pixel(vec3f(0.0), 0u, 0u, 0u, false, vec4u(0u), Traced(vec3f(0.0), 1e30, vec3f(0.0), 0.0));
     let n = SAMPLES_SIDE;
     for (var k = 0u; k < n * n; k++) {
-        add_sample(&px, render_sample(screen_uv(pixel, grid_offset(k, n)), t0));
+        add_sample(&px, render_sample(screen_uv(pixel, grid_offset(k, n)), t0, true));
     }
     px.colour /= f32(n * n);
     return px;
@@ -243,9 +269,15 @@ fn refine_main(@builtin(global_invocation_id) gid: vec3u,
         let i = refine.pixels[gid.x];
         let width = u32(frame.march_size.x);
         let pixel = vec2u(i % width, i / width);
-        var px = render_grid(pixel, 0.0);
-        px.refined = false;   // counted once, by the march pass
-        px.evals = vec4u(0u, 0u, 0u, px.evals.x + px.evals.y + px.evals.z + px.evals.w);
+        var px: Pixel;
+        if (FILL) {
+            px = render_pixel(pixel, fill_start(pixel), false);   // one the fill pass could not spare
+            px.refined = true;   // the stats' refined: the pixels traced here
+        } else {
+            px = render_grid(pixel, 0.0);
+            px.refined = false;   // counted once, by the march pass
+            px.evals = vec4u(0u, 0u, 0u, px.evals.x + px.evals.y + px.evals.z + px.evals.w);
+        }
         store(pixel, px.colour);
         count_pixel(px, 0u);
     }
@@ -364,8 +396,8 @@ fn cone_main(@builtin(local_invocation_index) local: u32,
         return;
     }
     let block = local % tile_blocks();
-    let lo = vec2f(tile * GROUP + tile_pixel(block * BLOCK));   // the block's first pixel
-    let cone = cone_over(lo, lo + vec2f(4.0, 2.0));
+    let lo = vec2f((tile * GROUP + tile_pixel(block * BLOCK)) * stride());   // the block's first pixel
+    let cone = cone_over(lo, lo + vec2f(4.0, 2.0) * f32(stride()));   // with FILL, its untraced ones too
     let march = cone_start(frame.eye, cone.xyz, cone.w);
     cones[(tile.y * grid.x + tile.x) * tile_blocks() + block] = ConeStop(march.t, march.steps);
 }
@@ -391,6 +423,18 @@ fn block_start(tile: vec2u, local: u32) -> Start {
     return Start(cones[first + local / BLOCK].t, evals);
 }
 
+// Where the cone pass stopped over the block that holds cell (of the traced grid): with FILL, the
+// start of the rays the refine pass traces between that block's cells.
+fn cone_stop_at(cell: vec2u) -> f32 {
+    if (!CONE || VIEW == VIEW_STEP_COST) {
+        return 0.0;
+    }
+    let tile = cell / GROUP;
+    let local = cell % GROUP;   // tile_pixel's inverse: 4 x 2 blocks, GROUP / 4 of them a row
+    let block = (local.y / 2u) * (GROUP / 4u) + local.x / 4u;
+    return cones[(tile.y * tile_grid().x + tile.x) * tile_blocks() + block].t;
+}
+
 // The cone over a rectangle of the image (in pixels from its top-left corner): the ray through
 // its centre, and the chord from it to the ray through the farthest corner, half a pixel and a
 // little more out (a pixel's samples reach half a pixel from its centre).
@@ -403,3 +447,148 @@ fn cone_over(lo: vec2f, hi: vec2f) -> vec4f {
     }
     return vec4f(axis, chord);
 }
+
+// ---- Filling in: the pixels between the traced ones --------------------------------------------
+
+// What the march pass found at a traced pixel, for the fill pass: its colour (linear, before the
+// post pass), the nearest a surface came to its ray (where it hit, or first passed one within
+// PASS_NEAR pixel footprints: march.wgsl; 1e30: neither), and the plane of its hit: the normal n
+// ((0, 0, 0) for a miss) and the plane's distance from the eye along it, dot(hit - eye, n).
+struct Traced {
+    colour: vec3f,
+    near: f32,
+    n: vec3f,
+    plane: f32,
+}
+@group(0) @binding(5) var<storage, read_write> traced: array<Traced>;
+
+const EDGE = 2.0;          // fill: a spread past any FILL_CONTRAST
+const FILL_TURN = 0.985;   // fill: two traced pixels face one way where their normals are within 10 degrees,
+const FILL_SEAM = 0.25;    // and a face is there between them where the field is within this many footprints of 0
+
+// The fill pass, after the march pass (with FILL): an invocation a traced pixel, 2 c for cell c,
+// which fills in the three untraced pixels right of it, below it and between. Each takes the mean
+// of the traced pixels about it (left and right, above and below, or the four diagonal ones) where
+// their colours agree within FILL_CONTRAST, tone-mapped; where they do not (an edge, a crease, a
+// highlight's peak), the refine pass traces it. This is adaptive sampling by contrast (Whitted
+// 1980, Mitchell 1987): smooth regions cost a quarter of the rays, and every pixel where the
+// picture changes faster than the tolerance is traced. What colours cannot show is a thin seam
+// between two traced pixels on one face (a sliver of another face, seen through the joint of two
+// bars): where both face one way, the field is probed where the untraced pixel's ray meets the plane.
+@compute @workgroup_size(GROUP, GROUP)
+fn fill_main(@builtin(global_invocation_id) gid: vec3u) {
+    let grid = traced_grid();
+    let cell = gid.xy;
+    if (!FILL || any(cell >= grid)) {
+        return;
+    }
+    origin = Origin(frame.z_cell, frame.z_phase);
+    let pixel = 2u * cell;
+    let more = pixel + 1u < vec2u(frame.march_size);   // an untraced pixel right of it, below it
+    let past = cell + 1u < grid;                        // and a traced pixel past that one
+    let a = seen(cell);
+    var right = a;   // a where there is none past it
+    var below = a;
+    var corner = a;
+    if (past.x) {
+        right = seen(cell + vec2u(1u, 0u));
+    }
+    if (past.y) {
+        below = seen(cell + vec2u(0u, 1u));
+    }
+    if (all(past)) {
+        corner = seen(cell + 1u);
+    }
+    // an untraced pixel at the right or bottom edge, with no traced pixel past it, is traced; the
+    // one between four, where a and the corner see one plane, is probed between those two (a seam
+    // through it parts them, or crosses one of them, whose colour then differs)
+    if (more.x) {
+        let s = select(EDGE, spread(a.tone, right.tone, a.tone), past.x);
+        fill(pixel + vec2u(1u, 0u), 0.5 * (a.tone + right.tone), s, a, right);
+    }
+    if (more.y) {
+        let s = select(EDGE, spread(a.tone, below.tone, a.tone), past.y);
+        fill(pixel + vec2u(0u, 1u), 0.5 * (a.tone + below.tone), s, a, below);
+    }
+    if (all(more)) {
+        let s = max(spread(a.tone, right.tone, below.tone), spread(corner.tone, right.tone, below.tone));
+        let mean = 0.25 * (a.tone + right.tone + below.tone + corner.tone);
+        fill(pixel + 1u, mean, select(EDGE, s, all(past)), a, corner);
+    }
+}
+
+// A traced pixel, as the fill pass compares it: its colour tone-mapped (c / (1 + c), so that a
+// contrast means alike in dark and bright regions alike), and its hit's plane.
+struct Seen {
+    tone: vec3f,
+    n: vec3f,
+    plane: f32,
+}
+
+fn seen(cell: vec2u) -> Seen {
+    let t = traced[cell.y * traced_grid().x + cell.x];
+    return Seen(t.colour / (1.0 + t.colour), t.n, t.plane);
+}
+
+// A traced pixel's colour, tone-mapped (c / (1 + c)) so that a contrast means alike in dark and
+// bright regions alike.
+fn toned(cell: vec2u) -> vec3f {
+    let c = traced[cell.y * traced_grid().x + cell.x].colour;
+    return c / (1.0 + c);
+}
+
+// How far apart three tone-mapped colours are: the most any channel spans.
+fn spread(a: vec3f, b: vec3f, c: vec3f) -> f32 {
+    let d = max(max(a, b), c) - min(min(a, b), c);
+    return max(d.x, max(d.y, d.z));
+}
+
+// Whether the traced pixels a and b, facing one way (normals within 10 degrees), part where the
+// ray of the untraced pixel between them meets no face on a's plane or on b's: the field where it
+// crosses either is more than FILL_SEAM footprints from 0. That finds a seam between two coplanar
+// faces, and a step between two parallel ones, where their colours could agree; misses have no
+// normal.
+fn seam(a: Seen, b: Seen, pixel: vec2u) -> bool {
+    if (dot(a.n, b.n) < FILL_TURN) {
+        return false;
+    }
+    let rd = camera_ray(screen_uv(pixel, vec2f(0.0)));
+    return off_face(rd, a) || off_face(rd, b);
+}
+
+// Whether the ray rd from the eye meets no face where it crosses the plane of what s saw (between
+// two rays that meet a plane, it does too).
+fn off_face(rd: vec3f, s: Seen) -> bool {
+    let t = s.plane / dot(rd, s.n);
+    return abs(map(frame.eye + rd * t)) > FILL_SEAM * frame.footprint * t;
+}
+
+// An untraced pixel: the mean of the traced pixels about it (tone-mapped, mapped back), or listed
+// to be traced where their colours' spread passes FILL_CONTRAST, or a seam parts a and b.
+fn fill(pixel: vec2u, mean: vec3f, spread: f32, a: Seen, b: Seen) {
+    if (spread > FILL_CONTRAST || seam(a, b, pixel)) {
+        enlist(pixel);
+    } else {
+        store(pixel, mean / (1.0 - mean));
+    }
+}
+
+// Where a ray the fill pass could not spare may start. A surface this ray meets lies within a
+// pixel or so of its traced neighbours' rays (the cells about it): they hit it, or passed it
+// within PASS_NEAR footprints. So it may start a little before the nearest that came to any of
+// them; with no traced neighbour past it, where its block's cone stopped.
+fn fill_start(pixel: vec2u) -> f32 {
+    let cone = cone_stop_at(pixel / 2u);
+    let lo = pixel / 2u;
+    let odd = pixel % 2u;
+    if (any(2u * (lo + odd) >= vec2u(frame.march_size))) {
+        return cone;
+    }
+    var nearest = MAX_DIST;
+    for (var k = 0u; k < 4u; k++) {
+        let cell = lo + vec2u(k % 2u, k / 2u) * odd;   // the four diagonal cells, or two twice
+        nearest = min(nearest, traced[cell.y * traced_grid().x + cell.x].near);
+    }
+    return max(cone, FILL_PULLBACK * nearest);
+}
+const FILL_PULLBACK = 0.9;   // fill: a traced pixel's ray starts at this share of the nearest
