@@ -67,7 +67,7 @@ fn stride() -> u32 {
 
 // A pixel: the mean of the rotated grid with ANTIALIAS_FULL, else the sample at its centre; with
 // ANTIALIAS_ADAPTIVE, a centre sample that finds an edge crossing the pixel lists it for refining
-// (with FILL it tells the fill pass: where find_edges, the march pass's pixels).
+// (where find_edges: the march pass's pixels). What the centre sample saw is kept for the fill pass.
 fn render_pixel(pixel: vec2u, t0: f32, find_edges: bool) -> Pixel {
     var px = Pixel(vec3f(0.0), 0u, 0u, 0u, false, vec4u(0u), Traced(vec3f(0.0), 1e30, vec3f(0.0), 0.0));
     if (VIEW == VIEW_STEP_COST) {
@@ -92,11 +92,13 @@ fn render_pixel(pixel: vec2u, t0: f32, find_edges: bool) -> Pixel {
 // find_edges, whether an edge crosses its pixel.
 fn render_sample(uv: vec2f, t0: f32, find_edges: bool) -> Sample {
     if (VIEW == VIEW_SDF_SLICE) {
-        return Sample(slice_view(uv), 0u, false, false, vec4u(0u), -1.0, 1e30, vec3f(0.0), vec3f(0.0));   // no ray
+        let none = vec3f(0.0);
+        return Sample(slice_view(uv), 0u, false, false, vec4u(0u), -1.0, 1e30, none, none);   // no ray
     }
     let rd = camera_ray(uv);
     let tr = trace(frame.eye, rd, t0);
-    var out = Sample(BACKGROUND, tr.steps, true, grazed(tr), vec4u(tr.steps, 0u, 0u, 0u), tr.t, tr.passed, vec3f(0.0), rd);
+    let evals = vec4u(tr.steps, 0u, 0u, 0u);
+    var out = Sample(BACKGROUND, tr.steps, true, grazed(tr), evals, tr.t, tr.passed, vec3f(0.0), rd);
     if (VIEW == VIEW_STEP_COST) {
         out.colour = cost_colour(tr.steps);
         out.edge = false;
