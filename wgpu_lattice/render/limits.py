@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from ..errors import LatticeError
 from ..scene.model import Scene
+from .plan import FramePlan
 
 LLVMPIPE_LOOP_ITERATIONS = 65_535  # gallivm's LP_MAX_TGSI_LOOP_ITERATIONS
 
@@ -70,10 +71,6 @@ def _loops(scene: Scene) -> dict:
     }
 
 
-def mode_shaded(scene: Scene) -> bool:
-    return scene.view["mode"] == "shaded"
-
-
 def loop_iterations(scene: Scene) -> dict[str, int]:
     """The most loop iterations one invocation of each of the scene's passes that loop can run:
     {"march": n} and, with adaptive anti-aliasing or fill, {"refine": n}."""
@@ -85,7 +82,7 @@ def loop_iterations(scene: Scene) -> dict[str, int]:
     counts = {"march": march}
     if c["antialias"] == "adaptive":
         counts["refine"] = 2 * STATS_LOOP + grid
-    elif scene.quality["fill"] and mode_shaded(scene):  # a ray for each pixel fill could not fill
+    elif FramePlan.of(scene).fill:  # a ray for each pixel fill could not fill
         counts["refine"] = 2 * STATS_LOOP + sample
     return counts
 
