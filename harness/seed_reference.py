@@ -240,6 +240,18 @@ def local_step_scale(p: np.ndarray, d: np.ndarray) -> np.ndarray:
     return 2.0 / (k + np.sqrt(k * k + 4.0))
 
 
+def local_ray_step_scale(p: np.ndarray, d: np.ndarray, v: np.ndarray, moment: np.ndarray) -> np.ndarray:
+    """march.wgsl's ray_step_scale: the stretch along the ray's unit direction v only,
+    |J v| <= sqrt(1 + 2 |v.z| rate |m| + (|v.z| rate (r + |d|))^2), with local_step_scale's rate
+    and m = cross(origin.xy, v.xy), the ray's moment about the z axis."""
+    top = PI * TWIST_FREQ
+    rate = top * np.abs(np.cos(TWIST_FREQ * p[:, 2]))
+    rate = np.minimum(rate + top * (TWIST_FREQ * np.abs(d) + 1e-3), top)
+    z = np.abs(v[:, 2]) * rate
+    reach = np.hypot(p[:, 0], p[:, 1]) + np.abs(d)
+    return 1.0 / np.sqrt(1.0 + 2.0 * z * np.abs(moment) + (z * reach) ** 2)
+
+
 def trace(
     origins,
     directions,

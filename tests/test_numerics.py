@@ -348,6 +348,31 @@ def test_local_step_bound_covers_the_ball_it_steps_in():
     assert np.all(gain >= 1.0 - 1e-12) and np.max(gain) > 2.0
 
 
+def test_the_step_along_a_ray_bounds_the_twist_along_it():
+    """Sphere tracing needs only how fast the field changes along its ray: within a step of d from
+    p, |J v| stays under 1 / ray_step_scale for the ray's direction v (float64 Jacobians at random
+    points of the step's segment, rays from random origins). From the camera on the axis (a ray's
+    moment 0) the steps are up to 1.6 times as long as the bound in every direction allows."""
+    rng = np.random.default_rng(12)
+    n = 20000
+    o = np.column_stack([rng.uniform(-4, 4, (n, 2)), rng.uniform(-30, 30, n)])
+    v = rng.normal(size=(n, 3))
+    v /= np.linalg.norm(v, axis=1)[:, None]
+    p = o + v * rng.uniform(0, 6, n)[:, None]
+    d = rng.uniform(0.0, 1.0, n)
+    moment = o[:, 0] * v[:, 1] - o[:, 1] * v[:, 0]
+    scale = ref.local_ray_step_scale(p, d, v, moment)
+    q = p + v * (d * scale * rng.uniform(0, 1, n))[:, None]  # where a step of d * scale goes
+    h = 1e-6
+    jac = np.stack([(ref.twist(q + h * e, 0.3) - ref.twist(q - h * e, 0.3)) / (2 * h) for e in np.eye(3)], axis=2)
+    stretch = np.linalg.norm(np.einsum("nij,nj->ni", jac, v), axis=1)
+    assert np.all(stretch * scale <= 1 + 1e-6)
+    assert np.max(stretch * scale) > 0.9
+    assert np.all(scale >= ref.local_step_scale(p, d) * (1 - 1e-9))  # never shorter than in every direction
+    axis = ref.local_ray_step_scale(p, d, v, np.zeros(n)) / ref.local_step_scale(p, d)
+    assert np.max(axis) > 1.5
+
+
 def test_safe_step_bounds_the_twist():
     """Away from slab boundaries the field is continuous, so a tracer whose steps are bounded by
     the twist's stretch never lands inside the solid there. Bad hits whose last 0.2 of ray stays

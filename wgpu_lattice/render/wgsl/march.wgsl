@@ -15,16 +15,44 @@ override NORMALS: u32;        // NORMALS_TETRAHEDRAL or NORMALS_CENTRAL
 // (a little over sqrt(1 + k^2)). A step of length d from p stays within radius r + d, and within
 // d of p's z, where the rate is at most A f^2 d more than at p (|cos| moves no faster than its
 // phase): dividing d by the stretch there keeps the step inside the region the field vouches for.
+// This bound holds in every direction: the cone march's, whose rays spread.
 fn step_scale(p: vec3f, f: Field) -> f32 {
     if (!SAFE_STEP || GEOMETRY != GEOMETRY_LATTICE) {
         return 1.0;
     }
+    let reach = twist_reach(p, f);
+    let k = reach.x * reach.y;
+    return 2.0 / (k + sqrt(k * k + 4.0));
+}
+
+// Along one ray, of unit direction v, less is needed: only how fast the field can change along
+// v. The Jacobian takes v to (R (v.xy + v.z rate w), v.z), w being p.xy turned by 90 degrees, so
+// |J v|^2 = 1 + 2 v.z rate cross(p.xy, v.xy) + (v.z rate r)^2; and cross(p.xy, v.xy) is the
+// same at every point of the ray: its moment about the axis, m = cross(origin.xy, v.xy). From the
+// camera on the axis, m = 0, and the stretch is sqrt(1 + (v.z k)^2): steps up to 1.6 times as
+// long as step_scale's where the twist turns fastest.
+fn ray_step_scale(p: vec3f, f: Field, v: vec3f, m: f32) -> f32 {
+    if (!SAFE_STEP || GEOMETRY != GEOMETRY_LATTICE) {
+        return 1.0;
+    }
+    let reach = twist_reach(p, f);
+    let z = abs(v.z) * reach.x;   // |v.z| rate
+    return inverseSqrt(1.0 + 2.0 * z * m + (z * reach.y) * (z * reach.y));
+}
+
+// |m| of the ray from o along v (ray_step_scale).
+fn ray_moment(o: vec3f, v: vec3f) -> f32 {
+    return abs(o.x * v.y - o.y * v.x);
+}
+
+// The most the twist's rate of turn can be within |d| of p, and the most the radius can be:
+// r + |d|.
+fn twist_reach(p: vec3f, f: Field) -> vec2f {
     let d = abs(f.d);
     let top = abs(TWIST_AMPLITUDE) * TWIST_FREQ;
     // 1e-3 of the top rate covers float32's error in |cos| near the sine's peaks
     let rate = min(f.twist_rate + top * (TWIST_FREQ * d + 1e-3), top);
-    let k = rate * (length(p.xy) + d);
-    return 2.0 / (k + sqrt(k * k + 4.0));
+    return vec2f(rate, length(p.xy) + d);
 }
 
 // A ray hits where the field is below this: a share of the pixel's footprint at distance t, or
@@ -53,6 +81,7 @@ const PASS_NEAR = 1.5;   // sample footprints: what Trace.passed counts as passi
 // On the way it notes where the field had a local minimum (it fell, then rose again): there the
 // ray passed a surface, and where that is within a pixel's footprint the pixel straddles an edge.
 fn sphere_trace(ro: vec3f, rd: vec3f, t0: f32) -> Trace {
+    let m = ray_moment(ro, rd);
     var t = t0;
     var last = vec2f(1e30, 0.0);   // the previous step's field and distance
     var falling = false;
@@ -72,7 +101,7 @@ fn sphere_trace(ro: vec3f, rd: vec3f, t0: f32) -> Trace {
         }
         falling = d < last.x;
         last = vec2f(d, t);
-        t += d * step_scale(p, f);
+        t += d * ray_step_scale(p, f, rd, m);
         if (t > MAX_DIST) {
             return Trace(-1.0, i + 1u, d, graze, passed);
         }

@@ -60,6 +60,7 @@ fn thickness(p: vec3f, rd: vec3f, d_hit: f32) -> Thickness {
         return Thickness(0.0, 0u);   // only the translucency needs it
     }
     var evals = 0u;
+    let m = ray_moment(p, rd);
     var t = max(d_hit, 0.0) + 0.001;   // the field at p is known: its first step in is free
     for (var i = 0u; i < 8u; i++) {
         let d = map(p + rd * t);
