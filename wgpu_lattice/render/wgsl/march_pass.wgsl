@@ -502,20 +502,21 @@ fn fill_main(@builtin(global_invocation_id) gid: vec3u) {
         corner = seen(cell + 1u);
     }
     // an untraced pixel at the right or bottom edge, with no traced pixel past it, is traced; the
-    // one between four, where a and the corner see one plane, is probed between those two (a seam
-    // through it parts them, or crosses one of them, whose colour then differs)
+    // one between four is where a seam found right of a or below it goes on (a seam through it
+    // and neither of those crosses a or the corner, whose colour then differs)
+    var seams = false;
     if (more.x) {
         let s = select(EDGE, spread(a.tone, right.tone, a.tone), past.x);
-        fill(pixel + vec2u(1u, 0u), 0.5 * (a.tone + right.tone), s, a, right);
+        seams = fill(pixel + vec2u(1u, 0u), 0.5 * (a.tone + right.tone), s, a, right);
     }
     if (more.y) {
         let s = select(EDGE, spread(a.tone, below.tone, a.tone), past.y);
-        fill(pixel + vec2u(0u, 1u), 0.5 * (a.tone + below.tone), s, a, below);
+        seams = fill(pixel + vec2u(0u, 1u), 0.5 * (a.tone + below.tone), s, a, below) || seams;
     }
     if (all(more)) {
         let s = max(spread(a.tone, right.tone, below.tone), spread(corner.tone, right.tone, below.tone));
         let mean = 0.25 * (a.tone + right.tone + below.tone + corner.tone);
-        fill(pixel + 1u, mean, select(EDGE, s, all(past)), a, corner);
+        fill_between(pixel + 1u, mean, select(EDGE, s, all(past)) > FILL_CONTRAST || seams);
     }
 }
 
@@ -565,10 +566,25 @@ fn off_face(rd: vec3f, s: Seen) -> bool {
     return abs(map(frame.eye + rd * t)) > FILL_SEAM * frame.footprint * t;
 }
 
-// An untraced pixel: the mean of the traced pixels about it (tone-mapped, mapped back), or listed
-// to be traced where their colours' spread passes FILL_CONTRAST, or a seam parts a and b.
-fn fill(pixel: vec2u, mean: vec3f, spread: f32, a: Seen, b: Seen) {
-    if (spread > FILL_CONTRAST || seam(a, b, pixel)) {
+// An untraced pixel beside a, across from b: the mean of the traced pixels about it (tone-mapped,
+// mapped back), or listed to be traced where their colours' spread passes FILL_CONTRAST, or a
+// seam parts a and b. Whether a seam listed it.
+fn fill(pixel: vec2u, mean: vec3f, spread: f32, a: Seen, b: Seen) -> bool {
+    if (spread > FILL_CONTRAST) {
+        enlist(pixel);
+        return false;
+    }
+    let parted = seam(a, b, pixel);
+    fill_between(pixel, mean, parted);
+    return parted;
+}
+
+// The untraced pixel between four traced ones is not probed: a seam through it and not through
+// either of them crosses the pixel right of a or the one below it (both probed), or crosses a
+// traced pixel, whose colour then differs. Two of the three probes' map() calls fewer, which on
+// llvmpipe (both sides of every branch run) every pixel it takes would pay.
+fn fill_between(pixel: vec2u, mean: vec3f, traced: bool) {
+    if (traced) {
         enlist(pixel);
     } else {
         store(pixel, mean / (1.0 - mean));
