@@ -100,8 +100,7 @@ def test_the_sphere_s_silhouette_is_traced():
     by far more than the contrast, so the filled picture is the full trace's at the silhouette."""
     scene = load("lambert-sphere")
     full, _ = frame(scene, (96, 54), fill=False)
-    # a fixed epsilon, as the full trace's (epsilon_growth moves a grazing hit by up to 4 of them)
-    filled, stats = frame(scene, (96, 54), fill=True, fill_contrast=0.05, epsilon_growth=0.0)
+    filled, stats = frame(scene, (96, 54), fill=True, fill_contrast=0.05)
     assert stats.rays < 0.7 * 96 * 54
     assert np.max(levels(full, filled)) < 40  # no pixel of the edge blended with the background
     assert np.mean(levels(full, filled)) < 0.5
@@ -123,18 +122,3 @@ def test_the_views_and_accumulation_trace_every_pixel():
         shown = dataclasses.replace(scene, view={**scene.view, "mode": view})
         assert not FramePlan.of(shown, (64, 36)).fill
     assert not FramePlan.of(scene.with_knobs(antialias="full", samples=4), (64, 36)).fill
-
-
-def test_a_growing_epsilon_ends_creeping_rays_sooner_where_fill_runs_only():
-    """epsilon_growth (with fill): the rays take fewer steps and the picture barely changes; where
-    every pixel is traced (160x90: fill leaves the default), the epsilon stays fixed."""
-    scene = load("lattice-ggx").with_quality("medium")
-    fixed, fixed_stats = frame(scene, (320, 180), epsilon_growth=0.0)
-    grown, stats = frame(scene, (320, 180), epsilon_growth=1 / 16)
-    assert stats.mean < 0.95 * fixed_stats.mean
-    assert np.mean(levels(fixed, grown)) < 1.0
-    small = {}
-    for growth in (0.0, 1 / 16):
-        r = Renderer(scene.with_knobs(epsilon_growth=growth), (160, 90))
-        small[growth] = r.read(r.render(T))
-    assert np.array_equal(small[0.0], small[1 / 16])

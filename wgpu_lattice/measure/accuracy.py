@@ -51,7 +51,6 @@ SWEEPS = {
     "max_dist": (10.0, 20.0, 80.0),
     "epsilon_mode": ("absolute",),  # with the seed's epsilon of 0.001 world units
     "epsilon": (0.05, 0.3, 1.0, 3.0),
-    "epsilon_growth": (0.0, 0.03, 0.125),
     "safe_step": (False, True),
     "cone": (False, True),
     "normals": ("tetrahedral", "central"),

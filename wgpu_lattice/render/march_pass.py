@@ -79,9 +79,6 @@ class MarchPass:
     def __init__(self, device, scene: Scene, plan: FramePlan, uniforms, target, budget: float):
         self.device, self.refines, self.fill = device, plan.refines, plan.fill
         constants = {**scene.march_constants(), **scene.display_constants(), "GROUP": GROUP, "FILL": plan.fill}
-        # the hit epsilon grows with the steps only where fill runs: where every pixel is traced (a
-        # small image), rays that hit sooner cost more of the picture than they saved (quality.py)
-        constants["EPSILON_GROWTH"] = scene.quality["epsilon_growth"] if plan.fill else 0.0
         self.cone = constants["CONE"]  # the cone pass runs first
         constants["ENCODE_SRGB"] = plan.march_writes_output
         self.pipeline = shaders.compute_pipeline("march", constants, plan.march_format)

@@ -234,7 +234,6 @@ class Scene:
             "MAX_DIST": q["max_dist"],
             "MARCHER": CODES["marcher"][m["kind"]],
             "SAFE_STEP": q["safe_step"],
-            "EPSILON_GROWTH": 0.0,  # a fixed epsilon: the march pass grows it where it fills (march_pass.py)
             "FIXED_STEP": m["fixed_step"],
         }
 

@@ -9,10 +9,6 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
                     distance t (the footprint is t * 2 tan(fov / 2) / height); "absolute": below
                     epsilon world units, as most shaders do
     epsilon         see epsilon_mode
-    epsilon_growth  with fill, the hit test's epsilon grows by this share of itself with each
-                    step a ray takes, to at most 4 times itself: a ray creeping along a surface it
-                    grazes ends sooner, and the rays beside it in a SIMD group wait less (0: a
-                    fixed epsilon, as where every pixel is traced, a small image, and in probes)
     safe_step       divide steps by the twist's local stretch (march.wgsl step_scale)
     cone            cone march each block of 4x2 pixels first, and start its rays where the cone
                     stopped
@@ -53,7 +49,6 @@ KNOBS = {
     "max_dist": Number(0.1, 1e5),
     "epsilon_mode": Choice(("pixel", "absolute")),
     "epsilon": Number(1e-6, 100.0),
-    "epsilon_growth": Number(0.0, 1.0),
     "safe_step": bool,
     "cone": bool,
     "normals": Choice(("tetrahedral", "central")),
@@ -72,32 +67,31 @@ KNOBS = {
 PRESETS = {
     # The seed's naive choices: a fixed epsilon, about 100 steps, 6-tap normals, the full thickness
     # march, no bound on the twist's stretch, one sample a pixel.
-    "seed": {"max_steps": 100, "max_dist": 40.0, "epsilon_mode": "absolute", "epsilon": 0.001, "epsilon_growth": 0.0,
+    "seed": {"max_steps": 100, "max_dist": 40.0, "epsilon_mode": "absolute", "epsilon": 0.001,
              "safe_step": False, "cone": False, "normals": "central", "normal_epsilon": 0.0005, "specular_aa": 0.0,
              "thick_steps": 32, "thick_step": 0.002, "antialias": "off", "samples": 1, "render_scale": 1.0,
              "min_height": 1, "fill": False, "fill_contrast": 0.1},
     # Coarser rays and normals at 0.4 of the size each way, upscaled: about a sixth of the rays.
-    "low": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.1, "epsilon_growth": 0.0,
+    "low": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.1,
             "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.1, "specular_aa": 1.0,
             "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 0.4,
             "min_height": 1, "fill": False, "fill_contrast": 0.1},
-    # Rays at 0.03 pixel footprints (the reference's), growing by 1/16 of that a step where fill runs,
-    # with a cone march per 4x2 block, normals at 0.015
+    # Rays at 0.03 pixel footprints (the reference's) with a cone march per 4x2 block, normals at 0.015
     # of a footprint, the GGX lobe left as it is (the widening put dots along grazing highlights);
     # one pixel of each 2x2 traced, the rest filled in where their traced neighbours agree within
     # 0.1 and traced where not, from 180 rows up (a first pass of at least 90 rows: below, the
     # filled picture was further from the reference than the seed's, and every pixel is traced).
-    "medium": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.03, "epsilon_growth": 0.0625,
+    "medium": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.03,
                "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.015, "specular_aa": 0.0,
                "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 1.0,
                "min_height": 90, "fill": True, "fill_contrast": 0.1},
-    "high": {"max_steps": 600, "max_dist": 60.0, "epsilon_mode": "pixel", "epsilon": 0.05, "epsilon_growth": 0.0,
+    "high": {"max_steps": 600, "max_dist": 60.0, "epsilon_mode": "pixel", "epsilon": 0.05,
              "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.25, "specular_aa": 1.0,
              "thick_steps": 32, "thick_step": 0.005, "antialias": "full", "samples": 4, "render_scale": 1.0,
              "min_height": 1, "fill": False, "fill_contrast": 0.1},
     # The ground truth: tight epsilon and normals, many steps, the safe step, 4x4 samples a pixel,
     # and no filtering that approximates what the samples resolve.
-    "reference": {"max_steps": 1500, "max_dist": 80.0, "epsilon_mode": "pixel", "epsilon": 0.03, "epsilon_growth": 0.0,
+    "reference": {"max_steps": 1500, "max_dist": 80.0, "epsilon_mode": "pixel", "epsilon": 0.03,
                   "safe_step": True, "cone": False, "normals": "central", "normal_epsilon": 0.015, "specular_aa": 0.0,
                   "thick_steps": 64, "thick_step": 0.002, "antialias": "full", "samples": 16, "render_scale": 1.0,
                   "min_height": 1, "fill": False, "fill_contrast": 0.1},

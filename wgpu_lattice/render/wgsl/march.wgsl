@@ -7,8 +7,6 @@ override MAX_DIST: f32;       // a ray past it is a miss
 override FIXED_STEP: f32;     // step length of the fixed-step marcher
 override MARCHER: u32;        // MARCHER_SPHERE_TRACE or MARCHER_FIXED_STEP
 override SAFE_STEP: bool;     // divide steps by the twist's stretch
-override EPSILON_GROWTH: f32;  // the hit epsilon's growth per step taken (sphere_trace)
-const EPSILON_GROWTH_CAP = 4.0;  // to at most 4 times hit_eps
 override NORMALS: u32;        // NORMALS_TETRAHEDRAL or NORMALS_CENTRAL
 
 // The twist turns the plane at a rate of A f cos(phase) rad per unit of z (at most A f = 0.15 pi).
@@ -82,9 +80,6 @@ const PASS_NEAR = 1.5;   // sample footprints: what Trace.passed counts as passi
 // Sphere tracing: step by the distance bound, so empty space is crossed in large jumps.
 // On the way it notes where the field had a local minimum (it fell, then rose again): there the
 // ray passed a surface, and where that is within a pixel's footprint the pixel straddles an edge.
-// After i steps a ray hits within hit_eps min(1 + EPSILON_GROWTH i, 4): one that creeps along a
-// surface it grazes, a step of the field's distance at a time, stops there sooner, and the rays
-// it runs beside (a SIMD group's, a warp's) wait less for it.
 fn sphere_trace(ro: vec3f, rd: vec3f, t0: f32) -> Trace {
     let m = ray_moment(ro, rd);
     var t = t0;
@@ -96,7 +91,7 @@ fn sphere_trace(ro: vec3f, rd: vec3f, t0: f32) -> Trace {
         let p = ro + rd * t;
         let f = field(p);
         let d = f.d;
-        if (d < hit_eps(t) * min(1.0 + EPSILON_GROWTH * f32(i), EPSILON_GROWTH_CAP)) {
+        if (d < hit_eps(t)) {
             return Trace(t, i + 1u, d, graze, passed);
         }
         if (falling && d > last.x) {
