@@ -502,8 +502,7 @@ fn fill_main(@builtin(global_invocation_id) gid: vec3u) {
         corner = seen(cell + 1u);
     }
     // an untraced pixel at the right or bottom edge, with no traced pixel past it, is traced; the
-    // one between four is where a seam found right of a or below it goes on (a seam through it
-    // and neither of those crosses a or the corner, whose colour then differs)
+    // one between four is traced where a seam was found right of a or below it (fill_between)
     var seams = false;
     if (more.x) {
         let s = select(EDGE, spread(a.tone, right.tone, a.tone), past.x);
@@ -579,12 +578,13 @@ fn fill(pixel: vec2u, mean: vec3f, spread: f32, a: Seen, b: Seen) -> bool {
     return parted;
 }
 
-// The untraced pixel between four traced ones is not probed: a seam through it and not through
-// either of them crosses the pixel right of a or the one below it (both probed), or crosses a
-// traced pixel, whose colour then differs. Two of the three probes' map() calls fewer, which on
-// llvmpipe (both sides of every branch run) every pixel it takes would pay.
-fn fill_between(pixel: vec2u, mean: vec3f, traced: bool) {
-    if (traced) {
+// An untraced pixel: listed to be traced, or the mean of the traced pixels about it. The one
+// between four is not probed: a seam through it that misses the pixels right of a and below it
+// (both probed) crosses one of the four traced pixels about it, whose colour then differs. That
+// is two of a cell's six map() calls fewer, which llvmpipe, running both sides of every branch,
+// would pay for every pixel the fill pass takes.
+fn fill_between(pixel: vec2u, mean: vec3f, listed: bool) {
+    if (listed) {
         enlist(pixel);
     } else {
         store(pixel, mean / (1.0 - mean));
