@@ -233,21 +233,23 @@ def local_step_scale(p: np.ndarray, d: np.ndarray) -> np.ndarray:
     """march.wgsl's step_scale as the shader has it: the shear bound with the twist's rate of turn
     at p, A f |cos(f z)|, raised by the most it can grow within |d| of p's z (A f^2 |d|, plus the
     shader's 1e-3 A f for float32's |cos|), and never above A f."""
+    k = _local_rate(p, d) * (np.hypot(p[:, 0], p[:, 1]) + np.abs(d))
+    return 2.0 / (k + np.sqrt(k * k + 4.0))
+
+
+def _local_rate(p: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """The twist's rate of turn at p, raised by the most it can grow within |d| of p's z (and the
+    shader's 1e-3 A f for float32's |cos|), never above A f: march.wgsl twist_reach's rate."""
     top = PI * TWIST_FREQ
     rate = top * np.abs(np.cos(TWIST_FREQ * p[:, 2]))
-    rate = np.minimum(rate + top * (TWIST_FREQ * np.abs(d) + 1e-3), top)
-    k = rate * (np.hypot(p[:, 0], p[:, 1]) + np.abs(d))
-    return 2.0 / (k + np.sqrt(k * k + 4.0))
+    return np.minimum(rate + top * (TWIST_FREQ * np.abs(d) + 1e-3), top)
 
 
 def local_ray_step_scale(p: np.ndarray, d: np.ndarray, v: np.ndarray, moment: np.ndarray) -> np.ndarray:
     """march.wgsl's ray_step_scale: the stretch along the ray's unit direction v only,
     |J v| <= sqrt(1 + 2 |v.z| rate |m| + (|v.z| rate (r + |d|))^2), with local_step_scale's rate
     and m = cross(origin.xy, v.xy), the ray's moment about the z axis."""
-    top = PI * TWIST_FREQ
-    rate = top * np.abs(np.cos(TWIST_FREQ * p[:, 2]))
-    rate = np.minimum(rate + top * (TWIST_FREQ * np.abs(d) + 1e-3), top)
-    z = np.abs(v[:, 2]) * rate
+    z = np.abs(v[:, 2]) * _local_rate(p, d)
     reach = np.hypot(p[:, 0], p[:, 1]) + np.abs(d)
     return 1.0 / np.sqrt(1.0 + 2.0 * z * np.abs(moment) + (z * reach) ** 2)
 
