@@ -85,6 +85,27 @@ def test_a_hot_pixel_glows_smooth_and_bounded_not_as_a_bead():
     assert np.all(np.diff(means) < 0)
 
 
+def glow_centre(hdr: np.ndarray) -> np.ndarray:
+    """Where a hot pixel's glow is centred: the (x, y) centroid of what the post pass added."""
+    glow = post_of(hdr, bloom_strength=2.0) - np.minimum(hdr, 1.0)
+    y, x = np.mgrid[: hdr.shape[0], : hdr.shape[1]]
+    return np.array([(glow * x).sum(), (glow * y).sum()]) / glow.sum()
+
+
+@pytest.mark.parametrize("width, height", [(96, 64), (97, 65)])
+def test_a_hot_pixel_glows_where_it_is_and_its_glow_moves_with_it(width, height):
+    """The half-size level sits on the image at odd sizes too, and its texels (one for each 2x2
+    pixels) do not hold a hot pixel's glow still while the pixel moves within one of them."""
+    centres = []
+    for x in (40, 41, 42, width - 12):
+        hdr = np.zeros((height, width))
+        hdr[height - 12, x] = 1000.0
+        centres.append(glow_centre(hdr))
+        assert np.abs(centres[-1] - (x, height - 12)).max() < 0.25, (x, centres[-1])
+    steps = np.diff([c[0] for c in centres[:3]])
+    assert np.all(np.abs(steps - 1.0) < 0.25), steps
+
+
 def scene_at(width, height):
     """Bright discs and a bar at the same places, in shares of the image, at any size."""
     y, x = (np.mgrid[:height, :width] + 0.5) / height

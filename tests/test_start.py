@@ -104,8 +104,8 @@ def test_a_frame_without_refine_cone_or_bloom_compiles_none_of_their_pipelines(m
     labels.clear()
     Renderer(variant(0.3125, bloom=True, cone=True, antialias="adaptive"), (32, 18)).render(1.0)
     assert sorted(labels) == sorted(
-        ["march main", "march cone_main", "march refine_main", "post bright_pass", "post down_first", "post down",
-         "post up", "post composite"]
+        ["march main", "march cone_main", "march refine_main", "post bright_down", "post down", "post up",
+         "post up_top", "post composite"]
     )  # fmt: skip
 
 

@@ -33,7 +33,7 @@ PIPELINES = [
     ("march", "fill_main", _march, {"GROUP", "ENCODE_SRGB", "FILL"}),
     ("upscale", "main", model.Scene.display_constants, {"GROUP"}),
     ("accumulate", "main", model.Scene.display_constants, {"GROUP", "ENCODE_SRGB"}),
-    *[("post", entry, _post, {"GROUP", "SCALED"}) for entry in ("bright_pass", "down_first", "down", "up")],
+    *[("post", entry, _post, {"GROUP", "SCALED"}) for entry in ("bright_down", "down", "up", "up_top")],
     ("post", "composite", _post, {"GROUP", "SCALED"}),
     ("probe", "sdf_main", model.Scene.geometry_constants, {"GROUP"}),
     ("probe", "march_main", lambda s: {**s.geometry_constants(), **s.tracer_constants()}, {"GROUP"}),

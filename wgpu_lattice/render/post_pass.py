@@ -1,15 +1,16 @@
 """The post pass (post.wgsl) for one output size: the bright pass, the bloom pyramid and the
 composite, as the dispatches of one compute pass.
 
-    bright_pass   the HDR image's bright part, at the HDR image's own size
-    down_first    to level 1 (half the output's size), with the Karis average
+    bright_down   the HDR image's bright part, filtered to level 1 (half the output's size) with
+                  the Karis average, in one dispatch
     down          each level to the next, half its size
-    up            from the coarsest level back to level 1: the level below, tent-upsampled and
+    up            from the coarsest level back to level 2: the level below, tent-upsampled and
                   weighted, plus the level's own downsample, weighted
+    up_top        the same into level 1, whose own texels are tent-filtered as well
     composite     the HDR image plus level 1's glow, vignetted, into the 8-bit output
 
-bloom.py plans the levels and their weights. The pass owns its textures (the bright image and the
-pyramid's levels) and the weights; it reads an HDR image and writes an output it is given.
+bloom.py plans the levels and their weights. The pass owns its textures (the pyramid's levels)
+and the weights; it reads an HDR image and writes an output it is given.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from .layouts import BLOOM_WEIGHTS, BLOOM_WEIGHTS_SLOT
 from .plan import HDR_FORMAT
 
 GROUP = 8  # post.wgsl's GROUP: workgroups of 8x8 pixels
-ENTRIES = ("bright_pass", "down_first", "down", "up", "composite")
+ENTRIES = ("bright_down", "down", "up", "up_top", "composite")
 
 
 class PostPass:
@@ -46,7 +47,6 @@ class PostPass:
         sizes = bloom.level_sizes(size)
         weights = bloom.level_weights(size[1], scene.effects["bloom_radius"])
         self.weights = self._weights_buffer(weights)
-        self.bright = self._texture("bloom bright", source.size[:2])
         self.down = [self._texture(f"bloom down {i + 1}", s) for i, s in enumerate(sizes)]
         self.up = [self._texture(f"bloom up {i + 1}", s) for i, s in enumerate(sizes[:-1])]
         self.dispatches = (self._bloom(source, sizes) if scene.effects["bloom"] else []) + [
@@ -87,22 +87,16 @@ class PostPass:
 
     def _bloom(self, source, sizes) -> list[tuple]:
         p, linear, n = self.pipelines, self.sampler, len(sizes)
-        first = self._bind("down_first", src=self.bright, linear=linear, dst=self.down[0])
-        work = [
-            (
-                p["bright_pass"],
-                self._bind("bright_pass", src=source, dst=self.bright),
-                shaders.covering(source.size, GROUP),
-            ),
-            (p["down_first"], first, shaders.covering(sizes[0], GROUP)),
-        ]
+        first = self._bind("bright_down", src=source, linear=linear, dst=self.down[0])
+        work = [(p["bright_down"], first, shaders.covering(sizes[0], GROUP))]
         for i in range(1, n):
             group = self._bind("down", src=self.down[i - 1], linear=linear, dst=self.down[i])
             work.append((p["down"], group, shaders.covering(sizes[i], GROUP)))
         for k, i in enumerate(range(n - 2, -1, -1)):
             below = self.down[n - 1] if i == n - 2 else self.up[i + 1]
-            group = self._bind("up", src=below, linear=linear, dst=self.up[i], level=self.down[i], weights=k)
-            work.append((p["up"], group, shaders.covering(sizes[i], GROUP)))
+            entry = "up_top" if i == 0 else "up"
+            group = self._bind(entry, src=below, linear=linear, dst=self.up[i], level=self.down[i], weights=k)
+            work.append((p[entry], group, shaders.covering(sizes[i], GROUP)))
         return work
 
     def _composite(self, source, output, levels: int) -> tuple:
