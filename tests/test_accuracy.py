@@ -86,11 +86,11 @@ def test_variants_leave_out_the_base_presets_own_value():
     names = [
         v.name
         for v in variants(
-            load_scene("lattice"), "medium", {"max_steps": (100, 200), "normals": ("central", "tetrahedral")}
+            load_scene("lattice"), "medium", {"max_steps": (100, 200), "normals": ("central", "analytic")}
         )
     ]
     assert "max_steps=100" in names and "max_steps=200" not in names  # 200 is medium's own
-    assert "normals=tetrahedral" in names and "normals=central" not in names  # central is medium's own
+    assert "normals=central" in names and "normals=analytic" not in names  # analytic is medium's own
 
 
 def test_json_schema_and_plot_through_the_command(tmp_path, capsys):
@@ -179,7 +179,7 @@ def test_a_clip_beyond_the_time_limit_is_refused_before_rendering(capsys):
         (["accuracy", "--knob", "max_step"], "unknown knob 'max_step' (did you mean 'max_steps'?)"),
         (["accuracy", "--knob", "max_steps=0"], "quality.max_steps = 0: out of range, allowed [1, 100000]"),
         (["accuracy", "--knob", "samples=5"], "expected a square number"),
-        (["accuracy", "--knob", "normals=sobel"], "expected one of 'tetrahedral', 'central'"),
+        (["accuracy", "--knob", "normals=sobel"], "expected one of 'tetrahedral', 'central', 'analytic'"),
         (["accuracy", "--plot", "x.svg"], "must end in .png"),
     ],
 )
@@ -187,6 +187,20 @@ def test_bad_knobs_are_one_clear_line(args, message, capsys):
     assert main(args) == 2
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_specular_aa_needs_finite_difference_normals():
+    """The analytic normal has no curvature to widen the GGX lobe by: asking for both is a clear
+    error, and the sweep of specular_aa around medium (analytic normals) takes central ones."""
+    from wgpu_lattice import SceneError
+    from wgpu_lattice.scene.model import from_dict
+
+    with pytest.raises(SceneError, match="quality.specular_aa = 1 needs the curvature"):
+        from_dict({"quality": {"normals": "analytic", "specular_aa": 1.0}}, "both")
+    with pytest.raises(SceneError, match="normals = 'analytic'"):
+        load_scene("lattice").with_knobs(normals="analytic").with_quality("high")
+    row = variants(load_scene("lattice"), "medium", {"specular_aa": (0.5,)})[-1]
+    assert row.scene.quality["normals"] == "central" and row.scene.quality["specular_aa"] == 0.5
 
 
 def test_a_clip_of_one_frame_is_refused(capsys):

@@ -81,8 +81,10 @@ def test_the_pixels_past_the_last_traced_column_and_row_are_traced(size):
 def test_a_seam_between_two_traced_pixels_on_one_face_is_traced():
     """A 1-pixel seam where two bars meet, at 45 degrees (lattice-ggx, 640x360, T = 2, the crop at
     x 440..512, y 270..330): its pixels all lie off the traced lattice of even pixels, and both
-    sides are one face, lit alike; the probe of the field finds it, where colours could not."""
-    scene = load("lattice-ggx").with_quality("medium")
+    sides are one face, lit alike; the probe of the field finds it, where colours could not. (The
+    seam is dark where central differences straddle the crease, as the reference's do, though
+    faintly; the field's own gradient draws none.)"""
+    scene = load("lattice-ggx").with_quality("medium").with_knobs(normals="central")
     full, _ = frame(scene, (640, 360), fill=False)
     filled, _ = frame(scene, (640, 360), fill=True, fill_contrast=0.1)
     crop = (slice(270, 330), slice(440, 512))

@@ -158,6 +158,26 @@ def test_missing_scene_file_is_a_clear_error(tmp_path):
         load_scene(str(tmp_path / "nope.toml"))
 
 
+def test_the_lattice_s_own_gradient_is_the_finite_differences_normal():
+    """The analytic normal (the distance functions' derivatives through the twist, the repetition
+    and the inner frame's turn) and six-tap central differences of the same field agree on the
+    lattice's faces; they part only where the stencil straddles an edge or a crease (measured:
+    mean 0.2 degrees, 1% of pixels past 5, at 320x180)."""
+    views = []
+    for normals in ("analytic", "central"):
+        scene = from_dict({"view": {"mode": "normals"}}, "lattice-normals").with_knobs(normals=normals)
+        r = Renderer(scene, (160, 90))
+        r.render(2.0)
+        views.append(r.read()[..., :3].astype(float) / 255.0 * 2.0 - 1.0)
+    n = [v / np.linalg.norm(v, axis=-1, keepdims=True).clip(1e-6) for v in views]
+    hit = np.linalg.norm(views[1], axis=-1) > 0.5  # the normals view leaves misses black
+    angle = np.degrees(np.arccos(np.clip((n[0] * n[1]).sum(axis=-1), -1.0, 1.0)))[hit]
+    assert hit.mean() > 0.9
+    assert np.median(angle) < 0.5 and np.mean(angle > 5.0) < 0.03, (np.median(angle), np.mean(angle > 5.0))
+    # a sign or a turn wrong anywhere in the chain would tilt whole faces
+    assert np.percentile(angle, 95) < 2.0
+
+
 def test_the_normals_view_is_written_linear():
     """Figure 4 writes n * 0.5 + 0.5 as it is: the sphere's centre faces the camera, n = (0, 0, -1),
     so its red and green read back as 127.5 (sRGB-encoded they were 187); across the sphere red is

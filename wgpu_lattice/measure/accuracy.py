@@ -53,7 +53,7 @@ SWEEPS = {
     "epsilon": (0.05, 0.3, 1.0, 3.0),
     "safe_step": (False, True),
     "cone": (False, True),
-    "normals": ("tetrahedral", "central"),
+    "normals": ("tetrahedral", "central", "analytic"),
     "normal_epsilon": (0.1, 0.25, 1.0, 2.0),
     "specular_aa": (0.0, 0.5, 2.0, 4.0),
     "thick_steps": (4, 8, 16),
@@ -72,6 +72,8 @@ COMPANIONS = {
     ("antialias", "full"): {"samples": 4},
     ("samples", 4): {"antialias": "full"},
     ("samples", 9): {"antialias": "full"},
+    **{("specular_aa", v): {"normals": "central"} for v in SWEEPS["specular_aa"] if v > 0.0},  # needs curvature
+    ("normals", "analytic"): {"specular_aa": 0.0},
 }
 TIMES = (2.0, 30.0)
 # Times within this share of each other count as equal on the front: rows that render the same

@@ -40,10 +40,11 @@ DISPATCH_BYTES = REFINE_LIST_HEADER.fields["dispatch"][0].itemsize  # the refine
 
 def estimated_evals(scene: Scene) -> float:
     """Map evaluations a traced pixel is expected to need, erring high: for each sample, a
-    trace, a normal (6 taps central, 4 tetrahedral) and the thickness march where translucency is on."""
+    trace, a normal (6 taps central, 4 tetrahedral, about 2 analytic) and the thickness march where
+    translucency is on."""
     q = scene.quality
     samples = q["samples"] if q["antialias"] == "full" else 1
-    normal = 6 if q["normals"] == "central" else 4
+    normal = {"central": 6, "tetrahedral": 4, "analytic": 2}[q["normals"]]
     thickness = q["thick_steps"] if "translucency" in scene.march_effects else 0
     return samples * (min(q["max_steps"], TRACE_TYPICAL) + normal + thickness)
 

@@ -39,7 +39,7 @@ CODES = {
     "geometry": {"lattice": 0, "sphere": 1},
     "view": {"shaded": 0, "sdf-slice": 1, "normals": 2, "step-cost": 3},
     "marcher": {"sphere-trace": 0, "fixed-step": 1},
-    "normals": {"tetrahedral": 0, "central": 1},
+    "normals": {"tetrahedral": 0, "central": 1, "analytic": 2},
     "antialias": {"off": 0, "adaptive": 1, "full": 2},
 }
 
@@ -177,6 +177,7 @@ class Scene:
             object.__setattr__(self, name, Table(getattr(self, name)))
         if self.pose is not None:
             object.__setattr__(self, "pose", Table(self.pose))
+        quality_model.check_together(self.quality)
 
     @property
     def post_effects(self) -> tuple[str, ...]:

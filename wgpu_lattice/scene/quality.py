@@ -12,7 +12,9 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
     safe_step       divide steps by the twist's local stretch (march.wgsl step_scale)
     cone            cone march each block of 4x2 pixels first, and start its rays where the cone
                     stopped
-    normals         "tetrahedral" (4 taps, Quilez) or "central" (6 taps, central differences)
+    normals         "tetrahedral" (4 taps, Quilez), "central" (6 taps, central differences), or
+                    "analytic" (the distance functions' own gradient, by the chain rule: one
+                    evaluation; it gives no curvature, so specular_aa must be 0)
     normal_epsilon  the normals' finite-difference step, in epsilon_mode's unit (pixel footprints,
                     or world units; with supersampling, footprints of a sample)
     specular_aa     geometric specular anti-aliasing: how much the normal's turn across a pixel
@@ -51,7 +53,7 @@ KNOBS = {
     "epsilon": Number(1e-6, 100.0),
     "safe_step": bool,
     "cone": bool,
-    "normals": Choice(("tetrahedral", "central")),
+    "normals": Choice(("tetrahedral", "central", "analytic")),
     "normal_epsilon": Number(1e-6, 100.0),
     "specular_aa": Number(0.0, 10.0),
     "thick_steps": Number(1, 1000, integer=True),
@@ -76,13 +78,13 @@ PRESETS = {
             "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.1, "specular_aa": 1.0,
             "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 0.4,
             "min_height": 1, "fill": False, "fill_contrast": 0.1},
-    # Rays at 0.03 pixel footprints (the reference's) with a cone march per 4x2 block, normals at 0.015
-    # of a footprint, the GGX lobe left as it is (the widening put dots along grazing highlights);
+    # Rays at 0.03 pixel footprints (the reference's) with a cone march per 4x2 block, normals from
+    # the field's own gradient, the GGX lobe left as it is (the widening put dots along grazing highlights);
     # one pixel of each 2x2 traced, the rest filled in where their traced neighbours agree within
     # 0.1 and traced where not, from 180 rows up (a first pass of at least 90 rows: below, the
     # filled picture was further from the reference than the seed's, and every pixel is traced).
     "medium": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.03,
-               "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.015, "specular_aa": 0.0,
+               "safe_step": True, "cone": True, "normals": "analytic", "normal_epsilon": 0.015, "specular_aa": 0.0,
                "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 1.0,
                "min_height": 90, "fill": True, "fill_contrast": 0.1},
     "high": {"max_steps": 600, "max_dist": 60.0, "epsilon_mode": "pixel", "epsilon": 0.05,
@@ -120,6 +122,15 @@ def check_knob(name: str, value):
     if name == "samples" and math.isqrt(value) ** 2 != value:
         raise SceneError(f"quality.samples = {value}: expected a square number (1, 4, 9, 16, 25, 36, 49, 64)")
     return value
+
+
+def check_together(quality: dict) -> None:
+    """A SceneError where two knobs cannot work together."""
+    if quality.get("normals") == "analytic" and quality.get("specular_aa", 0.0) > 0.0:
+        raise SceneError(
+            f"quality.specular_aa = {quality['specular_aa']:g} needs the curvature that finite differences"
+            " find: with quality.normals = 'analytic' set it to 0, or choose normals 'central'"
+        )
 
 
 def parse_knob_value(name: str, text: str):

@@ -190,12 +190,19 @@ fn differences_central(p: vec3f, h: f32, f: f32) -> Differences {
 struct Surface {
     n: vec3f,          // unit normal
     curvature: f32,    // |Laplacian|: how fast the normal turns, per unit of length
-    evals: u32,        // map() evaluations of the differences: 4 taps, or 6
+    evals: u32,        // map() evaluations of the differences: 4 taps, or 6 (analytic: 1, the gradient)
 }
 
-// The surface at a hit at distance t, where the field is f. Where the field is flat (the
-// gradient vanishes) the normal faces back along the ray.
+// The surface at a hit at distance t, where the field is f: the normal from the distance
+// functions' own gradient (NORMALS_ANALYTIC, one evaluation, no curvature: nothing for specular
+// anti-aliasing to widen by) or from finite differences. Where the field is flat (the gradient
+// vanishes) the normal faces back along the ray.
 fn surface(p: vec3f, t: f32, rd: vec3f, f: f32) -> Surface {
+    if (NORMALS == NORMALS_ANALYTIC) {
+        let g = gradient(p);
+        let len = length(g);
+        return Surface(select(-rd, g / len, len > 1e-12), 0.0, 1u);
+    }
     let h = normal_step(t);
     var diff: Differences;
     if (NORMALS == NORMALS_CENTRAL) {

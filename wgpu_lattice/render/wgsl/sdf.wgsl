@@ -20,6 +20,45 @@ fn sdBoxFrame(p_in: vec3f, b: vec3f, e: f32) -> f32 {
         length(max(vec3f(q.x, q.y, p.z), vec3f(0.0))) + min(max(q.x, max(q.y, p.z)), 0.0));
 }
 
+// A distance and its gradient: where the field is a distance, the surface's normal direction.
+struct Graded {
+    d: f32,
+    g: vec3f,
+}
+
+// One of the box frame's terms, length(max(v, 0)) + min(max(v), 0), and its gradient: outside
+// (some v > 0) max(v, 0) over its length; inside, along v's largest component. s holds the signs
+// of dv/dp that the folding's abs() took away.
+fn frame_term(v: vec3f, s: vec3f) -> Graded {
+    let m = max(v.x, max(v.y, v.z));
+    if (m > 0.0) {
+        let out = max(v, vec3f(0.0));
+        let len = length(out);
+        return Graded(len, s * out / len);
+    }
+    let largest = select(select(vec3f(0.0, 0.0, 1.0), vec3f(0.0, 1.0, 0.0), v.y >= v.z), vec3f(1.0, 0.0, 0.0),
+                         v.x >= v.y && v.x >= v.z);
+    return Graded(m, s * largest);
+}
+
+fn nearer(a: Graded, b: Graded) -> Graded {
+    if (a.d <= b.d) {
+        return a;
+    }
+    return b;
+}
+
+// The box frame's distance (sdBoxFrame's) with its gradient: the nearest term's.
+fn sdBoxFrame_graded(p_in: vec3f, b: vec3f, e: f32) -> Graded {
+    let p = abs(p_in) - b;
+    let q = abs(p + e) - e;
+    let sp = select(vec3f(-1.0), vec3f(1.0), p_in >= vec3f(0.0));   // d|p_in| / dp_in
+    let sq = sp * select(vec3f(-1.0), vec3f(1.0), p + e >= vec3f(0.0));
+    return nearer(nearer(frame_term(vec3f(p.x, q.y, q.z), vec3f(sp.x, sq.y, sq.z)),
+                         frame_term(vec3f(q.x, p.y, q.z), vec3f(sq.x, sp.y, sq.z))),
+                  frame_term(vec3f(q.x, q.y, p.z), vec3f(sq.x, sq.y, sp.z)));
+}
+
 fn sdSphere(p: vec3f, r: f32) -> f32 {
     return length(p) - r;
 }
@@ -62,27 +101,59 @@ fn pulse_phase(h2: f32) -> f32 {
     return x - select(0.0, TAU, x >= PI);
 }
 
+// The outer frame's half-size at a twisted point: per-cell random values from integer slab ids,
+// as the seed's hash(floor(+-(x + y + z))), one its size, the other its pulse's phase.
+fn outer_size(p: vec3f) -> f32 {
+    let s = p.x + p.y + p.z;
+    let h = hash01(slab_id(floor(s), origin.z_cell));
+    let h2 = PI * hash01(slab_id(floor(-s), 0u - origin.z_cell));
+    return clamp(0.35 + VARIATION * h * (0.6 + 0.4 * sin(pulse_phase(h2))), 0.1, 0.46);
+}
+
+// mat2(sq, -sq, sq, sq) * p.xy, column-major: x' = sq (x + y), y' = sq (y - x): the inner frame's
+// cell of 0.5, turned 45 degrees about z.
+const SQ = 0.7071;
+
+fn inner_point(p: vec3f) -> vec3f {
+    let c = mod_glsl(p, 0.5) - 0.25;
+    return vec3f(SQ * (c.x + c.y), SQ * (c.y - c.x), c.z);
+}
+
 // Outer frame: cell 1.0, size pulsing per cell; inner frame: cell 0.5, turned 45 degrees about z.
 fn lattice(p_local: vec3f) -> Field {
     let twisted = twist(p_local);
     let p = twisted.p;
-
-    // Per-cell random values from integer slab ids, as the seed's hash(floor(+-(x + y + z))).
-    let s = p.x + p.y + p.z;
-    let h = hash01(slab_id(floor(s), origin.z_cell));
-    let h2 = PI * hash01(slab_id(floor(-s), 0u - origin.z_cell));
-
-    let p1 = mod_glsl(p, 1.0) - 0.5;
-    let frame_size = clamp(0.35 + VARIATION * h * (0.6 + 0.4 * sin(pulse_phase(h2))), 0.1, 0.46);
-    let d1 = sdBoxFrame(p1, vec3f(frame_size), OUTER_THICKNESS);
-
-    // mat2(sq, -sq, sq, sq) * p.xy, column-major: x' = sq (x + y), y' = sq (y - x).
-    let sq = 0.7071;
-    let c2 = mod_glsl(p, 0.5) - 0.25;
-    let p2 = vec3f(sq * (c2.x + c2.y), sq * (c2.y - c2.x), c2.z);
-    let d2 = sdBoxFrame(p2, vec3f(INNER_SIZE), INNER_THICKNESS);
-
+    let d1 = sdBoxFrame(mod_glsl(p, 1.0) - 0.5, vec3f(outer_size(p)), OUTER_THICKNESS);
+    let d2 = sdBoxFrame(inner_point(p), vec3f(INNER_SIZE), INNER_THICKNESS);
     return Field(min(d1, d2), twisted.rate);
+}
+
+// The lattice's distance with its gradient, by the chain rule: the frames' gradients in the
+// twisted frame (the repetition's Jacobian is 1, the cell's size is constant within it, the inner
+// frame's turn is K = [[SQ, SQ, 0], [-SQ, SQ, 0], [0, 0, 1]], so its gradient goes back by K^T),
+// then back through the twist. The twist turns p.xy by -alpha(z) (alpha the amplitude's part plus
+// the spin) into u, so its Jacobian is that turn in xy, and d u / dz = alpha'(z) (u.y, -u.x): the
+// gradient in world space is the turn undone on g.xy, and g.z + alpha' (u.y g.x - u.x g.y).
+fn lattice_graded(p_local: vec3f) -> Graded {
+    let u = twist(p_local).p;
+    let outer = sdBoxFrame_graded(mod_glsl(u, 1.0) - 0.5, vec3f(outer_size(u)), OUTER_THICKNESS);
+    var inner = sdBoxFrame_graded(inner_point(u), vec3f(INNER_SIZE), INNER_THICKNESS);
+    inner.g = vec3f(SQ * (inner.g.x - inner.g.y), SQ * (inner.g.x + inner.g.y), inner.g.z);
+    let g = nearer(outer, inner).g;
+    let phase = origin.z_phase + TWIST_FREQ * p_local.z;
+    let a = TWIST_AMPLITUDE * sin(phase);
+    let rate = TWIST_AMPLITUDE * TWIST_FREQ * cos(phase);   // alpha'(z), signed
+    let xy = untwist(g.xy, a);
+    return Graded(min(outer.d, inner.d), vec3f(xy, g.z + rate * (u.y * g.x - u.x * g.y)));
+}
+
+// A vector of the twisted frame's xy back to world space: the turn by the amplitude's part a
+// undone, then the spin's.
+fn untwist(v: vec2f, a: f32) -> vec2f {
+    let c = cos(a);
+    let s = sin(a);
+    let q = vec2f(v.x * c - v.y * s, v.x * s + v.y * c);
+    return vec2f(q.x * frame.spin.x - q.y * frame.spin.y, q.x * frame.spin.y + q.y * frame.spin.x);
 }
 
 // The sphere of the seed's first figures: radius 1, centred at (0, 0, 3), two units in front
@@ -107,4 +178,13 @@ fn field(p: vec3f) -> Field {
 
 fn map(p: vec3f) -> f32 {
     return field(p).d;
+}
+
+// The field's gradient at a point, from the distance functions' own derivatives.
+fn gradient(p: vec3f) -> vec3f {
+    if (GEOMETRY == GEOMETRY_SPHERE) {
+        let z = f32(bitcast<i32>(origin.z_cell));
+        return p + vec3f(0.0, 0.0, z) - vec3f(0.0, 0.0, 3.0);
+    }
+    return lattice_graded(p).g;
 }
