@@ -161,3 +161,21 @@ def test_scenes_without_bloom_still_vignette():
     img = r.read()[..., :3].astype(float)
     assert r.passes == ["march", "post"] and img.mean() > 5
     assert wgpu.__version__  # the post pass bound without the pyramid's dispatches
+
+
+def test_where_level_1_weighs_little_the_chain_ends_at_level_2_and_glows_alike(monkeypatch):
+    """Level 1's share of the glow is 0.18 at 180 rows and 0.03 at 360 (radius 0.03): from there
+    on its upsample is left out, level 2 takes its weight, and the glow moves by less than 3% of
+    its energy (measured 1.8% here, at bloom strength 10; in the lattice at 640x360, 3 levels at
+    most and 0.16 on average)."""
+    shares = {h: bloom.level_weights(h, 0.03)[0] for h in (90, 180, 360, 1080)}
+    assert [bloom.chain_top(bloom.level_weights(h, 0.03)) for h in shares] == [0, 0, 1, 1], shares
+    for h in shares:
+        assert sum(bloom.chain_weights(bloom.level_weights(h, 0.03))) == pytest.approx(1.0)
+    hdr = scene_at(640, 360)
+    short = post_of(hdr) - np.minimum(hdr, 1.0)
+    monkeypatch.setattr(bloom, "FINEST_SHARE", 0.0)  # the whole chain, up to level 1
+    full = post_of(hdr) - np.minimum(hdr, 1.0)
+    outside = hdr < 1.0
+    err = np.abs(short - full)[outside].sum() / full[outside].sum()
+    assert err < 0.03, f"relative difference {err:.4f}"

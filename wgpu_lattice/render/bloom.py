@@ -17,6 +17,7 @@ from __future__ import annotations
 import math
 
 SMALLEST = 8  # the coarsest level is about this many texels tall
+FINEST_SHARE = 0.05  # level 1's weight below which the glow is made from level 2 up
 
 
 def level_count(height: int) -> int:
@@ -44,3 +45,19 @@ def level_weights(height: int, radius: float) -> list[float]:
     low = [-math.inf] + [xi - 0.5 for xi in x[1:]]
     high = [xi + 0.5 for xi in x[:-1]] + [math.inf]
     return [_phi(hi) - _phi(lo) for lo, hi in zip(low, high, strict=True)]
+
+
+def chain_top(weights: list[float]) -> int:
+    """The finest level (0 for level 1) the upsampling climbs back to and the composite samples:
+    level 1, unless its weight is below FINEST_SHARE (from 640x360 up at the default radius:
+    its texels are finer than the glow) and a level below it is left; then level 2, which takes
+    level 1's weight too, and level 1 only feeds the downsampling. The composite samples a level
+    a quarter of the output's size at the coarsest."""
+    return 1 if len(weights) > 1 and weights[0] < FINEST_SHARE else 0
+
+
+def chain_weights(weights: list[float]) -> list[float]:
+    """The levels' weights as the chain adds them: level 1's moved to level 2 where it ends there."""
+    if chain_top(weights) == 0:
+        return list(weights)
+    return [0.0, weights[0] + weights[1], *weights[2:]]

@@ -6,8 +6,10 @@ composite, as the dispatches of one compute pass.
     down          each level to the next, half its size
     up            from the coarsest level back to level 2: the level below, tent-upsampled and
                   weighted, plus the level's own downsample, weighted
-    up_top        the same into level 1, whose own texels are tent-filtered as well
-    composite     the HDR image plus level 1's glow, vignetted, into the 8-bit output
+    up_top        the same into level 1, whose own texels are tent-filtered as well; not where the
+                  chain ends at level 2 (bloom.chain_top: where level 1's weight is small)
+    composite     the HDR image plus the chain's glow (level 1's or 2's), vignetted, into the
+                  8-bit output
 
 bloom.py plans the levels and their weights. The pass owns its textures (the pyramid's levels)
 and the weights; it reads an HDR image and writes an output it is given.
@@ -46,9 +48,10 @@ class PostPass:
         self.pipelines = {entry: shaders.compute_pipeline("post", constants, entry=entry) for entry in entries}
         sizes = bloom.level_sizes(size)
         weights = bloom.level_weights(size[1], scene.effects["bloom_radius"])
-        self.weights = self._weights_buffer(weights)
+        self.top = bloom.chain_top(weights)  # the finest level the chain climbs back to
+        self.weights = self._weights_buffer(bloom.chain_weights(weights))
         self.down = [self._texture(f"bloom down {i + 1}", s) for i, s in enumerate(sizes)]
-        self.up = [self._texture(f"bloom up {i + 1}", s) for i, s in enumerate(sizes[:-1])]
+        self.up = [self._texture(f"bloom up {i + 1}", s) for i, s in enumerate(sizes[self.top : -1], self.top)]
         self.dispatches = (self._bloom(source, sizes) if scene.effects["bloom"] else []) + [
             self._composite(source, output, len(weights))
         ]
@@ -67,9 +70,9 @@ class PostPass:
         """post.wgsl's BloomWeights of each upsample, coarsest first, then the composite's: what it
         adds of the level below (the coarsest level's own weight at the bottom of the chain) and of
         its own level."""
-        n = len(weights)
-        entries = [(weights[-1] if i == n - 2 else 1.0, weights[i]) for i in range(n - 2, -1, -1)]
-        entries.append((1.0, 0.0) if n > 1 else (weights[0], 0.0))
+        n, top = len(weights), self.top
+        entries = [(weights[-1] if i == n - 2 else 1.0, weights[i]) for i in range(n - 2, top - 1, -1)]
+        entries.append((1.0, 0.0) if n - 1 > top else (weights[top], 0.0))
         data = np.zeros(len(entries), dtype=BLOOM_WEIGHTS_SLOT)
         data["source"], data["level"] = np.transpose(entries)
         return self.device.create_buffer_with_data(data=data, usage=wgpu.BufferUsage.UNIFORM)
@@ -92,14 +95,17 @@ class PostPass:
         for i in range(1, n):
             group = self._bind("down", src=self.down[i - 1], linear=linear, dst=self.down[i])
             work.append((p["down"], group, shaders.covering(sizes[i], GROUP)))
-        for k, i in enumerate(range(n - 2, -1, -1)):
-            below = self.down[n - 1] if i == n - 2 else self.up[i + 1]
+        up = {self.top + j: texture for j, texture in enumerate(self.up)}
+        for k, i in enumerate(range(n - 2, self.top - 1, -1)):
+            below = self.down[n - 1] if i == n - 2 else up[i + 1]
             entry = "up_top" if i == 0 else "up"
-            group = self._bind(entry, src=below, linear=linear, dst=self.up[i], level=self.down[i], weights=k)
+            group = self._bind(entry, src=below, linear=linear, dst=up[i], level=self.down[i], weights=k)
             work.append((p[entry], group, shaders.covering(sizes[i], GROUP)))
         return work
 
     def _composite(self, source, output, levels: int) -> tuple:
-        top = self.up[0] if self.up else self.down[0]
-        group = self._bind("composite", src=source, linear=self.sampler, weights=levels - 1, output=output, bloom=top)
+        top = self.up[0] if self.up else self.down[self.top]
+        group = self._bind(
+            "composite", src=source, linear=self.sampler, weights=levels - 1 - self.top, output=output, bloom=top
+        )
         return self.pipelines["composite"], group, shaders.covering(output.size, GROUP)

@@ -204,8 +204,10 @@ fn vignette(c: vec3f, pixel: vec2u, size: vec2u) -> vec3f {
 }
 
 // The HDR image plus the bloom (the chain's top, sampled bilinearly: a tent at this scale, times
-// weights.source; it is level 1's size, whose texel p sits between pixels 2p and 2p + 1),
-// vignetted, to the displayable image.
+// weights.source), vignetted, to the displayable image. The top is level 1, whose texel p sits
+// between pixels 2p and 2p + 1, or level 2 (bloom.py chain_top), whose texel p sits between 4p + 1
+// and 4p + 2: a scale of 2 or 4, which the heights give (each level's is its finer one's over 2,
+// rounded up; the chain ends at level 2 only with 32 rows or more).
 @compute @workgroup_size(GROUP, GROUP)
 fn composite(@builtin(global_invocation_id) gid: vec3u) {
     let size = textureDimensions(output);
@@ -214,7 +216,9 @@ fn composite(@builtin(global_invocation_id) gid: vec3u) {
     }
     var c = hdr_at(gid.xy, size);
     if (BLOOM) {
-        let uv = (vec2f(gid.xy) + 0.5) / vec2f(2u * textureDimensions(bloom));
+        let levels = textureDimensions(bloom);
+        let scale = (size.y + levels.y - 1u) / levels.y;
+        let uv = (vec2f(gid.xy) + 0.5) / vec2f(scale * levels);
         c += weights.source * resolved(textureSampleLevel(bloom, linear, uv, 0.0));
     }
     if (VIGNETTE) {
