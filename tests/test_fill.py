@@ -84,7 +84,7 @@ def test_a_seam_between_two_traced_pixels_on_one_face_is_traced():
     sides are one face, lit alike; the probe of the field finds it, where colours could not. (The
     seam is dark where central differences straddle the crease, as the reference's do, though
     faintly; the field's own gradient draws none.)"""
-    scene = load("lattice-ggx").with_quality("medium").with_knobs(normals="central")
+    scene = load("lattice-ggx").with_quality("medium").with_knobs(normals="central", fill_seams=True)
     full, _ = frame(scene, (640, 360), fill=False)
     filled, _ = frame(scene, (640, 360), fill=True, fill_contrast=0.1)
     crop = (slice(270, 330), slice(440, 512))
@@ -95,6 +95,10 @@ def test_a_seam_between_two_traced_pixels_on_one_face_is_traced():
     got = filled[crop].astype(int).sum(axis=2)[:, 1:-1]
     # dark in the filled picture too
     assert np.mean(np.abs(got[line] - lum[:, 1:-1][line]) < 60) > 0.9
+    # and not without the probes (fill_seams, off in medium: its own normals draw no seam here)
+    plain, _ = frame(scene.with_knobs(fill_seams=False), (640, 360), fill=True, fill_contrast=0.1)
+    got = plain[crop].astype(int).sum(axis=2)[:, 1:-1]
+    assert np.mean(np.abs(got[line] - lum[:, 1:-1][line]) < 60) < 0.5
 
 
 def test_the_sphere_s_silhouette_is_traced():

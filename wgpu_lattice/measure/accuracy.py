@@ -64,6 +64,7 @@ SWEEPS = {
     "min_height": (1, 360),
     "fill": (False, True),
     "fill_contrast": (0.02, 0.05, 0.2),
+    "fill_seams": (False, True),
 }
 # Knob values that only make sense together.
 COMPANIONS = {

@@ -253,6 +253,7 @@ class Scene:
             **self.tracer_constants(),
             "CONE": q["cone"],
             "FILL_CONTRAST": q["fill_contrast"],  # FILL itself is the frame plan's (plan.py)
+            "FILL_SEAMS": q["fill_seams"],
             "NORMALS": CODES["normals"][q["normals"]],
             "SPECULAR_AA": q["specular_aa"],
             "SAMPLES_SIDE": math.isqrt(q["samples"]),

@@ -35,6 +35,9 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
                     fill_contrast, and is traced where they do not (adaptive sampling by contrast:
                     march_pass.wgsl fill_main)
     fill_contrast   how far apart those colours may be, tone-mapped (c / (1 + c)), in any channel
+    fill_seams      and where two traced pixels face one way, probe the field where the untraced
+                    pixel's ray crosses their planes, and trace it where it meets neither (a seam
+                    or a step their colours cannot show; two map() calls a pixel)
 
 The presets run from the seed's own naive choices to the ground truth the accuracy tool measures
 against.
@@ -64,6 +67,7 @@ KNOBS = {
     "min_height": Number(1, 100000, integer=True),
     "fill": bool,
     "fill_contrast": Number(0.0, 1.0),
+    "fill_seams": bool,
 }
 
 PRESETS = {
@@ -72,31 +76,33 @@ PRESETS = {
     "seed": {"max_steps": 100, "max_dist": 40.0, "epsilon_mode": "absolute", "epsilon": 0.001,
              "safe_step": False, "cone": False, "normals": "central", "normal_epsilon": 0.0005, "specular_aa": 0.0,
              "thick_steps": 32, "thick_step": 0.002, "antialias": "off", "samples": 1, "render_scale": 1.0,
-             "min_height": 1, "fill": False, "fill_contrast": 0.1},
+             "min_height": 1, "fill": False, "fill_contrast": 0.1, "fill_seams": True},
     # Coarser rays and normals at 0.4 of the size each way, upscaled: about a sixth of the rays.
     "low": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.1,
             "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.1, "specular_aa": 1.0,
             "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 0.4,
-            "min_height": 1, "fill": False, "fill_contrast": 0.1},
+            "min_height": 1, "fill": False, "fill_contrast": 0.1, "fill_seams": True},
     # Rays at 0.03 pixel footprints (the reference's) with a cone march per 4x2 block, normals from
     # the field's own gradient, the GGX lobe left as it is (the widening put dots along grazing highlights);
     # one pixel of each 2x2 traced, the rest filled in where their traced neighbours agree within
-    # 0.1 and traced where not, from 180 rows up (a first pass of at least 90 rows: below, the
-    # filled picture was further from the reference than the seed's, and every pixel is traced).
+    # 0.07 and traced where not, from 180 rows up (a first pass of at least 90 rows: below, the
+    # filled picture was further from the reference than the seed's, and every pixel is traced);
+    # no seam probes: with the field's own normals a crease draws no line for them to find, and
+    # the time they took buys more of the contrast test (faster and nearer the reference).
     "medium": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.03,
                "safe_step": True, "cone": True, "normals": "analytic", "normal_epsilon": 0.015, "specular_aa": 0.0,
                "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 1.0,
-               "min_height": 90, "fill": True, "fill_contrast": 0.1},
+               "min_height": 90, "fill": True, "fill_contrast": 0.07, "fill_seams": False},
     "high": {"max_steps": 600, "max_dist": 60.0, "epsilon_mode": "pixel", "epsilon": 0.05,
              "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.25, "specular_aa": 1.0,
              "thick_steps": 32, "thick_step": 0.005, "antialias": "full", "samples": 4, "render_scale": 1.0,
-             "min_height": 1, "fill": False, "fill_contrast": 0.1},
+             "min_height": 1, "fill": False, "fill_contrast": 0.1, "fill_seams": True},
     # The ground truth: tight epsilon and normals, many steps, the safe step, 4x4 samples a pixel,
     # and no filtering that approximates what the samples resolve.
     "reference": {"max_steps": 1500, "max_dist": 80.0, "epsilon_mode": "pixel", "epsilon": 0.03,
                   "safe_step": True, "cone": False, "normals": "central", "normal_epsilon": 0.015, "specular_aa": 0.0,
                   "thick_steps": 64, "thick_step": 0.002, "antialias": "full", "samples": 16, "render_scale": 1.0,
-                  "min_height": 1, "fill": False, "fill_contrast": 0.1},
+                  "min_height": 1, "fill": False, "fill_contrast": 0.1, "fill_seams": True},
 }  # fmt: skip
 DEFAULT = "medium"
 HIT_FLOOR = 1e-4  # the smallest hit epsilon in pixel mode, world units (float32 near t = 0)

@@ -12,6 +12,7 @@ override ANTIALIAS: u32;      // ANTIALIAS_OFF, ANTIALIAS_ADAPTIVE or ANTIALIAS_
 override CONE: bool;          // start a block's rays where a cone march over the block stopped
 override FILL: bool;          // trace one pixel of each 2 x 2 first, and fill in the rest (fill_main)
 override FILL_CONTRAST: f32;  // fill: trace a pixel it cannot fill in where its neighbours differ more
+override FILL_SEAMS: bool;    // fill: and where a probe of the field finds a seam between them
 
 @group(0) @binding(1) var output: texture_storage_2d<OUTPUT_FORMAT, write>;
 
@@ -551,7 +552,7 @@ fn spread(a: vec3f, b: vec3f, c: vec3f) -> f32 {
 // faces, and a step between two parallel ones, where their colours could agree; misses have no
 // normal.
 fn seam(a: Seen, b: Seen, pixel: vec2u) -> bool {
-    if (dot(a.n, b.n) < FILL_TURN) {
+    if (!FILL_SEAMS || dot(a.n, b.n) < FILL_TURN) {
         return false;
     }
     let rd = camera_ray(screen_uv(pixel, vec2f(0.0)));
