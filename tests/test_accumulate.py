@@ -30,7 +30,7 @@ def reference() -> np.ndarray:
 def test_accumulation_converges_past_high(reference):
     """The default quality, paused and accumulating: its FLIP against the reference falls from
     frame 1 to 4 to 16, and after 16 frames it is closer to the reference than `high` is (measured
-    on lavapipe at 160x90: 0.071, 0.047, 0.045 against high's 0.047 and medium's own 0.108)."""
+    on lavapipe at 160x90: 0.064, 0.025, 0.013 against high's 0.027)."""
     high = Renderer(load("lattice").with_quality("high"), SIZE)
     high.render(T)
     r = Renderer("lattice", SIZE)

@@ -93,10 +93,13 @@ PRESETS = {
                "safe_step": True, "cone": True, "normals": "analytic", "normal_epsilon": 0.015, "specular_aa": 0.0,
                "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 1.0,
                "min_height": 90, "fill": True, "fill_contrast": 0.07, "fill_seams": False},
-    "high": {"max_steps": 600, "max_dist": 60.0, "epsilon_mode": "pixel", "epsilon": 0.05,
-             "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.25, "specular_aa": 1.0,
+    # medium's tracing at every pixel, with 2x2 supersampling on the rotated grid (the wider
+    # epsilon, normals and GGX lobe it had before were further from the reference at 4 samples,
+    # at 160x90 further than medium itself).
+    "high": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.03,
+             "safe_step": True, "cone": True, "normals": "analytic", "normal_epsilon": 0.015, "specular_aa": 0.0,
              "thick_steps": 32, "thick_step": 0.005, "antialias": "full", "samples": 4, "render_scale": 1.0,
-             "min_height": 1, "fill": False, "fill_contrast": 0.1, "fill_seams": True},
+             "min_height": 1, "fill": False, "fill_contrast": 0.07, "fill_seams": False},
     # The ground truth: tight epsilon and normals, many steps, the safe step, 4x4 samples a pixel,
     # and no filtering that approximates what the samples resolve.
     "reference": {"max_steps": 1500, "max_dist": 80.0, "epsilon_mode": "pixel", "epsilon": 0.03,
