@@ -67,6 +67,7 @@ fn sdSphere(p: vec3f, r: f32) -> f32 {
 struct Twisted {
     p: vec3f,
     rate: f32,    // |d angle / dz|, radians per unit of z: what bounds the twist's stretch (march.wgsl)
+    turn: vec2f,  // cos and sin of the amplitude's part of the angle (untwist)
 }
 
 // Twist about the z axis by pi*sin(0.15 z) + 0.25 T, as the seed's p.xy *= mat2(c, s, -s, c)
@@ -86,7 +87,7 @@ fn twist(p: vec3f) -> Twisted {
     let s = sin(a);
     let q = vec2f(p.x * frame.spin.x + p.y * frame.spin.y, -p.x * frame.spin.y + p.y * frame.spin.x);
     let rate = abs(TWIST_AMPLITUDE) * TWIST_FREQ * sqrt(max(1.0 - w * w, 0.0));
-    return Twisted(vec3f(q.x * c + q.y * s, -q.x * s + q.y * c, p.z), rate);
+    return Twisted(vec3f(q.x * c + q.y * s, -q.x * s + q.y * c, p.z), rate, vec2f(c, s));
 }
 
 // The integer id of the diagonal slab floor(+-(x + y + z)) a local point lies in:
@@ -135,24 +136,21 @@ fn lattice(p_local: vec3f) -> Field {
 // the spin) into u, so its Jacobian is that turn in xy, and d u / dz = alpha'(z) (u.y, -u.x): the
 // gradient in world space is the turn undone on g.xy, and g.z + alpha' (u.y g.x - u.x g.y).
 fn lattice_graded(p_local: vec3f) -> Graded {
-    let u = twist(p_local).p;
+    let twisted = twist(p_local);
+    let u = twisted.p;
     let outer = sdBoxFrame_graded(mod_glsl(u, 1.0) - 0.5, vec3f(outer_size(u)), OUTER_THICKNESS);
     var inner = sdBoxFrame_graded(inner_point(u), vec3f(INNER_SIZE), INNER_THICKNESS);
     inner.g = vec3f(SQ * (inner.g.x - inner.g.y), SQ * (inner.g.x + inner.g.y), inner.g.z);
     let g = nearer(outer, inner).g;
-    let phase = origin.z_phase + TWIST_FREQ * p_local.z;
-    let a = TWIST_AMPLITUDE * sin(phase);
-    let rate = TWIST_AMPLITUDE * TWIST_FREQ * cos(phase);   // alpha'(z), signed
-    let xy = untwist(g.xy, a);
+    let rate = TWIST_AMPLITUDE * TWIST_FREQ * cos(origin.z_phase + TWIST_FREQ * p_local.z);   // alpha'(z), signed
+    let xy = untwist(g.xy, twisted.turn);
     return Graded(min(outer.d, inner.d), vec3f(xy, g.z + rate * (u.y * g.x - u.x * g.y)));
 }
 
-// A vector of the twisted frame's xy back to world space: the turn by the amplitude's part a
-// undone, then the spin's.
-fn untwist(v: vec2f, a: f32) -> vec2f {
-    let c = cos(a);
-    let s = sin(a);
-    let q = vec2f(v.x * c - v.y * s, v.x * s + v.y * c);
+// A vector of the twisted frame's xy back to world space: the turn by the amplitude's part
+// (turn: its cos and sin) undone, then the spin's.
+fn untwist(v: vec2f, turn: vec2f) -> vec2f {
+    let q = vec2f(v.x * turn.x - v.y * turn.y, v.x * turn.y + v.y * turn.x);
     return vec2f(q.x * frame.spin.x - q.y * frame.spin.y, q.x * frame.spin.y + q.y * frame.spin.x);
 }
 
