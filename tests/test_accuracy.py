@@ -198,7 +198,7 @@ def test_specular_aa_needs_finite_difference_normals():
     with pytest.raises(SceneError, match="quality.specular_aa = 1 needs the curvature"):
         from_dict({"quality": {"normals": "analytic", "specular_aa": 1.0}}, "both")
     with pytest.raises(SceneError, match="normals = 'analytic'"):
-        load_scene("lattice").with_knobs(normals="analytic").with_quality("low")
+        load_scene("lattice").with_knobs(specular_aa=1.0)  # over medium's analytic normals
     row = variants(load_scene("lattice"), "medium", {"specular_aa": (0.5,)})[-1]
     assert row.scene.quality["normals"] == "central" and row.scene.quality["specular_aa"] == 0.5
 

@@ -20,6 +20,7 @@ import pytest
 import wgpu_lattice
 from harness import hard_cases
 from harness import seed_reference as ref
+from wgpu_lattice.render.probes import PROBE_HEIGHT
 from wgpu_lattice.scene.model import DRIFT_Z, TWIST_FREQ, from_dict
 from wgpu_lattice.scene.quality import PRESETS
 
@@ -286,6 +287,54 @@ def test_safe_step_does_not_overstep(name, regen):
     assert rs["false_misses_of_rays"] < 0.03
     assert rs["out_of_steps"] == 1.0 or rs["false_misses_of_rays"] == 0.0
     assert rs["mean_steps"] > ru["mean_steps"]
+
+
+def test_near_hits_stop_at_the_epsilon_of_epsilon_near():
+    """Nearer the camera than epsilon_near the hit epsilon is that of epsilon_near: those hits stop
+    within it of the surface (and no farther) in fewer steps; beyond it the tracer is unchanged."""
+    scene = from_dict({}, "near")
+    floor = scene.tracing(PROBE_HEIGHT)["epsilon_floor"]
+    slope = scene.tracing(PROBE_HEIGHT)["epsilon_slope"]
+    near = scene.quality["epsilon_near"]
+    assert near > 0 and floor == pytest.approx(slope * near)
+    rng = np.random.default_rng(21)  # camera rays: from the axis, within 30 degrees of +z
+    n = 4000
+    o = np.column_stack([np.zeros((n, 2)), rng.uniform(0.0, 1.0, n)])
+    d = np.column_stack([rng.uniform(-0.5, 0.5, (n, 2)), np.ones(n)])
+    keep = ref.lattice(o, 0.7) > 0.01
+    o, d = o[keep], d[keep] / np.linalg.norm(d[keep], axis=1)[:, None]
+    tight = wgpu_lattice.march(o, d, 0.7, scene=from_dict({"quality": {"epsilon_near": 0.0}}, "tight"))
+    loose = wgpu_lattice.march(o, d, 0.7, scene=scene)
+    both = tight.hit & loose.hit
+    close = both & (tight.t < 0.8 * near)
+    far = both & (tight.t > 1.2 * near)
+    assert close.sum() > 300 and far.sum() > 100
+    at = {name: ref.lattice(o[close] + d[close] * r.t[close, None].astype(np.float64), 0.7)
+          for name, r in (("loose", loose), ("tight", tight))}  # fmt: skip
+    assert np.all(at["loose"] < 1.05 * floor)  # stops within the epsilon of epsilon_near
+    # and nearer it than the tight epsilon lets a ray stop (measured: medians 0.59 and 0.32 of it)
+    assert np.median(at["loose"]) > 1.5 * np.median(at["tight"])
+    assert loose.steps[close].mean() < 0.97 * tight.steps[close].mean()  # measured 0.947
+    same = np.isclose(loose.t[far], tight.t[far], rtol=1e-3)
+    assert same.mean() > 0.97  # measured 0.986
+
+
+@pytest.mark.parametrize("relax", [1.25, 1.9])
+def test_over_relaxed_steps_hit_what_plain_ones_do(relax, regen):
+    """Steps of relax times the safe radius, taken back where the spheres do not overlap, hit the
+    surfaces the reference tracer hits, at the same distances, as plain steps do; at medium's 1.25
+    in a tenth fewer steps. Measured on lavapipe at grid-z0-T0: 0.5% and 0.6% bad hits (plain
+    0.6%), 23.8 steps a ray against 26.5. Without the overlap test 16% and 41% of the hits land
+    inside the solid."""
+    o, d, T, ref_t = stored_trace("grid-z0-T0", regen)
+    plain = wgpu_lattice.march(o, d, T, scene=from_dict({"quality": {"relax": 1.0}}, "plain"))
+    relaxed = wgpu_lattice.march(o, d, T, scene=from_dict({"quality": {"relax": relax}}, "relaxed"))
+    rp = ref.tracer_report(plain.t, plain.steps, o, d, T, ref_t, max_steps=MAX_STEPS)
+    rr = ref.tracer_report(relaxed.t, relaxed.steps, o, d, T, ref_t, max_steps=MAX_STEPS)
+    assert rr["bad_hits"] < 0.01 and rr["t_mismatch"] < 0.01, rr
+    assert rr["hit_agreement"] >= min(rp["hit_agreement"], 0.995), (rr, rp)
+    if relax == 1.25:
+        assert relaxed.steps.mean() < 0.95 * plain.steps.mean()
 
 
 def test_stored_traces_are_the_oracles():

@@ -141,7 +141,7 @@ def test_quality_preset_keeps_the_scenes_own_settings():
     scene = load_scene("raymarch-cost").with_quality("high")
     assert scene.quality["max_steps"] == 1500 and scene.quality["max_dist"] == 15.0
     assert scene.quality["epsilon"] == PRESETS["high"]["epsilon"] and scene.quality["samples"] == 4  # the preset
-    assert load_scene("lattice").with_quality("low").quality["render_scale"] == 0.4
+    assert load_scene("lattice").with_quality("low").quality["render_scale"] == 0.5
     assert load_scene("sdf-slice").with_quality("low").quality["render_scale"] == 1.0  # a figure keeps its pixels
 
 

@@ -51,7 +51,9 @@ SWEEPS = {
     "max_dist": (10.0, 20.0, 80.0),
     "epsilon_mode": ("absolute",),  # with the seed's epsilon of 0.001 world units
     "epsilon": (0.05, 0.3, 1.0, 3.0),
+    "epsilon_near": (0.0, 1.0, 4.0),
     "safe_step": (False, True),
+    "relax": (1.0, 1.5),
     "cone": (False, True),
     "normals": ("tetrahedral", "central", "analytic"),
     "normal_epsilon": (0.1, 0.25, 1.0, 2.0),

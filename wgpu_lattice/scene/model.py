@@ -235,6 +235,7 @@ class Scene:
             "MAX_DIST": q["max_dist"],
             "MARCHER": CODES["marcher"][m["kind"]],
             "SAFE_STEP": q["safe_step"],
+            "RELAX": q["relax"],
             "FIXED_STEP": m["fixed_step"],
         }
 

@@ -9,7 +9,13 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
                     distance t (the footprint is t * 2 tan(fov / 2) / height); "absolute": below
                     epsilon world units, as most shaders do
     epsilon         see epsilon_mode
+    epsilon_near    in pixel mode, nearer the camera than this distance (world units) the hit
+                    epsilon stops shrinking: it is epsilon footprints at epsilon_near (0: it shrinks
+                    with t down to float32's floor, HIT_FLOOR). A small image's near hits are where
+                    its rays spend their steps (the seed's absolute 0.001 holds there too)
     safe_step       divide steps by the twist's local stretch (march.wgsl step_scale)
+    relax           over-relaxed sphere tracing: steps of relax times the safe radius, back to the
+                    plain step where the spheres do not overlap (march.wgsl sphere_trace; 1: off)
     cone            cone march each block of 4x2 pixels first, and start its rays where the cone
                     stopped
     normals         "tetrahedral" (4 taps, Quilez), "central" (6 taps, central differences), or
@@ -54,7 +60,9 @@ KNOBS = {
     "max_dist": Number(0.1, 1e5),
     "epsilon_mode": Choice(("pixel", "absolute")),
     "epsilon": Number(1e-6, 100.0),
+    "epsilon_near": Number(0.0, 1000.0),
     "safe_step": bool,
+    "relax": Number(1.0, 1.9),
     "cone": bool,
     "normals": Choice(("tetrahedral", "central", "analytic")),
     "normal_epsilon": Number(1e-6, 100.0),
@@ -70,42 +78,42 @@ KNOBS = {
     "fill_seams": bool,
 }
 
+# Rays at 0.03 pixel footprints (the reference's), but nearer the camera than 2 units those of 2
+# units (at 160x90 the tight near hits cost the seed's speed), over-relaxed steps of 1.25 and a
+# cone march per 4x2 block; normals from the field's own gradient, the GGX lobe left as it is (the
+# widening put dots along grazing highlights); one pixel of each 2x2 traced, the rest filled in
+# where their traced neighbours agree within 0.07 and traced where not, from 180 rows up (a first
+# pass of at least 90 rows: below, the filled picture was further from the reference than the
+# seed's, and every pixel is traced); no seam probes: with the field's own normals a crease draws
+# no line for them to find, and the time they took buys more of the contrast test (faster and
+# nearer the reference).
+MEDIUM = {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.03, "epsilon_near": 2.0,
+          "safe_step": True, "relax": 1.25, "cone": True, "normals": "analytic", "normal_epsilon": 0.015,
+          "specular_aa": 0.0, "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1,
+          "render_scale": 1.0, "min_height": 90, "fill": True, "fill_contrast": 0.07, "fill_seams": False}  # fmt: skip
+
 PRESETS = {
     # The seed's naive choices: a fixed epsilon, about 100 steps, 6-tap normals, the full thickness
     # march, no bound on the twist's stretch, one sample a pixel.
-    "seed": {"max_steps": 100, "max_dist": 40.0, "epsilon_mode": "absolute", "epsilon": 0.001,
-             "safe_step": False, "cone": False, "normals": "central", "normal_epsilon": 0.0005, "specular_aa": 0.0,
-             "thick_steps": 32, "thick_step": 0.002, "antialias": "off", "samples": 1, "render_scale": 1.0,
-             "min_height": 1, "fill": False, "fill_contrast": 0.1, "fill_seams": True},
-    # Coarser rays and normals at 0.4 of the size each way, upscaled: about a sixth of the rays.
-    "low": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.1,
-            "safe_step": True, "cone": True, "normals": "central", "normal_epsilon": 0.1, "specular_aa": 1.0,
-            "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 0.4,
-            "min_height": 1, "fill": False, "fill_contrast": 0.1, "fill_seams": True},
-    # Rays at 0.03 pixel footprints (the reference's) with a cone march per 4x2 block, normals from
-    # the field's own gradient, the GGX lobe left as it is (the widening put dots along grazing highlights);
-    # one pixel of each 2x2 traced, the rest filled in where their traced neighbours agree within
-    # 0.07 and traced where not, from 180 rows up (a first pass of at least 90 rows: below, the
-    # filled picture was further from the reference than the seed's, and every pixel is traced);
-    # no seam probes: with the field's own normals a crease draws no line for them to find, and
-    # the time they took buys more of the contrast test (faster and nearer the reference).
-    "medium": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.03,
-               "safe_step": True, "cone": True, "normals": "analytic", "normal_epsilon": 0.015, "specular_aa": 0.0,
-               "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1, "render_scale": 1.0,
-               "min_height": 90, "fill": True, "fill_contrast": 0.07, "fill_seams": False},
+    "seed": {"max_steps": 100, "max_dist": 40.0, "epsilon_mode": "absolute", "epsilon": 0.001, "epsilon_near": 0.0,
+             "safe_step": False, "relax": 1.0, "cone": False, "normals": "central", "normal_epsilon": 0.0005,
+             "specular_aa": 0.0, "thick_steps": 32, "thick_step": 0.002, "antialias": "off", "samples": 1,
+             "render_scale": 1.0, "min_height": 1, "fill": False, "fill_contrast": 0.1, "fill_seams": True},
+    # medium's tracing at half the size each way, upscaled (at least 45 rows; filled in where its
+    # first pass has 45 rows or more): about a sixteenth of the rays from 180 rows up. (Coarser rays
+    # and normals at 0.4 of the size were slower than this at 640x360 and further from the reference.)
+    "low": {**MEDIUM, "render_scale": 0.5, "min_height": 45},
+    "medium": MEDIUM,
     # medium's tracing at every pixel, with 2x2 supersampling on the rotated grid (the wider
     # epsilon, normals and GGX lobe it had before were further from the reference at 4 samples,
     # at 160x90 further than medium itself).
-    "high": {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.03,
-             "safe_step": True, "cone": True, "normals": "analytic", "normal_epsilon": 0.015, "specular_aa": 0.0,
-             "thick_steps": 32, "thick_step": 0.005, "antialias": "full", "samples": 4, "render_scale": 1.0,
-             "min_height": 1, "fill": False, "fill_contrast": 0.07, "fill_seams": False},
+    "high": {**MEDIUM, "antialias": "full", "samples": 4, "min_height": 1, "fill": False},
     # The ground truth: tight epsilon and normals, many steps, the safe step, 4x4 samples a pixel,
     # and no filtering that approximates what the samples resolve.
-    "reference": {"max_steps": 1500, "max_dist": 80.0, "epsilon_mode": "pixel", "epsilon": 0.03,
-                  "safe_step": True, "cone": False, "normals": "central", "normal_epsilon": 0.015, "specular_aa": 0.0,
-                  "thick_steps": 64, "thick_step": 0.002, "antialias": "full", "samples": 16, "render_scale": 1.0,
-                  "min_height": 1, "fill": False, "fill_contrast": 0.1, "fill_seams": True},
+    "reference": {"max_steps": 1500, "max_dist": 80.0, "epsilon_mode": "pixel", "epsilon": 0.03, "epsilon_near": 0.0,
+                  "safe_step": True, "relax": 1.0, "cone": False, "normals": "central", "normal_epsilon": 0.015,
+                  "specular_aa": 0.0, "thick_steps": 64, "thick_step": 0.002, "antialias": "full", "samples": 16,
+                  "render_scale": 1.0, "min_height": 1, "fill": False, "fill_contrast": 0.1, "fill_seams": True},
 }  # fmt: skip
 DEFAULT = "medium"
 HIT_FLOOR = 1e-4  # the smallest hit epsilon in pixel mode, world units (float32 near t = 0)
@@ -175,7 +183,7 @@ def tracing(quality: dict, fov_degrees: float, height: int) -> dict[str, float]:
     if quality["epsilon_mode"] == "absolute":
         hit, normal = (0.0, quality["epsilon"]), (0.0, quality["normal_epsilon"])
     else:
-        hit = (quality["epsilon"] * fp, HIT_FLOOR)
+        hit = (quality["epsilon"] * fp, max(quality["epsilon"] * fp * quality["epsilon_near"], HIT_FLOOR))
         normal = (quality["normal_epsilon"] * sample, NORMAL_FLOOR)
     return {"epsilon_slope": hit[0], "epsilon_floor": hit[1], "normal_epsilon_slope": normal[0],
             "normal_epsilon_floor": normal[1], "footprint": sample}  # fmt: skip
@@ -186,12 +194,19 @@ def describe(name: str) -> str:
     q = PRESETS[name]
     unit = " px" if q["epsilon_mode"] == "pixel" else " (absolute)"
     return (
-        f"{q['max_steps']} steps to {q['max_dist']:g}, epsilon {q['epsilon']:g}{unit}, "
+        f"{q['max_steps']} steps to {q['max_dist']:g}, epsilon {q['epsilon']:g}{unit}"
+        + (f" (as at {q['epsilon_near']:g} units nearer than that)" if q["epsilon_near"] > 0 else "")
+        + (f", steps over-relaxed by {q['relax']:g}" if q["relax"] > 1.0 else "")
+        + ", "
         f"safe step {'on' if q['safe_step'] else 'off'}, {q['normals']} normals at {q['normal_epsilon']:g}{unit}, "
         f"specular AA {q['specular_aa']:g}, {q['thick_steps']} thickness steps, "
         f"anti-aliasing {q['antialias']}"
         + (f" ({q['samples']} samples)" if q["antialias"] != "off" else "")
         + f", scale {q['render_scale']:g}"
         + (f" (at least {q['min_height']} rows)" if q["render_scale"] < 1.0 and q["min_height"] > 1 else "")
-        + (f", fill within {q['fill_contrast']:g} from {2 * q['min_height']} rows" if q["fill"] else "")
+        + (
+            f", fill within {q['fill_contrast']:g} from {round(2 * q['min_height'] / q['render_scale'])} rows"
+            if q["fill"]
+            else ""
+        )
     )

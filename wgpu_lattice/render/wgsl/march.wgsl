@@ -7,6 +7,7 @@ override MAX_DIST: f32;       // a ray past it is a miss
 override FIXED_STEP: f32;     // step length of the fixed-step marcher
 override MARCHER: u32;        // MARCHER_SPHERE_TRACE or MARCHER_FIXED_STEP
 override SAFE_STEP: bool;     // divide steps by the twist's stretch
+override RELAX: f32;          // over-relaxed sphere tracing: steps of RELAX times the safe radius
 override NORMALS: u32;        // NORMALS_TETRAHEDRAL or NORMALS_CENTRAL
 
 // The twist turns the plane at a rate of A f cos(phase) rad per unit of z (at most A f = 0.15 pi).
@@ -78,12 +79,21 @@ struct Trace {
 const PASS_NEAR = 1.5;   // sample footprints: what Trace.passed counts as passing close
 
 // Sphere tracing: step by the distance bound, so empty space is crossed in large jumps.
+// Over-relaxed (Keinert et al., "Enhanced Sphere Tracing", 2014): each step is RELAX times the
+// safe radius r, which is where a ray sliding along a surface (r shrinking a little each step)
+// spends its steps. Such a step is sound where the sphere it lands on overlaps the last one
+// (r + last r >= the step: together they cover the segment between); where they do not, a
+// surface may lie between, and the ray goes back to where the plain step would have ended and
+// goes on unrelaxed. A sample that landed past a surface never counts as a hit: its spheres
+// cannot overlap.
 // On the way it notes where the field had a local minimum (it fell, then rose again): there the
 // ray passed a surface, and where that is within a pixel's footprint the pixel straddles an edge.
 fn sphere_trace(ro: vec3f, rd: vec3f, t0: f32) -> Trace {
     let m = ray_moment(ro, rd);
     var t = t0;
-    var last = vec2f(1e30, 0.0);   // the previous step's field and distance
+    var step = 0.0;                // the step that led here
+    var safe = 0.0;                // the safe radius of the sample it left
+    var last = vec2f(1e30, 0.0);   // the previous sample's field and distance
     var falling = false;
     var graze = 1e30;
     var passed = 1e30;
@@ -91,6 +101,12 @@ fn sphere_trace(ro: vec3f, rd: vec3f, t0: f32) -> Trace {
         let p = ro + rd * t;
         let f = field(p);
         let d = f.d;
+        let r = d * ray_step_scale(p, f, rd, m);
+        if (RELAX > 1.0 && abs(r) + safe < step) {
+            t -= step - safe;      // back to the plain step's end
+            step = safe;
+            continue;
+        }
         if (d < hit_eps(t)) {
             return Trace(t, i + 1u, d, graze, passed);
         }
@@ -101,10 +117,12 @@ fn sphere_trace(ro: vec3f, rd: vec3f, t0: f32) -> Trace {
         }
         falling = d < last.x;
         last = vec2f(d, t);
-        t += d * ray_step_scale(p, f, rd, m);
-        if (t > MAX_DIST) {
+        if (t + r > MAX_DIST) {
             return Trace(-1.0, i + 1u, d, graze, passed);
         }
+        safe = r;
+        step = r * RELAX;
+        t += step;
     }
     return Trace(-1.0, MAX_STEPS, 0.0, graze, passed);
 }

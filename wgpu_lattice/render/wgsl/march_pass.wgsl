@@ -113,7 +113,7 @@ fn render_sample(uv: vec2f, t0: f32, find_edges: bool) -> Sample {
     out.evals.y = s.evals;
     out.n = s.n;
     if (find_edges && ANTIALIAS == ANTIALIAS_ADAPTIVE) {
-        test_crease(&out, p, s.n, tr.t);
+        test_crease(&out, p, s.n, tr.t, tr.d);
     }
     if (VIEW == VIEW_NORMALS) {
         out.colour = 0.5 + 0.5 * s.n;
@@ -192,22 +192,24 @@ fn grazed(tr: Trace) -> bool {
     return tr.graze < EDGE_GRAZE * f32(SAMPLES_SIDE);
 }
 
-// Adaptive anti-aliasing's test at a hit p, t along the ray, with normal n: whether a crease
-// crosses the pixel.
-fn test_crease(out: ptr<function, Sample>, p: vec3f, n: vec3f, t: f32) {
-    let crease = face_ends(p, n, t);
+// Adaptive anti-aliasing's test at a hit p, t along the ray, with normal n and the field d there:
+// whether a crease crosses the pixel.
+fn test_crease(out: ptr<function, Sample>, p: vec3f, n: vec3f, t: f32, d: f32) {
+    let crease = face_ends(p, n, t, d);
     (*out).edge = (*out).edge || crease;
     (*out).evals.w = EDGE_TAPS;
 }
 
-// Whether the face through p, t along the ray, ends within the pixel: on a flat face the field
-// stays at zero along the tangent plane, so four taps r (half the pixel's width) away in it find
-// more than EDGE_LIFT r only where an edge, a crease or the face's end lies within the pixel.
-fn face_ends(p: vec3f, n: vec3f, t: f32) -> bool {
+// Whether the face p lies on, t along the ray, ends within the pixel: on a flat face the field
+// stays what it is at p (d: the hit lies within the hit epsilon of the face, not on it) along
+// the plane through p parallel to the face, so four taps r (half the pixel's width) away in it
+// move more than EDGE_LIFT r only where an edge, a crease or the face's end lies within the pixel.
+fn face_ends(p: vec3f, n: vec3f, t: f32, d: f32) -> bool {
     let r = 0.5 * frame.footprint * f32(SAMPLES_SIDE) * t;
     let u = normalize(cross(n, select(vec3f(1.0, 0.0, 0.0), vec3f(0.0, 1.0, 0.0), abs(n.x) > 0.7)));
     let v = cross(n, u);
-    let lift = max(max(abs(map(p + r * u)), abs(map(p - r * u))), max(abs(map(p + r * v)), abs(map(p - r * v))));
+    let lift = max(max(abs(map(p + r * u) - d), abs(map(p - r * u) - d)),
+                   max(abs(map(p + r * v) - d), abs(map(p - r * v) - d)));
     return lift > EDGE_LIFT * r;
 }
 

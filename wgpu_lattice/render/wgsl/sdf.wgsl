@@ -26,37 +26,47 @@ struct Graded {
     g: vec3f,
 }
 
-// One of the box frame's terms, length(max(v, 0)) + min(max(v), 0), and its gradient: outside
-// (some v > 0) max(v, 0) over its length; inside, along v's largest component. s holds the signs
-// of dv/dp that the folding's abs() took away.
-fn frame_term(v: vec3f, s: vec3f) -> Graded {
-    let m = max(v.x, max(v.y, v.z));
-    if (m > 0.0) {
-        let out = max(v, vec3f(0.0));
-        let len = length(out);
-        return Graded(len, s * out / len);
-    }
+// One of the box frame's terms, length(max(v, 0)) + min(max(v), 0): the distance to the four
+// edges along one axis.
+fn frame_term(v: vec3f) -> f32 {
+    return length(max(v, vec3f(0.0))) + min(max(v.x, max(v.y, v.z)), 0.0);
+}
+
+// That term's gradient with respect to v: outside (some v > 0) max(v, 0) over its length;
+// inside, along v's largest component.
+fn frame_term_gradient(v: vec3f) -> vec3f {
+    let out = max(v, vec3f(0.0));
     let largest = select(select(vec3f(0.0, 0.0, 1.0), vec3f(0.0, 1.0, 0.0), v.y >= v.z), vec3f(1.0, 0.0, 0.0),
                          v.x >= v.y && v.x >= v.z);
-    return Graded(m, s * largest);
+    return select(largest, out / length(out), max(v.x, max(v.y, v.z)) > 0.0);
 }
 
-fn nearer(a: Graded, b: Graded) -> Graded {
-    if (a.d <= b.d) {
-        return a;
+// The term of a box frame nearest the point: its distance, its argument v and the signs of
+// dv/dp that the folding's abs() took away (the gradient is s times frame_term_gradient(v)).
+struct Term {
+    d: f32,
+    v: vec3f,
+    s: vec3f,
+}
+
+fn nearer_term(a: Term, v: vec3f, s: vec3f) -> Term {
+    let d = frame_term(v);
+    if (d < a.d) {
+        return Term(d, v, s);
     }
-    return b;
+    return a;
 }
 
-// The box frame's distance (sdBoxFrame's) with its gradient: the nearest term's.
-fn sdBoxFrame_graded(p_in: vec3f, b: vec3f, e: f32) -> Graded {
+// sdBoxFrame's nearest term: its distance is sdBoxFrame's.
+fn sdBoxFrame_term(p_in: vec3f, b: vec3f, e: f32) -> Term {
     let p = abs(p_in) - b;
     let q = abs(p + e) - e;
     let sp = select(vec3f(-1.0), vec3f(1.0), p_in >= vec3f(0.0));   // d|p_in| / dp_in
     let sq = sp * select(vec3f(-1.0), vec3f(1.0), p + e >= vec3f(0.0));
-    return nearer(nearer(frame_term(vec3f(p.x, q.y, q.z), vec3f(sp.x, sq.y, sq.z)),
-                         frame_term(vec3f(q.x, p.y, q.z), vec3f(sq.x, sp.y, sq.z))),
-                  frame_term(vec3f(q.x, q.y, p.z), vec3f(sq.x, sq.y, sp.z)));
+    let x = vec3f(p.x, q.y, q.z);
+    var t = Term(frame_term(x), x, vec3f(sp.x, sq.y, sq.z));
+    t = nearer_term(t, vec3f(q.x, p.y, q.z), vec3f(sq.x, sp.y, sq.z));
+    return nearer_term(t, vec3f(q.x, q.y, p.z), vec3f(sq.x, sq.y, sp.z));
 }
 
 fn sdSphere(p: vec3f, r: f32) -> f32 {
@@ -138,13 +148,21 @@ fn lattice(p_local: vec3f) -> Field {
 fn lattice_graded(p_local: vec3f) -> Graded {
     let twisted = twist(p_local);
     let u = twisted.p;
-    let outer = sdBoxFrame_graded(mod_glsl(u, 1.0) - 0.5, vec3f(outer_size(u)), OUTER_THICKNESS);
-    var inner = sdBoxFrame_graded(inner_point(u), vec3f(INNER_SIZE), INNER_THICKNESS);
-    inner.g = vec3f(SQ * (inner.g.x - inner.g.y), SQ * (inner.g.x + inner.g.y), inner.g.z);
-    let g = nearer(outer, inner).g;
+    let outer = sdBoxFrame_term(mod_glsl(u, 1.0) - 0.5, vec3f(outer_size(u)), OUTER_THICKNESS);
+    let inner = sdBoxFrame_term(inner_point(u), vec3f(INNER_SIZE), INNER_THICKNESS);
+    // only the nearer frame's nearest term is differentiated
+    let in_inner = inner.d < outer.d;
+    var near = outer;
+    if (in_inner) {
+        near = inner;
+    }
+    var g = near.s * frame_term_gradient(near.v);
+    if (in_inner) {
+        g = vec3f(SQ * (g.x - g.y), SQ * (g.x + g.y), g.z);
+    }
     let rate = TWIST_AMPLITUDE * TWIST_FREQ * cos(origin.z_phase + TWIST_FREQ * p_local.z);   // alpha'(z), signed
     let xy = untwist(g.xy, twisted.turn);
-    return Graded(min(outer.d, inner.d), vec3f(xy, g.z + rate * (u.y * g.x - u.x * g.y)));
+    return Graded(near.d, vec3f(xy, g.z + rate * (u.y * g.x - u.x * g.y)));
 }
 
 // A vector of the twisted frame's xy back to world space: the turn by the amplitude's part
