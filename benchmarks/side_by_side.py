@@ -4,7 +4,9 @@
     python -m benchmarks.side_by_side --variant old=medium:epsilon=0.1,normal_epsilon=0.1,specular_aa=1,min_height=1
 
 For each size and scene every row renders whole frames (render, then wait) in turn, `--reps`
-rounds, alternating the times 2 and 30 s; a row's figure is the median of its frames. Two clocks
+rounds, alternating the times 2 and 30 s; a row's figure is the median of its frames. Below
+640x360 there are more rounds, as many more as keep the pixels timed the same (16 times as many at
+160x90, where a frame takes 15 ms and one scheduling hiccup moved a median of 5 by 10%). Two clocks
 are kept: the wall clock, and the process's CPU time. On a software adapter (lavapipe renders on
 this process's own threads) the CPU time is the work a frame took, and it hardly moves when other
 programs load the machine, where the wall clock does; on a GPU only the wall clock means anything.
@@ -47,6 +49,11 @@ def still(scene, size, t) -> np.ndarray:
     return r.read()[..., :3]
 
 
+def rounds(size, reps: int) -> int:
+    """`reps` rounds at 640x360 and above, more below: the same pixels timed, up to 16 times as many."""
+    return reps * min(16, max(1, round(640 * 360 / (size[0] * size[1]))))
+
+
 def measure(scene, size, rows: dict, reps: int) -> dict:
     """Each row's FLIP against the reference and its median wall and CPU ms, the rows taking turns."""
     reference = [still(scene.with_quality("reference"), size, t) for t in TIMES]
@@ -82,7 +89,9 @@ def main(argv=None) -> int:
     p.add_argument("--scenes", nargs="+", default=["lattice", "lattice-ggx"])
     p.add_argument("--presets", nargs="+", default=["seed", "low", "medium", "high"])
     p.add_argument("--variant", action="append", default=[], metavar="NAME=BASE:knob=v,...")
-    p.add_argument("--reps", type=int, default=7, help="rounds of frames, the rows taking turns (default 7)")
+    p.add_argument(
+        "--reps", type=int, default=7, help="rounds of frames at 640x360 and up, the rows taking turns (default 7)"
+    )
     p.add_argument("--out", type=Path, default=HERE / "results" / "side_by_side.json")
     args = p.parse_args(argv)
     try:
@@ -94,16 +103,19 @@ def main(argv=None) -> int:
     if "seed" not in args.presets:
         args.presets.insert(0, "seed")
     adapter = gpu.describe()
-    print(f"adapter {adapter['name']} ({adapter['backend']}, {adapter['type']}); {args.reps} rounds, rows taking turns")
+    print(
+        f"adapter {adapter['name']} ({adapter['backend']}, {adapter['type']}); {args.reps} rounds"
+        " (more below 640x360), rows taking turns"
+    )
     print(f"{'size':>10} {'scene':<12} {'row':<14}{'cpu ms':>9}{'wall ms':>9}{'x seed':>8}{'FLIP':>9}{'/ seed':>8}")
     results = []
     for size in sizes:
         for name in args.scenes:
             scene = load(name)
-            got = measure(scene, size, rows_for(scene, args.presets, extra), args.reps)
+            got = measure(scene, size, rows_for(scene, args.presets, extra), rounds(size, args.reps))
             seed = got["seed"]
             for row, m in got.items():
-                line = {"size": list(size), "scene": name, "row": row, **m,
+                line = {"size": list(size), "scene": name, "row": row, **m, "rounds": rounds(size, args.reps),
                         "faster_than_seed": seed["cpu_ms"] / m["cpu_ms"],
                         "flip_over_seed": m["flip"] / seed["flip"]}  # fmt: skip
                 results.append(line)

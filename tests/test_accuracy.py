@@ -62,15 +62,45 @@ def test_rows_are_sorted_by_time_and_the_front_is_undominated(report):
     ms = [r["ms"]["median"] for r in rows]
     assert ms == sorted(ms)
     for r in rows:
-        t, f = r["ms"]["median"], r["flip"]
+        t, f = r["front_ms"], r["flip"]
         beaten = any(
-            o["ms"]["median"] <= t * (1 + TIME_NOISE)
+            o["front_ms"] <= t * (1 + TIME_NOISE)
             and o["flip"] <= f * (1 + FLIP_NOISE)
-            and (o["ms"]["median"] < t * (1 - TIME_NOISE) or o["flip"] < f * (1 - FLIP_NOISE))
+            and (o["front_ms"] < t * (1 - TIME_NOISE) or o["flip"] < f * (1 - FLIP_NOISE))
             for o in rows
         )
         assert r["pareto"] == (not beaten), r["name"]
     assert rows_by_name(report)["reference"]["pareto"]  # nothing is closer
+
+
+def test_rows_of_the_same_picture_share_their_place_on_the_front(report):
+    """`samples=4` around medium is `high` at this size (every row traced, the same 2x2 grid): the
+    same pixels in the same steps, marked as such and placed by the least of their times, so both are on the front
+    or neither; a row that draws something else is nobody's twin."""
+    rows = rows_by_name(report)
+    twin, high = rows["samples=4"], rows["high"]
+    assert twin["same_as"] == "high" and high["same_as"] is None and twin["picture"] == high["picture"]
+    assert twin["front_ms"] == high["front_ms"] == min(twin["ms"]["median"], high["ms"]["median"])
+    assert twin["pareto"] == high["pareto"]
+    assert rows["max_steps=4"]["same_as"] is None and rows["max_steps=4"]["picture"] != rows["medium"]["picture"]
+    assert rows["max_steps=4"]["front_ms"] == rows["max_steps=4"]["ms"]["median"]
+
+
+def test_twins_need_the_same_pixels_and_the_same_steps():
+    from wgpu_lattice.measure.accuracy import picture_digest, pool_twins
+
+    a = [np.zeros((2, 2, 4), np.uint8)]
+    b = [np.ones((2, 2, 4), np.uint8)]
+    assert picture_digest(a) == picture_digest([a[0].copy()]) != picture_digest(b)
+    rows = [
+        {"name": "p", "picture": picture_digest(a), "mean_steps": 10.0, "ms": {"median": 10.0}},
+        {"name": "q", "picture": picture_digest(a), "mean_steps": 10.0, "ms": {"median": 20.0}},
+        {"name": "r", "picture": picture_digest(a), "mean_steps": 12.0, "ms": {"median": 30.0}},  # more work
+        {"name": "s", "picture": picture_digest(b), "mean_steps": 10.0, "ms": {"median": 40.0}},
+    ]
+    pool_twins(rows)
+    assert [r["same_as"] for r in rows] == [None, "p", None, None]
+    assert [r["front_ms"] for r in rows] == [10.0, 10.0, 30.0, 40.0]
 
 
 def test_every_preset_and_sweep_row_is_measured(report):

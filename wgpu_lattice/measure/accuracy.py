@@ -12,7 +12,11 @@ the wall clock) and its frames at the same times are held against the reference:
 
 A row's time is the sum of its passes' median (and 95th-percentile) milliseconds. Rows not beaten
 by another on both time and FLIP form the Pareto front (times within 3% and FLIP within 1%
-count as equal).
+count as equal). Rows that render the same picture, bit for bit, in the same mean steps (`low`
+and `render_scale=0.5` at 640x360, `high` and `samples=4`, knobs a setting ignores) are the same
+work timed again: each is marked `same_as` the first of them, and the front places them all by
+the least of their times (`front_ms`; other work only adds time, as the profiler keeps the least
+of its tries), so that timing noise cannot put one on the front and its twin off it.
 
 With a clip (`clip=Clip.of(...)`, the command's `--clip N --fps F`) every row, the reference's too,
 also renders N consecutive frames from each time (frame k at t + k / F; frame 0 is the still), and
@@ -30,6 +34,7 @@ clip (Clip.of) and serve every row.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 
 import numpy as np
@@ -238,11 +243,35 @@ def measure(
         "timing": report["timing"],
         "mean_steps": float(np.mean([run[1] for run in runs])),
         "non_finite": sum(run[2] for run in runs),
+        "picture": picture_digest(images),
         **image_error.mean_errors(per_time),
     }
     if clip is not None:
         row.update(clip_errors(images, reference, clip, [e["flip"] for e in per_time]))
     return row, images
+
+
+def picture_digest(images) -> str:
+    """A digest of a row's pixels, every image (or clip frame) in order: equal only where the
+    pictures are the same, bit for bit."""
+    h = hashlib.sha256()
+    for im in images:
+        for frame in im if isinstance(im, list) else [im]:
+            h.update(np.ascontiguousarray(frame).tobytes())
+    return h.hexdigest()[:16]
+
+
+def pool_twins(rows: list[dict]) -> None:
+    """Mark each row `same_as` the first row with its picture and mean steps (None where it is the
+    first), and give every row `front_ms`: the least of its group's times."""
+    groups: dict[tuple, list[dict]] = {}
+    for row in rows:
+        groups.setdefault((row["picture"], round(row["mean_steps"], 3)), []).append(row)
+    for group in groups.values():
+        ms = min(r["ms"]["median"] for r in group)
+        for r in group:
+            r["same_as"] = None if r is group[0] else group[0]["name"]
+            r["front_ms"] = ms
 
 
 def clip_errors(clips, reference, clip: Clip, still_flips=None) -> dict:
@@ -317,8 +346,9 @@ def run_accuracy(
     todo = variants(scene, base, sweeps)
     motion_clip = None if clip is None else Clip.of(scene, size, tuple(times), clip, fps, progress)
     rows = measure_rows(todo, size, times, frames=frames, warmup=warmup, clip=motion_clip, progress=progress)
+    pool_twins(rows)
     front = image_error.pareto_front(
-        rows, cost=lambda r: r["ms"]["median"], error="flip", cost_tolerance=TIME_NOISE, error_tolerance=FLIP_NOISE
+        rows, cost=front_ms, error="flip", cost_tolerance=TIME_NOISE, error_tolerance=FLIP_NOISE
     )
     for row, on in zip(rows, front, strict=True):
         row["pareto"] = on
@@ -356,8 +386,9 @@ def format_table(report: dict) -> str:
     lines += ["", head]
     for r in report["rows"]:
         psnr = "inf" if r["psnr_db"] is None or r["psnr_db"] == float("inf") else f"{r['psnr_db']:.1f}"
+        name = r["name"] if not r.get("same_as") else f"{r['name']} (= {r['same_as']})"
         line = (
-            f"{'*' if r['pareto'] else '':2}{r['name']:<26}{r['ms']['median']:9.1f}{r['ms']['p95']:9.1f}"
+            f"{'*' if r['pareto'] else '':2}{name:<26}{r['ms']['median']:9.1f}{r['ms']['p95']:9.1f}"
             f"{r['mean_steps']:8.1f}{r['flip']:9.4f}{psnr:>9}{r['p99_error']:6.0f}{r['share_over_2']:8.1%}"
         )
         if clip:
@@ -367,7 +398,8 @@ def format_table(report: dict) -> str:
     lines.append("")
     lines.append(
         "* on the Pareto front (no row is both faster and closer); "
-        f"ms: the sum of the passes' medians ({', '.join(sources)})"
+        f"ms: the sum of the passes' medians ({', '.join(sources)}); (= X): the same picture as X in the"
+        " same steps, placed on the front by the least of their times"
     )
     if clip:
         lines.append(
@@ -385,8 +417,14 @@ def write_json(report: dict, path) -> None:
     atomic.write_text(path, json.dumps(image_error.json_ready(report), indent=2))
 
 
+def front_ms(row: dict) -> float:
+    """The time the front places a row by: its group's (pool_twins), or its own in older reports."""
+    return row.get("front_ms", row["ms"]["median"])
+
+
 def plot(report: dict, path) -> None:
-    """FLIP against time; with a clip, a second panel of flicker against time."""
+    """FLIP against time (front_ms: twins drawn at one time); with a clip, a second panel of
+    flicker against time."""
     a = report["adapter"]
     w, h = report["size"]
     title = f"{report['scene']} at {w}x{h} on {a['name']} ({a['backend']})"
@@ -397,4 +435,4 @@ def plot(report: dict, path) -> None:
     else:
         title += ": FLIP against time"
     with atomic.replacing(path) as tmp:
-        image_error.plot(report["rows"], tmp, title, cost=lambda r: r["ms"]["median"], presets=PRESETS, panels=panels)
+        image_error.plot(report["rows"], tmp, title, cost=front_ms, presets=PRESETS, panels=panels)
