@@ -8,7 +8,7 @@ override FIXED_STEP: f32;     // step length of the fixed-step marcher
 override MARCHER: u32;        // MARCHER_SPHERE_TRACE or MARCHER_FIXED_STEP
 override SAFE_STEP: bool;     // divide steps by the twist's stretch
 override RELAX: f32;          // over-relaxed sphere tracing: steps of RELAX times the safe radius
-override NORMALS: u32;        // NORMALS_TETRAHEDRAL or NORMALS_CENTRAL
+override NORMALS: u32;        // NORMALS_TETRAHEDRAL, NORMALS_CENTRAL or NORMALS_ANALYTIC
 
 // The twist turns the plane at a rate of A f cos(phase) rad per unit of z (at most A f = 0.15 pi).
 // At radius r from the axis its Jacobian is a rotation times the shear [[1, k], [0, 1]],
@@ -84,8 +84,8 @@ const PASS_NEAR = 1.5;   // sample footprints: what Trace.passed counts as passi
 // spends its steps. Such a step is sound where the sphere it lands on overlaps the last one
 // (r + last r >= the step: together they cover the segment between); where they do not, a
 // surface may lie between, and the ray goes back to where the plain step would have ended and
-// goes on unrelaxed. A sample that landed past a surface never counts as a hit: its spheres
-// cannot overlap.
+// steps on from there (relaxed again after it). A sample that landed past a surface never counts
+// as a hit: its spheres cannot overlap.
 // On the way it notes where the field had a local minimum (it fell, then rose again): there the
 // ray passed a surface, and where that is within a pixel's footprint the pixel straddles an edge.
 fn sphere_trace(ro: vec3f, rd: vec3f, t0: f32) -> Trace {

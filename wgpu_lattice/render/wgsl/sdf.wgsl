@@ -38,7 +38,7 @@ fn frame_term_gradient(v: vec3f) -> vec3f {
     let out = max(v, vec3f(0.0));
     let largest = select(select(vec3f(0.0, 0.0, 1.0), vec3f(0.0, 1.0, 0.0), v.y >= v.z), vec3f(1.0, 0.0, 0.0),
                          v.x >= v.y && v.x >= v.z);
-    return select(largest, out / length(out), max(v.x, max(v.y, v.z)) > 0.0);
+    return select(largest, out / max(length(out), 1e-30), max(v.x, max(v.y, v.z)) > 0.0);
 }
 
 // The term of a box frame nearest the point: its distance, its argument v and the signs of
