@@ -47,13 +47,13 @@ def test_each_band_stays_under_the_budget_and_the_default_is_one_submission():
 def test_a_frame_in_bands_is_the_frame_in_one_submission(monkeypatch):
     scene = load_scene("lattice-ggx").with_quality("high")
     whole = Renderer(scene, (72, 45), timestamps=True)
-    assert len(whole.march.bands) == 1
+    assert whole.march.bands == 1
     whole.render(3.0)
     image, stats = whole.read(), whole.stats()
     monkeypatch.setattr(limits, "SUBMIT_EVALS", 1.0)  # a band a row of workgroups
     monkeypatch.setattr(limits, "SOFTWARE_SUBMIT_EVALS", 1.0)
     banded = Renderer(scene, (72, 45), timestamps=True)
-    assert len(banded.march.bands) == whole.march.groups[1] == 6
+    assert banded.march.bands == whole.march.groups[1] == 6
     submits = []
     queue = banded.device.queue
     original = queue.submit
@@ -71,7 +71,7 @@ def test_a_signal_stops_a_heavy_frame_within_a_second():
     between its bands: Interrupted comes within a second of the signal, mid-frame, where before it
     came only after the frame (and a second signal landing in the same wait was lost)."""
     r = Renderer(load_scene("lattice").with_quality("reference"), (960, 540))
-    assert len(r.march.bands) > 3
+    assert r.march.bands > 3
     fired = []
 
     def send():

@@ -4,11 +4,13 @@ converges to the supersampled picture (a paused window's frames; Renderer.render
     jitter(k)      frame k's offset of every sample, in pixels: the `reference` preset's 4x4 rotated
                    grid for the first 16 frames (so 16 frames hold the reference's own sample
                    positions), then the R2 sequence over the pixel
-    Accumulation   the accumulating frames' passes at one size: the march pass over every pixel
-                   (no render scale) into a full-size HDR image, the accumulate pass
-                   (accumulate.wgsl) adding it to the running mean (a storage buffer of float32
-                   RGBA, one a pixel), then the post pass from the mean, or, where the scene has no
-                   post pass, the accumulate pass itself writes the 8-bit output
+    AccumulatePass the accumulate pass (accumulate.wgsl): a frame's full-size HDR image added to
+                   the running mean (a storage buffer of float32 RGBA, one a pixel), written on for
+                   the post pass, or, where the scene has no post pass, as the 8-bit output
+
+An accumulating frame (frames.accumulating) is the march pass over every pixel (no render scale)
+into a full-size HDR image, the refine pass where anti-aliasing is adaptive, this pass, then the
+post pass from the mean where the scene has one.
 
 What is averaged is the linear HDR colour the march pass writes, before bloom, vignette, tone map
 and sRGB, as the reference's samples are. The pipelines are the Renderer's own (shaders.py caches
@@ -25,9 +27,8 @@ import wgpu
 from ..scene import quality as quality_model
 from ..scene.model import Scene
 from . import shaders
-from .march_pass import MarchPass
-from .plan import HDR_FORMAT, OUTPUT_FORMAT, FramePlan
-from .post_pass import PostPass
+from .frame_pass import FramePass
+from .plan import HDR_FORMAT, OUTPUT_FORMAT
 
 GROUP = 8  # accumulate.wgsl's GROUP: workgroups of 8x8 pixels
 GRID_SIDE = 4  # the first frames: the reference's 4x4 rotated grid (march_pass.wgsl grid_offset)
@@ -80,47 +81,30 @@ def sample_tracing(scene: Scene, height: int) -> dict[str, float]:
     return quality_model.tracing(spread, scene.camera["fov"], height)
 
 
-class Accumulation:
-    """The accumulating frames of one Renderer at one size (see the module docstring): its own
-    march pass, HDR image, running mean and post pass; the output is the Renderer's.
+class AccumulatePass(FramePass):
+    """The accumulate pass: this frame's HDR image (`samples`, the accumulating march pass's) added
+    to the running mean, which it writes to `shown` (the HDR image the post pass reads, or the
+    8-bit output where no post pass runs: `encode_srgb`); the Frame's `accumulated` says how many
+    frames the mean holds already."""
 
-    scene      the scene (its quality as it is, traced at full size)
-    plan       the Renderer's plan (plan.accumulating() is this one's)
-    uniforms   the Frame uniform buffer, shared with the Renderer
-    output     the Renderer's 8-bit output texture
-    sampler    the Renderer's bilinear sampler (the bloom pyramid's taps)
-    budget     estimated map evaluations a submission may carry (limits.submit_evals)
-    """
+    name, chain = "accumulate", "accumulate"
 
-    def __init__(self, device, scene: Scene, plan: FramePlan, uniforms, output, sampler, budget: float):
-        self.plan = plan.accumulating()
-        self.passes = list(self.plan.passes)
-        self.size = self.march_size = tuple(output.size[:2])
-        self.tracing = sample_tracing(scene, self.size[1])
-        usage = wgpu.TextureUsage.STORAGE_BINDING | wgpu.TextureUsage.TEXTURE_BINDING
-        texture = {"size": (*self.size, 1), "format": HDR_FORMAT, "usage": usage}
-        self.hdr = device.create_texture(label="accumulating frame", **texture)
-        self.march = MarchPass(device, scene, self.plan, uniforms, self.hdr, budget)
+    def __init__(self, device, scene: Scene, uniforms, samples, shown, encode_srgb: bool):
+        self.size = tuple(samples.size[:2])
         pixels = self.size[0] * self.size[1]
         self.mean = device.create_buffer(label="accumulation", size=16 * pixels, usage=wgpu.BufferUsage.STORAGE)
-        shown, fmt = output, OUTPUT_FORMAT
-        if self.plan.post:  # the mean, in HDR, for the post pass
-            shown = device.create_texture(label="accumulated", **texture)
-            fmt = HDR_FORMAT
-        constants = {**scene.display_constants(), "GROUP": GROUP, "ENCODE_SRGB": not self.plan.post}
-        self.pipeline = shaders.compute_pipeline("accumulate", constants, fmt)
+        self.constants = {**scene.display_constants(), "GROUP": GROUP, "ENCODE_SRGB": encode_srgb}
+        fmt = OUTPUT_FORMAT if encode_srgb else HDR_FORMAT
+        self.pipeline = shaders.compute_pipeline(self.chain, self.constants, fmt)
         resources = {
             "frame": {"buffer": uniforms},
-            "samples": self.hdr.create_view(),
+            "samples": samples.create_view(),
             "mean": {"buffer": self.mean},
             "shown": shown.create_view(),
         }
-        self.bind_group = shaders.bind_group(self.pipeline, "accumulate", resources)
-        self.post = PostPass(device, scene, shown, output, sampler, scaled=False) if self.plan.post else None
+        self.bind_group = shaders.bind_group(self.pipeline, self.chain, resources)
 
-    def encode(self, cpass) -> None:
-        """The accumulate pass: this frame's HDR image into the mean (the Frame's `accumulated`
-        says how many frames it holds already)."""
+    def encode(self, cpass, _band: int = 0) -> None:
         cpass.set_pipeline(self.pipeline)
         cpass.set_bind_group(0, self.bind_group)
         cpass.dispatch_workgroups(*shaders.covering(self.size, GROUP), 1)

@@ -1,5 +1,5 @@
 """The march pass (march_pass.wgsl) for one traced size: tracing and shading into the image it is
-given, and, with adaptive anti-aliasing, the refine pass that supersamples the pixels it listed.
+given, listing the pixels the refine pass (refine_pass.py) traces again.
 
     cone_main     with the cone knob, first: one invocation a block of 4x2 pixels, each a cone
                   march over its block's rays, whose stops it writes for the march pass
@@ -9,11 +9,10 @@ given, and, with adaptive anti-aliasing, the refine pass that supersamples the p
                   the fill knob, a pixel of each 2x2 only, each also writing what it saw (Traced)
     fill_main     with fill, after the last band: the other pixels, each the mean of its traced
                   neighbours where they agree, else appended to the RefineList
-    refine_main   REFINE_GROUP listed pixels a workgroup, dispatched indirectly from the list's
-                  count; its workgroups write their records after the march pass's
 
-The pass owns its statistics buffer (readback.py copies it), the cone stops, the refine list and
-the copy of its dispatch (an indirect dispatch cannot come from a buffer the pass binds).
+The pass owns its statistics buffer (readback.py copies it; the refine pass's workgroups write
+their records after the march pass's), the cone stops, the refine list and the copy of its
+dispatch (an indirect dispatch cannot come from a buffer the pass binds).
 
 A heavy frame is marched in bands of whole workgroup rows, a submission each, so that no
 submission carries more estimated map evaluations than the adapter's budget (limits.py): a GPU driver's watchdog
@@ -28,14 +27,14 @@ import numpy as np
 import wgpu
 
 from ..scene.model import Scene
-from . import shaders
+from . import limits, shaders
+from .frame_pass import FramePass
 from .layouts import CONE_STOP, FRAME, REFINE_LIST_HEADER, REFINE_LIST_PIXEL, TRACED, WORKGROUP_STATS
 from .plan import FramePlan
 
 GROUP = 8  # march_pass.wgsl's GROUP: workgroups of 8x8 pixels
 TRACE_TYPICAL = 48  # trace steps of a typical ray, for the estimate (a ray stops by max_steps)
 BAND_ORIGIN = FRAME.fields["band_origin"][1]  # its offset in the Frame uniforms
-DISPATCH_BYTES = REFINE_LIST_HEADER.fields["dispatch"][0].itemsize  # the refine list's indirect dispatch
 
 
 def estimated_evals(scene: Scene) -> float:
@@ -66,7 +65,7 @@ def empty_refine_list() -> np.ndarray:
     return header
 
 
-class MarchPass:
+class MarchPass(FramePass):
     """Tracing and shading `target` (the march pass's image: the output itself, the full-size HDR
     image, or the small one at a render scale) with the frame uniforms in `uniforms`.
 
@@ -77,24 +76,28 @@ class MarchPass:
     budget     estimated map evaluations a submission may carry (limits.submit_evals)
     """
 
+    name, chain = "march", "march"
+
     def __init__(self, device, scene: Scene, plan: FramePlan, uniforms, target, budget: float):
-        self.device, self.refines, self.fill = device, plan.refines, plan.fill
+        self.device, self.scene, self.refines, self.fill = device, scene, plan.refines, plan.fill
+        self.uniforms_buffer = uniforms
         constants = {**scene.march_constants(), **scene.display_constants(), "GROUP": GROUP, "FILL": plan.fill}
         self.cone = constants["CONE"]  # the cone pass runs first
         constants["ENCODE_SRGB"] = plan.march_writes_output
-        self.pipeline = shaders.compute_pipeline("march", constants, plan.march_format)
-        self.refine_pipeline = self.fill_pipeline = None
-        if self.refines:
-            self.refine_pipeline = shaders.compute_pipeline("march", constants, plan.march_format, entry="refine_main")
+        self.constants, self.format = constants, plan.march_format
+        self.pipeline = shaders.compute_pipeline(self.chain, constants, self.format)
+        self.fill_pipeline = None
         if self.fill:
-            self.fill_pipeline = shaders.compute_pipeline("march", constants, plan.march_format, entry="fill_main")
+            self.fill_pipeline = shaders.compute_pipeline(self.chain, constants, self.format, entry="fill_main")
         self.refine_group = shaders.wgsl_const("march_pass", "REFINE_GROUP")  # refined pixels a workgroup
         self.size = tuple(target.size[:2])
         self.traced = self.size if not self.fill else tuple(-(-n // 2) for n in self.size)  # traced_grid()
         self.groups = shaders.covering(self.traced, GROUP)
-        self.bands = bands(self.groups, estimated_evals(scene), budget)
+        self.band_list = bands(self.groups, estimated_evals(scene), budget)
+        self.bands = len(self.band_list)
         self._buffers(self.size[0] * self.size[1])
-        resources = {
+        self.counts = self.stats
+        self.resources = {
             "frame": {"buffer": uniforms},
             "output": target.create_view(),
             "stats": {"buffer": self.stats},
@@ -102,31 +105,32 @@ class MarchPass:
             "cones": {"buffer": self.cones},
             "traced": {"buffer": self.traced_buffer},
         }
-        self.bind_group = shaders.bind_group(self.pipeline, "march", self._used(resources, "main"))
-        if self.refines:
-            self.refine_bind_group = shaders.bind_group(
-                self.refine_pipeline, "march", self._used(resources, "refine_main")
-            )
+        self.bind_group = shaders.bind_group(self.pipeline, self.chain, self.used("main"))
         if self.fill:
-            self.fill_bind_group = shaders.bind_group(self.fill_pipeline, "march", self._used(resources, "fill_main"))
+            self.fill_bind_group = shaders.bind_group(self.fill_pipeline, self.chain, self.used("fill_main"))
         self.cone_pipeline = None
         if self.cone:
-            self.cone_pipeline = shaders.compute_pipeline("march", constants, plan.march_format, entry="cone_main")
+            self.cone_pipeline = shaders.compute_pipeline(self.chain, constants, self.format, entry="cone_main")
             cone_resources = {"frame": {"buffer": uniforms}, "cones": {"buffer": self.cones}}
-            self.cone_bind_group = shaders.bind_group(self.cone_pipeline, "march", cone_resources)
+            self.cone_bind_group = shaders.bind_group(self.cone_pipeline, self.chain, cone_resources)
             self.cone_tiles = shaders.wgsl_const("march_pass", "BLOCK")  # a cone workgroup's tiles of a row
 
-    @staticmethod
-    def _used(resources: dict, entry: str) -> dict:
+    def used(self, entry: str) -> dict:
         """The resources an entry point binds (wgpu's automatic layout holds only those it uses)."""
         unused = {"main": (), "refine_main": (), "fill_main": ("stats", "cones")}[entry]
-        return {name: r for name, r in resources.items() if name not in unused}
+        return {name: r for name, r in self.resources.items() if name not in unused}
+
+    def cost(self) -> float:
+        return self.traced[0] * self.traced[1] * estimated_evals(self.scene)
+
+    def loops(self) -> int:
+        return limits.loop_iterations(self.scene)["march"]
 
     def _buffers(self, pixels: int) -> None:
         """The statistics (a record for each workgroup of either pass), the cone stops (with the
         cone pass, one for each block of the tiles), the refine list (its header, then a pixel for
-        each traced pixel), the dispatch the refine pass reads and, with fill, what each traced
-        pixel saw."""
+        each traced pixel) and, with fill, what each traced pixel saw (the dispatch the refine pass
+        reads is its own: refine_pass.py)."""
         refine_groups = -(-pixels // self.refine_group) if self.refines else 0
         records = self.groups[0] * self.groups[1] + refine_groups
         storage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST
@@ -141,8 +145,6 @@ class MarchPass:
         )
         size = REFINE_LIST_HEADER.itemsize + REFINE_LIST_PIXEL.itemsize * listed
         self.refine_list = self.device.create_buffer(label="refine list", size=size, usage=storage)
-        usage = wgpu.BufferUsage.INDIRECT | wgpu.BufferUsage.COPY_DST
-        self.refine_dispatch = self.device.create_buffer(label="refine dispatch", size=DISPATCH_BYTES, usage=usage)
 
     def prepare(self, encoder) -> None:
         """Before a frame's march pass, with refinement: an empty list and no counts from before
@@ -151,32 +153,28 @@ class MarchPass:
             self.device.queue.write_buffer(self.refine_list, 0, empty_refine_list())
             encoder.clear_buffer(self.stats)
 
+    def begin_band(self, queue, band: int) -> None:
+        """The Frame's band_origin of band `band`, where the pass is split into bands."""
+        if self.bands > 1:
+            queue.write_buffer(self.uniforms_buffer, BAND_ORIGIN, self.band_origin(band))
+
     def encode(self, cpass, band: int = 0) -> None:
         """The dispatches of one band (the only one for most frames): the cone pass over its
         blocks, then the march pass, and after the last band, with fill, the fill pass over the
-        whole image; the Frame's band_origin must be that band's origin (band_origin)."""
-        columns, rows = self.bands[band][1]
+        whole image; the Frame's band_origin must be that band's origin (begin_band)."""
+        columns, rows = self.band_list[band][1]
         if self.cone_pipeline is not None:
             cpass.set_pipeline(self.cone_pipeline)
             cpass.set_bind_group(0, self.cone_bind_group)
             cpass.dispatch_workgroups(-(-columns // self.cone_tiles), rows, 1)
         cpass.set_pipeline(self.pipeline)
         cpass.set_bind_group(0, self.bind_group)
-        cpass.dispatch_workgroups(*self.bands[band][1], 1)
-        if self.fill_pipeline is not None and band == len(self.bands) - 1:
+        cpass.dispatch_workgroups(*self.band_list[band][1], 1)
+        if self.fill_pipeline is not None and band == self.bands - 1:
             cpass.set_pipeline(self.fill_pipeline)
             cpass.set_bind_group(0, self.fill_bind_group)
             cpass.dispatch_workgroups(*self.groups, 1)  # an invocation a traced pixel
 
     def band_origin(self, band: int) -> np.ndarray:
         """The Frame's band_origin of one band, for queue.write_buffer at BAND_ORIGIN."""
-        return np.array(self.bands[band][0], dtype=np.uint32)
-
-    def copy_refine_dispatch(self, encoder) -> None:
-        """Between the march and the refine pass: the list's dispatch where the refine pass reads it."""
-        encoder.copy_buffer_to_buffer(self.refine_list, 0, self.refine_dispatch, 0, DISPATCH_BYTES)
-
-    def encode_refine(self, cpass) -> None:
-        cpass.set_pipeline(self.refine_pipeline)
-        cpass.set_bind_group(0, self.refine_bind_group)
-        cpass.dispatch_workgroups_indirect(self.refine_dispatch, 0)
+        return np.array(self.band_list[band][0], dtype=np.uint32)

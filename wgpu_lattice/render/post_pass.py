@@ -22,6 +22,7 @@ import wgpu
 
 from ..scene.model import Scene
 from . import bloom, shaders
+from .frame_pass import FramePass
 from .layouts import BLOOM_WEIGHTS, BLOOM_WEIGHTS_SLOT
 from .plan import HDR_FORMAT
 
@@ -29,7 +30,7 @@ GROUP = 8  # post.wgsl's GROUP: workgroups of 8x8 pixels
 ENTRIES = ("bright_down", "down", "up", "up_top", "composite")
 
 
-class PostPass:
+class PostPass(FramePass):
     """Bloom and vignette from `source` (an HDR texture, smaller than `output` at a render scale)
     into `output` (rgba8unorm, the output's size); see the module docstring.
 
@@ -40,12 +41,15 @@ class PostPass:
     scaled    the source is the march pass's image at a render scale below 1: sampled, not loaded
     """
 
+    name, chain = "post", "post"
+
     def __init__(self, device, scene: Scene, source, output, sampler, scaled: bool):
         self.device, self.sampler = device, sampler
         size = tuple(output.size[:2])
         constants = {**scene.post_constants(), **scene.display_constants(), "GROUP": GROUP, "SCALED": scaled}
+        self.constants = constants
         entries = ENTRIES if scene.effects["bloom"] else ("composite",)  # the pyramid's only with bloom
-        self.pipelines = {entry: shaders.compute_pipeline("post", constants, entry=entry) for entry in entries}
+        self.pipelines = {entry: shaders.compute_pipeline(self.chain, constants, entry=entry) for entry in entries}
         sizes = bloom.level_sizes(size)
         weights = bloom.level_weights(size[1], scene.effects["bloom_radius"])
         self.top = bloom.chain_top(weights)  # the finest level the chain climbs back to
@@ -56,7 +60,7 @@ class PostPass:
             self._composite(source, output, len(weights))
         ]
 
-    def encode(self, cpass) -> None:
+    def encode(self, cpass, _band: int = 0) -> None:
         for pipeline, group, workgroups in self.dispatches:
             cpass.set_pipeline(pipeline)
             cpass.set_bind_group(0, group)

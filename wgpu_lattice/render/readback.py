@@ -79,6 +79,7 @@ class Readback:
         self.frames: dict[int, _Copied] = {}  # frame number -> what it copied, for the readable frames
         self.dropped: dict[int, tuple[int, int]] = {}  # frame number -> the size a resize dropped it for
         self.in_use: list[_Copied | None] = [None] * RING  # the frame each buffer holds, until read
+        self.fence = None  # what wait() maps
 
     def resize(self, size: tuple[int, int], stats_bytes: int, pixels: int) -> None:
         """Buffers for images of `size` and statistics of `stats_bytes` (for `pixels` traced pixels);
@@ -126,6 +127,18 @@ class Readback:
         for copied in self.in_use:
             if copied is not None and copied.submitted and copied.mapping is None:
                 self._map(copied)
+
+    def wait(self) -> None:
+        """Block until the device has finished all work submitted so far (the maps of the frames
+        submitted are asked for first, as before every submission)."""
+        if self.fence is None:
+            self.fence = self.device.create_buffer(size=8, usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST)
+        encoder = self.device.create_command_encoder(label="wait")
+        encoder.clear_buffer(self.fence)
+        self.before_submit()
+        self.device.queue.submit([encoder.finish()])
+        self.fence.map_sync(wgpu.MapMode.READ)
+        self.fence.unmap()
 
     def submitted(self, frame: int) -> None:
         self.frames[frame].submitted = True

@@ -10,12 +10,12 @@ The exporter, the window, the profiler and the tests all drive this object; none
 dispatches on its own. Its parts, each in its own module:
 
     plan.py        which passes a frame runs and which images lie between them (FramePlan)
-    march_pass.py  tracing and shading, and the refine pass (MarchPass)
-    post_pass.py   bloom and vignette: the bloom pyramid and the composite (PostPass)
+    frames.py      the plan's passes at a size, in order (Frames): each a FramePass
+                   (frame_pass.py, the protocol), from march_pass.py, refine_pass.py,
+                   upscale_pass.py, accumulate.py and post_pass.py
     readback.py    frames back to the CPU while the next ones render (Readback)
     stats.py       what the march pass counts (MarchStats)
     timing.py      GPU time per pass (PassTimer)
-    accumulate.py  jittered frames added to a running mean (Accumulation), made on first use
 
 The pipelines come compiled from shaders.compute_pipeline (once per process for a scene's
 constants); the textures and buffers are made once per size (resize).
@@ -34,13 +34,12 @@ from .. import signals
 from ..errors import LatticeError
 from ..scene import camera
 from ..scene.model import Scene, load
-from . import gpu, limits, shaders, uniforms
-from .accumulate import Accumulation
+from . import frames as frame_passes
+from . import gpu, limits, uniforms
 from .accumulate import jitter as jitter_at
+from .frame_pass import FramePass
 from .layouts import FRAME
-from .march_pass import BAND_ORIGIN, MarchPass
-from .plan import HDR_FORMAT, OUTPUT_FORMAT, FramePlan, march_size
-from .post_pass import PostPass
+from .plan import OUTPUT_FORMAT, FramePlan, march_size
 from .readback import Readback, row_bytes
 from .stats import MarchStats, describe_evals
 from .timing import PassTimer, durations_ms
@@ -57,8 +56,6 @@ __all__ = [
 ]
 
 StepStats = MarchStats  # the name it had: what one frame's march counted
-
-UPSCALE_GROUP = 8  # upscale.wgsl's GROUP: workgroups of 8x8 pixels
 
 
 class SizeError(LatticeError, ValueError):
@@ -94,6 +91,17 @@ def check_fits(size, device=None) -> tuple[int, int]:
             f"more than this adapter's {most >> 20} MiB"
         )
     return width, height
+
+
+def png_bytes(image: np.ndarray) -> bytes:
+    """An (H, W, 4) uint8 image as the bytes of a PNG."""
+    import io
+
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    Image.fromarray(image).save(buffer, format="PNG")
+    return buffer.getvalue()
 
 
 class RendererBusy(LatticeError, RuntimeError):
@@ -170,28 +178,17 @@ class Renderer:
         self.timer = None
         if timestamps and gpu.has_feature("timestamp-query"):
             self.timer = PassTimer(self.device, self.passes + list(extra_passes))
-        self._build_pipelines()
+        self.sampler = self.device.create_sampler(mag_filter="linear", min_filter="linear")  # upscale, bloom
         self.uniforms = self.device.create_buffer(
             label="frame", size=FRAME.itemsize, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST
         )
         self.frame_count = 0
         self.dispatched: list[str] = []  # the passes the last frame dispatched
         self.readback = Readback(self.device, self.timer)
-        self._fence = None
         self.size = None
         self.resize(size)
 
     # --- set-up -------------------------------------------------------------------------
-
-    def _build_pipelines(self) -> None:
-        """The pipelines that do not depend on the size: the upscale pass's and the sampler; the
-        march and post passes are made per size, their pipelines from the same cache."""
-        self.upscale_pipeline = None
-        if "upscale" in self.plan.passes:
-            constants = {**self.scene.display_constants(), "GROUP": UPSCALE_GROUP}
-            self.upscale_pipeline = shaders.compute_pipeline("upscale", constants, OUTPUT_FORMAT)
-        # bilinear taps for the upscale pass and the bloom pyramid
-        self.sampler = self.device.create_sampler(mag_filter="linear", min_filter="linear")
 
     @one_thread_at_a_time
     def resize(self, size: tuple[int, int]) -> None:
@@ -200,47 +197,23 @@ class Renderer:
         width, height = check_size(size)
         if (width, height) == self.size:
             return
-        self._check_limits(width, height)
+        check_fits((width, height), self.device)
         self.size = (width, height)
-        self.accumulation = None  # made by the first accumulating frame at this size
+        self._accumulating_frames = None  # made by the first accumulating frame at this size
         q = self.scene.quality
         self.march_size = march_size(self.size, q["render_scale"], q["min_height"])
         # where every pixel is traced, no upscale pass and no scaled sampling
         self.plan = FramePlan.of(self.scene, self.size)
-        self.passes = list(self.plan.passes)
-        self.tracing = self.scene.tracing(self.march_size[1])
-        self.output = self._texture("output", self.size, OUTPUT_FORMAT, wgpu.TextureUsage.COPY_SRC)
-        # what the march pass writes: the small image at a render scale, else the full-size HDR
-        # image the post pass reads, else the output itself
-        self.march_target = self.output
-        if self.plan.scaled:
-            self.march_target = self._texture("small", self.march_size, HDR_FORMAT)
-        elif self.plan.full_size_hdr:
-            self.march_target = self._texture("hdr", self.size, HDR_FORMAT)
-        budget = limits.submit_evals(gpu.adapter().info)
-        self.march = MarchPass(self.device, self.scene, self.plan, self.uniforms, self.march_target, budget)
-        self.post = None
-        if self.plan.post:
-            self.post = PostPass(
-                self.device, self.scene, self.march_target, self.output, self.sampler, self.plan.scaled
-            )
-        self.upscale_bind_group = None
-        if self.upscale_pipeline is not None:
-            resources = {
-                "small": self.march_target.create_view(),
-                "linear": self.sampler,
-                "output": self.output.create_view(),
-            }
-            self.upscale_bind_group = shaders.bind_group(self.upscale_pipeline, "upscale", resources)
+        self.output = frame_passes.texture(self.device, "output", self.size, OUTPUT_FORMAT, wgpu.TextureUsage.COPY_SRC)
+        self.own_frames = frame_passes.build(
+            self.device, self.scene, self.plan, self.march_size, self.uniforms, self.output, self.sampler
+        )
+        self.passes = self.own_frames.names
+        self.tracing = self.own_frames.tracing
+        self.march_target = self.own_frames.target
+        self.march, self.post = self.own_frames.march, self.own_frames.get("post")
         pixels = self.march_size[0] * self.march_size[1]
-        self.readback.resize(self.size, self.march.stats.size, pixels)
-
-    def _check_limits(self, width: int, height: int) -> None:
-        check_fits((width, height), self.device)
-
-    def _texture(self, label: str, size: tuple[int, int], format: str, extra_usage: int = 0):
-        usage = wgpu.TextureUsage.STORAGE_BINDING | wgpu.TextureUsage.TEXTURE_BINDING | extra_usage
-        return self.device.create_texture(label=label, size=(*size, 1), format=format, usage=usage)
+        self.readback.resize(self.size, self.march.counts.size, pixels)
 
     # --- per frame ----------------------------------------------------------------------
 
@@ -248,50 +221,29 @@ class Renderer:
         """The timestamp_writes of a pass, for passes encoded here and by the window."""
         return self.timer.writes(name) if self.timer is not None else None
 
-    def _passes(self, passes, frames=None) -> list[str]:
-        own = (self if frames is None else frames).passes
-        passes = own if passes is None else list(passes)
-        unknown = [name for name in passes if name not in own]
-        if unknown:
-            raise ValueError(f"unknown pass {unknown[0]!r}: this Renderer's passes are {', '.join(own)}")
-        return [name for name in own if name in passes]
-
-    def _accumulating(self) -> Accumulation:
+    def _accumulating(self) -> frame_passes.Frames:
         """The accumulating frames' passes at this size, made the first time they are asked for."""
-        if self.accumulation is None:
-            budget = limits.submit_evals(gpu.adapter().info)
-            self.accumulation = Accumulation(
-                self.device, self.scene, self.plan, self.uniforms, self.output, self.sampler, budget
+        if self._accumulating_frames is None:
+            self._accumulating_frames = frame_passes.accumulating(
+                self.device, self.scene, self.plan, self.uniforms, self.output, self.sampler
             )
-        return self.accumulation
+        return self._accumulating_frames
 
-    def _encode_pass(self, encoder, name: str, band: int | None = None, frames=None) -> None:
-        """One pass of the frame; the march pass a band at a time (timestamps: the first band's
-        beginning, the last one's end). `frames` holds the march and post passes: the Renderer
-        itself, or its Accumulation."""
-        frames = self if frames is None else frames
-        timed = self.timer is not None and name in self.timer.names
-        writes = self.timestamp_writes(name) if timed else None
-        if name == "march" and writes is not None and len(frames.march.bands) > 1:
-            ends = {0: "beginning_of_pass_write_index", len(frames.march.bands) - 1: "end_of_pass_write_index"}
-            writes = {"query_set": writes["query_set"], ends[band]: writes[ends[band]]} if band in ends else None
-        cpass = encoder.begin_compute_pass(label=name, timestamp_writes=writes)
-        if name == "march":
-            frames.march.encode(cpass, band)
-        elif name == "refine":
-            frames.march.encode_refine(cpass)
-        elif name == "upscale":
-            self._encode_upscale(cpass)
-        elif name == "accumulate":
-            frames.encode(cpass)
-        else:
-            frames.post.encode(cpass)
-        cpass.end()
-
-    def _encode_upscale(self, cpass) -> None:
-        cpass.set_pipeline(self.upscale_pipeline)
-        cpass.set_bind_group(0, self.upscale_bind_group)
-        cpass.dispatch_workgroups(*shaders.covering(self.size, UPSCALE_GROUP), 1)
+    def _encode_pass(self, encoder, p: FramePass, n: int):
+        """One pass of frame `n`, its bands but the last each submitted on their own (a signal noted
+        while one ran stops the frame there); returns the encoder the frame goes on in."""
+        p.prepare(encoder)
+        for band in range(p.bands):
+            p.begin_band(self.device.queue, band)
+            writes = None if self.timer is None else self.timer.band_writes(p.name, band, p.bands)
+            cpass = encoder.begin_compute_pass(label=p.name, timestamp_writes=writes)
+            p.encode(cpass, band)
+            cpass.end()
+            if band < p.bands - 1:
+                self._submit(encoder)
+                signals.check()
+                encoder = self.device.create_command_encoder(label=f"frame {n}")
+        return encoder
 
     def _submit(self, encoder) -> None:
         self.readback.before_submit()
@@ -314,12 +266,12 @@ class Renderer:
         """Encode and submit one frame at scene time `time` (seconds); returns its frame number.
 
         With readback, the pass times, and where asked the image (`image`) and the march
-        statistics (`stats`), are copied for timings(), read() and stats(), and read back while
-        the next frames render (readback.py). `passes` limits the frame to some of
-        self.passes (the profiler times them one by one). `after(encoder)` may encode more work
-        into the frame (the window's blit). `pose` (camera.Pose) is where the window's user has
-        taken the camera; by default the scene's own path. A heavy frame's march pass is
-        submitted in bands (march_pass.py), the rest of the frame after the last one.
+        statistics (`stats`), are read back for timings(), read() and stats() while the next
+        frames render (readback.py). `passes` limits the frame to some of self.passes (the
+        profiler times them one by one). `after(encoder)` may encode more work into the frame (the
+        window's blit). `pose` (camera.Pose) is where the window's user has taken the camera; by
+        default the scene's own path. A pass in bands (a heavy frame's march pass) is submitted a
+        band at a time (frame_pass.py).
 
         `accumulate` k adds this frame to the running mean of the k accumulating frames before
         it (0 starts afresh) and makes the output from the mean (accumulate.py): every pixel is
@@ -328,8 +280,9 @@ class Renderer:
         `jitter` (dx, dy) alone moves a frame's samples by that much of a traced pixel.
         """
         n = self.frame_count
-        frames = self if accumulate is None else self._accumulating()
-        self.dispatched = self._passes(passes, frames)
+        frames = self.own_frames if accumulate is None else self._accumulating()
+        dispatched = frames.select(passes)
+        self.dispatched = [p.name for p in dispatched]
         if jitter is None:
             jitter = (0.0, 0.0) if accumulate is None else jitter_at(accumulate)
         view = camera.view_at(self.scene, time, pose)
@@ -337,29 +290,14 @@ class Renderer:
             view, frames.march_size, frames.tracing, self.size, jitter=jitter, accumulated=accumulate or 0
         )
         self.device.queue.write_buffer(self.uniforms, 0, frame)
-        march = frames.march
         encoder = self.device.create_command_encoder(label=f"frame {n}")
-        if "march" in self.dispatched:  # always the first pass
-            march.prepare(encoder)
-            bands = len(march.bands)
-            for band in range(bands):
-                if bands > 1:
-                    self.device.queue.write_buffer(self.uniforms, BAND_ORIGIN, march.band_origin(band))
-                self._encode_pass(encoder, "march", band, frames)
-                if band < bands - 1:  # every band but the last in a submission of its own
-                    self._submit(encoder)
-                    signals.check()  # a signal noted while a band ran stops the frame here
-                    encoder = self.device.create_command_encoder(label=f"frame {n}")
-        for name in self.dispatched:
-            if name == "refine":
-                march.copy_refine_dispatch(encoder)
-            if name != "march":
-                self._encode_pass(encoder, name, frames=frames)
+        for p in dispatched:
+            encoder = self._encode_pass(encoder, p, n)
         if after is not None:
             after(encoder)
         if readback:
-            stats = stats and accumulate is None  # the readback holds the scaled march pass's records
-            self.readback.encode(encoder, n, self.output, self.march.stats, image, stats)
+            counted = stats and frames.counts is not None
+            self.readback.encode(encoder, n, self.output, frames.counts, image, counted)
         self._submit(encoder)
         if readback:
             self.readback.submitted(n)
@@ -369,14 +307,7 @@ class Renderer:
     @one_thread_at_a_time
     def wait(self) -> None:
         """Block until the GPU has finished all work submitted so far."""
-        if self._fence is None:
-            self._fence = self.device.create_buffer(size=8, usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST)
-        encoder = self.device.create_command_encoder(label="wait")
-        encoder.copy_buffer_to_buffer(self.march.stats, 0, self._fence, 0, 8)
-        self.readback.before_submit()
-        self.device.queue.submit([encoder.finish()])
-        self._fence.map_sync(wgpu.MapMode.READ)
-        self._fence.unmap()
+        self.readback.wait()
 
     def _latest(self, frame: int | None) -> int:
         return self.frame_count - 1 if frame is None else frame
@@ -399,8 +330,8 @@ class Renderer:
 
     @one_thread_at_a_time
     def pass_spans(self, frame: int | None = None) -> dict[str, tuple[int, int]] | None:
-        """(begin, end) GPU nanoseconds per pass of a rendered frame, or None without timestamps:
-        the passes this size runs (the timer has room for all a scene's frames may), and any extra."""
+        """(begin, end) GPU nanoseconds per pass of a rendered frame (those this size runs, and any
+        extra), or None without timestamps."""
         spans = self.readback.spans(self._latest(frame))
         if spans is None:
             return None
@@ -408,9 +339,8 @@ class Renderer:
 
     def picture(self, time: float, pose=None) -> int:
         """Render the scene's picture at `time` (from `pose`): one frame, or where the scene says
-        `accumulate` N (a paused window's view, render --accumulate), N jittered frames averaged
-        (render(accumulate=k); N = 1 is the accumulation's first frame, jittered, every pixel
-        traced); returns the frame number of the last, whose image is read back."""
+        `accumulate` N (render --accumulate), N jittered frames averaged (render(accumulate=k));
+        returns the frame number of the last, whose image is read back."""
         count = self.scene.accumulate
         if count is None:
             return self.render(time, pose=pose)
@@ -432,23 +362,14 @@ class Renderer:
             yield self.read(pending)
 
     def _repr_png_(self) -> bytes | None:
-        """The latest frame as the bytes of a PNG, so that a Renderer that ends a notebook cell shows
-        its picture (IPython asks for this); a frame at time 0 is rendered first where none has been.
-        None (IPython then shows the repr) where the latest frame was rendered with image=False or
-        can no longer be read, since a display hook must not raise."""
-        import io
-
-        from PIL import Image
-
+        """The latest frame (a first one at time 0 where none is) as a PNG, for a notebook cell; None
+        where it cannot be read (image=False, or too old): a display hook must not raise."""
         if self.frame_count == 0:
             self.render(0.0)
         try:
-            image = self.read()
+            return png_bytes(self.read())
         except RuntimeError:
             return None
-        buffer = io.BytesIO()
-        Image.fromarray(image).save(buffer, format="PNG")
-        return buffer.getvalue()
 
     def describe(self) -> dict:
         """Which passes are dispatched and which effects are compiled in."""

@@ -67,6 +67,17 @@ class PassTimer:
             "end_of_pass_write_index": 2 * i + 1,
         }
 
+    def band_writes(self, name: str, band: int, bands: int) -> dict | None:
+        """The timestamp_writes of band `band` of a pass in `bands` submissions: the first band's
+        beginning and the last one's end (None for the bands between); None for a pass not timed."""
+        if name not in self.names:
+            return None
+        writes = self.writes(name)
+        if bands == 1:
+            return writes
+        ends = {0: "beginning_of_pass_write_index", bands - 1: "end_of_pass_write_index"}
+        return {"query_set": writes["query_set"], ends[band]: writes[ends[band]]} if band in ends else None
+
     def resolve_into(self, encoder, buffer, offset: int) -> None:
         """Resolve the frame's timestamps and copy them to `buffer` at `offset` (self.bytes bytes)."""
         encoder.resolve_query_set(self.query_set, 0, self.count, self.resolve_buffer, 0)

@@ -1,0 +1,29 @@
+"""The upscale pass (upscale.wgsl): at a render scale with no post pass, the march pass's small HDR
+image resampled bilinearly to the full-size output, through the display curve."""
+
+from __future__ import annotations
+
+from ..scene.model import Scene
+from . import shaders
+from .frame_pass import FramePass
+from .plan import OUTPUT_FORMAT
+
+GROUP = 8  # upscale.wgsl's GROUP: workgroups of 8x8 pixels
+
+
+class UpscalePass(FramePass):
+    """`small` (the march pass's image) sampled by `sampler` into `output`."""
+
+    name, chain = "upscale", "upscale"
+
+    def __init__(self, scene: Scene, small, output, sampler):
+        self.constants = {**scene.display_constants(), "GROUP": GROUP}
+        self.pipeline = shaders.compute_pipeline(self.chain, self.constants, OUTPUT_FORMAT)
+        self.size = tuple(output.size[:2])
+        resources = {"small": small.create_view(), "linear": sampler, "output": output.create_view()}
+        self.bind_group = shaders.bind_group(self.pipeline, self.chain, resources)
+
+    def encode(self, cpass, _band: int = 0) -> None:
+        cpass.set_pipeline(self.pipeline)
+        cpass.set_bind_group(0, self.bind_group)
+        cpass.dispatch_workgroups(*shaders.covering(self.size, GROUP), 1)
