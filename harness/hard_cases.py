@@ -15,7 +15,8 @@ import math
 import numpy as np
 
 from wgpu_lattice.render.renderer import Renderer
-from wgpu_lattice.scene.model import DRIFT_Z, TWIST_FREQ, from_dict
+from wgpu_lattice.scene.fields import TWIST_FREQ
+from wgpu_lattice.scene.model import DRIFT_Z, from_dict
 from wgpu_lattice.scene.quality import PRESETS
 
 MAX_STEPS = PRESETS["medium"]["max_steps"]  # the lattice scene's quality

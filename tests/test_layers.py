@@ -123,3 +123,35 @@ def test_the_readme_layout_matches_the_tree():
     actual -= {"__main__.py"} | {p for p in actual if p.endswith("/__init__.py")}
     missing, extra = sorted(actual - named), sorted(named - actual)
     assert named == actual, f"missing from docs/layout.md: {missing}; not in the tree: {extra}"
+
+
+def wgsl_identifiers() -> set[str]:
+    """Every name the shaders declare (overrides, consts, functions, structs), and the codes'."""
+    from wgpu_lattice.render import constants, shaders
+
+    text = "\n".join(path.read_text() for path in shaders.wgsl_dir().glob("*.wgsl"))
+    declared = re.findall(r"\b(?:override|const|fn|struct)\s+([A-Za-z_]\w*)", text)
+    return set(declared) | set(constants.codes())
+
+
+def code_strings(path: Path) -> set[str]:
+    """The string constants of a module's code: not its docstrings."""
+    tree = ast.parse(path.read_text())
+    docs = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Module | ast.ClassDef | ast.FunctionDef) and ast.get_docstring(node) is not None:
+            docs.add(id(node.body[0].value))
+    return {
+        node.value
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Constant) and isinstance(node.value, str) and id(node) not in docs
+    }
+
+
+def test_the_scene_layer_names_no_wgsl_identifier():
+    """A scene is data: the render layer gives its values their WGSL names (render/constants.py)."""
+    names = wgsl_identifiers()
+    assert {"GGX", "THICK_STEPS", "GEOMETRY_LATTICE", "map"} <= names  # the scan sees the shaders
+    for path in sorted((PACKAGE / "scene").glob("*.py")):
+        named = sorted(s for s in code_strings(path) if s in names and not s.islower())
+        assert not named, f"scene/{path.name} names WGSL identifiers {named}: move them to render/constants.py"

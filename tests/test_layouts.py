@@ -8,7 +8,7 @@ import shutil
 import numpy as np
 import pytest
 
-from wgpu_lattice.render import gpu, layouts, march_pass, post_pass, probes, renderer, shaders
+from wgpu_lattice.render import constants, gpu, layouts, march_pass, post_pass, probes, renderer, shaders
 from wgpu_lattice.scene import model as scene
 
 # WGSL's layout rules for the types these structs use: (size, alignment) in bytes.
@@ -117,19 +117,19 @@ def overrides(chain: str) -> set[str]:
 
 def test_every_constant_python_sets_is_an_override_of_its_shader():
     march = scene.load("lattice")
-    display = set(march.display_constants())
-    assert set(march.march_constants()) | display | {"GROUP", "ENCODE_SRGB"} <= overrides("march")
+    display = set(constants.display(march))
+    assert set(constants.march(march)) | display | {"GROUP", "ENCODE_SRGB"} <= overrides("march")
     assert display | {"GROUP"} == overrides("upscale")
-    assert set(march.post_constants()) | display | {"GROUP", "SCALED"} <= overrides("post")
-    assert set(march.geometry_constants()) | set(march.tracer_constants()) | {"GROUP"} <= overrides("probe")
+    assert set(constants.post(march)) | display | {"GROUP", "SCALED"} <= overrides("post")
+    assert set(constants.geometry(march)) | set(constants.tracer(march)) | {"GROUP"} <= overrides("probe")
 
 
 def test_every_override_is_set_by_python():
     """An override Python never sets is a constant in disguise."""
     s = scene.load("lattice")
-    by_renderer = {"GROUP", "ENCODE_SRGB", "FILL", *s.display_constants()}  # FILL: the frame plan's
-    assert overrides("march") - set(s.march_constants()) == by_renderer
-    assert overrides("post") - set(s.post_constants()) == {"GROUP", "SCALED", *s.display_constants()}
+    by_renderer = {"GROUP", "ENCODE_SRGB", "FILL", *constants.display(s)}  # FILL: the frame plan's
+    assert overrides("march") - set(constants.march(s)) == by_renderer
+    assert overrides("post") - set(constants.post(s)) == {"GROUP", "SCALED", *constants.display(s)}
 
 
 def test_workgroup_sizes_come_from_python():
@@ -147,7 +147,7 @@ def test_workgroup_sizes_come_from_python():
 def test_codes_the_shaders_use_are_declared_from_the_scene():
     text = shaders.compose("march")
     used = set(re.findall(r"\b((?:GEOMETRY|VIEW|MARCHER)_[A-Z_]+)\b", text))
-    declared = scene.wgsl_codes()
+    declared = constants.codes()
     assert used <= set(declared)
     assert {"VIEW_SDF_SLICE", "VIEW_NORMALS", "VIEW_STEP_COST", "MARCHER_FIXED_STEP", "GEOMETRY_SPHERE"} <= used
     for name, code in declared.items():

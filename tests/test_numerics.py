@@ -21,7 +21,8 @@ import wgpu_lattice
 from harness import hard_cases
 from harness import seed_reference as ref
 from wgpu_lattice.render.probes import PROBE_HEIGHT
-from wgpu_lattice.scene.model import DRIFT_Z, TWIST_FREQ, from_dict
+from wgpu_lattice.scene.fields import TWIST_FREQ
+from wgpu_lattice.scene.model import DRIFT_Z, from_dict
 from wgpu_lattice.scene.quality import PRESETS
 
 MAX_STEPS = PRESETS["medium"]["max_steps"]  # the lattice scene's quality

@@ -3,6 +3,7 @@ import pytest
 
 from wgpu_lattice import Renderer, SceneError, load_scene
 from wgpu_lattice.cli import main
+from wgpu_lattice.render import constants
 from wgpu_lattice.scene.model import builtin_names, from_dict
 from wgpu_lattice.scene.quality import PRESETS
 
@@ -46,8 +47,8 @@ def test_scenes_without_post_effects_dispatch_one_pass():
 
 def test_disabled_effects_are_compiled_out():
     r = Renderer("lattice-lambert", (16, 16))
-    constants = r.scene.march_constants()
-    assert constants["LAMBERT"] and not constants["GGX"] and not constants["TRANSLUCENCY"]
+    march = constants.march(r.scene)
+    assert march["LAMBERT"] and not march["GGX"] and not march["TRANSLUCENCY"]
     assert r.describe()["march_effects"] == ["lambert", "fog"]
     assert r.describe()["post_effects"] == []
 

@@ -9,18 +9,18 @@ import pytest
 import wgpu
 
 from wgpu_lattice import Renderer
-from wgpu_lattice.render import shaders
+from wgpu_lattice.render import constants, shaders
 from wgpu_lattice.scene import model
 
 DEFAULT = model.load("lattice")  # the scene a Renderer and the command line render by default
 
 
 def _march(s):
-    return {**s.march_constants(), **s.display_constants()}
+    return {**constants.march(s), **constants.display(s)}
 
 
 def _post(s):
-    return {**s.post_constants(), **s.display_constants()}
+    return {**constants.post(s), **constants.display(s)}
 
 
 # Each pipeline Python builds: its chain and entry point, what the Scene sets on it, and what the
@@ -31,12 +31,12 @@ PIPELINES = [
     ("march", "refine_main", _march, {"GROUP", "ENCODE_SRGB", "FILL"}),
     ("march", "cone_main", _march, {"GROUP", "ENCODE_SRGB", "FILL"}),
     ("march", "fill_main", _march, {"GROUP", "ENCODE_SRGB", "FILL"}),
-    ("upscale", "main", model.Scene.display_constants, {"GROUP"}),
-    ("accumulate", "main", model.Scene.display_constants, {"GROUP", "ENCODE_SRGB"}),
+    ("upscale", "main", constants.display, {"GROUP"}),
+    ("accumulate", "main", constants.display, {"GROUP", "ENCODE_SRGB"}),
     *[("post", entry, _post, {"GROUP", "SCALED"}) for entry in ("bright_down", "down", "up", "up_top")],
     ("post", "composite", _post, {"GROUP", "SCALED"}),
-    ("probe", "sdf_main", model.Scene.geometry_constants, {"GROUP"}),
-    ("probe", "march_main", lambda s: {**s.geometry_constants(), **s.tracer_constants()}, {"GROUP"}),
+    ("probe", "sdf_main", constants.geometry, {"GROUP"}),
+    ("probe", "march_main", lambda s: {**constants.geometry(s), **constants.tracer(s)}, {"GROUP"}),
     ("blit", "vs_main", lambda s: {}, set()),
     ("blit", "fs_main", lambda s: {}, {"DECODE_SRGB"}),
 ]
@@ -84,7 +84,7 @@ def reached_overrides(text: str, entry: str) -> set[str]:
 def wgsl_value(text: str):
     """An override's default as Python would pass it: true/false, a number (200u, 0.35, 1e-3f) or
     one of the scene's codes (NORMALS_CENTRAL)."""
-    codes = model.wgsl_codes()
+    codes = constants.codes()
     if text in codes:
         return codes[text]
     if text in ("true", "false"):
@@ -103,11 +103,11 @@ def default_drift(text: str, chain: str, scene: model.Scene) -> list[str]:
     `scene`: a value the Scene sets otherwise, one Python never sets, or one the pass plan sets
     (whose value depends on the pass, so that no default is right)."""
     by_scene, by_plan = {}, set()
-    for c, _, constants, plan in PIPELINES:
+    for c, _, of_scene, plan in PIPELINES:
         if c == chain:
-            by_scene.update(constants(scene))
+            by_scene.update(of_scene(scene))
             by_plan |= plan
-    everywhere = {k: v for _, _, constants, _ in PIPELINES for k, v in constants(scene).items()}
+    everywhere = {k: v for _, _, of_scene, _ in PIPELINES for k, v in of_scene(scene).items()}
     problems = []
     for name, (type_name, default) in declared_overrides(text).items():
         if default is None:
@@ -157,11 +157,11 @@ def test_the_pipelines_are_every_entry_point():
 
 
 def test_a_pipeline_built_without_an_override_it_reads_fails_naming_it(monkeypatch):
-    full = model.Scene.march_constants
+    full = constants.march
 
     def without_thick_steps(scene):
         return {k: v for k, v in full(scene).items() if k != "THICK_STEPS"}
 
-    monkeypatch.setattr(model.Scene, "march_constants", without_thick_steps)
+    monkeypatch.setattr(constants, "march", without_thick_steps)
     with pytest.raises(wgpu.GPUValidationError, match="THICK_STEPS"):
         Renderer(DEFAULT, (16, 9))

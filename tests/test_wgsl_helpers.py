@@ -4,7 +4,7 @@ curve (a white point of 4)."""
 import numpy as np
 import wgpu
 
-from wgpu_lattice.render import gpu, shaders
+from wgpu_lattice.render import constants, gpu, shaders
 from wgpu_lattice.scene.model import load
 
 ENTRY = """
@@ -24,9 +24,9 @@ def run(values: np.ndarray, expression: str, out: str = "u32") -> np.ndarray:
     device = gpu.device()
     code = shaders.source("common") + ENTRY.replace("EXPRESSION", expression).replace("OUT", out)
     module = device.create_shader_module(code=code)
-    constants = shaders.pipeline_constants(load("lattice").display_constants())
+    overrides = shaders.pipeline_constants(constants.display(load("lattice")))
     pipeline = device.create_compute_pipeline(
-        layout="auto", compute={"module": module, "entry_point": "main", "constants": constants}
+        layout="auto", compute={"module": module, "entry_point": "main", "constants": overrides}
     )
     inputs = device.create_buffer_with_data(data=values.astype(np.float32), usage=wgpu.BufferUsage.STORAGE)
     outputs = device.create_buffer(size=4 * len(values), usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC)

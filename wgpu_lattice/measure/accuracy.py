@@ -44,6 +44,7 @@ from ..errors import LatticeError
 from ..output import atomic
 from ..progress import bar as progress_bar
 from ..render import gpu
+from ..scene import effects
 from ..scene.limits import check_time
 from ..scene.model import Scene
 from ..scene.quality import KNOBS, PRESETS, check_knob_name, check_preset, parse_knob_value
@@ -63,8 +64,6 @@ SWEEPS = {
     "normals": ("tetrahedral", "central", "analytic"),
     "normal_epsilon": (0.1, 0.25, 1.0, 2.0),
     "specular_aa": (0.0, 0.5, 2.0, 4.0),
-    "thick_steps": (4, 8, 16),
-    "thick_step": (0.002, 0.005, 0.02),
     "antialias": ("off", "adaptive", "full"),
     "samples": (1, 4, 9),
     "render_scale": (0.5, 0.75, 1.0),
@@ -72,6 +71,7 @@ SWEEPS = {
     "fill": (False, True),
     "fill_contrast": (0.02, 0.05, 0.2),
     "fill_seams": (False, True),
+    **effects.sweeps(),  # the effects' knobs, swept where the scene has the effect on (effects.py)
 }
 # Knob values that only make sense together.
 COMPANIONS = {
@@ -133,10 +133,14 @@ def _text(value) -> str:
 
 def variants(scene: Scene, base: str = "medium", sweeps: dict[str, tuple] | None = None) -> list[Variant]:
     """Every preset, then each knob's sweep around the base preset (values equal to the base's
-    own are its preset row already, and are left out)."""
+    own are its preset row already, and are left out, as are the knobs of an effect the scene
+    has off: they change nothing)."""
     rows = [Variant(name, scene.with_quality(name), True) for name in PRESETS]
     based = scene.with_quality(base)
     for knob, values in (SWEEPS if sweeps is None else sweeps).items():
+        owner = effects.owner(knob)
+        if owner is not None and owner not in based.march_effects + based.post_effects:
+            continue
         for value in values:
             if based.quality[knob] == value:
                 continue

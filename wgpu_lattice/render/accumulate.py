@@ -26,7 +26,7 @@ import wgpu
 
 from ..scene import quality as quality_model
 from ..scene.model import Scene
-from . import shaders
+from . import constants, shaders
 from .frame_pass import FramePass
 from .plan import HDR_FORMAT, OUTPUT_FORMAT
 
@@ -93,7 +93,7 @@ class AccumulatePass(FramePass):
         self.size = tuple(samples.size[:2])
         pixels = self.size[0] * self.size[1]
         self.mean = device.create_buffer(label="accumulation", size=16 * pixels, usage=wgpu.BufferUsage.STORAGE)
-        self.constants = {**scene.display_constants(), "GROUP": GROUP, "ENCODE_SRGB": encode_srgb}
+        self.constants = {**constants.display(scene), "GROUP": GROUP, "ENCODE_SRGB": encode_srgb}
         fmt = OUTPUT_FORMAT if encode_srgb else HDR_FORMAT
         self.pipeline = shaders.compute_pipeline(self.chain, self.constants, fmt)
         resources = {

@@ -17,6 +17,7 @@ refuses it up front.
 from __future__ import annotations
 
 from ..errors import LatticeError
+from ..scene import effects
 from ..scene.model import Scene
 from .plan import FramePlan
 
@@ -25,7 +26,6 @@ LLVMPIPE_LOOP_ITERATIONS = 65_535  # gallivm's LP_MAX_TGSI_LOOP_ITERATIONS
 # Loops of fixed length, counted as they run (the compiler may unroll some; counting them errs high).
 STATS_LOOP = 4  # begin_stats, count_pixel: the four evaluation counters
 CONE_CORNERS = 4  # cone_over: the cone's four corners
-THICK_ENTRY = 8  # thickness: the steps that walk into the solid
 # The step-cost views' legend (legend.wgsl): three labels of up to six digits (COST_SCALE is at
 # most 100000), each digit_count twice and the digit loop once, five iterations at most each.
 LEGEND = 3 + 3 * 3 * 5
@@ -57,12 +57,12 @@ def loop_limit(info: dict) -> int | None:
 
 
 def _loops(scene: Scene) -> dict:
-    """What the loops depend on, as the march pass's constants set it (Scene.march_constants)."""
+    """What the loops depend on, as the march pass's constants set it (constants.march)."""
     q, mode = scene.quality, scene.view["mode"]
     antialias = q["antialias"] if q["samples"] > 1 else "off"
     return {
         "steps": q["max_steps"],  # sphere_trace, fixed_march, cone_start
-        "thickness": THICK_ENTRY + q["thick_steps"] if "translucency" in scene.march_effects else 0,
+        "effects": effects.loops(scene.march_effects, q),  # a sample's effects' loops (effects.py)
         "samples": q["samples"] if antialias != "off" else 1,
         "antialias": antialias,
         "traced": mode != "sdf-slice",
@@ -75,7 +75,7 @@ def loop_iterations(scene: Scene) -> dict[str, int]:
     """The most loop iterations one invocation of each of the scene's passes that loop can run:
     {"march": n} and, with adaptive anti-aliasing or fill, {"refine": n}."""
     c = _loops(scene)
-    sample = c["steps"] + c["thickness"] if c["traced"] else 0  # render_sample: one ray
+    sample = c["steps"] + c["effects"] if c["traced"] else 0  # render_sample: one ray
     grid = c["samples"] * (1 + sample)  # render_grid: its loop, and a sample each turn
     march = 2 * STATS_LOOP + (CONE_CORNERS + c["steps"] if c["cone"] else 0) + (LEGEND if c["legend"] else 0)
     march += grid if c["antialias"] == "full" else sample
@@ -99,12 +99,12 @@ def check_loops(scene: Scene, info: dict) -> None:
         return
     c = _loops(scene)
     what = f"{c['samples']} sample(s) of up to {c['steps']} steps"
-    if c["thickness"]:
-        what += f" and {c['thickness']} thickness steps"
+    if c["effects"]:
+        what += f" and {c['effects']} steps of its effects"
     if worst == "march" and c["cone"]:
         what += f", after a cone march of up to {c['steps']}"
     raise LoopLimitError(
         f"{scene.name}: its {worst} pass may run {counts[worst]:,} loop iterations in one shader invocation "
         f"({what}), more than the {limit:,} llvmpipe runs before it cuts an invocation short (its rays "
-        "would come out wrong): lower quality.samples, max_steps or thick_steps"
+        "would come out wrong): lower quality.samples, max_steps or the effects' steps (thick_steps)"
     )

@@ -26,8 +26,9 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
+from ..scene import effects
 from ..scene.model import Scene
-from . import limits, shaders
+from . import constants, limits, shaders
 from .frame_pass import FramePass
 from .layouts import CONE_STOP, FRAME, REFINE_LIST_HEADER, REFINE_LIST_PIXEL, TRACED, WORKGROUP_STATS
 from .plan import FramePlan
@@ -39,13 +40,12 @@ BAND_ORIGIN = FRAME.fields["band_origin"][1]  # its offset in the Frame uniforms
 
 def estimated_evals(scene: Scene) -> float:
     """Map evaluations a traced pixel is expected to need, erring high: for each sample, a
-    trace, a normal (6 taps central, 4 tetrahedral, about 2 analytic) and the thickness march where
-    translucency is on."""
+    trace, a normal (6 taps central, 4 tetrahedral, about 2 analytic) and what the effects that
+    are on add (scene/effects.py: the thickness march's steps, say)."""
     q = scene.quality
     samples = q["samples"] if q["antialias"] == "full" else 1
     normal = {"central": 6, "tetrahedral": 4, "analytic": 2}[q["normals"]]
-    thickness = q["thick_steps"] if "translucency" in scene.march_effects else 0
-    return samples * (min(q["max_steps"], TRACE_TYPICAL) + normal + thickness)
+    return samples * (min(q["max_steps"], TRACE_TYPICAL) + normal + effects.evals(scene.march_effects, q))
 
 
 def bands(groups: tuple[int, int], evals_per_pixel: float, budget: float) -> list[tuple]:
@@ -81,14 +81,14 @@ class MarchPass(FramePass):
     def __init__(self, device, scene: Scene, plan: FramePlan, uniforms, target, budget: float):
         self.device, self.scene, self.refines, self.fill = device, scene, plan.refines, plan.fill
         self.uniforms_buffer = uniforms
-        constants = {**scene.march_constants(), **scene.display_constants(), "GROUP": GROUP, "FILL": plan.fill}
-        self.cone = constants["CONE"]  # the cone pass runs first
-        constants["ENCODE_SRGB"] = plan.march_writes_output
-        self.constants, self.format = constants, plan.march_format
-        self.pipeline = shaders.compute_pipeline(self.chain, constants, self.format)
+        values = {**constants.march(scene), **constants.display(scene), "GROUP": GROUP, "FILL": plan.fill}
+        self.cone = values["CONE"]  # the cone pass runs first
+        values["ENCODE_SRGB"] = plan.march_writes_output
+        self.constants, self.format = values, plan.march_format
+        self.pipeline = shaders.compute_pipeline(self.chain, values, self.format)
         self.fill_pipeline = None
         if self.fill:
-            self.fill_pipeline = shaders.compute_pipeline(self.chain, constants, self.format, entry="fill_main")
+            self.fill_pipeline = shaders.compute_pipeline(self.chain, values, self.format, entry="fill_main")
         self.refine_group = shaders.wgsl_const("march_pass", "REFINE_GROUP")  # refined pixels a workgroup
         self.size = tuple(target.size[:2])
         self.traced = self.size if not self.fill else tuple(-(-n // 2) for n in self.size)  # traced_grid()
@@ -110,7 +110,7 @@ class MarchPass(FramePass):
             self.fill_bind_group = shaders.bind_group(self.fill_pipeline, self.chain, self.used("fill_main"))
         self.cone_pipeline = None
         if self.cone:
-            self.cone_pipeline = shaders.compute_pipeline(self.chain, constants, self.format, entry="cone_main")
+            self.cone_pipeline = shaders.compute_pipeline(self.chain, self.constants, self.format, entry="cone_main")
             cone_resources = {"frame": {"buffer": uniforms}, "cones": {"buffer": self.cones}}
             self.cone_bind_group = shaders.bind_group(self.cone_pipeline, self.chain, cone_resources)
             self.cone_tiles = shaders.wgsl_const("march_pass", "BLOCK")  # a cone workgroup's tiles of a row

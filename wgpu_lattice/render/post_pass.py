@@ -21,7 +21,7 @@ import numpy as np
 import wgpu
 
 from ..scene.model import Scene
-from . import bloom, shaders
+from . import bloom, constants, shaders
 from .frame_pass import FramePass
 from .layouts import BLOOM_WEIGHTS, BLOOM_WEIGHTS_SLOT
 from .plan import HDR_FORMAT
@@ -46,10 +46,10 @@ class PostPass(FramePass):
     def __init__(self, device, scene: Scene, source, output, sampler, scaled: bool):
         self.device, self.sampler = device, sampler
         size = tuple(output.size[:2])
-        constants = {**scene.post_constants(), **scene.display_constants(), "GROUP": GROUP, "SCALED": scaled}
-        self.constants = constants
+        values = {**constants.post(scene), **constants.display(scene), "GROUP": GROUP, "SCALED": scaled}
+        self.constants = values
         entries = ENTRIES if scene.effects["bloom"] else ("composite",)  # the pyramid's only with bloom
-        self.pipelines = {entry: shaders.compute_pipeline(self.chain, constants, entry=entry) for entry in entries}
+        self.pipelines = {entry: shaders.compute_pipeline(self.chain, values, entry=entry) for entry in entries}
         sizes = bloom.level_sizes(size)
         weights = bloom.level_weights(size[1], scene.effects["bloom_radius"])
         self.top = bloom.chain_top(weights)  # the finest level the chain climbs back to

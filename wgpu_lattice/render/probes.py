@@ -21,7 +21,7 @@ import wgpu
 from ..scene import camera
 from ..scene.limits import PROBE_XY_LIMIT, PROBE_Z_LIMIT, check_time
 from ..scene.model import Scene, load
-from . import gpu, shaders, uniforms
+from . import constants, gpu, shaders, uniforms
 from .layouts import PROBE, PROBE_RESULT
 
 PROBE_GROUP = 64  # probe.wgsl's GROUP: workgroups of 64 probes
@@ -76,9 +76,9 @@ def _pack(points: np.ndarray, directions: np.ndarray | None) -> np.ndarray:
 
 
 def _probe_constants(scene: Scene, entry: str) -> dict:
-    values = {**scene.geometry_constants(), "GROUP": PROBE_GROUP}
+    values = {**constants.geometry(scene), "GROUP": PROBE_GROUP}
     if entry == "march_main":
-        values.update(scene.tracer_constants())
+        values.update(constants.tracer(scene))
     return values
 
 

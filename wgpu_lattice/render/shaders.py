@@ -21,8 +21,7 @@ from pathlib import Path
 import wgpu
 
 from ..errors import LatticeError
-from ..scene.model import wgsl_codes
-from . import gpu
+from . import constants, gpu
 
 SHADERS_ENV = "WGPU_LATTICE_SHADERS"
 GENERATED = "codes"  # the chain's first part, declared from scene.CODES rather than read from a file
@@ -63,7 +62,7 @@ def wgsl_dir() -> Path:
 def source(name: str) -> str:
     """The text of wgsl/NAME.wgsl, or the generated "codes" declarations."""
     if name == GENERATED:
-        lines = [f"const {key}: u32 = {value}u;" for key, value in wgsl_codes().items()]
+        lines = [f"const {key}: u32 = {value}u;" for key, value in constants.codes().items()]
         return "// codes.wgsl (generated from scene.CODES by shaders.py)\n" + "\n".join(lines) + "\n"
     path = wgsl_dir() / f"{name}.wgsl"
     try:

@@ -4,7 +4,7 @@ image resampled bilinearly to the full-size output, through the display curve.""
 from __future__ import annotations
 
 from ..scene.model import Scene
-from . import shaders
+from . import constants, shaders
 from .frame_pass import FramePass
 from .plan import OUTPUT_FORMAT
 
@@ -17,7 +17,7 @@ class UpscalePass(FramePass):
     name, chain = "upscale", "upscale"
 
     def __init__(self, scene: Scene, small, output, sampler):
-        self.constants = {**scene.display_constants(), "GROUP": GROUP}
+        self.constants = {**constants.display(scene), "GROUP": GROUP}
         self.pipeline = shaders.compute_pipeline(self.chain, self.constants, OUTPUT_FORMAT)
         self.size = tuple(output.size[:2])
         resources = {"small": small.create_view(), "linear": sampler, "output": output.create_view()}

@@ -20,8 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .fields import TWIST_FREQ
 from .limits import check_time
-from .model import DRIFT_Z, TWIST_FREQ
+from .model import DRIFT_Z
 
 TAU = 2.0 * math.pi
 PULSE_FREQ = 3.0  # frame size pulses with sin(3 T + h2)

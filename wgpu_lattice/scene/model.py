@@ -25,16 +25,16 @@ from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
+from . import effects as effects_model
+from . import fields as fields_model
 from . import quality as quality_model
 from .limits import ACCUMULATE_LIMIT, TIME_LIMIT
 from .rules import Choice, Number, SceneError, check, closest, shown
 
-# Fixed by the seed, shared with the camera (which reduces their phases in float64) and the shader.
-TWIST_FREQ = 0.15  # twist angle = amplitude * sin(0.15 z) + spin * T, per unit of z
+# Fixed by the seed, shared with the camera (which reduces its phase in float64) and the shader.
 DRIFT_Z = 0.045  # the colour's z weight: colour phase = dot(p, (0.11, 0.07, 0.045)) + 0.1 T
 
-# The codes the shaders switch on. The WGSL sees each as a const named KIND_VALUE (GEOMETRY_LATTICE,
-# VIEW_SDF_SLICE, MARCHER_FIXED_STEP, ...), declared by the loader from these (shaders.py).
+# The codes the shaders switch on (the render layer declares them to the WGSL: render/constants.py).
 CODES = {
     "geometry": {"lattice": 0, "sphere": 1},
     "view": {"shaded": 0, "sdf-slice": 1, "normals": 2, "step-cost": 3},
@@ -43,30 +43,11 @@ CODES = {
     "antialias": {"off": 0, "adaptive": 1, "full": 2},
 }
 
-# The effects each pass compiles in (override constants named by their upper case).
-MARCH_EFFECTS = ("lambert", "ggx", "translucency", "colour", "fog")
-POST_EFFECTS = ("bloom", "vignette")
-
-
-def wgsl_codes() -> dict[str, int]:
-    """CODES as the WGSL names them: {"GEOMETRY_LATTICE": 0, ..., "MARCHER_FIXED_STEP": 1}."""
-    return {
-        f"{kind}_{name}".upper().replace("-", "_"): code
-        for kind, names in CODES.items()
-        for name, code in names.items()
-    }
-
-
 # section -> key -> (rule, default)
 SCHEMA: dict[str, dict[str, tuple[object, object]]] = {
     "geometry": {
-        "kind": (Choice(tuple(CODES["geometry"])), "lattice"),
-        "twist": (Number(-4.0, 4.0), 1.0),  # twist amplitude, in units of pi
-        "twist_spin": (Number(-10.0, 10.0), 0.25),  # rad per second added to the twist
-        "variation": (Number(0.0, 0.1), 0.03),  # per-cell size variation of the outer frame
-        "outer_thickness": (Number(0.001, 0.1), 0.028),
-        "inner_size": (Number(0.01, 0.24), 0.175),
-        "inner_thickness": (Number(0.001, 0.1), 0.016),
+        "kind": (Choice(fields_model.names()), "lattice"),  # the distance field (fields.py)
+        **fields_model.schema(),  # each field's own keys
     },
     "camera": {
         "speed": (Number(-100.0, 100.0), 1.0),  # units of z per second
@@ -84,13 +65,7 @@ SCHEMA: dict[str, dict[str, tuple[object, object]]] = {
         "fixed_step": (Number(1e-4, 10.0), 0.02),
     },
     "effects": {
-        **dict.fromkeys(MARCH_EFFECTS + POST_EFFECTS, (bool, True)),
-        "roughness": (Number(0.02, 1.0), 0.35),  # GGX
-        "fog_density": (Number(0.0, 10.0), 0.1),
-        "bloom_threshold": (Number(0.0, 10.0), 0.6),
-        "bloom_strength": (Number(0.0, 10.0), 0.5),
-        "bloom_radius": (Number(0.001, 0.5), 0.03),  # the glow's scale, a share of the image height
-        "vignette_strength": (Number(0.0, 1.0), 0.55),
+        **effects_model.schema(),  # each effect's switch and settings (effects.py)
         "tone_map": (bool, True),  # extended Reinhard to the display, in place of a clamp
         "white_point": (Number(1.0, 1000.0), 4.0),  # the HDR value that maps to white
     },
@@ -184,14 +159,14 @@ class Scene:
         """Effects of the post pass that are on; none means no post pass is dispatched."""
         if self.view["mode"] != "shaded":
             return ()
-        return tuple(e for e in POST_EFFECTS if self.effects[e])
+        return tuple(e for e in effects_model.of_stage("post") if self.effects[e])
 
     @property
     def march_effects(self) -> tuple[str, ...]:
         """Effects of the march/shade pass that are on (none in the debug views)."""
         if self.view["mode"] != "shaded":
             return ()
-        return tuple(e for e in MARCH_EFFECTS if self.effects[e])
+        return tuple(e for e in effects_model.of_stage("march") if self.effects[e])
 
     @classmethod
     def from_dict(cls, data: dict, name: str = "custom") -> Scene:
@@ -212,80 +187,10 @@ class Scene:
         overrides = {**self.quality_overrides, **values}
         return dataclasses.replace(self, quality={**self.quality, **values}, quality_overrides=overrides)
 
-    def geometry_constants(self) -> dict:
-        """Override constants of sdf.wgsl, shared by the render and the probe pipelines."""
-        g = self.geometry
-        return {
-            "GEOMETRY": CODES["geometry"][g["kind"]],
-            "TWIST_FREQ": TWIST_FREQ,
-            "TWIST_AMPLITUDE": math.pi * g["twist"],
-            "VARIATION": g["variation"],
-            "OUTER_THICKNESS": g["outer_thickness"],
-            "INNER_SIZE": g["inner_size"],
-            "INNER_THICKNESS": g["inner_thickness"],
-        }
-
-    def tracer_constants(self) -> dict:
-        """Override constants of march.wgsl's tracers, shared by the render and the probe
-        pipelines (the hit epsilon depends on the image size: it reaches them in the frame
-        uniforms, see tracing)."""
-        q, m = self.quality, self.marcher
-        return {
-            "MAX_STEPS": q["max_steps"],
-            "MAX_DIST": q["max_dist"],
-            "MARCHER": CODES["marcher"][m["kind"]],
-            "SAFE_STEP": q["safe_step"],
-            "RELAX": q["relax"],
-            "FIXED_STEP": m["fixed_step"],
-        }
-
     def tracing(self, height: int) -> dict[str, float]:
         """The hit test, the normals' step and the pixel footprint of rays through an image
         `height` pixels tall, as Frame uniforms (quality.tracing)."""
         return quality_model.tracing(self.quality, self.camera["fov"], height)
-
-    def march_constants(self) -> dict:
-        """Override constants of the march/shade pipeline: geometry, tracer, normals,
-        anti-aliasing, shading and view."""
-        e, q = self.effects, self.quality
-        on = set(self.march_effects)
-        return {
-            **self.geometry_constants(),
-            **self.tracer_constants(),
-            "CONE": q["cone"],
-            "FILL_CONTRAST": q["fill_contrast"],  # FILL itself is the frame plan's (plan.py)
-            "FILL_SEAMS": q["fill_seams"],
-            "NORMALS": CODES["normals"][q["normals"]],
-            "SPECULAR_AA": q["specular_aa"],
-            "SAMPLES_SIDE": math.isqrt(q["samples"]),
-            "ANTIALIAS": CODES["antialias"][q["antialias"]] if q["samples"] > 1 else CODES["antialias"]["off"],
-            "THICK_STEPS": q["thick_steps"],
-            "THICK_STEP": q["thick_step"],
-            "VIEW": CODES["view"][self.view["mode"]],
-            "SLICE_SCALE": self.view["slice_scale"],
-            "COST_SCALE": self.view["cost_scale"] or q["max_steps"],
-            **{effect.upper(): effect in on for effect in MARCH_EFFECTS},
-            "ROUGHNESS": e["roughness"],
-            "FOG_DENSITY": e["fog_density"],
-            "DRIFT_Z": DRIFT_Z,
-        }
-
-    def display_constants(self) -> dict:
-        """Override constants of the display curve, for whichever pass writes the final image:
-        the tone curve and the sRGB encoding in the shaded view only (the debug views are written
-        linear: their values as they are, as the Shadertoy figures write them)."""
-        e, shaded = self.effects, self.view["mode"] == "shaded"
-        return {"TONE_MAP": shaded and e["tone_map"], "WHITE_POINT": e["white_point"], "SRGB": shaded}
-
-    def post_constants(self) -> dict:
-        """Override constants of the bloom/vignette pipeline."""
-        e = self.effects
-        return {
-            **{effect.upper(): e[effect] for effect in POST_EFFECTS},
-            "BLOOM_THRESHOLD": e["bloom_threshold"],
-            "BLOOM_STRENGTH": e["bloom_strength"],
-            "VIGNETTE_STRENGTH": e["vignette_strength"],
-        }
 
 
 def from_dict(data: dict, name: str) -> Scene:

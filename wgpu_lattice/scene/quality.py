@@ -25,7 +25,8 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
                     or world units; with supersampling, footprints of a sample)
     specular_aa     geometric specular anti-aliasing: how much the normal's turn across a pixel
                     widens the GGX lobe (0: off)
-    thick_steps     steps of the backwards thickness march (translucency)
+    thick_steps     steps of the backwards thickness march (translucency; the effects' knobs are
+                    declared with them, in effects.py)
     thick_step      its shortest step inside the solid, world units (the exit is placed between
                     the last two points by the secant)
     antialias       "off" (one sample at the pixel's centre), "full" (supersampling: `samples` on a
@@ -53,6 +54,7 @@ from __future__ import annotations
 
 import math
 
+from . import effects
 from .rules import Choice, Number, SceneError, check, closest
 
 KNOBS = {
@@ -67,8 +69,6 @@ KNOBS = {
     "normals": Choice(("tetrahedral", "central", "analytic")),
     "normal_epsilon": Number(1e-6, 100.0),
     "specular_aa": Number(0.0, 10.0),
-    "thick_steps": Number(1, 1000, integer=True),
-    "thick_step": Number(1e-4, 0.1),
     "antialias": Choice(("off", "adaptive", "full")),
     "samples": Number(1, 64, integer=True),
     "render_scale": Number(0.125, 1.0),
@@ -76,6 +76,7 @@ KNOBS = {
     "fill": bool,
     "fill_contrast": Number(0.0, 1.0),
     "fill_seams": bool,
+    **{key: rule for key, (rule, _default) in effects.knobs().items()},  # the effects' own (effects.py)
 }
 
 # Rays at 0.03 pixel footprints (the reference's), but nearer the camera than 2 units those of 2
@@ -115,6 +116,9 @@ PRESETS = {
                   "specular_aa": 0.0, "thick_steps": 64, "thick_step": 0.002, "antialias": "full", "samples": 16,
                   "render_scale": 1.0, "min_height": 1, "fill": False, "fill_contrast": 0.1, "fill_seams": True},
 }  # fmt: skip
+# An effect's knob a preset does not set is at the effect's default.
+PRESETS = {name: {**{key: default for key, (_rule, default) in effects.knobs().items()}, **values}
+           for name, values in PRESETS.items()}  # fmt: skip
 DEFAULT = "medium"
 HIT_FLOOR = 1e-4  # the smallest hit epsilon in pixel mode, world units (float32 near t = 0)
 NORMAL_FLOOR = 2e-4  # and the smallest step of the normals' differences

@@ -1,0 +1,102 @@
+"""A scene as the WGSL sees it: the override constants of each pipeline, and the codes.
+
+The scene layer names no WGSL identifier; this module is where its values get their WGSL names.
+The naming rule: a scene key's override constant is the key in upper case (`roughness` is
+ROUGHNESS, the effect `ggx` is the boolean GGX), so an effect declared in scene/effects.py is
+compiled in with no line here. The codes the shaders switch on (scene.model.CODES) are WGSL
+consts named KIND_VALUE (GEOMETRY_LATTICE, VIEW_SDF_SLICE, MARCHER_FIXED_STEP, ...).
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..scene import effects as effects_model
+from ..scene.fields import TWIST_FREQ
+from ..scene.model import CODES, DRIFT_Z, Scene
+
+
+def codes() -> dict[str, int]:
+    """CODES as the WGSL names them: {"GEOMETRY_LATTICE": 0, ..., "MARCHER_FIXED_STEP": 1}."""
+    return {
+        f"{kind}_{name}".upper().replace("-", "_"): code
+        for kind, names in CODES.items()
+        for name, code in names.items()
+    }
+
+
+def geometry(scene: Scene) -> dict:
+    """Override constants of sdf.wgsl, shared by the render and the probe pipelines."""
+    g = scene.geometry
+    return {
+        "GEOMETRY": CODES["geometry"][g["kind"]],
+        "TWIST_FREQ": TWIST_FREQ,
+        "TWIST_AMPLITUDE": math.pi * g["twist"],
+        "VARIATION": g["variation"],
+        "OUTER_THICKNESS": g["outer_thickness"],
+        "INNER_SIZE": g["inner_size"],
+        "INNER_THICKNESS": g["inner_thickness"],
+    }
+
+
+def tracer(scene: Scene) -> dict:
+    """Override constants of march.wgsl's tracers, shared by the render and the probe pipelines
+    (the hit epsilon depends on the image size: it reaches them in the frame uniforms)."""
+    q, m = scene.quality, scene.marcher
+    return {
+        "MAX_STEPS": q["max_steps"],
+        "MAX_DIST": q["max_dist"],
+        "MARCHER": CODES["marcher"][m["kind"]],
+        "SAFE_STEP": q["safe_step"],
+        "RELAX": q["relax"],
+        "FIXED_STEP": m["fixed_step"],
+    }
+
+
+def effects(scene: Scene, stage: str) -> dict:
+    """Override constants of the effects a stage compiles in (scene/effects.py): each effect's
+    switch (on where the scene has it on), its settings and its knobs, by their upper case."""
+    on = set(scene.march_effects if stage == "march" else scene.post_effects)
+    out = {}
+    for effect in effects_model.EFFECTS:
+        if effect.stage != stage:
+            continue
+        out[effect.name.upper()] = effect.name in on
+        out.update({key.upper(): scene.effects[key] for key in effect.settings if key not in effect.host})
+        out.update({key.upper(): scene.quality[key] for key in effect.knobs})
+    return out
+
+
+def march(scene: Scene) -> dict:
+    """Override constants of the march/shade pipeline: geometry, tracer, normals, anti-aliasing,
+    view and the shading effects."""
+    q, view = scene.quality, scene.view
+    return {
+        **geometry(scene),
+        **tracer(scene),
+        "CONE": q["cone"],
+        "FILL_CONTRAST": q["fill_contrast"],  # FILL itself is the frame plan's (plan.py)
+        "FILL_SEAMS": q["fill_seams"],
+        "NORMALS": CODES["normals"][q["normals"]],
+        "SPECULAR_AA": q["specular_aa"],
+        "SAMPLES_SIDE": math.isqrt(q["samples"]),
+        "ANTIALIAS": CODES["antialias"][q["antialias"]] if q["samples"] > 1 else CODES["antialias"]["off"],
+        "VIEW": CODES["view"][view["mode"]],
+        "SLICE_SCALE": view["slice_scale"],
+        "COST_SCALE": view["cost_scale"] or q["max_steps"],
+        **effects(scene, "march"),
+        "DRIFT_Z": DRIFT_Z,
+    }
+
+
+def display(scene: Scene) -> dict:
+    """Override constants of the display curve, for whichever pass writes the final image: the
+    tone curve and the sRGB encoding in the shaded view only (the debug views are written linear:
+    their values as they are, as the Shadertoy figures write them)."""
+    e, shaded = scene.effects, scene.view["mode"] == "shaded"
+    return {"TONE_MAP": shaded and e["tone_map"], "WHITE_POINT": e["white_point"], "SRGB": shaded}
+
+
+def post(scene: Scene) -> dict:
+    """Override constants of the bloom/vignette pipeline."""
+    return effects(scene, "post")

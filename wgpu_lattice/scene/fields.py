@@ -1,0 +1,86 @@
+"""The distance fields a scene can trace, each declared once: everything the program knows of a
+field follows from its Field here and its WGSL file.
+
+    name        the [geometry] kind that picks it (`kind = "sphere"`)
+    params      its own [geometry] keys: key -> (rule, default)
+    host        those of its params the CPU reads, not compiled in (the lattice's twist_spin: the
+                camera turns the frame by it, in float64)
+    fixed       values of the field that are no scene's to set (the twist's frequency, shared with
+                the camera)
+    lipschitz   how much faster than distance the field may change: a step is the field's value
+                divided by it (1 for a true distance)
+    stretch     its step bound also divides by a stretch of space along the ray that the field
+                reports where it is evaluated (the lattice's twist); such a field's WGSL
+                implements it
+    cost        one map() evaluation's cost against the lattice's, for the band budget
+    cone        the cone march may run before tracing: the field's step bound holds in every
+                direction, not only along a ray
+    fill        the fill pass may fill in pixels from their neighbours (its seam probes evaluate
+                the field where an untraced pixel's ray crosses its neighbours' planes)
+
+Its WGSL is the file wgsl/field_NAME.wgsl, which defines the interface the tracers call:
+field(p) (the distance, and what the step bound needs), gradient(p), and the step bound,
+field_step_scale(p, f) and field_ray_step_scale(p, f, v, m). The render layer compiles a field in
+by its names alone (render/constants.py): each param and fixed value as an override constant
+named by its upper case. No WGSL name is written here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from .rules import Number
+
+TWIST_FREQ = 0.15  # twist angle = amplitude * sin(0.15 z) + spin * T, per unit of z (the seed's)
+
+
+@dataclass(frozen=True)
+class Field:
+    """One distance field (see the module docstring)."""
+
+    name: str
+    summary: str
+    params: dict = field(default_factory=dict)
+    host: tuple = ()
+    fixed: dict = field(default_factory=dict)
+    lipschitz: float = 1.0
+    stretch: bool = False
+    cost: float = 1.0
+    cone: bool = True
+    fill: bool = True
+
+
+FIELDS = (
+    Field(
+        "lattice",
+        "the seed's lattice of box frames: cells of 1 with a frame pulsing per cell, an inner frame "
+        "turned 45 degrees in cells of 0.5, the whole twisted about z",
+        params={
+            "twist": (Number(-4.0, 4.0), 1.0),  # twist amplitude, in units of pi
+            "twist_spin": (Number(-10.0, 10.0), 0.25),  # rad per second added to the twist
+            "variation": (Number(0.0, 0.1), 0.03),  # per-cell size variation of the outer frame
+            "outer_thickness": (Number(0.001, 0.1), 0.028),
+            "inner_size": (Number(0.01, 0.24), 0.175),
+            "inner_thickness": (Number(0.001, 0.1), 0.016),
+        },
+        host=("twist_spin",),
+        fixed={"twist_freq": TWIST_FREQ},
+        stretch=True,
+    ),
+    Field("sphere", "the seed's first figures' sphere: radius 1, two units in front of the camera's start"),
+)
+
+BY_NAME = {f.name: f for f in FIELDS}
+
+
+def names() -> tuple[str, ...]:
+    return tuple(BY_NAME)
+
+
+def schema() -> dict:
+    """The [geometry] keys of every field, after `kind`: key -> (rule, default). A key belongs to
+    the field that declares it; the others ignore it."""
+    keys = {}
+    for f in FIELDS:
+        keys.update(f.params)
+    return keys
