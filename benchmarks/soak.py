@@ -13,7 +13,7 @@ JSON.
 
 Each long run must gain no more than soak.GROWTH_BOUND_MB of resident memory after its warm-up
 (the first tenth); every signal try must end interrupted or finished, never "bad". The shared code
-is harness/soak.py, which tests/test_soak.py and tests/test_signals.py run briefly in CI.
+is harness/soak.py, which tests/project/test_soak.py and tests/cli/test_signals.py run briefly in CI.
 """
 
 from __future__ import annotations

@@ -3,7 +3,7 @@ luminance, NaN/Inf pixels, and how much a frame changes in 1/60 s. A table and J
 
     python -m benchmarks.stability
 
-Uses the hard cases that tests/test_numerics.py asserts on, from harness/hard_cases.py (96x54
+Uses the hard cases that tests/render/test_numerics.py asserts on, from harness/hard_cases.py (96x54
 frames at T = 0, 1, 2.5, 4 s; far cases at the same twist and colour phases, so only the hashed
 frame sizes differ).
 """

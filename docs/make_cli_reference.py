@@ -1,7 +1,7 @@
 """Write docs/cli.md: every command's `--help`, verbatim, wrapped at a fixed width.
 
 Run from the checkout root after changing an option: `python docs/make_cli_reference.py`.
-tests/test_docs.py fails when docs/cli.md no longer matches what `--help` prints.
+tests/project/test_docs.py fails when docs/cli.md no longer matches what `--help` prints.
 """
 
 from __future__ import annotations

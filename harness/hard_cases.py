@@ -1,6 +1,6 @@
 """Rendered frames far along z and late in time, set up to be held against frames near the origin.
 
-Shared by tests/test_numerics.py (which asserts that the far and late frames match the near ones)
+Shared by tests/render/test_numerics.py (which asserts that the far and late frames match the near ones)
 and benchmarks/stability.py (which prints and records the same comparisons), so both look at the
 same cases: small 96x54 frames of the lattice scene with bloom and vignette off, at T = 0, 1, 2.5
 and 4 s; far cases at an integer z where the twist and colour phases are those of z = 0

@@ -293,7 +293,7 @@ def trace(
     return result, steps
 
 
-# --- the overstep measurement (shared by tests/test_numerics.py and benchmarks/overstep.py) ---
+# --- the overstep measurement (shared by tests/render/test_numerics.py and benchmarks/overstep.py) ---
 
 
 def ray_grid(

@@ -1,5 +1,5 @@
 """Long runs and signal tries, shared by benchmarks/soak.py (the full soak, once, with a report) and
-tests/test_soak.py and tests/test_signals.py (short versions in CI), so both check the same things.
+tests/project/test_soak.py and tests/cli/test_signals.py (short versions in CI), so both check the same things.
 
 Memory is the process's resident set (VmRSS, /proc), sampled as a run goes. A run's growth is its
 last sample less the one taken after a warm-up (the first frames compile pipelines and fill

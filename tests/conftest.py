@@ -27,7 +27,7 @@ def pytest_addoption(parser):
         action="store_true",
         default=False,
         help="rewrite the reference PNGs under tests/reference/ and the float64 reference tracer's stored "
-        "traces under tests/reference/traces/ (tests/test_numerics.py) instead of comparing",
+        "traces under tests/reference/traces/ (tests/render/test_numerics.py) instead of comparing",
     )
 
 

@@ -12,7 +12,7 @@ import numpy as np
 from wgpu_lattice.render import gpu
 
 REFERENCE = Path(__file__).parent / "reference"
-OUTPUT = Path(__file__).parent / "output"
+OUTPUT = Path(__file__).parent / "failures"  # frames and diffs of failed comparisons (git ignores it)
 
 # Per-channel tolerance: 2/255 for a few pixels of float differences, but almost all must match.
 ATOL = 2

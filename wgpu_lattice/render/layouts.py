@@ -2,7 +2,7 @@
 consts Python sizes its dispatches by.
 
 Each dtype mirrors a WGSL struct field by field, at the offsets WGSL's layout rules give it
-(a vec3f is 12 bytes aligned to 16, so a scalar after it fills the gap). tests/test_layouts.py
+(a vec3f is 12 bytes aligned to 16, so a scalar after it fills the gap). tests/render/test_layouts.py
 parses the WGSL structs and checks names, offsets and sizes against these.
 
     FRAME               common.wgsl      Frame           the per-frame uniforms (uniforms.py fills them)

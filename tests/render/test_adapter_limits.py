@@ -1,6 +1,6 @@
 """Settings the adapter cannot honour, and errors that say what went wrong: a scene whose loops
 llvmpipe would cut short is refused in every mode with the reason; a missing adapter says so on
-every try (wgpu's errors and WGSL that is not UTF-8: tests/test_shaders.py); a Renderer used from
+every try (wgpu's errors and WGSL that is not UTF-8: tests/render/test_shaders.py); a Renderer used from
 two threads at once says so."""
 
 from __future__ import annotations

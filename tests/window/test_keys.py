@@ -70,7 +70,7 @@ def test_the_help_lists_exactly_the_table_keys():
 def window(tmp_path, monkeypatch):
     """A LatticeWindow on an offscreen canvas, in a folder of its own; `reported` holds what it said.
     Its quality is pinned at medium (the governor's own tests are in test_governor.py and
-    test_window_converge.py), so the keys' effects are known."""
+    test_converge.py), so the keys' effects are known."""
     from rendercanvas.offscreen import RenderCanvas
 
     from wgpu_lattice.window.window import LatticeWindow

@@ -14,11 +14,11 @@ from pathlib import Path
 
 import pytest
 
-from tests.test_packaging import clean_env, fail_or_skip_offline
+from tests.project.test_packaging import clean_env, fail_or_skip_offline
 
 pytestmark = pytest.mark.benchmarks
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 GPU_SH = ROOT / "benchmarks" / "gpu.sh"
 
 

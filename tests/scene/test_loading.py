@@ -16,7 +16,7 @@ from wgpu_lattice import Renderer
 from wgpu_lattice.cli import main
 from wgpu_lattice.scene.model import SceneError, load
 
-README = Path(__file__).resolve().parent.parent / "README.md"
+README = Path(__file__).resolve().parents[2] / "README.md"
 
 # --- a bare name is the built-in scene (defect 6) ---------------------------------------------
 

@@ -18,7 +18,7 @@ from pathlib import Path
 import imageio.v3 as iio
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 pytestmark = pytest.mark.packaging
 

@@ -19,7 +19,7 @@ from wgpu_lattice.cli import build_parser
 from wgpu_lattice.scene.model import load
 from wgpu_lattice.window.keys import KEYS
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 README = ROOT / "README.md"
 DOCS = ROOT / "docs"
 PAGES = [README, *sorted(DOCS.glob("*.md"))]

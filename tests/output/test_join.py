@@ -7,14 +7,13 @@ import imageio.v3 as iio
 import imageio_ffmpeg
 import pytest
 
+from tests.video import same_frames
 from wgpu_lattice import Renderer
 from wgpu_lattice.cli import main
 from wgpu_lattice.output.export import chunk_metadata, export
 from wgpu_lattice.output.join import join, metadata, packets
 from wgpu_lattice.output.mp4 import Encoder, Mp4Writer
 from wgpu_lattice.scene.clip import Clip
-
-from .video import same_frames
 
 SIZE = (64, 36)
 TIME, FPS, GOP = 1.0, 30.0, 4

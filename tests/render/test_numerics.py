@@ -32,7 +32,7 @@ FAR = [(1e6, 0.4), (1e7, 0.4), (-1e7, 2.0), (0.0, 1e6 + 0.3), (1e6 + 0.5, 1e6 + 
 FAR_IDS = [f"z{z:g}-T{t:g}" for z, t in FAR]
 AXIS_T = 0.7
 OVERSTEP = [(0.0, 0.0), (1e7, 0.3)]
-TRACES = Path(__file__).parent / "reference" / "traces"
+TRACES = Path(__file__).resolve().parents[1] / "reference" / "traces"
 
 
 def random_rays(seed: int, n: int, z0: float, T: float, r_max: float = 4.0):

@@ -7,7 +7,7 @@ from wgpu_lattice import credits
 from wgpu_lattice.cli import main
 from wgpu_lattice.render import gpu
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def authors(credit):

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from .screenshot import is_lavapipe
+from tests.screenshot import is_lavapipe
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 COMMITTED = ROOT / "docs" / "gallery.png"
 
 

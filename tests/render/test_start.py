@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 # In a fresh process (cffi's cache is per process): count the types cffi parses one at a time
 # after the device is made, through a first frame read back.

@@ -240,7 +240,7 @@ def test_a_window_destroyed_by_another_client_while_recording_ends_cleanly(displ
 
 
 def test_readme_lists_every_key():
-    readme = (Path(__file__).parent.parent / "README.md").read_text()
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
     for key in KEYS:
         assert f"| `{key.label}` |" in readme, f"README.md's run section does not list {key.label}"
 

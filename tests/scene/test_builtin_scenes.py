@@ -1,13 +1,12 @@
 import numpy as np
 import pytest
 
+from tests import screenshot
 from wgpu_lattice import Renderer, SceneError, load_scene
 from wgpu_lattice.cli import main
 from wgpu_lattice.render import constants
 from wgpu_lattice.scene.model import builtin_names, from_dict
 from wgpu_lattice.scene.quality import PRESETS
-
-from . import screenshot
 
 SIZE = (160, 90)
 FIGURES = [
@@ -125,7 +124,7 @@ def test_user_scene_file_loads_by_path(tmp_path):
 )
 def test_bad_scene_files_give_clear_errors(tmp_path, capsys, text, message):
     """The loader names the mistake, and the command says it in one line, exits 2 and writes nothing
-    (tests/test_input_checks.py runs `python -m wgpu_lattice` on a bad scene once)."""
+    (tests/render/test_input_checks.py runs `python -m wgpu_lattice` on a bad scene once)."""
     path = tmp_path / "bad.toml"
     path.write_text(text)
     with pytest.raises(SceneError) as err:

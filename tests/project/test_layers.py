@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-PACKAGE = Path(__file__).resolve().parent.parent / "wgpu_lattice"
+PACKAGE = Path(__file__).resolve().parents[2] / "wgpu_lattice"
 BASE = {"errors", "signals", "credits", "progress", "_version"}
 RANK = {"scene": 1, "render": 2, "output": 3, "window": 4, "measure": 4, "cli": 5, "__main__": 5}
 # the package's own __init__ names the public API lazily: it may point anywhere, and nothing imports it back
@@ -107,22 +107,37 @@ def test_light_modules_load_no_wgpu(module):
         assert loaded == []
 
 
+def layout_sections() -> dict[str, list[str]]:
+    """docs/layout.md's block as {top folder: [its own text, then each subfolder's section]}."""
+    readme = (PACKAGE.parent / "docs" / "layout.md").read_text()
+    start = readme.index("\nwgpu_lattice/   ")
+    block = readme[start : readme.index("\n```", start)]
+    tops: dict[str, list[str]] = {}
+    for top in re.split(r"\n(?=\S)", block.strip("\n")):
+        tops[re.match(r"(\w+)/", top).group(1)] = re.split(r"\n  (?=\w+/ )", top)
+    return tops
+
+
 def test_the_readme_layout_matches_the_tree():
     """docs/layout.md's block names every module and folder of the package, and nothing else."""
-    readme = (PACKAGE.parent / "docs" / "layout.md").read_text()
-    block = readme[readme.index("\nwgpu_lattice/   ") : readme.index("\n```", readme.index("\nwgpu_lattice/   "))]
-    sections = re.split(r"\n(?=\S)|\n  (?=\w+/ )", block)
     named = set()
-    for section in sections:
-        folder = re.match(r"\s*(\w+)/", section)
-        if folder is None or folder.group(1) in ("harness", "tests", "benchmarks"):
-            continue
-        prefix = "" if folder.group(1) == "wgpu_lattice" else folder.group(1) + "/"
+    for k, section in enumerate(layout_sections()["wgpu_lattice"]):
+        prefix = "" if k == 0 else re.match(r"(\w+)/", section).group(1) + "/"
         named |= {prefix + name for name in re.findall(r"\b(\w+\.py)\b", section)}
     actual = {str(p.relative_to(PACKAGE)) for p in PACKAGE.rglob("*.py")}
     actual -= {"__main__.py"} | {p for p in actual if p.endswith("/__init__.py")}
     missing, extra = sorted(actual - named), sorted(named - actual)
     assert named == actual, f"missing from docs/layout.md: {missing}; not in the tree: {extra}"
+
+
+def test_the_layout_names_every_test_folder():
+    """docs/layout.md's tests/ section names each folder of tests, and the tests mirror the layers."""
+    tests = PACKAGE.parent / "tests"
+    named = {re.match(r"(\w+)/", section).group(1) for section in layout_sections()["tests"][1:]}
+    actual = {p.parent.name for p in tests.glob("*/test_*.py")}
+    assert named == actual, f"docs/layout.md names {sorted(named)}; tests/ has {sorted(actual)}"
+    assert not list(tests.glob("test_*.py")), "a test file at the top of tests/: put it in its layer's folder"
+    assert actual - {"project"} <= set(RANK) - {"__main__"}, "a test folder that is no layer of the package"
 
 
 def wgsl_identifiers() -> set[str]:

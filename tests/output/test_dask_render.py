@@ -14,13 +14,12 @@ from pathlib import Path
 import imageio.v3 as iio
 import pytest
 
+from tests.video import same_frames
 from wgpu_lattice import Renderer
 from wgpu_lattice.cli import main
 from wgpu_lattice.output import dask_client, dask_worker
 from wgpu_lattice.output.export import export
 from wgpu_lattice.scene.clip import Clip
-
-from .video import same_frames
 
 pytestmark = pytest.mark.cluster
 
