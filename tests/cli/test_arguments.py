@@ -1,6 +1,7 @@
 """Command-line values refused up front, each in one line with exit status 2: sizes that are not
 WIDTHxHEIGHT in decimal digits, a window larger than the adapter renders, a frame cap rendercanvas
-cannot pace, and frames whose times fall past the renderer's range (render, profile, accuracy)."""
+cannot pace, frames whose times fall past the renderer's range (render, profile, accuracy), and
+output and scene names that name no file (each with a message about what was given)."""
 
 from __future__ import annotations
 
@@ -111,3 +112,36 @@ def test_accuracy_refuses_a_time_its_frames_would_pass_before_rendering(tmp_path
     assert not report.exists()
     with pytest.raises(LatticeError, match="time must be a finite number"):
         run_accuracy(load("lattice"), (16, 8), times=(2.0, float("nan")), sweeps={}, progress=False)
+
+
+# --- output and scene names ------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "name, message",
+    [
+        ("", "the output name is empty: give a file name such as out.png"),
+        (".png", "'.png' is only an extension: give a name before it, such as out.png"),
+        (".MP4", "'.MP4' is only an extension: give a name before it, such as out.MP4"),
+        ("{tmp}/d.png/", "ends in '/', so it names a folder: give a file name such as out.png"),
+    ],
+    ids=["empty", "only-an-extension", "only-an-extension-upper", "trailing-slash"],
+)
+def test_output_names_get_a_message_about_what_was_given(tmp_path, capsys, name, message):
+    assert main(["render", "--size", "16x16", "-o", name.format(tmp=tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err == f"wgpu-lattice: error: {message}\n" or (message in err and err.count("\n") == 1), err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_empty_scene_name_says_so(tmp_path, capsys):
+    assert main(["render", "--scene", "", "-o", str(tmp_path / "x.png")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("wgpu-lattice: error: the scene name is empty: give a built-in scene (")
+    assert "lattice" in err and "folder" not in err
+
+
+@pytest.mark.parametrize("option", ["--json", "--trace"])
+def test_profile_outputs_get_the_same_checks(tmp_path, capsys, option):
+    assert main(["profile", "--size", "16x16", option, ""]) == 2
+    assert "the output name is empty" in capsys.readouterr().err

@@ -124,7 +124,7 @@ def test_user_scene_file_loads_by_path(tmp_path):
 )
 def test_bad_scene_files_give_clear_errors(tmp_path, capsys, text, message):
     """The loader names the mistake, and the command says it in one line, exits 2 and writes nothing
-    (tests/render/test_input_checks.py runs `python -m wgpu_lattice` on a bad scene once)."""
+    (tests/scene/test_hostile_files.py runs `python -m wgpu_lattice` on a bad scene once)."""
     path = tmp_path / "bad.toml"
     path.write_text(text)
     with pytest.raises(SceneError) as err:

@@ -1,0 +1,79 @@
+"""What the Python API refuses, naming the argument: times and points the probes and the
+Renderer cannot answer for, sizes that are not two positive integers, an unknown pass, a frame a
+resize dropped."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import wgpu_lattice
+from wgpu_lattice import Renderer
+
+POINT = [[0.1, 0.2, 0.3]]
+
+
+@pytest.mark.parametrize("t", [float("nan"), float("inf"), -float("inf"), 1e30, -2e12])
+def test_probes_refuse_a_time_they_cannot_use(t):
+    with pytest.raises(ValueError, match=r"^time must be a finite number of seconds within \+-1e\+12"):
+        wgpu_lattice.sdf(POINT, time=t)
+    with pytest.raises(ValueError, match=r"^time must be a finite number"):
+        wgpu_lattice.march(POINT, [[0.0, 0.0, 1.0]], time=t)
+
+
+def test_the_renderer_refuses_a_time_it_cannot_use():
+    r = Renderer("lattice", (16, 16))
+    with pytest.raises(ValueError, match="^time must be a finite number"):
+        r.render(float("nan"))
+    r.render(1e12)  # the bound itself is fine
+
+
+@pytest.mark.parametrize(
+    "point, axis", [([0.0, 0.0, 1e20], "z"), ([1e39, 0.0, 0.0], "x"), ([0.0, -2e4, 0.5], "y"), ([1e5, 0.0, 0.0], "x")]
+)
+def test_probes_refuse_points_they_cannot_represent(point, axis):
+    with pytest.raises(ValueError, match=rf"^points\[1\] has {axis} = .*beyond what the probes can represent"):
+        wgpu_lattice.sdf([[0.1, 0.2, 0.3], point])
+    with pytest.raises(ValueError, match=rf"^origins\[0\] has {axis} ="):
+        wgpu_lattice.march([point], [[0.0, 0.0, 1.0]])
+
+
+def test_probes_answer_at_the_edge_of_their_range():
+    """Just inside the bounds the answer is still the float64 reference's, to within a third of
+    the thinnest frame (limits.py): the bound is where answers stop describing the point asked."""
+    from harness import seed_reference as ref
+
+    p = np.random.default_rng(3).uniform(-1.0, 1.0, (2000, 3)) + [9998.0, -9998.0, 1e6]
+    got = wgpu_lattice.sdf(p, 0.5).astype(np.float64)
+    clear = ref.slab_distance(p, 0.5) > 1e-2
+    assert clear.mean() > 0.9
+    assert np.abs(got - ref.lattice(p, 0.5))[clear].max() < 0.016 / 3
+
+
+@pytest.mark.parametrize("size", [(64.7, 36.2), (64, 36, 3), 64, (64,), ("64", "36"), (True, 36), (0, 36), (64, -1)])
+def test_renderer_sizes_must_be_two_positive_integers(size):
+    with pytest.raises(ValueError, match=r"^size must be \(width, height\), two positive integers, got "):
+        Renderer("lattice", size)
+
+
+def test_renderer_sizes_may_be_numpy_integers():
+    r = Renderer("lattice", np.array([20, 10]))
+    assert r.size == (20, 10) and isinstance(r.size[0], int)
+
+
+def test_an_unknown_pass_is_refused():
+    r = Renderer("lattice", (16, 16))
+    with pytest.raises(ValueError, match="unknown pass 'bogus': this Renderer's passes are march, post"):
+        r.render(0.0, passes=["bogus"])
+
+
+def test_reading_a_frame_a_resize_dropped_says_so():
+    r = Renderer("lattice", (32, 18))
+    n = r.render(0.0)
+    r.resize((40, 20))
+    with pytest.raises(RuntimeError, match=f"frame {n} was dropped by the resize to 40x20"):
+        r.read(n)
+    with pytest.raises(RuntimeError, match="dropped by the resize"):
+        r.read()  # the latest frame is that one
+    r.render(0.1)
+    assert r.read().shape == (20, 40, 4)
