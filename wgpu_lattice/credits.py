@@ -37,46 +37,46 @@ CREDITS: tuple[Credit, ...] = (
         what="sdBoxFrame, the box frame distance function, and domain repetition",
         author="Inigo Quilez",
         source='"distance functions" article, iquilezles.org',
-        used="wgpu_lattice/render/wgsl/sdf.wgsl",
+        used="wgsl/sdf.wgsl",
         url="https://iquilezles.org/articles/distfunctions/",
     ),
     Credit(
         what="tetrahedral finite-difference normals (four taps instead of six)",
         author="Inigo Quilez",
         source='"Normals for an SDF" (article "normalsSDF"), iquilezles.org, 2015',
-        used="wgpu_lattice/render/wgsl/march.wgsl",
+        used="wgsl/march.wgsl",
     ),
     Credit(
         what="sphere tracing: stepping by the distance bound",
         author="John C. Hart",
         source='"Sphere Tracing: A Geometric Method for the Antialiased Ray Tracing of Implicit Surfaces", '
         "The Visual Computer 12(10), 1996",
-        used="wgpu_lattice/render/wgsl/march.wgsl",
+        used="wgsl/march.wgsl",
     ),
     Credit(
         what="GGX specular in the optimised form that needs only dot(L, H) for Fresnel and visibility",
         author="John Hable",
         source='"Optimizing GGX Shaders with dot(L,H)", Filmic Worlds',
-        used="wgpu_lattice/render/wgsl/shade.wgsl",
+        used="wgsl/shade.wgsl",
         url="http://filmicworlds.com/blog/optimizing-ggx-shaders-with-dotlh/",
     ),
     Credit(
         what="the GGX microfacet distribution",
         author="Bruce Walter, Stephen R. Marschner, Hongsong Li and Kenneth E. Torrance",
         source='"Microfacet Models for Refraction through Rough Surfaces", EGSR 2007',
-        used="wgpu_lattice/render/wgsl/shade.wgsl",
+        used="wgsl/shade.wgsl",
     ),
     Credit(
         what="the Fresnel approximation in the GGX term",
         author="Christophe Schlick",
         source='"An Inexpensive BRDF Model for Physically-based Rendering", Computer Graphics Forum 13(3), 1994',
-        used="wgpu_lattice/render/wgsl/shade.wgsl",
+        used="wgsl/shade.wgsl",
     ),
     Credit(
         what="the PCG hash of integer cell ids",
         author="Mark Jarzynski and Marc Olano",
         source='"Hash Functions for GPU Rendering", Journal of Computer Graphics Techniques (JCGT) 9(3), 2020',
-        used="wgpu_lattice/render/wgsl/common.wgsl",
+        used="wgsl/common.wgsl",
         url="http://jcgt.org/published/0009/03/02/",
     ),
     Credit(
@@ -84,14 +84,14 @@ CREDITS: tuple[Credit, ...] = (
         author="Melissa E. O'Neill",
         source='"PCG: A Family of Simple Fast Space-Efficient Statistically Good Algorithms for Random Number '
         'Generation", Harvey Mudd College, HMC-CS-2014-0905, 2014',
-        used="wgpu_lattice/render/wgsl/common.wgsl",
+        used="wgsl/common.wgsl",
     ),
     Credit(
         what="bloom and vignette: the seed's bright pass (cut below a threshold, square, scale, add back; "
         "here on display-range values with a soft knee) and its edge mask that darkens and desaturates",
         author="Jaden Halevi",
         source='"WebGL Infinite Lattice" write-up, "Color + Post Processing"',
-        used="wgpu_lattice/render/wgsl/post.wgsl",
+        used="wgsl/post.wgsl",
     ),
     Credit(
         what="the bloom pyramid: a 13-tap downsample with a Karis average on its first level, and a 3x3 "
@@ -99,27 +99,27 @@ CREDITS: tuple[Credit, ...] = (
         author="Jorge Jimenez",
         source='"Next Generation Post Processing in Call of Duty: Advanced Warfare", SIGGRAPH 2014 course '
         "Advances in Real-Time Rendering in Games",
-        used="wgpu_lattice/render/wgsl/post.wgsl",
+        used="wgsl/post.wgsl",
     ),
     Credit(
         what="the Karis average, which keeps one hot pixel from becoming a bead of bloom",
         author="Brian Karis",
         source='"Real Shading in Unreal Engine 4" and his notes on high-quality temporal supersampling, '
         "SIGGRAPH 2013-2014",
-        used="wgpu_lattice/render/wgsl/post.wgsl",
+        used="wgsl/post.wgsl",
     ),
     Credit(
         what="the tone curve: extended Reinhard with a white point",
         author="Erik Reinhard, Michael Stark, Peter Shirley and James Ferwerda",
         source='"Photographic Tone Reproduction for Digital Images", SIGGRAPH 2002 (equation 4)',
-        used="wgpu_lattice/render/wgsl/common.wgsl",
+        used="wgsl/common.wgsl",
     ),
     Credit(
         what="geometric specular anti-aliasing: widening GGX's alpha^2 by the normal's variance over "
         "the pixel (here estimated from the distance field's Laplacian at the hit)",
         author="Yusuke Tokuyoshi and Anton S. Kaplanyan",
         source='"Improved Geometric Specular Antialiasing", I3D 2019',
-        used="wgpu_lattice/render/wgsl/shade.wgsl",
+        used="wgsl/shade.wgsl",
     ),
     Credit(
         what="FLIP, the perceptual image difference the accuracy tool reports (through the flip-evaluator package)",
@@ -133,7 +133,7 @@ CREDITS: tuple[Credit, ...] = (
         what="the sRGB transfer curve of the 8-bit output",
         author="IEC",
         source="IEC 61966-2-1:1999, the sRGB colour space",
-        used="wgpu_lattice/render/wgsl/common.wgsl, wgpu_lattice/render/wgsl/blit.wgsl",
+        used="wgsl/common.wgsl, wgsl/blit.wgsl",
     ),
 )
 

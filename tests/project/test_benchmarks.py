@@ -57,7 +57,7 @@ def test_export_overlap_reports_the_exporter_over_rendering_alone(tmp_path):
 def test_shader_ab_times_a_copy_of_the_sources_against_them(tmp_path):
     copy = tmp_path / "wgsl"
     copy.mkdir()
-    for f in (ROOT / "wgpu_lattice" / "render" / "wgsl").glob("*.wgsl"):
+    for f in (ROOT / "wgsl").glob("*.wgsl"):
         (copy / f.name).write_text(f.read_text())
     out = tmp_path / "ab.json"
     table = run("shader_ab.py", "-", str(copy), f"{copy}:seed", "--size", "32x18", "--rounds", "1", "--tries", "1",

@@ -172,7 +172,7 @@ def test_the_readme_shader_copy_line_gives_a_folder_the_renderer_reads(tmp_path)
     copy = re.search(r'^python -c "(.*)"$', block, re.M).group(1)
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     subprocess.run([sys.executable, "-c", copy], cwd=tmp_path, env=env, check=True, timeout=60)
-    package = ROOT / "wgpu_lattice" / "render" / "wgsl"
+    package = ROOT / "wgsl"
     copied = sorted(p.name for p in (tmp_path / "my-wgsl").glob("*.wgsl"))
     assert copied == sorted(p.name for p in package.glob("*.wgsl"))
     shader = tmp_path / "my-wgsl" / "sdf.wgsl"

@@ -18,6 +18,8 @@ from pathlib import Path
 import imageio.v3 as iio
 import pytest
 
+from wgpu_lattice.render import shaders
+
 ROOT = Path(__file__).resolve().parents[2]
 
 pytestmark = pytest.mark.packaging
@@ -114,7 +116,7 @@ def test_licence_in_the_wheel_and_the_sdist(dist):
         for name in (
             "CHANGELOG.md",
             "README.md",
-            "wgpu_lattice/render/wgsl/march.wgsl",
+            "wgsl/march.wgsl",
             "tests/conftest.py",
             "harness/soak.py",
         ):
@@ -140,10 +142,12 @@ def test_wheel_metadata_says_what_it_is(wheel):
 
 def test_wheel_carries_shaders_and_scenes(wheel):
     names = zipfile.ZipFile(wheel).namelist()
-    sources = sorted((ROOT / "wgpu_lattice" / "render" / "wgsl").glob("*.wgsl"))
+    sources = sorted((ROOT / "wgsl").glob("*.wgsl"))
     assert len(sources) >= 10
-    for source in sources:
-        assert f"wgpu_lattice/render/wgsl/{source.name}" in names
+    with zipfile.ZipFile(wheel) as z:
+        for source in sources:  # the checkout's top-level wgsl/ is the wheel's wgpu_lattice/wgsl/
+            assert z.read(f"wgpu_lattice/wgsl/{source.name}") == source.read_bytes(), source.name
+    assert not [n for n in names if n.endswith(".wgsl") and not n.startswith("wgpu_lattice/wgsl/")]
     assert "wgpu_lattice/scene/scenes/lattice.toml" in names
 
 
@@ -157,7 +161,10 @@ def test_wheel_carries_nothing_of_the_tests(wheel):
 def test_installed_wheel_finds_its_shaders(wheel, tmp_path):
     target = tmp_path / "site"
     zipfile.ZipFile(wheel).extractall(target)
-    code = "import wgpu_lattice, wgpu_lattice.render.shaders as s; print(s.wgsl_dir()); print(len(s.compose('march')))"
+    code = (
+        "import wgpu_lattice.render.shaders as s; print(s.wgsl_dir()); print(len(s.compose('march')));"
+        "print(len(s.chain_of('march')))"
+    )
     # only the unpacked wheel on the path, run from a folder with no checkout in sight
     proc = subprocess.run(
         [sys.executable, "-c", code],
@@ -168,9 +175,10 @@ def test_installed_wheel_finds_its_shaders(wheel, tmp_path):
         timeout=120,
     )
     assert proc.returncode == 0, proc.stderr
-    where, length = proc.stdout.split()
-    assert Path(where).is_relative_to(target)
-    assert int(length) > 1000
+    where, length, files = proc.stdout.split()
+    assert Path(where) == target / "wgpu_lattice" / "wgsl"  # the wheel's own, not a checkout's
+    assert int(length) == len(shaders.compose("march"))  # the whole module, composed from its needs
+    assert int(files) == len(shaders.chain_of("march")) > 5
 
 
 def test_wheel_in_a_fresh_venv_imports_and_renders(installed, wheel, tmp_path):

@@ -122,7 +122,7 @@ def default_drift(text: str, chain: str, scene: model.Scene) -> list[str]:
     return problems
 
 
-@pytest.mark.parametrize("chain", sorted(shaders.CHAINS))
+@pytest.mark.parametrize("chain", sorted(shaders.MODULES))
 def test_an_override_s_default_is_what_python_sets_for_the_default_scene(chain):
     assert default_drift(shaders.compose(chain), chain, DEFAULT) == []
 
@@ -150,7 +150,7 @@ def test_python_sets_every_override_without_a_default_that_an_entry_point_reads(
 
 
 def test_the_pipelines_are_every_entry_point():
-    for chain in shaders.CHAINS:
+    for chain in shaders.MODULES:
         text = strip_comments(shaders.compose(chain))
         entries = set(re.findall(r"@(?:compute|vertex|fragment)\b[^;{]*?\bfn\s+(\w+)", text))
         assert entries == {e for c, e, *_ in PIPELINES if c == chain}, chain

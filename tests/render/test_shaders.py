@@ -8,7 +8,7 @@ from wgpu_lattice.errors import LatticeError
 from wgpu_lattice.render import shaders
 
 
-@pytest.mark.parametrize("chain", sorted(shaders.CHAINS))
+@pytest.mark.parametrize("chain", sorted(shaders.MODULES))
 def test_every_composed_line_maps_to_its_source_line(chain):
     composed = shaders.compose(chain).split("\n")
     for number, text in enumerate(composed, start=1):

@@ -13,7 +13,7 @@ Renderer walks the list and, for each pass the frame dispatches:
 and reads of it:
 
     name        what timestamps, profile rows, describe() and `passes=` call it
-    chain       the WGSL module its pipelines come from (shaders.CHAINS)
+    chain       the WGSL module its pipelines come from (shaders.MODULES)
     constants   the override constants its pipelines are compiled with (cached by them)
     bands       the submissions it is split into (1 but for a heavy frame's march pass)
     counts      the statistics buffer it writes (readback copies it), or None

@@ -1,9 +1,11 @@
 """Load the WGSL sources and compose them into shader modules.
 
-The sources live beside this module, in ``wgpu_lattice/render/wgsl/``, and ship in the wheel as
-package data. Each pass is a chain of files, each needing the ones before it;
-the first, "codes", is not a file: it declares the scene's codes (scene.CODES) as WGSL consts, so
-the names the shaders switch on have their values in one place.
+The sources are the checkout's top-level ``wgsl/`` folder, shipped in the wheel as package data
+(``wgpu_lattice/wgsl/``); wgsl_dir finds either. Each module is named for a file holding its entry
+points (MODULES); each file names the files it uses in its header, a line ``// needs: common sdf``
+among its first comment lines, and a module is its entry file's needs, theirs before them, each
+file once (chain_of). "codes" is not a file: it declares the scene's codes (scene.CODES) as WGSL
+consts, so the names the shaders switch on have their values in one place.
 
 WGPU_LATTICE_SHADERS=FOLDER reads the sources from another folder (a copy to edit, say, while
 `wgpu-lattice run --watch` reloads them). A WGSL error is a ShaderError naming the source file, its
@@ -24,17 +26,20 @@ from ..errors import LatticeError
 from . import constants, gpu
 
 SHADERS_ENV = "WGPU_LATTICE_SHADERS"
+PACKAGE = __package__.partition(".")[0]  # wgpu_lattice
 GENERATED = "codes"  # the chain's first part, declared from scene.CODES rather than read from a file
 
-# The files each module is composed from, in order.
-CHAINS = {
-    "march": ("codes", "common", "sdf", "march", "shade", "legend", "march_pass"),
-    "upscale": ("codes", "common", "upscale"),
-    "accumulate": ("codes", "common", "accumulate"),
-    "post": ("codes", "common", "post"),
-    "probe": ("codes", "common", "sdf", "march", "probe"),
-    "blit": ("blit",),
+# Each module by the file that holds its entry points; the files it is composed from follow from
+# that file's needs (chain_of).
+MODULES = {
+    "march": "march_pass",
+    "upscale": "upscale",
+    "accumulate": "accumulate",
+    "post": "post",
+    "probe": "probe",
+    "blit": "blit",
 }
+NEEDS = re.compile(r"^//\s*needs:(.*)$")  # the header line naming the files a file uses
 
 
 class ShaderError(LatticeError, ValueError):
@@ -48,14 +53,17 @@ class ShaderError(LatticeError, ValueError):
 
 
 def wgsl_dir() -> Path:
-    """The folder the WGSL sources are read from: $WGPU_LATTICE_SHADERS, else the package's own."""
+    """The folder the WGSL sources are read from: $WGPU_LATTICE_SHADERS; else the wheel's, inside
+    the package (wgpu_lattice/wgsl/); else the checkout's, beside the package (wgsl/)."""
     override = os.environ.get(SHADERS_ENV)
     if override:
         path = Path(override).expanduser()
         if not path.is_dir():
             raise LatticeError(f"{SHADERS_ENV}={override}: no such folder")
         return path
-    return Path(str(resources.files(__package__) / "wgsl"))
+    package = Path(str(resources.files(PACKAGE)))
+    installed = package / "wgsl"
+    return installed if installed.is_dir() else package.parent / "wgsl"
 
 
 @functools.cache
@@ -90,24 +98,67 @@ def wgsl_const(file: str, name: str) -> int:
     return int(found.group(1), 0)
 
 
-def compose(chain: str, substitutions: dict[str, str] | None = None) -> str:
+def needs(name: str) -> tuple[str, ...]:
+    """The files wgsl/NAME.wgsl names on its header's `// needs:` line (its leading comment lines),
+    in order; none for the generated codes or a file with no such line."""
+    if name == GENERATED:
+        return ()
+    for line in source(name).split("\n"):
+        if not line.startswith("//"):
+            break
+        found = NEEDS.match(line)
+        if found:
+            return tuple(found.group(1).split())
+    return ()
+
+
+def _needs_line(name: str) -> int | None:
+    lines = source(name).split("\n")
+    return next((n for n, line in enumerate(lines, start=1) if NEEDS.match(line)), None)
+
+
+@functools.cache
+def chain_of(module: str) -> tuple[str, ...]:
+    """The files module `module` is composed from, in order: its entry file's needs and theirs,
+    each after the files it needs and each once (depth first), the entry file last. A needs line
+    naming no file, or files that need each other, is a ShaderError at that line."""
+    order: list[str] = []
+
+    def visit(name: str, path: tuple[str, ...]) -> None:
+        if name in order:
+            return
+        path = (*path, name)
+        for needed in needs(name):
+            if needed in path:
+                loop = " -> ".join((*path[path.index(needed) :], needed))
+                raise ShaderError(f"{name}.wgsl", _needs_line(name), None, f"the needs go round: {loop}")
+            if needed != GENERATED and not (wgsl_dir() / f"{needed}.wgsl").is_file():
+                raise ShaderError(f"{name}.wgsl", _needs_line(name), None, f"needs {needed}: there is no {needed}.wgsl")
+            visit(needed, path)
+        order.append(name)
+
+    visit(MODULES[module], ())
+    return tuple(order)
+
+
+def compose(module: str, substitutions: dict[str, str] | None = None) -> str:
     """The WGSL text of one module: its files joined, placeholders replaced."""
-    text = "\n".join(source(name) for name in CHAINS[chain])
+    text = "\n".join(source(name) for name in chain_of(module))
     for key, value in (substitutions or {}).items():
         text = text.replace(key, value)
     return text
 
 
-def locate(chain: str, line: int) -> tuple[str, int]:
+def locate(module: str, line: int) -> tuple[str, int]:
     """The file (NAME.wgsl, or "codes" for the generated part) and its line that line `line` of
-    compose(chain) comes from. Placeholders hold no newlines, so substitutions move no line."""
+    compose(module) comes from. Placeholders hold no newlines, so substitutions move no line."""
     start = 1
-    for name in CHAINS[chain]:
+    for name in chain_of(module):
         length = source(name).count("\n") + 1  # the join's newline ends each part's last line
         if line < start + length:
             return (name if name == GENERATED else f"{name}.wgsl"), line - start + 1
         start += length
-    raise ValueError(f"line {line} is past the end of the composed {chain!r} module")
+    raise ValueError(f"line {line} is past the end of the composed {module!r} module")
 
 
 _PLACE = re.compile(r"┌─ [^\n]*?:(\d+):(\d+)")
@@ -126,7 +177,7 @@ def shader_error(chain: str, err: Exception) -> ShaderError:
         message = f"{message}: {note.group(1).strip()}"
     place = _PLACE.search(text)
     if place is None:
-        return ShaderError(f"{CHAINS[chain][-1]}.wgsl ({chain} module)", None, None, message)
+        return ShaderError(f"{MODULES[chain]}.wgsl ({chain} module)", None, None, message)
     file, line = locate(chain, int(place.group(1)))
     return ShaderError(file, line, int(place.group(2)), message)
 
@@ -156,6 +207,7 @@ def covering(size, group: int) -> tuple[int, int]:
 def clear() -> None:
     """Forget the sources, modules and pipelines made so far, so the next ones read the files again."""
     source.cache_clear()
+    chain_of.cache_clear()
     module.cache_clear()
     _compute_pipeline.cache_clear()
     _render_pipeline.cache_clear()

@@ -1,5 +1,6 @@
+// needs: codes common
 // sdf.wgsl: the distance functions and the scene's map().
-// Needs common.wgsl. The overrides are the scene's [geometry] table (Scene.geometry_constants).
+// The overrides are the scene's [geometry] table (Scene.geometry_constants).
 
 override GEOMETRY: u32;          // GEOMETRY_LATTICE, or GEOMETRY_SPHERE (a single sphere)
 override TWIST_FREQ: f32;        // twist angle = TWIST_AMPLITUDE sin(TWIST_FREQ z) + spin

@@ -1,5 +1,6 @@
-// march_pass.wgsl: the march/shade pass, and the refine pass of adaptive anti-aliasing. Needs
-// shade.wgsl and legend.wgsl. One invocation a pixel: a ray from the eye through it (or a grid of
+// needs: codes common sdf march shade legend
+// march_pass.wgsl: the march/shade pass, and the refine pass of adaptive anti-aliasing.
+// One invocation a pixel: a ray from the eye through it (or a grid of
 // SAMPLES_SIDE x SAMPLES_SIDE rays), traced, shaded and written to one storage texture (HDR, or
 // the final 8-bit image when no post pass runs: the loader substitutes OUTPUT_FORMAT). After the
 // render path: the camera, anti-aliasing, the statistics, and the cone pass, which goes first and

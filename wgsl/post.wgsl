@@ -1,4 +1,5 @@
-// post.wgsl: the bloom/vignette stage, several dispatches in one compute pass. Needs common.wgsl.
+// needs: common
+// post.wgsl: the bloom/vignette stage, several dispatches in one compute pass.
 //
 // Bloom as a pyramid (Jimenez, "Next Generation Post Processing in Call of Duty: Advanced
 // Warfare", SIGGRAPH 2014): the bright pass (the seed's: squared and scaled above a threshold,

@@ -1,5 +1,6 @@
+// needs: common sdf march
 // probe.wgsl: the scene's own map() and tracer, evaluated at points the CPU asks about.
-// Needs march.wgsl. Positions arrive split in float64 on the CPU: an integer z cell and the
+// Positions arrive split in float64 on the CPU: an integer z cell and the
 // small local offset from it, so a probe at z = 1e7 is as precise as one at the origin.
 
 struct Probe {

@@ -1,4 +1,5 @@
-// shade.wgsl: lighting, the thickness march, colour and the debug views. Needs march.wgsl.
+// needs: common sdf march
+// shade.wgsl: lighting, the thickness march, colour and the debug views.
 // Every effect is an override constant (Scene.march_constants): a disabled one is folded out by
 // the compiler.
 

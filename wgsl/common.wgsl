@@ -1,8 +1,10 @@
 // common.wgsl: the frame uniforms, constants and the integer hash shared by every pass.
-// The codes the passes switch on (GEOMETRY_*, VIEW_*, MARCHER_*) are declared before this file by
-// the loader (shaders.py), from CODES in scene/model.py. Python sets every override of every pass
-// when it builds the pipeline (the Scene's *_constants and the renderer's own); none has a
-// default, so a pipeline built without one fails.
+// Each file's first line names the files it uses (`// needs: common sdf`), and the loader
+// (shaders.py) composes a module from them, each after the files it needs. "codes" is no file: the
+// loader declares the codes the passes switch on (GEOMETRY_*, VIEW_*, MARCHER_*) from CODES in
+// scene/model.py. Python sets every override of every pass when it builds the pipeline (the
+// Scene's *_constants and the renderer's own); none has a default, so a pipeline built without
+// one fails.
 
 const PI = 3.14159265358979;
 const TAU = 6.28318530717959;

@@ -1,4 +1,5 @@
-// march.wgsl: the tracers and the normal. Needs sdf.wgsl.
+// needs: codes common sdf
+// march.wgsl: the tracers and the normal.
 // The overrides are the scene's quality and marcher (Scene.tracer_constants; NORMALS, the march
 // pass's only, Scene.march_constants).
 

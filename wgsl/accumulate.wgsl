@@ -1,3 +1,4 @@
+// needs: common
 // accumulate.wgsl: the running mean of accumulating frames (accumulate.py). Each frame's samples
 // were moved by a sub-pixel jitter (Frame.jitter); this pass adds the frame's HDR image to the
 // mean of the frame.accumulated frames before it, and writes the mean for the post pass (HDR), or

@@ -1,5 +1,5 @@
+// needs: common shade
 // legend.wgsl: the colour bar of the step-cost views and its scale, in a 3x5 pixel font.
-// Needs shade.wgsl (cost_colour, COST_SCALE).
 
 // Digits 0-9, 3x5 pixels, rows top to bottom, three bits a row (bit 14 is the top-left pixel).
 const GLYPHS = array<u32, 10>(0x7b6fu, 0x2c97u, 0x73e7u, 0x73cfu, 0x5bc9u,

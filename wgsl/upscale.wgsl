@@ -1,3 +1,4 @@
+// needs: common
 // upscale.wgsl: the render-scale pass of a scene with no post pass. The march pass ran at a
 // fraction of the size; this resamples its image bilinearly to the full size and writes the final
 // 8-bit image. (A post pass samples the smaller image itself: post.wgsl hdr_at.)
