@@ -41,7 +41,7 @@ def render_in_bands(r: Renderer, time: float, bands) -> None:
             columns, rows = groups
             cpass.set_pipeline(r.march.cone_pipeline)
             cpass.set_bind_group(0, r.march.cone_bind_group)
-            cpass.dispatch_workgroups(-(-columns // shaders.wgsl_const("march_pass", "BLOCK")), rows, 1)
+            cpass.dispatch_workgroups(-(-columns // shaders.wgsl_const("tiles", "BLOCK")), rows, 1)
         cpass.set_pipeline(r.march.pipeline)
         cpass.set_bind_group(0, r.march.bind_group)
         cpass.dispatch_workgroups(*groups, 1)

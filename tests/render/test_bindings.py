@@ -23,12 +23,15 @@ def test_renumbered_bindings_render_the_same_frame(tmp_path, monkeypatch):
     image = before.read()
     folder = tmp_path / "wgsl"
     shutil.copytree(shaders.wgsl_dir(), folder)
-    path = folder / "march_pass.wgsl"
-    text = path.read_text()
-    swapped = re.sub(r"@binding\(2\)(\s*var<storage, read_write> stats)", r"@binding(7)\1", text)
-    swapped = re.sub(r"@binding\(3\)(\s*var<storage, read_write> refine)", r"@binding(2)\1", swapped)
-    assert swapped.count("@binding(7)") == 1 and swapped != text
-    path.write_text(swapped)
+    stats, pixel = folder / "stats.wgsl", folder / "pixel.wgsl"
+    text = stats.read_text(), pixel.read_text()
+    swapped = (
+        re.sub(r"@binding\(2\)(\s*var<storage, read_write> stats)", r"@binding(7)\1", text[0]),
+        re.sub(r"@binding\(3\)(\s*var<storage, read_write> refine)", r"@binding(2)\1", text[1]),
+    )
+    assert swapped[0].count("@binding(7)") == 1 and swapped[1].count("@binding(2)") == 1
+    stats.write_text(swapped[0])
+    pixel.write_text(swapped[1])
     monkeypatch.setenv(shaders.SHADERS_ENV, str(folder))
     shaders.clear()
     try:
@@ -50,7 +53,7 @@ def test_the_refine_group_is_read_from_the_wgsl(tmp_path, monkeypatch):
     image, refined = before.read(), before.stats().refined
     folder = tmp_path / "wgsl"
     shutil.copytree(shaders.wgsl_dir(), folder)
-    path = folder / "march_pass.wgsl"
+    path = folder / "pixel.wgsl"
     text = path.read_text()
     assert "const REFINE_GROUP = 64u;" in text
     path.write_text(text.replace("const REFINE_GROUP = 64u;", "const REFINE_GROUP = 16u;"))

@@ -1,5 +1,5 @@
 """The fill knob: one pixel of each 2x2 traced first, the others the mean of their traced
-neighbours where those agree within fill_contrast, else traced (march_pass.wgsl fill_main)."""
+neighbours where those agree within fill_contrast, else traced (fill_pass.wgsl fill_main)."""
 
 import dataclasses
 

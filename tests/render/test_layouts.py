@@ -52,9 +52,9 @@ def wgsl_struct(file: str, name: str) -> tuple[list[tuple[str, int]], int]:
         ("common", "Frame", layouts.FRAME),
         ("probe", "Probe", layouts.PROBE),
         ("probe", "ProbeResult", layouts.PROBE_RESULT),
-        ("march_pass", "WorkgroupStats", layouts.WORKGROUP_STATS),
-        ("march_pass", "ConeStop", layouts.CONE_STOP),
-        ("march_pass", "Traced", layouts.TRACED),
+        ("stats", "WorkgroupStats", layouts.WORKGROUP_STATS),
+        ("cone_pass", "ConeStop", layouts.CONE_STOP),
+        ("pixel", "Traced", layouts.TRACED),
         ("post", "BloomWeights", layouts.BLOOM_WEIGHTS),
     ],
 )
@@ -65,11 +65,11 @@ def test_layout_mirrors_the_wgsl_struct(file, struct, dtype):
 
 
 def test_refine_list_is_its_header_then_the_pixels():
-    fields, _ = wgsl_struct("march_pass", "RefineList")
+    fields, _ = wgsl_struct("pixel", "RefineList")
     header = layouts.REFINE_LIST_HEADER
     assert [(n, header.fields[n][1]) for n in header.names] == fields[:-1]
     assert fields[-1] == ("pixels", header.itemsize) and header.itemsize == 16
-    assert re.search(r"^\s*pixels: array<u32>,", shaders.source("march_pass"), re.M)
+    assert re.search(r"^\s*pixels: array<u32>,", shaders.source("pixel"), re.M)
     assert layouts.REFINE_LIST_PIXEL.type is np.uint32
     assert header.fields["dispatch"][0].shape == (3,)  # x, y, z: what an indirect dispatch reads
     # the Renderer sizes its list by these: a header, then a pixel for each the march pass traces
@@ -85,21 +85,21 @@ def test_each_bloom_weights_slot_is_a_uniform_binding_offset_apart():
 
 
 def test_wgsl_const_reads_the_sources_the_shaders_read(tmp_path, monkeypatch):
-    assert shaders.wgsl_const("march_pass", "REFINE_GROUP") == 64
+    assert shaders.wgsl_const("pixel", "REFINE_GROUP") == 64
     with pytest.raises(ValueError, match="declares no integer const NOWHERE"):
-        shaders.wgsl_const("march_pass", "NOWHERE")
+        shaders.wgsl_const("pixel", "NOWHERE")
     folder = tmp_path / "wgsl"
     shutil.copytree(shaders.wgsl_dir(), folder)
-    path = folder / "march_pass.wgsl"
+    path = folder / "pixel.wgsl"
     path.write_text(path.read_text().replace("const REFINE_GROUP = 64u;", "const REFINE_GROUP: u32 = 32u;"))
     monkeypatch.setenv(shaders.SHADERS_ENV, str(folder))
     shaders.clear()
     try:
-        assert shaders.wgsl_const("march_pass", "REFINE_GROUP") == 32
+        assert shaders.wgsl_const("pixel", "REFINE_GROUP") == 32
     finally:
         monkeypatch.delenv(shaders.SHADERS_ENV)
         shaders.clear()
-    assert shaders.wgsl_const("march_pass", "REFINE_GROUP") == 64
+    assert shaders.wgsl_const("pixel", "REFINE_GROUP") == 64
 
 
 def test_layouts_scalar_kinds_match():
@@ -135,7 +135,7 @@ def test_every_override_is_set_by_python():
 def test_workgroup_sizes_come_from_python():
     """Each workgroup size is an override Python sets (GROUP), or a const Python reads from the
     WGSL (shaders.wgsl_const): no number is written on both sides."""
-    consts = {"REFINE_GROUP": shaders.wgsl_const("march_pass", "REFINE_GROUP")}
+    consts = {"REFINE_GROUP": shaders.wgsl_const("pixel", "REFINE_GROUP")}
     for chain in ("march", "upscale", "post", "probe"):
         sizes = re.findall(r"@workgroup_size\(([^)]*)\)", shaders.compose(chain))
         names = {name.strip() for size in sizes for name in size.split(",")}

@@ -3,7 +3,7 @@
 A frame at time t1 is mapped back onto the frame at t0 by what the scene knows of its own motion:
 
 - each pixel centre of frame t1 is traced (the GPU probes, the scene's own tracer) along the ray the
-  march pass casts through it (screen_uv_at and camera_ray of march_pass.wgsl, at full size), which
+  march pass casts through it (screen_uv_at and camera_ray of camera.wgsl, at full size), which
   gives the world point it sees;
 - the lattice turns rigidly about z: sdf.wgsl evaluates the field at R(-spin) p, spin = twist_spin T,
   so a point of the lattice seen at p at t1 was at R(spin(t0) - spin(t1)) p at t0 (0.25 rad/s for the
@@ -83,7 +83,7 @@ def _world_eye(view: camera.View) -> np.ndarray:
 
 def pixel_rays(scene: Scene, size: tuple[int, int], time: float, pose: camera.Pose | None = None):
     """(eye (3,), directions (H, W, 3)) of the rays through every pixel centre of a full-size frame,
-    as march_pass.wgsl casts them (screen_uv_at with x_stretch 1, then camera_ray), in float64."""
+    as camera.wgsl casts them (screen_uv_at with x_stretch 1, then camera_ray), in float64."""
     width, height = size
     view = camera.view_at(scene, time, pose)
     right, up, forward = (np.array(a, dtype=np.float64) for a in view.axes)

@@ -31,12 +31,12 @@ from .frame_pass import FramePass
 from .plan import HDR_FORMAT, OUTPUT_FORMAT
 
 GROUP = 8  # accumulate.wgsl's GROUP: workgroups of 8x8 pixels
-GRID_SIDE = 4  # the first frames: the reference's 4x4 rotated grid (march_pass.wgsl grid_offset)
+GRID_SIDE = 4  # the first frames: the reference's 4x4 rotated grid (antialias.wgsl grid_offset)
 R2 = 1.32471795724474602596  # the plastic number: R2's two steps are 1/R2 and 1/R2^2 (Roberts 2018)
 
 
 def grid_offset(i: int, j: int, n: int = GRID_SIDE) -> tuple[float, float]:
-    """Sample (i, j) of march_pass.wgsl's rotated n x n grid over a pixel, in pixels from its centre
+    """Sample (i, j) of antialias.wgsl's rotated n x n grid over a pixel, in pixels from its centre
     (the grid turned by atan(1/2), so that no two samples share a row or a column)."""
     gx, gy = (i + 0.5) / n - 0.5, (j + 0.5) / n - 0.5
     c, s = 2.0 / math.sqrt(5.0), 1.0 / math.sqrt(5.0)

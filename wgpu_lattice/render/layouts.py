@@ -8,11 +8,11 @@ parses the WGSL structs and checks names, offsets and sizes against these.
     FRAME               common.wgsl      Frame           the per-frame uniforms (uniforms.py fills them)
     PROBE               probe.wgsl       Probe           a point or ray for the probes (probes.py)
     PROBE_RESULT        probe.wgsl       ProbeResult     what a probe returns
-    WORKGROUP_STATS     march_pass.wgsl  WorkgroupStats  march steps and map() evaluations per workgroup
-    CONE_STOP           march_pass.wgsl  ConeStop        where a block's cone march stopped (the cone pass)
-    REFINE_LIST_HEADER  march_pass.wgsl  RefineList      the refine pass's indirect dispatch and count,
+    WORKGROUP_STATS     stats.wgsl       WorkgroupStats  march steps and map() evaluations per workgroup
+    CONE_STOP           cone_pass.wgsl   ConeStop        where a block's cone march stopped (the cone pass)
+    REFINE_LIST_HEADER  pixel.wgsl       RefineList      the refine pass's indirect dispatch and count,
                                                          then REFINE_LIST_PIXEL entries
-    TRACED              march_pass.wgsl  Traced          what a traced pixel saw, for the fill pass
+    TRACED              pixel.wgsl       Traced          what a traced pixel saw, for the fill pass
     BLOOM_WEIGHTS       post.wgsl        BloomWeights    what an upsample or the composite adds;
                                                          BLOOM_WEIGHTS_SLOT, one a dispatch
 """

@@ -9,7 +9,7 @@ iteration. A ray cut short that way is a miss, with no error: the picture comes 
 limit is known on other adapters (loop_limit answers None there).
 
 loop_iterations counts a scene's worst case per invocation from the settings its march pass
-compiles in, loop by loop as march_pass.wgsl, march.wgsl, shade.wgsl and legend.wgsl run them;
+compiles in, loop by loop as render_path.wgsl, march.wgsl, shade.wgsl and legend.wgsl run them;
 the Renderer refuses a scene whose count passes the adapter's limit (check_loops), so every mode
 refuses it up front.
 """

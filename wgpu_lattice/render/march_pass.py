@@ -33,7 +33,7 @@ from .frame_pass import FramePass
 from .layouts import CONE_STOP, FRAME, REFINE_LIST_HEADER, REFINE_LIST_PIXEL, TRACED, WORKGROUP_STATS
 from .plan import FramePlan
 
-GROUP = 8  # march_pass.wgsl's GROUP: workgroups of 8x8 pixels
+GROUP = 8  # tiles.wgsl's GROUP: workgroups of 8x8 pixels
 TRACE_TYPICAL = 48  # trace steps of a typical ray, for the estimate (a ray stops by max_steps)
 BAND_ORIGIN = FRAME.fields["band_origin"][1]  # its offset in the Frame uniforms
 
@@ -89,7 +89,7 @@ class MarchPass(FramePass):
         self.fill_pipeline = None
         if self.fill:
             self.fill_pipeline = shaders.compute_pipeline(self.chain, values, self.format, entry="fill_main")
-        self.refine_group = shaders.wgsl_const("march_pass", "REFINE_GROUP")  # refined pixels a workgroup
+        self.refine_group = shaders.wgsl_const("pixel", "REFINE_GROUP")  # refined pixels a workgroup
         self.size = tuple(target.size[:2])
         self.traced = self.size if not self.fill else tuple(-(-n // 2) for n in self.size)  # traced_grid()
         self.groups = shaders.covering(self.traced, GROUP)
@@ -113,7 +113,7 @@ class MarchPass(FramePass):
             self.cone_pipeline = shaders.compute_pipeline(self.chain, self.constants, self.format, entry="cone_main")
             cone_resources = {"frame": {"buffer": uniforms}, "cones": {"buffer": self.cones}}
             self.cone_bind_group = shaders.bind_group(self.cone_pipeline, self.chain, cone_resources)
-            self.cone_tiles = shaders.wgsl_const("march_pass", "BLOCK")  # a cone workgroup's tiles of a row
+            self.cone_tiles = shaders.wgsl_const("tiles", "BLOCK")  # a cone workgroup's tiles of a row
 
     def used(self, entry: str) -> dict:
         """The resources an entry point binds (wgpu's automatic layout holds only those it uses)."""
@@ -135,7 +135,7 @@ class MarchPass(FramePass):
         records = self.groups[0] * self.groups[1] + refine_groups
         storage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST
         self.stats = self.device.create_buffer(label="stats", size=WORKGROUP_STATS.itemsize * records, usage=storage)
-        blocks = self.groups[0] * self.groups[1] * GROUP * GROUP // shaders.wgsl_const("march_pass", "BLOCK")
+        blocks = self.groups[0] * self.groups[1] * GROUP * GROUP // shaders.wgsl_const("tiles", "BLOCK")
         size = CONE_STOP.itemsize * (blocks if self.cone else 1)
         self.cones = self.device.create_buffer(label="cones", size=size, usage=wgpu.BufferUsage.STORAGE)
         listed = pixels if self.refines else 1

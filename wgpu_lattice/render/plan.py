@@ -2,7 +2,7 @@
 
     march    (march_pass.wgsl)   traces and shades; writes the HDR image, or the 8-bit output
                                  itself when nothing runs after it
-    refine   (march_pass.wgsl)   with adaptive anti-aliasing: more samples for the pixels the march
+    refine   (refine_pass.wgsl)  with adaptive anti-aliasing: more samples for the pixels the march
                                  pass found an edge in, dispatched indirectly; with fill, a ray
                                  for each pixel the fill pass could not fill in
     upscale  (upscale.wgsl)      at a render scale with no post pass: the small image resampled

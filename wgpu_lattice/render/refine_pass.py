@@ -1,4 +1,4 @@
-"""The refine pass (march_pass.wgsl refine_main): the pixels the march pass listed, traced again.
+"""The refine pass (refine_pass.wgsl refine_main): the pixels the march pass listed, traced again.
 
 With adaptive anti-aliasing, each listed pixel is supersampled on the rotated grid; with fill, each
 pixel the fill pass could not fill in gets its own ray. REFINE_GROUP listed pixels a workgroup,

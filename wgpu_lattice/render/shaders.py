@@ -1,11 +1,12 @@
 """Load the WGSL sources and compose them into shader modules.
 
 The sources are the checkout's top-level ``wgsl/`` folder, shipped in the wheel as package data
-(``wgpu_lattice/wgsl/``); wgsl_dir finds either. Each module is named for a file holding its entry
-points (MODULES); each file names the files it uses in its header, a line ``// needs: common sdf``
-among its first comment lines, and a module is its entry file's needs, theirs before them, each
-file once (chain_of). "codes" is not a file: it declares the scene's codes (scene.CODES) as WGSL
-consts, so the names the shaders switch on have their values in one place.
+(``wgpu_lattice/wgsl/``); wgsl_dir finds either. Each module is named for what it renders, and
+holds the entry points of its files in MODULES. Each file names the files it uses in its header, a
+line ``// needs: common sdf`` among its first comment lines, and a module is its entry files'
+needs, theirs before them, each file once (chain). "codes" is not a file: it declares the scene's
+codes (scene.CODES) as WGSL consts, so the names the shaders switch on have their values in one
+place.
 
 WGPU_LATTICE_SHADERS=FOLDER reads the sources from another folder (a copy to edit, say, while
 `wgpu-lattice run --watch` reloads them). A WGSL error is a ShaderError naming the source file, its
@@ -29,15 +30,15 @@ SHADERS_ENV = "WGPU_LATTICE_SHADERS"
 PACKAGE = __package__.partition(".")[0]  # wgpu_lattice
 GENERATED = "codes"  # the chain's first part, declared from scene.CODES rather than read from a file
 
-# Each module by the file that holds its entry points; the files it is composed from follow from
-# that file's needs (chain_of).
+# Each module by the files that hold its entry points (the march module's in the order its passes
+# run); the files it is composed from follow from their needs (chain_of).
 MODULES = {
-    "march": "march_pass",
-    "upscale": "upscale",
-    "accumulate": "accumulate",
-    "post": "post",
-    "probe": "probe",
-    "blit": "blit",
+    "march": ("cone_pass", "march_pass", "fill_pass", "refine_pass"),
+    "upscale": ("upscale",),
+    "accumulate": ("accumulate",),
+    "post": ("post",),
+    "probe": ("probe",),
+    "blit": ("blit",),
 }
 NEEDS = re.compile(r"^//\s*needs:(.*)$")  # the header line naming the files a file uses
 
@@ -101,26 +102,31 @@ def wgsl_const(file: str, name: str) -> int:
 def needs(name: str) -> tuple[str, ...]:
     """The files wgsl/NAME.wgsl names on its header's `// needs:` line (its leading comment lines),
     in order; none for the generated codes or a file with no such line."""
+    return _needs(name)[1]
+
+
+def _needs(name: str) -> tuple[int | None, tuple[str, ...]]:
+    """The line of NAME.wgsl's `// needs:` header (None where it has none) and the files it names."""
     if name == GENERATED:
-        return ()
-    for line in source(name).split("\n"):
+        return None, ()
+    for number, line in enumerate(source(name).split("\n"), start=1):
         if not line.startswith("//"):
             break
         found = NEEDS.match(line)
         if found:
-            return tuple(found.group(1).split())
-    return ()
+            return number, tuple(found.group(1).split())
+    return None, ()
 
 
-def _needs_line(name: str) -> int | None:
-    lines = source(name).split("\n")
-    return next((n for n, line in enumerate(lines, start=1) if NEEDS.match(line)), None)
+def chain_of(module: str) -> tuple[str, ...]:
+    """The files module `module` is composed from, in order (chain)."""
+    return chain(*MODULES[module])
 
 
 @functools.cache
-def chain_of(module: str) -> tuple[str, ...]:
-    """The files module `module` is composed from, in order: its entry file's needs and theirs,
-    each after the files it needs and each once (depth first), the entry file last. A needs line
+def chain(*files: str) -> tuple[str, ...]:
+    """The files that `files` are composed with, in order: their needs and theirs, each after the
+    files it needs and each once (depth first), each of `files` after its needs. A needs line
     naming no file, or files that need each other, is a ShaderError at that line."""
     order: list[str] = []
 
@@ -128,16 +134,18 @@ def chain_of(module: str) -> tuple[str, ...]:
         if name in order:
             return
         path = (*path, name)
-        for needed in needs(name):
+        line, names = _needs(name)
+        for needed in names:
             if needed in path:
                 loop = " -> ".join((*path[path.index(needed) :], needed))
-                raise ShaderError(f"{name}.wgsl", _needs_line(name), None, f"the needs go round: {loop}")
+                raise ShaderError(f"{name}.wgsl", line, None, f"the needs go round: {loop}")
             if needed != GENERATED and not (wgsl_dir() / f"{needed}.wgsl").is_file():
-                raise ShaderError(f"{name}.wgsl", _needs_line(name), None, f"needs {needed}: there is no {needed}.wgsl")
+                raise ShaderError(f"{name}.wgsl", line, None, f"needs {needed}: there is no {needed}.wgsl")
             visit(needed, path)
         order.append(name)
 
-    visit(MODULES[module], ())
+    for name in files:
+        visit(name, ())
     return tuple(order)
 
 
@@ -177,7 +185,7 @@ def shader_error(chain: str, err: Exception) -> ShaderError:
         message = f"{message}: {note.group(1).strip()}"
     place = _PLACE.search(text)
     if place is None:
-        return ShaderError(f"{MODULES[chain]}.wgsl ({chain} module)", None, None, message)
+        return ShaderError(f"{MODULES[chain][-1]}.wgsl ({chain} module)", None, None, message)
     file, line = locate(chain, int(place.group(1)))
     return ShaderError(file, line, int(place.group(2)), message)
 
@@ -207,7 +215,7 @@ def covering(size, group: int) -> tuple[int, int]:
 def clear() -> None:
     """Forget the sources, modules and pipelines made so far, so the next ones read the files again."""
     source.cache_clear()
-    chain_of.cache_clear()
+    chain.cache_clear()
     module.cache_clear()
     _compute_pipeline.cache_clear()
     _render_pipeline.cache_clear()

@@ -40,7 +40,7 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
     fill            with antialias "off": trace one pixel of each 2x2 first; each of the others is
                     the mean of the traced pixels about it where their colours agree within
                     fill_contrast, and is traced where they do not (adaptive sampling by contrast:
-                    march_pass.wgsl fill_main)
+                    fill_pass.wgsl fill_main)
     fill_contrast   how far apart those colours may be, tone-mapped (c / (1 + c)), in any channel
     fill_seams      and where two traced pixels face one way, probe the field where the untraced
                     pixel's ray crosses their planes, and trace it where it meets neither (a seam

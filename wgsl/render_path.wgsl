@@ -1,0 +1,73 @@
+// needs: codes common march shade legend camera pixel antialias
+// render_path.wgsl: a pixel of the march pass: its ray (or a grid of SAMPLES_SIDE x SAMPLES_SIDE
+// rays) from the eye, traced from where its block's cone stopped, and shaded.
+
+// A pixel: the mean of the rotated grid with ANTIALIAS_FULL, else the sample at its centre; with
+// ANTIALIAS_ADAPTIVE, a centre sample that finds an edge crossing the pixel lists it for refining
+// (where find_edges: the march pass's pixels). What the centre sample saw is kept for the fill pass.
+fn render_pixel(pixel: vec2u, t0: f32, find_edges: bool) -> Pixel {
+    var px = Pixel(vec3f(0.0), 0u, 0u, 0u, false, vec4u(0u), Traced(vec3f(0.0), 1e30, vec3f(0.0), 0.0));
+    if (VIEW == VIEW_STEP_COST) {
+        let key = legend(pixel);
+        if (key.covers) {
+            px.colour = key.colour;
+            return px;
+        }
+    }
+    if (ANTIALIAS == ANTIALIAS_FULL) {
+        return render_grid(pixel, t0);
+    }
+    let centre = render_sample(screen_uv(pixel, vec2f(0.0)), t0, find_edges);
+    add_sample(&px, centre);
+    px.refined = ANTIALIAS == ANTIALIAS_ADAPTIVE && centre.edge;
+    let near = select(centre.passed, min(centre.t, centre.passed), centre.t > 0.0);
+    px.trace = Traced(centre.colour, near, centre.n, centre.t * dot(centre.ray, centre.n));
+    return px;
+}
+
+// One ray through the screen point uv, traced from t0: its colour, what it cost, and where
+// find_edges, whether an edge crosses its pixel.
+fn render_sample(uv: vec2f, t0: f32, find_edges: bool) -> Sample {
+    if (VIEW == VIEW_SDF_SLICE) {
+        let none = vec3f(0.0);
+        return Sample(slice_view(uv), 0u, false, false, vec4u(0u), -1.0, 1e30, none, none);   // no ray
+    }
+    let rd = camera_ray(uv);
+    let tr = trace(frame.eye, rd, t0);
+    let evals = vec4u(tr.steps, 0u, 0u, 0u);
+    var out = Sample(BACKGROUND, tr.steps, true, grazed(tr), evals, tr.t, tr.passed, vec3f(0.0), rd);
+    if (VIEW == VIEW_STEP_COST) {
+        out.colour = cost_colour(tr.steps);
+        out.edge = false;
+        return out;
+    }
+    if (tr.t < 0.0) {
+        return out;
+    }
+    let p = frame.eye + rd * tr.t;
+    let s = surface(p, tr.t, rd, tr.d);
+    out.evals.y = s.evals;
+    out.n = s.n;
+    if (find_edges && ANTIALIAS == ANTIALIAS_ADAPTIVE) {
+        test_crease(&out, p, s.n, tr.t, tr.d);
+    }
+    if (VIEW == VIEW_NORMALS) {
+        out.colour = 0.5 + 0.5 * s.n;
+        return out;
+    }
+    let inside = thickness(p, rd, tr.d);
+    out.colour = shade(p, rd, tr.t, s, inside.length);
+    out.evals.z = inside.evals;
+    return out;
+}
+
+// The mean of the SAMPLES_SIDE x SAMPLES_SIDE samples on the rotated grid over a pixel.
+fn render_grid(pixel: vec2u, t0: f32) -> Pixel {
+    var px = Pixel(vec3f(0.0), 0u, 0u, 0u, false, vec4u(0u), Traced(vec3f(0.0), 1e30, vec3f(0.0), 0.0));
+    let n = SAMPLES_SIDE;
+    for (var k = 0u; k < n * n; k++) {
+        add_sample(&px, render_sample(screen_uv(pixel, grid_offset(k, n)), t0, true));
+    }
+    px.colour /= f32(n * n);
+    return px;
+}
