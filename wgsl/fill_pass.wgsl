@@ -73,13 +73,6 @@ fn seen(cell: vec2u) -> Seen {
     return Seen(t.colour / (1.0 + t.colour), t.n, t.plane);
 }
 
-// A traced pixel's colour, tone-mapped (c / (1 + c)) so that a contrast means alike in dark and
-// bright regions alike.
-fn toned(cell: vec2u) -> vec3f {
-    let c = traced[cell.y * traced_grid().x + cell.x].colour;
-    return c / (1.0 + c);
-}
-
 // How far apart three tone-mapped colours are: the most any channel spans.
 fn spread(a: vec3f, b: vec3f, c: vec3f) -> f32 {
     let d = max(max(a, b), c) - min(min(a, b), c);

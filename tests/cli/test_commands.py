@@ -87,12 +87,12 @@ def test_errors_are_clear_and_exit_2(tmp_path, capsys, args, message, by_argpars
 
 
 def test_library_errors_speak_in_api_terms(tmp_path):
-    from wgpu_lattice.output.export import ExportError, check_output
+    from wgpu_lattice.output.export import ExportError, as_clip, check_target
 
     with pytest.raises(ExportError, match="^fps must be between 0.01 and 1000"):
-        check_output(tmp_path / "x.png", 1, fps=0.0)
+        check_target(tmp_path / "x.png", as_clip(frames=1, fps=0.0))
     with pytest.raises(ExportError, match="^frames must be at least 1"):
-        check_output(tmp_path / "x.png", 0)
+        check_target(tmp_path / "x.png", as_clip(frames=0))
 
 
 def test_a_programming_error_shows_its_traceback(monkeypatch, tmp_path):

@@ -115,12 +115,12 @@ def test_adapter_without_timestamps_falls_back(monkeypatch):
 
 
 def test_undercount_rule():
-    from wgpu_lattice.render.timing import undercounts
+    from wgpu_lattice.render.timing import rejections
 
-    assert undercounts({"march": 0.05, "post": 27.0}, {"march": 135.0, "post": 27.5})  # lavapipe
-    assert undercounts({"march": 0.05}, {"march": 0.3})  # a sixth of a pass the wall clock can time
-    assert not undercounts({"march": 0.004}, {"march": 0.03})  # a pass within the wall clock's noise
-    assert not undercounts({"march": 13.0}, {"march": 15.9})
+    assert rejections({"march": 0.05, "post": 27.0}, {"march": 135.0, "post": 27.5})  # lavapipe
+    assert rejections({"march": 0.05}, {"march": 0.3})  # a sixth of a pass the wall clock can time
+    assert not rejections({"march": 0.004}, {"march": 0.03})  # a pass within the wall clock's noise
+    assert not rejections({"march": 13.0}, {"march": 15.9})
 
 
 def test_lavapipe_compute_timestamps_are_caught_and_its_raster_pass_is_not():
@@ -164,10 +164,10 @@ def test_table_names_the_real_repeat_count():
 
 def test_one_right_pass_does_not_vouch_for_a_wrong_one():
     """Lavapipe at render scale 0.5: the post pass is timed right, march and upscale read ~0."""
-    from wgpu_lattice.render.timing import undercounts
+    from wgpu_lattice.render.timing import rejections
 
     stamped = {"march": 0.01, "upscale": 0.01, "post": 19.2}
-    assert undercounts(stamped, {"march": 31.4, "upscale": 2.3, "post": 17.5})
+    assert rejections(stamped, {"march": 31.4, "upscale": 2.3, "post": 17.5})
 
 
 def test_a_profile_without_warmup_says_it_includes_first_frame_costs(capsys):

@@ -7,7 +7,7 @@ import wgpu
 from wgpu_lattice import Renderer
 from wgpu_lattice.render import bloom, gpu
 from wgpu_lattice.render.post_pass import PostPass
-from wgpu_lattice.render.readback import read_rgba8
+from wgpu_lattice.render.readback import row_bytes
 from wgpu_lattice.scene.model import from_dict
 
 # Bloom alone, strong, in linear light: no tone curve and no vignette, so the 8-bit output decodes
@@ -16,6 +16,16 @@ BLOOM_ONLY = {
     "effects": {"bloom_strength": 10.0, "tone_map": False, "vignette": False},
     "quality": {"render_scale": 1.0},
 }
+
+
+def read_rgba8(device, texture) -> np.ndarray:
+    """An rgba8 texture (with COPY_SRC) as (H, W, 4) uint8."""
+    width, height = texture.size[:2]
+    stride = row_bytes(width)
+    data = device.queue.read_texture(
+        {"texture": texture}, {"bytes_per_row": stride, "rows_per_image": height}, (width, height, 1)
+    )
+    return np.frombuffer(data, dtype=np.uint8).reshape(height, stride)[:, : 4 * width].reshape(height, width, 4)
 
 
 def srgb_to_linear(c):

@@ -12,7 +12,7 @@ import pytest
 
 from wgpu_lattice.cli import main
 from wgpu_lattice.render import gpu
-from wgpu_lattice.render.timing import NOISE_MS, durations_ms, rejections, span_faults, trusted, undercounts
+from wgpu_lattice.render.timing import NOISE_MS, durations_ms, rejections, span_faults, trusted
 from wgpu_lattice.scene.model import load as load_scene
 
 # A frame as a GPU would time it: each pass's true GPU time, in ms, and each pass submitted alone
@@ -70,7 +70,7 @@ def test_ticks_ten_times_too_small_are_rejected_with_a_reason():
         "march": "its timestamps span 0.090 ms, under 20% of the 0.950 ms it takes alone",
         "post": "its timestamps span 0.015 ms, under 20% of the 0.200 ms it takes alone",
     }
-    assert undercounts(durations_ms(tenth), ISOLATED_MS)
+    assert rejections(durations_ms(tenth), ISOLATED_MS)  # without the raw spans too
     assert trusted(durations_ms(tenth), ISOLATED_MS, [(tenth, WALL_MS)])[1] == "isolated-wall-clock"
 
 

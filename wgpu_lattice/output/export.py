@@ -104,13 +104,6 @@ def check_target(out: str | Path, clip: Clip, size: tuple[int, int] | None = Non
     return path
 
 
-def check_output(
-    out: str | Path, frames: int, fps: float = 30.0, size: tuple[int, int] | None = None, first: int = 0
-) -> Path:
-    """check_target for the clip of `frames` frames from `first` at `fps`."""
-    return check_target(out, as_clip(frames=frames, fps=fps, first=first), size)
-
-
 def write_png(path: Path, image) -> None:
     """One PNG, encoded in memory and then written: a failed write (a full disk) raises here, and
     no half-closed encoder is left to fail again in a finaliser."""

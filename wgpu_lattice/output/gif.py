@@ -40,11 +40,6 @@ def delay_cs(k: int, frames: int, fps: float) -> int | None:
     return d if d > 0 else None
 
 
-def delays_cs(frames: int, fps: float) -> list[int | None]:
-    """Each frame's delay (delay_cs), as a list."""
-    return [delay_cs(k, frames, fps) for k in range(frames)]
-
-
 SAMPLED = 10_000  # frames whose delays timing_note looks at for the values they take
 
 

@@ -46,19 +46,6 @@ def read_mapped(buffer, offset: int = 0, size: int | None = None) -> np.ndarray:
     return data
 
 
-def read_rgba8(device, texture) -> np.ndarray:
-    """A one-off read of an rgba8 texture as (H, W, 4) uint8 (the texture needs COPY_SRC)."""
-    width, height = texture.size[:2]
-    stride = row_bytes(width)
-    buffer = device.create_buffer(size=stride * height, usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST)
-    encoder = device.create_command_encoder(label="read texture")
-    encoder.copy_texture_to_buffer(
-        {"texture": texture}, {"buffer": buffer, "bytes_per_row": stride, "rows_per_image": height}, (width, height, 1)
-    )
-    device.queue.submit([encoder.finish()])
-    return read_mapped(buffer).reshape(height, stride)[:, : 4 * width].reshape(height, width, 4)
-
-
 class _Copied:
     """What one frame copied into its buffer, its map once asked for, and what it held once read."""
 

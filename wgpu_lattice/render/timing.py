@@ -211,12 +211,6 @@ def shares(ms: dict[str, float]) -> dict[str, float]:
     return {name: 100.0 * value / total for name, value in ms.items()} if total > 0 else {}
 
 
-def undercounts(stamped_ms: dict[str, float], isolated_ms: dict[str, float]) -> bool:
-    """Whether the timestamp figures miss the work the wall clock sees (rejections, without the
-    raw spans): some pass's, or all the passes' together."""
-    return bool(rejections(stamped_ms, isolated_ms))
-
-
 def trusted(
     stamped_ms: dict[str, float] | None,
     isolated_ms: dict[str, float],
