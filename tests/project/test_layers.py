@@ -128,6 +128,9 @@ def test_the_readme_layout_matches_the_tree():
     actual -= {"__main__.py"} | {p for p in actual if p.endswith("/__init__.py")}
     missing, extra = sorted(actual - named), sorted(named - actual)
     assert named == actual, f"missing from docs/layout.md: {missing}; not in the tree: {extra}"
+    shaders = {p.name for p in (PACKAGE.parent / "wgsl").glob("*.wgsl")}
+    named = set(re.findall(r"\b(\w+\.wgsl)\b", layout_sections()["wgsl"][0]))
+    assert named == shaders, f"docs/layout.md's wgsl/ names {sorted(named)}; wgsl/ has {sorted(shaders)}"
 
 
 def test_the_layout_names_every_test_folder():
