@@ -1,4 +1,4 @@
-// needs: common sdf march pixel
+// needs: common field march pixel
 // antialias.wgsl: anti-aliasing's parts: the edge test of adaptive anti-aliasing, the rotated grid
 // of samples over a pixel, and a pixel's sum of its samples.
 

@@ -1,10 +1,10 @@
 // common.wgsl: the frame uniforms, constants and the integer hash shared by every pass.
 // Each file's first line names the files it uses (`// needs: common sdf`), and the loader
 // (shaders.py) composes a module from them, each after the files it needs. "codes" is no file: the
-// loader declares the codes the passes switch on (GEOMETRY_*, VIEW_*, MARCHER_*) from CODES in
-// scene/model.py. Python sets every override of every pass when it builds the pipeline (the
-// Scene's *_constants and the renderer's own); none has a default, so a pipeline built without
-// one fails.
+// loader declares the codes the passes switch on (VIEW_*, MARCHER_*, NORMALS_*) from CODES in
+// scene/model.py. Python sets every override of every pass when it builds the pipeline
+// (render/constants.py and the passes' own); none has a default, so a pipeline built without one
+// fails (but for one computed from others, as the lattice's TWIST_AMPLITUDE from TWIST).
 
 const PI = 3.14159265358979;
 const TAU = 6.28318530717959;
@@ -92,7 +92,7 @@ fn half_safe(c: vec3f) -> vec3f {
     return min(c, vec3f(65000.0));
 }
 
-// The display curve of whichever pass writes the final image (Scene.display_constants).
+// The display curve of whichever pass writes the final image (render/constants.py display).
 override TONE_MAP: bool;      // off for the debug views: they show their values as they are
 override WHITE_POINT: f32;    // HDR value that maps to white
 override SRGB: bool;          // off for the debug views: written linear, as the Shadertoy figures are

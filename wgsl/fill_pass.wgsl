@@ -1,4 +1,4 @@
-// needs: common sdf march camera tiles pixel cone_pass
+// needs: common field march camera tiles pixel cone_pass
 // fill_pass.wgsl: the fill pass, after the march pass with FILL: the pixels between the traced
 // ones, filled in or listed for the refine pass to trace, and where such a ray may start.
 

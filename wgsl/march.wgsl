@@ -1,60 +1,40 @@
-// needs: codes common sdf
+// needs: codes common field
 // march.wgsl: the tracers and the normal.
-// The overrides are the scene's quality and marcher (Scene.tracer_constants; NORMALS, the march
-// pass's only, Scene.march_constants).
+// The overrides are the scene's quality and marcher (render/constants.py tracer; NORMALS, the march
+// pass's only, constants.march).
 
 override MAX_STEPS: u32;      // iterations before a ray gives up
 override MAX_DIST: f32;       // a ray past it is a miss
 override FIXED_STEP: f32;     // step length of the fixed-step marcher
 override MARCHER: u32;        // MARCHER_SPHERE_TRACE or MARCHER_FIXED_STEP
-override SAFE_STEP: bool;     // divide steps by the twist's stretch
+override SAFE_STEP: bool;     // divide steps by the field's stretch (the lattice's twist)
+override LIPSCHITZ: f32;      // the field's Lipschitz factor (scene/fields.py)
 override RELAX: f32;          // over-relaxed sphere tracing: steps of RELAX times the safe radius
 override NORMALS: u32;        // NORMALS_TETRAHEDRAL, NORMALS_CENTRAL or NORMALS_ANALYTIC
 
-// The twist turns the plane at a rate of A f cos(phase) rad per unit of z (at most A f = 0.15 pi).
-// At radius r from the axis its Jacobian is a rotation times the shear [[1, k], [0, 1]],
-// k = rate * r, which stretches by at most its largest singular value (k + sqrt(k^2 + 4)) / 2
-// (a little over sqrt(1 + k^2)). A step of length d from p stays within radius r + d, and within
-// d of p's z, where the rate is at most A f^2 d more than at p (|cos| moves no faster than its
-// phase): dividing d by the stretch there keeps the step inside the region the field vouches for.
+// The step bound: a step is the field's value times this, what the field's own bound allows
+// (field_step_scale: the lattice divides by its twist's stretch) where the quality asks for a
+// safe step, divided by the field's Lipschitz factor (scene/fields.py; 1 for a true distance).
 // This bound holds in every direction: the cone march's, whose rays spread.
 fn step_scale(p: vec3f, f: Field) -> f32 {
-    if (!SAFE_STEP || GEOMETRY != GEOMETRY_LATTICE) {
-        return 1.0;
+    if (!SAFE_STEP) {
+        return 1.0 / LIPSCHITZ;
     }
-    let reach = twist_reach(p, f);
-    let k = reach.x * reach.y;
-    return 2.0 / (k + sqrt(k * k + 4.0));
+    return field_step_scale(p, f) / LIPSCHITZ;
 }
 
-// Along one ray, of unit direction v, less is needed: only how fast the field can change along
-// v. The Jacobian takes v to (R (v.xy + v.z rate w), v.z), w being p.xy turned by 90 degrees, so
-// |J v|^2 = 1 + 2 v.z rate cross(p.xy, v.xy) + (v.z rate r)^2; and cross(p.xy, v.xy) is the
-// same at every point of the ray: its moment about the axis, m = cross(origin.xy, v.xy). From the
-// camera on the axis, m = 0, and the stretch is sqrt(1 + (v.z k)^2): steps up to 1.6 times as
-// long as step_scale's where the twist turns fastest.
+// Along one ray, of unit direction v whose moment about the z axis is m (ray_moment), the field
+// may allow longer steps (field_ray_step_scale: the lattice's twist stretches less along a ray).
 fn ray_step_scale(p: vec3f, f: Field, v: vec3f, m: f32) -> f32 {
-    if (!SAFE_STEP || GEOMETRY != GEOMETRY_LATTICE) {
-        return 1.0;
+    if (!SAFE_STEP) {
+        return 1.0 / LIPSCHITZ;
     }
-    let reach = twist_reach(p, f);
-    let z = abs(v.z) * reach.x;   // |v.z| rate
-    return inverseSqrt(1.0 + 2.0 * z * m + (z * reach.y) * (z * reach.y));
+    return field_ray_step_scale(p, f, v, m) / LIPSCHITZ;
 }
 
 // |m| of the ray from o along v (ray_step_scale).
 fn ray_moment(o: vec3f, v: vec3f) -> f32 {
     return abs(o.x * v.y - o.y * v.x);
-}
-
-// The most the twist's rate of turn can be within |d| of p, and the most the radius can be:
-// r + |d|.
-fn twist_reach(p: vec3f, f: Field) -> vec2f {
-    let d = abs(f.d);
-    let top = abs(TWIST_AMPLITUDE) * TWIST_FREQ;
-    // 1e-3 of the top rate covers float32's error in |cos| near the sine's peaks
-    let rate = min(f.twist_rate + top * (TWIST_FREQ * d + 1e-3), top);
-    return vec2f(rate, length(p.xy) + d);
 }
 
 // A ray hits where the field is below this: a share of the pixel's footprint at distance t, or

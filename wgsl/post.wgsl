@@ -10,7 +10,7 @@
 // glow scales with the image. The composite adds the bloom to the HDR image, applies the
 // vignette, and writes the displayable 8-bit image.
 
-override BLOOM: bool;                // the effects and their settings (Scene.post_constants)
+override BLOOM: bool;                // the effects and their settings (render/constants.py post)
 override VIGNETTE: bool;
 override BLOOM_THRESHOLD: f32;
 override BLOOM_STRENGTH: f32;

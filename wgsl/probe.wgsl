@@ -1,4 +1,4 @@
-// needs: common sdf march
+// needs: common field march
 // probe.wgsl: the scene's own map() and tracer, evaluated at points the CPU asks about.
 // Positions arrive split in float64 on the CPU: an integer z cell and the
 // small local offset from it, so a probe at z = 1e7 is as precise as one at the origin.
@@ -27,6 +27,7 @@ fn sdf_main(@builtin(global_invocation_id) gid: vec3u) {
     }
     let q = probes[gid.x];
     origin = Origin(q.z_cell, q.z_phase);
+    _ = frame.spin;   // bound for every field, whether or not it reads the frame (the sphere does not)
     results[gid.x] = ProbeResult(map(q.local), 0u);
 }
 

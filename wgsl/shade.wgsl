@@ -1,7 +1,7 @@
-// needs: common sdf march
+// needs: common field march
 // shade.wgsl: lighting, the thickness march, colour and the debug views.
-// Every effect is an override constant (Scene.march_constants): a disabled one is folded out by
-// the compiler.
+// Every effect is an override constant, its name in upper case (render/constants.py): a disabled
+// one is folded out by the compiler.
 
 override LAMBERT: bool;
 override GGX: bool;

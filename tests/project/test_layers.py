@@ -169,7 +169,7 @@ def code_strings(path: Path) -> set[str]:
 def test_the_scene_layer_names_no_wgsl_identifier():
     """A scene is data: the render layer gives its values their WGSL names (render/constants.py)."""
     names = wgsl_identifiers()
-    assert {"GGX", "THICK_STEPS", "GEOMETRY_LATTICE", "map"} <= names  # the scan sees the shaders
+    assert {"GGX", "THICK_STEPS", "MARCHER_FIXED_STEP", "map"} <= names  # the scan sees the shaders
     for path in sorted((PACKAGE / "scene").glob("*.py")):
         named = sorted(s for s in code_strings(path) if s in names and not s.islower())
         assert not named, f"scene/{path.name} names WGSL identifiers {named}: move them to render/constants.py"

@@ -112,7 +112,11 @@ def test_layouts_scalar_kinds_match():
 
 
 def overrides(chain: str) -> set[str]:
-    return set(re.findall(r"^override (\w+)", shaders.compose(chain), re.M))
+    """The overrides a module declares, less those computed from others in the WGSL
+    (`override TWIST_AMPLITUDE: f32 = PI * TWIST;`), which Python leaves alone."""
+    found = re.findall(r"^override (\w+)[^=;]*(?:=([^;]*))?;", shaders.compose(chain), re.M)
+    names = {name for name, _ in found}
+    return {name for name, value in found if not set(re.findall(r"\b[A-Za-z_]\w*\b", value)) & names}
 
 
 def test_every_constant_python_sets_is_an_override_of_its_shader():
@@ -121,7 +125,7 @@ def test_every_constant_python_sets_is_an_override_of_its_shader():
     assert set(constants.march(march)) | display | {"GROUP", "ENCODE_SRGB"} <= overrides("march")
     assert display | {"GROUP"} == overrides("upscale")
     assert set(constants.post(march)) | display | {"GROUP", "SCALED"} <= overrides("post")
-    assert set(constants.geometry(march)) | set(constants.tracer(march)) | {"GROUP"} <= overrides("probe")
+    assert set(constants.field(march)) | set(constants.tracer(march)) | {"GROUP"} <= overrides("probe")
 
 
 def test_every_override_is_set_by_python():
@@ -149,7 +153,7 @@ def test_codes_the_shaders_use_are_declared_from_the_scene():
     used = set(re.findall(r"\b((?:GEOMETRY|VIEW|MARCHER)_[A-Z_]+)\b", text))
     declared = constants.codes()
     assert used <= set(declared)
-    assert {"VIEW_SDF_SLICE", "VIEW_NORMALS", "VIEW_STEP_COST", "MARCHER_FIXED_STEP", "GEOMETRY_SPHERE"} <= used
+    assert {"VIEW_SDF_SLICE", "VIEW_NORMALS", "VIEW_STEP_COST", "MARCHER_FIXED_STEP"} <= used
     for name, code in declared.items():
         assert f"const {name}: u32 = {code}u;" in text
     assert not re.search(r"\b(VIEW|MARCHER|GEOMETRY) [!=]= \d", text), "a code compared with a bare number"

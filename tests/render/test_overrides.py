@@ -10,7 +10,7 @@ import wgpu
 
 from wgpu_lattice import Renderer
 from wgpu_lattice.render import constants, shaders
-from wgpu_lattice.scene import model
+from wgpu_lattice.scene import fields, model
 
 DEFAULT = model.load("lattice")  # the scene a Renderer and the command line render by default
 
@@ -35,8 +35,8 @@ PIPELINES = [
     ("accumulate", "main", constants.display, {"GROUP", "ENCODE_SRGB"}),
     *[("post", entry, _post, {"GROUP", "SCALED"}) for entry in ("bright_down", "down", "up", "up_top")],
     ("post", "composite", _post, {"GROUP", "SCALED"}),
-    ("probe", "sdf_main", constants.geometry, {"GROUP"}),
-    ("probe", "march_main", lambda s: {**constants.geometry(s), **constants.tracer(s)}, {"GROUP"}),
+    ("probe", "sdf_main", constants.field, {"GROUP"}),
+    ("probe", "march_main", lambda s: {**constants.field(s), **constants.tracer(s)}, {"GROUP"}),
     ("blit", "vs_main", lambda s: {}, set()),
     ("blit", "fs_main", lambda s: {}, {"DECODE_SRGB"}),
 ]
@@ -109,10 +109,15 @@ def default_drift(text: str, chain: str, scene: model.Scene) -> list[str]:
             by_plan |= plan
     everywhere = {k: v for _, _, of_scene, _ in PIPELINES for k, v in of_scene(scene).items()}
     problems = []
-    for name, (type_name, default) in declared_overrides(text).items():
+    declared = declared_overrides(text)
+    for name, (type_name, default) in declared.items():
         if default is None:
             continue
         passed = by_scene.get(name, everywhere.get(name))  # march.wgsl's NORMALS is the march pass's
+        if set(re.findall(r"\b[A-Za-z_]\w*\b", default)) & set(declared):  # computed from others
+            if passed is not None:
+                problems.append(f"{name} = {default}: computed in the WGSL, yet Python sets it")
+            continue
         if name in by_plan:
             problems.append(f"{name} = {default}: the pass plan sets it, per pass")
         elif passed is None:
@@ -127,6 +132,23 @@ def test_an_override_s_default_is_what_python_sets_for_the_default_scene(chain):
     assert default_drift(shaders.compose(chain), chain, DEFAULT) == []
 
 
+def test_an_override_computed_from_others_is_python_s_to_leave_alone():
+    text = shaders.compose("march")
+    assert "override TWIST_AMPLITUDE: f32 = PI * TWIST;" in text  # the lattice's, in radians
+    assert "TWIST_AMPLITUDE" not in constants.march(DEFAULT)
+    planted = text.replace(
+        "override TWIST_AMPLITUDE: f32 = PI * TWIST;",
+        "override TWIST_AMPLITUDE: f32 = PI * TWIST;\noverride ROUGH_TOO: f32 = ROUGHNESS;",
+    )
+    assert default_drift(planted, "march", DEFAULT) == []
+    planted = text.replace(
+        "override TWIST: f32;", "override TWIST: f32;\noverride ROUGHNESS2: f32 = ROUGHNESS;"
+    ).replace("override ROUGHNESS: f32;", "override ROUGHNESS: f32 = 0.35 * TWIST;")
+    assert default_drift(planted, "march", DEFAULT) == [
+        "ROUGHNESS = 0.35 * TWIST: computed in the WGSL, yet Python sets it"
+    ]
+
+
 def test_a_drifted_default_is_found():
     text = shaders.compose("march")
     assert "override THICK_STEPS: u32;" in text
@@ -137,16 +159,20 @@ def test_a_drifted_default_is_found():
     assert default_drift(planted, "march", DEFAULT) == ["GROUP = 8u: the pass plan sets it, per pass"]
 
 
+@pytest.mark.parametrize("field", fields.names())
 @pytest.mark.parametrize("chain, entry, constants, plan", PIPELINES, ids=[f"{c}-{e}" for c, e, *_ in PIPELINES])
-def test_python_sets_every_override_without_a_default_that_an_entry_point_reads(chain, entry, constants, plan):
-    text = shaders.compose(chain)
+def test_python_sets_every_override_without_a_default_that_an_entry_point_reads(chain, entry, constants, plan, field):
+    scene = model.from_dict({"geometry": {"kind": field}}, field)
+    text = shaders.compose(shaders.with_field(chain, field))
     declared = declared_overrides(text)
     needed = {name for name in reached_overrides(text, entry) if declared[name][1] is None}
-    assert needed - set(constants(DEFAULT)) - plan == set()
+    assert needed - set(constants(scene)) - plan == set()
     if entry == "main" and chain == "march":
-        assert {"GROUP", "THICK_STEPS", "NORMALS", "MAX_STEPS", "TONE_MAP", "GEOMETRY"} <= needed
+        assert {"GROUP", "THICK_STEPS", "NORMALS", "MAX_STEPS", "TONE_MAP", "LIPSCHITZ"} <= needed
     if entry == "sdf_main":
-        assert "GEOMETRY" in needed and "MAX_STEPS" not in needed  # the probes trace no ray there
+        assert "MAX_STEPS" not in needed  # the probes trace no ray there
+    if field == "lattice" and (chain, entry) in (("march", "main"), ("probe", "sdf_main")):
+        assert {"TWIST", "INNER_SIZE"} <= needed  # the field's own, from its [geometry] keys
 
 
 def test_the_pipelines_are_every_entry_point():

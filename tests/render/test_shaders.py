@@ -21,13 +21,14 @@ def test_every_composed_line_maps_to_its_source_line(chain):
 
 def test_a_syntax_error_names_the_source_file_and_line(wgsl_copy):
     lines = (wgsl_copy / "sdf.wgsl").read_text().split("\n")
-    lines.insert(11, "fn broken( {")  # line 12
+    line = lines.index("}") + 2  # after the first function, at module scope
+    lines.insert(line - 1, "fn broken( {")
     (wgsl_copy / "sdf.wgsl").write_text("\n".join(lines))
     with pytest.raises(shaders.ShaderError) as caught:
         shaders.module("march")
     err = caught.value
-    assert (err.file, err.line, err.column) == ("sdf.wgsl", 12, 12)
-    assert str(err) == 'sdf.wgsl:12:12: expected identifier, found "{"'
+    assert (err.file, err.line, err.column) == ("sdf.wgsl", line, 12)
+    assert str(err) == f'sdf.wgsl:{line}:12: expected identifier, found "{{"'
 
 
 def test_a_validation_error_keeps_naga_s_reason(wgsl_copy):

@@ -7,12 +7,23 @@ from pathlib import Path
 import pytest
 
 from wgpu_lattice.render import constants, gpu, shaders
+from wgpu_lattice.scene import fields
 
 ROOT = Path(__file__).resolve().parents[2]
 FILES = sorted(p.stem for p in (ROOT / "wgsl").glob("*.wgsl"))
 MOST_LINES = 300
 # What a file can declare for another to use, at module scope.
 DECLARED = re.compile(r"^(?:@\w+(?:\([^)]*\))?\s*)*(?:fn|struct|const|override|var(?:<[^>]*>)?)\s+(\w+)", re.M)
+
+
+# What every field's file declares for the tracers (scene/fields.py): the needs name `field` stands
+# for the scene's field's file.
+FIELD_INTERFACE = {"Field", "field", "map", "gradient", "field_step_scale", "field_ray_step_scale"}
+
+
+def resolved(name: str, field: str = "lattice") -> str:
+    """A needs line's name as the loader takes it: `field` is the file of the scene's field."""
+    return f"field_{field}" if name == shaders.FIELD else name
 
 
 def code(name: str) -> str:
@@ -41,7 +52,9 @@ def test_a_file_compiles_with_the_files_its_header_names(name):
 
 
 def offered(name: str) -> set[str]:
-    """The names NAME.wgsl (or the generated codes) declares for other files."""
+    """The names NAME.wgsl (or the generated codes, or any field's file) declares for other files."""
+    if name == shaders.FIELD:
+        return FIELD_INTERFACE
     return set(constants.codes()) if name == shaders.GENERATED else set(DECLARED.findall(code(name)))
 
 
@@ -57,7 +70,11 @@ def test_a_file_s_header_names_the_files_it_draws_on(name):
     for needed in shaders.needs(name):
         assert words & offered(needed), f"{name}.wgsl needs {needed} but uses nothing of it"
     for word in sorted(words):
-        sources = {other for other in [shaders.GENERATED, *FILES] if other != name and word in offered(other)}
+        sources = {
+            shaders.FIELD if other.startswith("field_") and word in FIELD_INTERFACE else other
+            for other in [shaders.GENERATED, *FILES]
+            if other != name and word in offered(other)
+        }
         assert not sources or sources & set(shaders.needs(name)), f"{name}.wgsl uses {word} of {sorted(sources)}"
 
 
@@ -66,10 +83,21 @@ def test_each_module_is_its_entry_files_after_what_they_need():
         files = shaders.chain_of(module)
         assert files[-1] == entries[-1] and set(entries) <= set(files), module
         for k, name in enumerate(files):
-            assert set(shaders.needs(name)) <= set(files[:k]), (module, name)
+            assert {resolved(n) for n in shaders.needs(name)} <= set(files[:k]), (module, name)
     assert shaders.chain_of("march")[:2] == ("codes", "common")
     assert {"tiles", "pixel", "stats", "render_path", "cone_pass"} <= set(shaders.chain_of("march"))
     assert shaders.chain_of("blit") == ("blit",)
+
+
+def test_every_field_is_a_declaration_and_a_file_with_the_interface():
+    """A field is its Field in scene/fields.py and its wgsl/field_NAME.wgsl, which offers what the
+    tracers call; a module composed with a field has that field's file in place of `field`."""
+    assert {f"field_{name}" for name in fields.names()} == {name for name in FILES if name.startswith("field_")}
+    for name in fields.names():
+        assert offered(f"field_{name}") >= FIELD_INTERFACE, name
+        files = shaders.chain_of(shaders.with_field("march", name))
+        assert f"field_{name}" in files and not {f for f in files if f.startswith("field_")} - {f"field_{name}"}
+    assert "field_lattice" in shaders.chain_of("march")  # a module named without one has the lattice
 
 
 def test_how_it_works_lists_every_file():

@@ -40,7 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..render import probes
-from ..scene import camera
+from ..scene import camera, fields
 from ..scene.model import Scene
 
 OCCLUSION = 0.02  # a nearer hit by more than this share of the distance hides the point at t0
@@ -134,8 +134,8 @@ def turn(points: np.ndarray, angle: float) -> np.ndarray:
 
 def spin(scene: Scene, time: float) -> float:
     """The lattice's turn about z at `time`, radians, unreduced (sdf.wgsl's twist: + twist_spin T;
-    the sphere does not turn)."""
-    if scene.geometry["kind"] != "lattice":
+    a field without that key, as the sphere, does not turn)."""
+    if "twist_spin" not in fields.of_scene(scene).params:
         return 0.0
     return float(scene.geometry["twist_spin"]) * time
 

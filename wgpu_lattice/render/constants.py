@@ -4,7 +4,8 @@ The scene layer names no WGSL identifier; this module is where its values get th
 The naming rule: a scene key's override constant is the key in upper case (`roughness` is
 ROUGHNESS, the effect `ggx` is the boolean GGX), so an effect declared in scene/effects.py is
 compiled in with no line here. The codes the shaders switch on (scene.model.CODES) are WGSL
-consts named KIND_VALUE (GEOMETRY_LATTICE, VIEW_SDF_SLICE, MARCHER_FIXED_STEP, ...).
+consts named KIND_VALUE (VIEW_SDF_SLICE, MARCHER_FIXED_STEP, ...). A field's WGSL is its own file,
+composed into the modules that trace it (shaders.with_field).
 """
 
 from __future__ import annotations
@@ -12,12 +13,12 @@ from __future__ import annotations
 import math
 
 from ..scene import effects as effects_model
-from ..scene.fields import TWIST_FREQ
+from ..scene import fields
 from ..scene.model import CODES, DRIFT_Z, Scene
 
 
 def codes() -> dict[str, int]:
-    """CODES as the WGSL names them: {"GEOMETRY_LATTICE": 0, ..., "MARCHER_FIXED_STEP": 1}."""
+    """CODES as the WGSL names them: {"VIEW_SHADED": 0, ..., "MARCHER_FIXED_STEP": 1}."""
     return {
         f"{kind}_{name}".upper().replace("-", "_"): code
         for kind, names in CODES.items()
@@ -25,23 +26,18 @@ def codes() -> dict[str, int]:
     }
 
 
-def geometry(scene: Scene) -> dict:
-    """Override constants of sdf.wgsl, shared by the render and the probe pipelines."""
-    g = scene.geometry
-    return {
-        "GEOMETRY": CODES["geometry"][g["kind"]],
-        "TWIST_FREQ": TWIST_FREQ,
-        "TWIST_AMPLITUDE": math.pi * g["twist"],
-        "VARIATION": g["variation"],
-        "OUTER_THICKNESS": g["outer_thickness"],
-        "INNER_SIZE": g["inner_size"],
-        "INNER_THICKNESS": g["inner_thickness"],
-    }
+def field(scene: Scene) -> dict:
+    """Override constants of the scene's distance field (wgsl/field_NAME.wgsl): its [geometry]
+    keys (but those the CPU reads) and its fixed values, by their upper case (scene/fields.py)."""
+    f = fields.of_scene(scene)
+    values = {key.upper(): scene.geometry[key] for key in f.params if key not in f.host}
+    return {**values, **{key.upper(): value for key, value in f.fixed.items()}}
 
 
 def tracer(scene: Scene) -> dict:
     """Override constants of march.wgsl's tracers, shared by the render and the probe pipelines
-    (the hit epsilon depends on the image size: it reaches them in the frame uniforms)."""
+    (the hit epsilon depends on the image size: it reaches them in the frame uniforms), and the
+    field's Lipschitz factor, which their step bound divides by."""
     q, m = scene.quality, scene.marcher
     return {
         "MAX_STEPS": q["max_steps"],
@@ -50,6 +46,7 @@ def tracer(scene: Scene) -> dict:
         "SAFE_STEP": q["safe_step"],
         "RELAX": q["relax"],
         "FIXED_STEP": m["fixed_step"],
+        "LIPSCHITZ": fields.of_scene(scene).lipschitz,
     }
 
 
@@ -72,9 +69,9 @@ def march(scene: Scene) -> dict:
     view and the shading effects."""
     q, view = scene.quality, scene.view
     return {
-        **geometry(scene),
+        **field(scene),
         **tracer(scene),
-        "CONE": q["cone"],
+        "CONE": q["cone"] and fields.of_scene(scene).cone,  # where the field allows it
         "FILL_CONTRAST": q["fill_contrast"],  # FILL itself is the frame plan's (plan.py)
         "FILL_SEAMS": q["fill_seams"],
         "NORMALS": CODES["normals"][q["normals"]],

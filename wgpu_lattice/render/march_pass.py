@@ -26,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 import wgpu
 
-from ..scene import effects
+from ..scene import effects, fields
 from ..scene.model import Scene
 from . import constants, limits, shaders
 from .frame_pass import FramePass
@@ -41,11 +41,13 @@ BAND_ORIGIN = FRAME.fields["band_origin"][1]  # its offset in the Frame uniforms
 def estimated_evals(scene: Scene) -> float:
     """Map evaluations a traced pixel is expected to need, erring high: for each sample, a
     trace, a normal (6 taps central, 4 tetrahedral, about 2 analytic) and what the effects that
-    are on add (scene/effects.py: the thickness march's steps, say)."""
+    are on add (scene/effects.py: the thickness march's steps, say), in evaluations of the
+    lattice's map() (the field's cost, scene/fields.py)."""
     q = scene.quality
     samples = q["samples"] if q["antialias"] == "full" else 1
     normal = {"central": 6, "tetrahedral": 4, "analytic": 2}[q["normals"]]
-    return samples * (min(q["max_steps"], TRACE_TYPICAL) + normal + effects.evals(scene.march_effects, q))
+    evals = samples * (min(q["max_steps"], TRACE_TYPICAL) + normal + effects.evals(scene.march_effects, q))
+    return evals * fields.of_scene(scene).cost  # in lattice map() evaluations
 
 
 def bands(groups: tuple[int, int], evals_per_pixel: float, budget: float) -> list[tuple]:
@@ -80,6 +82,7 @@ class MarchPass(FramePass):
 
     def __init__(self, device, scene: Scene, plan: FramePlan, uniforms, target, budget: float):
         self.device, self.scene, self.refines, self.fill = device, scene, plan.refines, plan.fill
+        self.chain = shaders.with_field("march", scene.geometry["kind"])  # its WGSL, with the scene's field
         self.uniforms_buffer = uniforms
         values = {**constants.march(scene), **constants.display(scene), "GROUP": GROUP, "FILL": plan.fill}
         self.cone = values["CONE"]  # the cone pass runs first

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from ..scene.fields import of_scene as scene_field
 from ..scene.model import Scene
 
 HDR_FORMAT = "rgba16float"
@@ -52,8 +53,8 @@ class FramePlan:
         fill where its first pass would trace fewer rows."""
         q = scene.quality
         scaled = q["render_scale"] < 1.0
-        # the debug views show every pixel's own value
-        fill = q["fill"] and q["antialias"] == "off" and scene.view["mode"] == "shaded"
+        # the debug views show every pixel's own value (and the field must allow it: scene/fields.py)
+        fill = q["fill"] and q["antialias"] == "off" and scene.view["mode"] == "shaded" and scene_field(scene).fill
         if size is not None:
             traced = march_size(tuple(size), q["render_scale"], q["min_height"])
             scaled = traced != tuple(size)

@@ -76,7 +76,7 @@ def _pack(points: np.ndarray, directions: np.ndarray | None) -> np.ndarray:
 
 
 def _probe_constants(scene: Scene, entry: str) -> dict:
-    values = {**constants.geometry(scene), "GROUP": PROBE_GROUP}
+    values = {**constants.field(scene), "GROUP": PROBE_GROUP}
     if entry == "march_main":
         values.update(constants.tracer(scene))
     return values
@@ -97,7 +97,8 @@ def _run_chunk(scene: Scene, entry: str, probes: np.ndarray, time: float) -> np.
     results = device.create_buffer(
         size=PROBE_RESULT.itemsize * n, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC
     )
-    pipeline = shaders.compute_pipeline("probe", _probe_constants(scene, entry), entry=entry)
+    module = shaders.with_field("probe", scene.geometry["kind"])
+    pipeline = shaders.compute_pipeline(module, _probe_constants(scene, entry), entry=entry)
     bind = device.create_bind_group(
         layout=pipeline.get_bind_group_layout(0),
         entries=[

@@ -25,7 +25,7 @@ class RefinePass(FramePass):
     name, chain = "refine", "march"
 
     def __init__(self, device, march: MarchPass):
-        self.march, self.constants = march, march.constants
+        self.march, self.constants, self.chain = march, march.constants, march.chain
         self.pipeline = shaders.compute_pipeline(self.chain, self.constants, march.format, entry="refine_main")
         self.bind_group = shaders.bind_group(self.pipeline, self.chain, march.used("refine_main"))
         usage = wgpu.BufferUsage.INDIRECT | wgpu.BufferUsage.COPY_DST

@@ -41,6 +41,11 @@ MODULES = {
     "blit": ("blit",),
 }
 NEEDS = re.compile(r"^//\s*needs:(.*)$")  # the header line naming the files a file uses
+# A needs line's name for the scene's distance field: wgsl/field_NAME.wgsl, NAME the scene's
+# [geometry] kind (scene/fields.py). A module composed with one is named "march:sphere"; a module
+# named without one has the lattice.
+FIELD = "field"
+DEFAULT_FIELD = "lattice"
 
 
 class ShaderError(LatticeError, ValueError):
@@ -118,16 +123,23 @@ def _needs(name: str) -> tuple[int | None, tuple[str, ...]]:
     return None, ()
 
 
+def with_field(module: str, field: str) -> str:
+    """The name of module `module` composed with the distance field `field` ("march:sphere")."""
+    return f"{module}:{field}"
+
+
 def chain_of(module: str) -> tuple[str, ...]:
-    """The files module `module` is composed from, in order (chain)."""
-    return chain(*MODULES[module])
+    """The files module `module` ("march", or "march:FIELD") is composed from, in order (chain)."""
+    base, _, field = module.partition(":")
+    return chain(*MODULES[base], field=field or DEFAULT_FIELD)
 
 
 @functools.cache
-def chain(*files: str) -> tuple[str, ...]:
+def chain(*files: str, field: str = DEFAULT_FIELD) -> tuple[str, ...]:
     """The files that `files` are composed with, in order: their needs and theirs, each after the
-    files it needs and each once (depth first), each of `files` after its needs. A needs line
-    naming no file, or files that need each other, is a ShaderError at that line."""
+    files it needs and each once (depth first), each of `files` after its needs; a need of the
+    field is the file of `field`. A needs line naming no file, or files that need each other, is
+    a ShaderError at that line."""
     order: list[str] = []
 
     def visit(name: str, path: tuple[str, ...]) -> None:
@@ -136,6 +148,7 @@ def chain(*files: str) -> tuple[str, ...]:
         path = (*path, name)
         line, names = _needs(name)
         for needed in names:
+            needed = f"{FIELD}_{field}" if needed == FIELD else needed
             if needed in path:
                 loop = " -> ".join((*path[path.index(needed) :], needed))
                 raise ShaderError(f"{name}.wgsl", line, None, f"the needs go round: {loop}")
@@ -185,7 +198,7 @@ def shader_error(chain: str, err: Exception) -> ShaderError:
         message = f"{message}: {note.group(1).strip()}"
     place = _PLACE.search(text)
     if place is None:
-        return ShaderError(f"{MODULES[chain][-1]}.wgsl ({chain} module)", None, None, message)
+        return ShaderError(f"{MODULES[chain.partition(':')[0]][-1]}.wgsl ({chain} module)", None, None, message)
     file, line = locate(chain, int(place.group(1)))
     return ShaderError(file, line, int(place.group(2)), message)
 
@@ -252,7 +265,7 @@ def compiled_pipelines() -> int:
 @functools.cache
 def _compute_pipeline(chain: str, entry: str, output_format: str, constants: tuple):
     return gpu.device().create_compute_pipeline(
-        label=f"{chain} {entry}",
+        label=f"{chain.partition(':')[0]} {entry}",  # "march main", whatever its field
         layout="auto",
         compute={"module": module(chain, output_format), "entry_point": entry, "constants": dict(constants)},
     )

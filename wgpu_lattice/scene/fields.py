@@ -77,6 +77,11 @@ def names() -> tuple[str, ...]:
     return tuple(BY_NAME)
 
 
+def of_scene(scene) -> Field:
+    """The field a scene traces (its [geometry] kind)."""
+    return BY_NAME[scene.geometry["kind"]]
+
+
 def schema() -> dict:
     """The [geometry] keys of every field, after `kind`: key -> (rule, default). A key belongs to
     the field that declares it; the others ignore it."""

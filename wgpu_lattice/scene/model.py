@@ -36,7 +36,6 @@ DRIFT_Z = 0.045  # the colour's z weight: colour phase = dot(p, (0.11, 0.07, 0.0
 
 # The codes the shaders switch on (the render layer declares them to the WGSL: render/constants.py).
 CODES = {
-    "geometry": {"lattice": 0, "sphere": 1},
     "view": {"shaded": 0, "sdf-slice": 1, "normals": 2, "step-cost": 3},
     "marcher": {"sphere-trace": 0, "fixed-step": 1},
     "normals": {"tetrahedral": 0, "central": 1, "analytic": 2},
