@@ -8,7 +8,7 @@
 // then each level is upsampled with a 3x3 tent and added to the one above it, each with its
 // weight. The weights (bloom.py level_weights) follow a fixed share of the image height, so the
 // glow scales with the image. The composite adds the bloom to the HDR image, applies the
-// vignette, and writes the displayable 8-bit image.
+// vignette, and writes the displayable image (or, for the HDR output, the linear one).
 
 override BLOOM: bool;                // the effects and their settings (render/constants.py post)
 override VIGNETTE: bool;
@@ -17,6 +17,7 @@ override BLOOM_STRENGTH: f32;
 override VIGNETTE_STRENGTH: f32;
 override GROUP: u32;                 // workgroups of GROUP x GROUP pixels (post_pass.py GROUP)
 override SCALED: bool;               // the HDR image is smaller (a render scale below 1): sample it
+override ENCODE_SRGB: bool;          // the composite writes the display image (else the linear HDR one)
 const KNEE = 0.1;                    // the bright pass ramps in over the threshold +- KNEE
 const DESATURATE = 0.6;
 
@@ -31,7 +32,7 @@ struct BloomWeights {
 @group(0) @binding(3) var dst: texture_storage_2d<rgba16float, write>;
 @group(0) @binding(4) var level: texture_2d<f32>;      // upsample: this level's own downsample
 @group(0) @binding(5) var<uniform> weights: BloomWeights;
-@group(0) @binding(6) var output: texture_storage_2d<rgba8unorm, write>;
+@group(0) @binding(6) var output: texture_storage_2d<OUTPUT_FORMAT, write>;  // the loader substitutes it
 @group(0) @binding(7) var bloom: texture_2d<f32>;      // composite: the top of the upsampled chain
 
 fn luma(c: vec3f) -> f32 {
@@ -225,5 +226,10 @@ fn composite(@builtin(global_invocation_id) gid: vec3u) {
     if (VIGNETTE) {
         c = vignette(c, gid.xy, size);
     }
-    textureStore(output, gid.xy, vec4f(display(c), 1.0));
+    if (ENCODE_SRGB) {
+        c = display(c);
+    } else {
+        c = half_safe(c);
+    }
+    textureStore(output, gid.xy, vec4f(c, 1.0));
 }

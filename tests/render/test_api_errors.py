@@ -1,6 +1,6 @@
 """What the Python API refuses, naming the argument: times and points the probes and the
-Renderer cannot answer for, sizes that are not two positive integers, an unknown pass, a frame a
-resize dropped."""
+Renderer cannot answer for, sizes that are not two positive integers, pixels it cannot end in, an
+unknown pass, a frame a resize dropped."""
 
 from __future__ import annotations
 
@@ -26,6 +26,18 @@ def test_the_renderer_refuses_a_time_it_cannot_use():
     with pytest.raises(ValueError, match="^time must be a finite number"):
         r.render(float("nan"))
     r.render(1e12)  # the bound itself is fine
+
+
+def test_the_renderer_refuses_pixels_it_cannot_end_in():
+    with pytest.raises(ValueError, match="^pixels must be one of display, display-float, linear, got 'hdr'"):
+        Renderer("lattice", (16, 16), pixels="hdr")
+
+
+def test_a_renderer_of_float_pixels_shows_no_png():
+    """A notebook shows the repr, not a PNG, of a Renderer whose frames are float32."""
+    r = Renderer("lattice", (16, 16), pixels="linear")
+    r.render(1.0)
+    assert r.read().dtype == np.float32 and r._repr_png_() is None
 
 
 @pytest.mark.parametrize(

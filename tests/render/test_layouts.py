@@ -123,8 +123,8 @@ def test_every_constant_python_sets_is_an_override_of_its_shader():
     march = scene.load("lattice")
     display = set(constants.display(march))
     assert set(constants.march(march)) | display | {"GROUP", "ENCODE_SRGB"} <= overrides("march")
-    assert display | {"GROUP"} == overrides("upscale")
-    assert set(constants.post(march)) | display | {"GROUP", "SCALED"} <= overrides("post")
+    assert display | {"GROUP", "ENCODE_SRGB"} == overrides("upscale")
+    assert set(constants.post(march)) | display | {"GROUP", "SCALED", "ENCODE_SRGB"} <= overrides("post")
     assert set(constants.field(march)) | set(constants.tracer(march)) | {"GROUP"} <= overrides("probe")
 
 
@@ -133,7 +133,7 @@ def test_every_override_is_set_by_python():
     s = scene.load("lattice")
     by_renderer = {"GROUP", "ENCODE_SRGB", "FILL", *constants.display(s)}  # FILL: the frame plan's
     assert overrides("march") - set(constants.march(s)) == by_renderer
-    assert overrides("post") - set(constants.post(s)) == {"GROUP", "SCALED", *constants.display(s)}
+    assert overrides("post") - set(constants.post(s)) == {"GROUP", "SCALED", "ENCODE_SRGB", *constants.display(s)}
 
 
 def test_workgroup_sizes_come_from_python():

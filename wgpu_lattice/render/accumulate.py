@@ -28,7 +28,6 @@ from ..scene import quality as quality_model
 from ..scene.model import Scene
 from . import constants, shaders
 from .frame_pass import FramePass
-from .plan import HDR_FORMAT, OUTPUT_FORMAT
 
 GROUP = 8  # accumulate.wgsl's GROUP: workgroups of 8x8 pixels
 GRID_SIDE = 4  # the first frames: the reference's 4x4 rotated grid (antialias.wgsl grid_offset)
@@ -84,8 +83,8 @@ def sample_tracing(scene: Scene, height: int) -> dict[str, float]:
 class AccumulatePass(FramePass):
     """The accumulate pass: this frame's HDR image (`samples`, the accumulating march pass's) added
     to the running mean, which it writes to `shown` (the HDR image the post pass reads, or the
-    8-bit output where no post pass runs: `encode_srgb`); the Frame's `accumulated` says how many
-    frames the mean holds already."""
+    output where no post pass runs: display-encoded where `encode_srgb`); the Frame's
+    `accumulated` says how many frames the mean holds already."""
 
     name, chain = "accumulate", "accumulate"
 
@@ -94,8 +93,7 @@ class AccumulatePass(FramePass):
         pixels = self.size[0] * self.size[1]
         self.mean = device.create_buffer(label="accumulation", size=16 * pixels, usage=wgpu.BufferUsage.STORAGE)
         self.constants = {**constants.display(scene), "GROUP": GROUP, "ENCODE_SRGB": encode_srgb}
-        fmt = OUTPUT_FORMAT if encode_srgb else HDR_FORMAT
-        self.pipeline = shaders.compute_pipeline(self.chain, self.constants, fmt)
+        self.pipeline = shaders.compute_pipeline(self.chain, self.constants, shown.format)
         resources = {
             "frame": {"buffer": uniforms},
             "samples": samples.create_view(),

@@ -74,6 +74,11 @@ def texture(device, label: str, size: tuple[int, int], format: str, extra_usage:
     return device.create_texture(label=label, size=(*size, 1), format=format, usage=usage)
 
 
+def output(device, plan: FramePlan, size: tuple[int, int]):
+    """The texture a frame ends in (the plan's output format), which the readback copies."""
+    return texture(device, "output", size, plan.output_format, wgpu.TextureUsage.COPY_SRC)
+
+
 def build(device, scene: Scene, plan: FramePlan, march_size, uniforms, output, sampler) -> Frames:
     """A frame's passes at the plan's size (FramePlan.of(scene, size)), into `output`: the march
     pass writes the small image at a render scale, else the full-size HDR image the post pass
@@ -89,9 +94,9 @@ def build(device, scene: Scene, plan: FramePlan, march_size, uniforms, output, s
     if plan.refines:
         passes.append(RefinePass(device, march))
     if "upscale" in plan.passes:
-        passes.append(UpscalePass(scene, target, output, sampler))
+        passes.append(UpscalePass(scene, target, output, sampler, plan.linear))
     if plan.post:
-        passes.append(PostPass(device, scene, target, output, sampler, plan.scaled))
+        passes.append(PostPass(device, scene, target, output, sampler, plan.scaled, plan.linear))
     assert [p.name for p in passes] == list(plan.passes), (passes, plan.passes)
     return Frames(passes, march_size, scene.tracing(march_size[1]), target)
 
@@ -109,8 +114,9 @@ def accumulating(device, scene: Scene, plan: FramePlan, uniforms, output, sample
     if plan.refines:
         passes.append(RefinePass(device, march))
     shown = texture(device, "accumulated", size, HDR_FORMAT) if plan.post else output
-    passes.append(AccumulatePass(device, scene, uniforms, hdr, shown, encode_srgb=not plan.post))
+    encode = not plan.post and not plan.linear  # the accumulate pass writes the display image
+    passes.append(AccumulatePass(device, scene, uniforms, hdr, shown, encode_srgb=encode))
     if plan.post:
-        passes.append(PostPass(device, scene, shown, output, sampler, scaled=False))
+        passes.append(PostPass(device, scene, shown, output, sampler, scaled=False, linear=plan.linear))
     assert [p.name for p in passes] == list(plan.passes), (passes, plan.passes)
     return Frames(passes, size, sample_tracing(scene, size[1]), hdr, counted=False)

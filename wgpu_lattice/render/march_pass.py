@@ -86,7 +86,7 @@ class MarchPass(FramePass):
         self.uniforms_buffer = uniforms
         values = {**constants.march(scene), **constants.display(scene), "GROUP": GROUP, "FILL": plan.fill}
         self.cone = values["CONE"]  # the cone pass runs first
-        values["ENCODE_SRGB"] = plan.march_writes_output
+        values["ENCODE_SRGB"] = plan.march_writes_output and not plan.linear
         self.constants, self.format = values, plan.march_format
         self.pipeline = shaders.compute_pipeline(self.chain, values, self.format)
         self.fill_pipeline = None

@@ -26,7 +26,23 @@ from ..scene.fields import of_scene as scene_field
 from ..scene.model import Scene
 
 HDR_FORMAT = "rgba16float"
-OUTPUT_FORMAT = "rgba8unorm"  # the displayable image every frame ends in (sRGB-encoded values)
+OUTPUT_FORMAT = "rgba8unorm"  # the displayable image a frame ends in by default (sRGB-encoded values)
+# What a frame may end in (Renderer(pixels=...)): the output texture's format, and whether the pass
+# that writes it applies the display curve (tone map, sRGB; the ENCODE_SRGB overrides):
+#   display        8-bit sRGB, the window's and the 8-bit files' image
+#   display-float  the same display image in float32 (a 16-bit PNG's, with no 8-bit rounding)
+#   linear         the pre-display HDR image, linear light, above 1 where bright (an EXR's)
+PIXELS = {
+    "display": (OUTPUT_FORMAT, True),
+    "display-float": ("rgba32float", True),
+    "linear": (HDR_FORMAT, False),
+}
+
+
+def check_pixels(pixels: str) -> str:
+    if pixels not in PIXELS:
+        raise ValueError(f"pixels must be one of {', '.join(PIXELS)}, got {pixels!r}")
+    return pixels
 
 
 @dataclass(frozen=True)
@@ -39,6 +55,17 @@ class FramePlan:
     post: bool  # bloom or vignette: the post pass makes the output
     accumulate: bool = False  # frames added to a running mean (accumulating(): full size, HDR)
     fill: bool = False  # the march pass traces one pixel of each 2x2, its fill pass the rest
+    pixels: str = "display"  # what the output holds (PIXELS)
+
+    @property
+    def output_format(self) -> str:
+        """The output texture's format."""
+        return PIXELS[self.pixels][0]
+
+    @property
+    def linear(self) -> bool:
+        """The output is the linear HDR image: the pass that writes it applies no display curve."""
+        return not PIXELS[self.pixels][1]
 
     @property
     def refines(self) -> bool:
@@ -46,11 +73,11 @@ class FramePlan:
         return "refine" in self.passes
 
     @classmethod
-    def of(cls, scene: Scene, size: tuple[int, int] | None = None) -> FramePlan:
+    def of(cls, scene: Scene, size: tuple[int, int] | None = None, pixels: str = "display") -> FramePlan:
         """The plan of a scene's frames: at any size (the passes any size may run), or at a
         `size`, where the least rows the first tracing may trace (min_height) may leave every pixel
         traced: no render scale (no upscale pass: the image is the output's own size), and no
-        fill where its first pass would trace fewer rows."""
+        fill where its first pass would trace fewer rows. `pixels`: what the output holds (PIXELS)."""
         q = scene.quality
         scaled = q["render_scale"] < 1.0
         # the debug views show every pixel's own value (and the field must allow it: scene/fields.py)
@@ -67,7 +94,7 @@ class FramePlan:
             + (("upscale",) if scaled and not post else ())
             + (("post",) if post else ())
         )
-        return cls(passes=passes, scaled=scaled, adaptive=adaptive, post=post, fill=fill)
+        return cls(passes=passes, scaled=scaled, adaptive=adaptive, post=post, fill=fill, pixels=check_pixels(pixels))
 
     def accumulating(self) -> FramePlan:
         """The plan of accumulating frames: every pixel traced (no render scale: each frame's
@@ -76,16 +103,18 @@ class FramePlan:
         pixel is filled in: each frame's samples are traced."""
         refine, post = ("refine",) if self.adaptive else (), ("post",) if self.post else ()
         passes = ("march", *refine, "accumulate", *post)
-        return FramePlan(passes=passes, scaled=False, adaptive=self.adaptive, post=self.post, accumulate=True)
+        return FramePlan(
+            passes=passes, scaled=False, adaptive=self.adaptive, post=self.post, accumulate=True, pixels=self.pixels
+        )
 
     @property
     def march_writes_output(self) -> bool:
-        """The march pass writes the final 8-bit image: nothing runs after it."""
+        """The march pass writes the final image: nothing runs after it."""
         return not self.post and not self.scaled and not self.accumulate
 
     @property
     def march_format(self) -> str:
-        return OUTPUT_FORMAT if self.march_writes_output else HDR_FORMAT
+        return self.output_format if self.march_writes_output else HDR_FORMAT
 
     @property
     def full_size_hdr(self) -> bool:

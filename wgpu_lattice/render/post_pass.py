@@ -9,7 +9,7 @@ composite, as the dispatches of one compute pass.
     up_top        the same into level 1, whose own texels are tent-filtered as well; not where the
                   chain ends at level 2 (bloom.chain_top: where level 1's weight is small)
     composite     the HDR image plus the chain's glow (level 1's or 2's), vignetted, into the
-                  8-bit output
+                  output (display-encoded, or linear for the linear output: plan.PIXELS)
 
 bloom.py plans the levels and their weights. The pass owns its textures (the pyramid's levels)
 and the weights; it reads an HDR image and writes an output it is given.
@@ -32,24 +32,25 @@ ENTRIES = ("bright_down", "down", "up", "up_top", "composite")
 
 class PostPass(FramePass):
     """Bloom and vignette from `source` (an HDR texture, smaller than `output` at a render scale)
-    into `output` (rgba8unorm, the output's size); see the module docstring.
+    into `output` (the output's size, of the plan's output format); see the module docstring.
 
     scene     the scene: which effects, their strengths, the glow's radius
     source    the HDR image the march pass wrote
-    output    the 8-bit image this pass writes
+    output    the image this pass writes
     sampler   the bilinear sampler of the taps
     scaled    the source is the march pass's image at a render scale below 1: sampled, not loaded
+    linear    write the linear HDR image (no tone map, no sRGB), for the linear output
     """
 
     name, chain = "post", "post"
 
-    def __init__(self, device, scene: Scene, source, output, sampler, scaled: bool):
+    def __init__(self, device, scene: Scene, source, output, sampler, scaled: bool, linear: bool = False):
         self.device, self.sampler = device, sampler
         size = tuple(output.size[:2])
         values = {**constants.post(scene), **constants.display(scene), "GROUP": GROUP, "SCALED": scaled}
-        self.constants = values
+        self.constants = values = {**values, "ENCODE_SRGB": not linear}
         entries = ENTRIES if scene.effects["bloom"] else ("composite",)  # the pyramid's only with bloom
-        self.pipelines = {entry: shaders.compute_pipeline(self.chain, values, entry=entry) for entry in entries}
+        self.pipelines = {e: shaders.compute_pipeline(self.chain, values, output.format, entry=e) for e in entries}
         sizes = bloom.level_sizes(size)
         weights = bloom.level_weights(size[1], scene.effects["bloom_radius"])
         self.top = bloom.chain_top(weights)  # the finest level the chain climbs back to

@@ -29,9 +29,17 @@ RING = 2  # frames with readback in flight: the k-th such frame uses buffer k % 
 ALIGN = 256  # where each part of a readback buffer starts
 
 
-def row_bytes(width: int) -> int:
-    """Bytes per row of an rgba8 image copied to a buffer (rows are 256-byte aligned)."""
-    return -(-4 * width // 256) * 256
+# The output formats read back, and the numpy type of a channel as copied (texel_type)
+CHANNELS = {"rgba8unorm": np.uint8, "rgba16float": np.float16, "rgba32float": np.float32}
+
+
+def texel_type(texture_format: str) -> np.dtype:
+    return np.dtype(CHANNELS[texture_format])
+
+
+def row_bytes(width: int, texture_format: str = "rgba8unorm") -> int:
+    """Bytes per row of an RGBA image of `texture_format` copied to a buffer (rows are 256-byte aligned)."""
+    return -(-4 * texel_type(texture_format).itemsize * width // 256) * 256
 
 
 def _aligned(n: int) -> int:
@@ -68,11 +76,12 @@ class Readback:
         self.in_use: list[_Copied | None] = [None] * RING  # the frame each buffer holds, until read
         self.fence = None  # what wait() maps
 
-    def resize(self, size: tuple[int, int], stats_bytes: int, pixels: int) -> None:
-        """Buffers for images of `size` and statistics of `stats_bytes` (for `pixels` traced pixels);
-        the frames still in the old ones cannot be read any more."""
+    def resize(self, size: tuple[int, int], stats_bytes: int, pixels: int, texture_format: str = "rgba8unorm") -> None:
+        """Buffers for images of `size` and `texture_format` and statistics of `stats_bytes` (for
+        `pixels` traced pixels); the frames still in the old ones cannot be read any more."""
         width, height = size
-        self.size, self.pixels, self.stride = size, pixels, row_bytes(width)
+        self.size, self.pixels, self.stride = size, pixels, row_bytes(width, texture_format)
+        self.texel = texel_type(texture_format)
         # the parts of each buffer: the image, the statistics, the pass times
         self.stats_at = _aligned(self.stride * height)
         self.spans_at = _aligned(self.stats_at + stats_bytes)
@@ -169,7 +178,10 @@ class Readback:
         if copied.image:
             width, height = self.size
             rows = data[: self.stride * height].reshape(height, self.stride)
-            out["image"] = rows[:, : 4 * width].reshape(height, width, 4)
+            image = rows[:, : 4 * self.texel.itemsize * width]
+            if self.texel != np.uint8:  # floats as float32 (a half float's every value is a float32)
+                image = np.ascontiguousarray(image).view(self.texel).astype(np.float32)
+            out["image"] = image.reshape(height, width, 4)
         if copied.stats:
             part = data[self.stats_at - start : self.stats_at - start + self.stats_bytes]
             out["stats"] = MarchStats.from_workgroups(part, self.pixels)
@@ -192,7 +204,8 @@ class Readback:
         return self.frames[frame]
 
     def image(self, frame: int) -> np.ndarray:
-        """The frame's output as (H, W, 4) uint8, once the GPU has finished it."""
+        """The frame's output as (H, W, 4) uint8 (display) or float32 (a float output), once the
+        GPU has finished it."""
         copied = self._copied(frame)
         if not copied.image:
             raise RuntimeError(f"frame {frame} was rendered with image=False: its image was not copied")

@@ -39,7 +39,7 @@ from . import gpu, limits, uniforms
 from .accumulate import jitter as jitter_at
 from .frame_pass import FramePass
 from .layouts import FRAME
-from .plan import OUTPUT_FORMAT, FramePlan, march_size
+from .plan import PIXELS, FramePlan, check_pixels, march_size
 from .readback import Readback, row_bytes
 from .stats import MarchStats, describe_evals
 from .timing import PassTimer, durations_ms
@@ -75,22 +75,37 @@ def check_size(size) -> tuple[int, int]:
     return values
 
 
-def check_fits(size, device=None) -> tuple[int, int]:
+def check_fits(size, device=None, pixels: str = "display") -> tuple[int, int]:
     """(width, height) (check_size) where the adapter can render it: its largest 2D texture each
-    way, and a readback buffer of the image within its largest buffer; else a SizeError. `device`
-    is the shared device by default; the window checks its size with this before it opens."""
+    way, and a readback buffer of the image (of `pixels`, plan.PIXELS) within its largest buffer;
+    else a SizeError. `device` is the shared device by default; the window checks its size with
+    this before it opens."""
     width, height = check_size(size)
     limits = (device or gpu.device()).limits
     limit = limits["max-texture-dimension-2d"]
     if not (1 <= width <= limit and 1 <= height <= limit):
         raise SizeError(f"size {width}x{height} is outside 1..{limit} for this adapter")
-    buffer_bytes, most = row_bytes(width) * height, limits["max-buffer-size"]
+    buffer_bytes, most = row_bytes(width, PIXELS[pixels][0]) * height, limits["max-buffer-size"]
     if buffer_bytes > most:
         raise SizeError(
             f"size {width}x{height} needs a {buffer_bytes >> 20} MiB readback buffer, "
             f"more than this adapter's {most >> 20} MiB"
         )
     return width, height
+
+
+def notebook_png(renderer: Renderer) -> bytes | None:
+    """The renderer's latest frame (a first one at time 0 where none is) as a PNG, for a notebook
+    cell; None where it cannot be read (image=False, or too old) or holds float pixels: a display
+    hook must not raise."""
+    if renderer.pixels != "display":
+        return None
+    if renderer.frame_count == 0:
+        renderer.render(0.0)
+    try:
+        return png_bytes(renderer.read())
+    except RuntimeError:
+        return None
 
 
 def png_bytes(image: np.ndarray) -> bytes:
@@ -150,6 +165,7 @@ class Renderer:
     size          (width, height) of the output image
     timestamps    time each pass on the GPU (where the adapter has timestamp queries): timings()
     extra_passes  more passes the caller encodes into the frame and wants timed (the window's blit)
+    pixels        what read() returns: "display" (uint8 sRGB), "display-float" or "linear" (float32; plan.PIXELS)
 
     The methods: render (a frame at a time, optionally at a pose of the camera), read, stats,
     timings and pass_spans (of a rendered frame, by default the latest), frames (a sequence of
@@ -167,12 +183,14 @@ class Renderer:
         *,
         timestamps: bool = False,
         extra_passes: tuple[str, ...] = (),
+        pixels: str = "display",
     ):
         self._in_use, self._user = threading.RLock(), None  # one_thread_at_a_time
+        self.pixels = check_pixels(pixels)
         self.scene = load(scene)
         self.device = gpu.device()
         limits.check_loops(self.scene, gpu.adapter().info)  # loops the adapter would cut short
-        self.plan = FramePlan.of(self.scene)  # at any size: resize() takes the plan at its size
+        self.plan = FramePlan.of(self.scene, pixels=pixels)  # at any size: resize() takes the plan at its size
         self.passes = list(self.plan.passes)
         self._may_run = tuple(self.passes)  # the passes the timer holds a span for
         self.timer = None
@@ -197,14 +215,14 @@ class Renderer:
         width, height = check_size(size)
         if (width, height) == self.size:
             return
-        check_fits((width, height), self.device)
+        check_fits((width, height), self.device, self.pixels)
         self.size = (width, height)
         self._accumulating_frames = None  # made by the first accumulating frame at this size
         q = self.scene.quality
         self.march_size = march_size(self.size, q["render_scale"], q["min_height"])
         # where every pixel is traced, no upscale pass and no scaled sampling
-        self.plan = FramePlan.of(self.scene, self.size)
-        self.output = frame_passes.texture(self.device, "output", self.size, OUTPUT_FORMAT, wgpu.TextureUsage.COPY_SRC)
+        self.plan = FramePlan.of(self.scene, self.size, self.pixels)
+        self.output = frame_passes.output(self.device, self.plan, self.size)
         self.own_frames = frame_passes.build(
             self.device, self.scene, self.plan, self.march_size, self.uniforms, self.output, self.sampler
         )
@@ -213,7 +231,7 @@ class Renderer:
         self.march_target = self.own_frames.target
         self.march, self.post = self.own_frames.march, self.own_frames.get("post")
         pixels = self.march_size[0] * self.march_size[1]
-        self.readback.resize(self.size, self.march.counts.size, pixels)
+        self.readback.resize(self.size, self.march.counts.size, pixels, self.plan.output_format)
 
     # --- per frame ----------------------------------------------------------------------
 
@@ -314,7 +332,7 @@ class Renderer:
 
     @one_thread_at_a_time
     def read(self, frame: int | None = None) -> np.ndarray:
-        """The image of a rendered frame (default: the latest) as (H, W, 4) uint8, sRGB."""
+        """The image of a rendered frame (default: the latest) as (H, W, 4) uint8, sRGB (or `pixels`)."""
         return self.readback.image(self._latest(frame))
 
     @one_thread_at_a_time
@@ -362,14 +380,8 @@ class Renderer:
             yield self.read(pending)
 
     def _repr_png_(self) -> bytes | None:
-        """The latest frame (a first one at time 0 where none is) as a PNG, for a notebook cell; None
-        where it cannot be read (image=False, or too old): a display hook must not raise."""
-        if self.frame_count == 0:
-            self.render(0.0)
-        try:
-            return png_bytes(self.read())
-        except RuntimeError:
-            return None
+        """The latest frame as a PNG, for a notebook cell (notebook_png)."""
+        return notebook_png(self)
 
     def describe(self) -> dict:
         """Which passes are dispatched and which effects are compiled in."""

@@ -1,24 +1,25 @@
 """The upscale pass (upscale.wgsl): at a render scale with no post pass, the march pass's small HDR
-image resampled bilinearly to the full-size output, through the display curve."""
+image resampled bilinearly to the full-size output, through the display curve (not for the
+linear output: plan.PIXELS)."""
 
 from __future__ import annotations
 
 from ..scene.model import Scene
 from . import constants, shaders
 from .frame_pass import FramePass
-from .plan import OUTPUT_FORMAT
 
 GROUP = 8  # upscale.wgsl's GROUP: workgroups of 8x8 pixels
 
 
 class UpscalePass(FramePass):
-    """`small` (the march pass's image) sampled by `sampler` into `output`."""
+    """`small` (the march pass's image) sampled by `sampler` into `output`; `linear`: the output
+    is the linear HDR image, written with no display curve."""
 
     name, chain = "upscale", "upscale"
 
-    def __init__(self, scene: Scene, small, output, sampler):
-        self.constants = {**constants.display(scene), "GROUP": GROUP}
-        self.pipeline = shaders.compute_pipeline(self.chain, self.constants, OUTPUT_FORMAT)
+    def __init__(self, scene: Scene, small, output, sampler, linear: bool = False):
+        self.constants = {**constants.display(scene), "GROUP": GROUP, "ENCODE_SRGB": not linear}
+        self.pipeline = shaders.compute_pipeline(self.chain, self.constants, output.format)
         self.size = tuple(output.size[:2])
         resources = {"small": small.create_view(), "linear": sampler, "output": output.create_view()}
         self.bind_group = shaders.bind_group(self.pipeline, self.chain, resources)
