@@ -116,8 +116,13 @@ def _hook_renderer(module) -> None:
     _wrap(module.Renderer, "read", _first_then("first frame", "later frames"))
 
 
-def _hook_export(module) -> None:
+def _hook_png(module) -> None:
     _wrap(module, "write_png", "PNG write")
+
+
+def _hook_export(module) -> None:
+    if hasattr(module, "write_png"):  # a checkout from before output/png.py
+        _wrap(module, "write_png", "PNG write")
 
 
 def _hook_ffi_types(module) -> None:
@@ -147,6 +152,7 @@ def child(out: str, size: str, extra: list[str]) -> None:
         "wgpu.backends.wgpu_native.extras": (None, _hook_extras),
         "wgpu_lattice.render.ffi_types": (None, _hook_ffi_types),  # where the checkout has it
         "wgpu_lattice.render.renderer": (None, _hook_renderer),
+        "wgpu_lattice.output.png": (None, _hook_png),
         "wgpu_lattice.output.export": (None, _hook_export),
     }
     sys.meta_path.insert(0, _AfterImport(hooks))

@@ -143,14 +143,15 @@ def scheduler_address(text: str) -> str:
 
 def cmd_render(args) -> int:
     from .output.export import as_clip, check_target
+    from .output.formats import default_frames
 
-    frames = args.frames if args.frames is not None else (1 if args.output.lower().endswith(".png") else 90)
+    frames = args.frames if args.frames is not None else default_frames(args.output)
     scene = _scene(args)
     if args.accumulate is not None:
         scene = dataclasses.replace(scene, accumulate=args.accumulate)
     time = args.time if args.time is not None else (scene.time if scene.time is not None else 0.0)
-    clip = as_clip(time=time, fps=args.fps, first=args.first, frames=frames)
-    check_target(args.output, clip, args.size)
+    target = check_target(args.output, as_clip(time=time, fps=args.fps, first=args.first, frames=frames), args.size)
+    clip = target.clip
     on_dask = args.workers is not None or args.cluster is not None
     if not on_dask and (args.chunk is not None or args.shared_dir is not None):
         raise LatticeError(f"{'--chunk' if args.chunk is not None else '--shared-dir'} needs --workers or --cluster")
@@ -163,7 +164,7 @@ def cmd_render(args) -> int:
 
     start = clock.perf_counter()
     done = render_files(
-        scene, args.size, args.output, clip, gop=args.gop, crf=args.crf, workers=args.workers, address=args.cluster,
+        scene, args.size, target, clip, gop=args.gop, crf=args.crf, workers=args.workers, address=args.cluster,
         chunk=args.chunk, shared_dir=args.shared_dir, progress=False if args.quiet else None,
     )  # fmt: skip
     elapsed = clock.perf_counter() - start
@@ -182,11 +183,8 @@ def cmd_render(args) -> int:
         if steps.non_finite:
             print(f"warning: {steps.non_finite} pixels of the last frame were NaN or infinite")
     print(done.how)
-    if files[0].suffix.lower() == ".gif":
-        from .output.gif import timing_note  # numpy and PIL's GIF plugin: for a GIF only
-
-        if note := timing_note(clip.frames, clip.fps):
-            print(f"note: {note}")
+    if target.format.note is not None and (note := target.format.note(clip)):
+        print(f"note: {note}")
     return 0
 
 
@@ -423,14 +421,16 @@ def _scene_args(q, size: tuple[int, int] = DEFAULT_SIZE) -> None:
 
 
 def _add_render(sub) -> None:
-    """`render`: frames to PNG, MP4 or GIF, here or on Dask."""
-    r = sub.add_parser("render", help="render frames to PNG, MP4 or GIF")
+    """`render`: frames to the output formats' files (output/formats.py), here or on Dask."""
+    from .output import formats
+
+    r = sub.add_parser("render", help=f"render frames to {formats.names()}")
     _scene_args(r)
     r.add_argument(
         "--time", type=scene_time,
         help="scene time of the first frame, seconds (default: the scene file's time where it holds a view, else 0)",
     )  # fmt: skip
-    r.add_argument("--frames", type=at_least(1), help="number of frames (default 1 for .png, 90 otherwise)")
+    r.add_argument("--frames", type=at_least(1), help="number of frames (default 1 for an image, 90 for a video)")
     r.add_argument("--first", type=at_least(0), default=0, help="first frame number: render frames FIRST..FIRST+N-1")
     r.add_argument("--fps", type=fps, default=30.0, help="frames per second; frame k is at TIME + k/FPS")
     r.add_argument("--gop", type=at_least(1), default=GOP, help=f"MP4 frames per closed GOP (default {GOP})")
@@ -444,7 +444,10 @@ def _add_render(sub) -> None:
         help="average N jittered frames into each picture, every pixel traced: a still that converges, as a "
         "paused window shows (default: the scene file's accumulate where it holds one, else one plain frame)",
     )  # fmt: skip
-    r.add_argument("-o", "--output", default="lattice.mp4", help="out.png, frame_%%04d.png, out.mp4 or out.gif")
+    r.add_argument(
+        "-o", "--output", default="lattice.mp4",
+        help=f"{formats.examples().replace('%', '%%')} (docs/render.md: what each holds)",
+    )  # fmt: skip
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     where = r.add_mutually_exclusive_group()
     where.add_argument("--workers", type=workers, metavar="N", help="render on a local Dask cluster of N processes")

@@ -24,6 +24,7 @@ import pytest
 from wgpu_lattice import Renderer, signals
 from wgpu_lattice.cli import main
 from wgpu_lattice.output import export as export_module
+from wgpu_lattice.output import png as png_module
 from wgpu_lattice.output.export import ExportError, export
 
 SIZE = (64, 36)
@@ -145,7 +146,7 @@ def test_the_written_file_has_the_usual_permissions(renderer, tmp_path):
 def test_a_full_disk_mid_series_keeps_whole_frames_only(renderer, tmp_path, monkeypatch):
     """The third PNG's write fills the disk halfway through: no cut f_002.png is left, the two
     before it are whole, and the one-line error names the file and says what was kept."""
-    original = export_module.write_png
+    original = png_module.write_png
 
     def fill_on_third(path, image):
         if "f_002" in str(path):
@@ -154,7 +155,7 @@ def test_a_full_disk_mid_series_keeps_whole_frames_only(renderer, tmp_path, monk
             raise OSError(errno.ENOSPC, "No space left on device")
         return original(path, image)
 
-    monkeypatch.setattr(export_module, "write_png", fill_on_third)
+    monkeypatch.setattr(png_module, "write_png", fill_on_third)
     with pytest.raises(ExportError) as caught:
         export(renderer, tmp_path / "f_%03d.png", frames=5, progress=False)
     assert str(caught.value) == (

@@ -128,9 +128,9 @@ def test_encoder_failure_is_an_error_and_does_not_hang(renderer, tmp_path, monke
 
 def test_truncated_video_is_caught(renderer, tmp_path, monkeypatch):
     """ffmpeg reports a failed write only on its stderr: the exporter counts the frames back."""
-    from wgpu_lattice.output import export as export_module
+    import imageio_ffmpeg
 
-    monkeypatch.setattr(export_module.imageio_ffmpeg, "count_frames_and_secs", lambda path: (3, 0.3))
+    monkeypatch.setattr(imageio_ffmpeg, "count_frames_and_secs", lambda path: (3, 0.3))
     out = tmp_path / "short.mp4"
     with pytest.raises(ExportError, match="3 of 5 frames"):
         export(renderer, out, frames=5, fps=10, progress=False)

@@ -51,7 +51,8 @@ from ..scene.model import Scene, load
 from . import atomic
 from .dask_job import ChunkResult, ClusterError, Job, distributed, read_progress_event
 from .dask_worker import cpu_seconds, render_chunk
-from .export import as_clip, check_target
+from .export import Target, as_clip, check_target
+from .formats import FORMATS
 from .join import join
 from .mp4 import check_crf
 
@@ -119,14 +120,15 @@ def check_shared_dir(path: str | Path) -> Path:
     return path
 
 
-def _check_chunking(path: Path, clip: Clip, chunk: int | None, gop: int) -> None:
+def _check_chunking(target: Target, chunk: int | None, gop: int) -> None:
     """A ClusterError where the output or the chunk size cannot be rendered in chunks."""
-    suffix = path.suffix.lower()
-    if suffix == ".gif":
-        raise ClusterError("a GIF cannot be rendered in chunks: render an MP4 or numbered PNGs")
+    fmt, clip = target.format, target.clip
+    if not fmt.chunkable:
+        chunkable = ", ".join(f.suffix for f in FORMATS if f.chunkable)
+        raise ClusterError(f"a {fmt.name} cannot be rendered in chunks: render one of {chunkable} (images numbered)")
     if chunk is not None and chunk < 1:
         raise ClusterError(f"chunk must be at least 1 frame, got {chunk}")
-    if chunk is not None and suffix == ".mp4" and chunk % gop:
+    if chunk is not None and fmt.joins and chunk % gop:
         raise ClusterError(
             f"chunks of {chunk} frames are not whole GOPs of {gop} frames: make the chunk a multiple of the GOP"
         )
@@ -407,11 +409,11 @@ def _as_completed(client, futures):
     signals.check()
 
 
-def _assemble(files: list[Path], path: Path, mp4: bool) -> list[Path]:
-    """The output from the chunks' files in order: the MP4 chunks joined, or the PNGs moved into
-    place by the outputs' policy (atomic.py; all or none: a series half moved into place is no use
-    either)."""
-    if mp4:
+def _assemble(files: list[Path], path: Path, joins: bool) -> list[Path]:
+    """The output from the chunks' files in order: the chunks joined (an MP4's: Format.joins), or
+    a series' files moved into place by the outputs' policy (atomic.py; all or none: a series half
+    moved into place is no use either)."""
+    if joins:
         return [join(files, path)]
     placed: list[Path] = []
     try:
@@ -434,12 +436,12 @@ def _run(
     """The render on a connected client (see render)."""
     workers = _check_workers(client)
     seconds = {"connect": clock.perf_counter() - begin}
-    chunk = chunk or default_chunk(clip.frames, workers, job.gop if job.mp4 else None)
+    chunk = chunk or default_chunk(clip.frames, workers, job.gop if job.format.joins else None)
     chunks = clip.split(chunk)
     with _Progress(client, job.topic, clip.frames, workers, progress) as bar, _folders(path, job) as staging:
         received, seconds["collect"] = _gather(client, job, chunks, task, retries, staging, bar)
         t0 = clock.perf_counter()
-        files = _assemble([f for _, paths in received for f in paths], path, job.mp4)
+        files = _assemble([f for _, paths in received for f in paths], path, job.format.joins)
         seconds["join"] = clock.perf_counter() - t0
     results = [result for result, _ in received]
     builds: dict[str, int] = {}
@@ -454,7 +456,7 @@ def _run(
 def render(
     scene: Scene | str,
     size: tuple[int, int],
-    out: str | Path,
+    out: str | Path | Target,
     clip: Clip | None = None,
     *,
     workers: int | None = None,
@@ -472,8 +474,9 @@ def render(
     progress: bool | None = None,
     task: Task = render_chunk,
 ) -> Result:
-    """Render `clip` (or the Clip of time, first, frames and fps) to `out` on a Dask cluster: a
-    local one of `workers` processes, the scheduler at `address`, or a connected `client`. Each
+    """Render `clip` (or the Clip of time, first, frames and fps) to `out` (a file name, or a
+    Target checked already, which brings its clip) on a Dask cluster: a local one of `workers`
+    processes, the scheduler at `address`, or a connected `client`. Each
     chunk's task runs `task(job, chunk)` on a worker: render_chunk, or a function that wraps it
     (to log, or to time, each chunk). See the module docstring; the output is what export()
     would write, an MP4 up to H.264's frame-by-frame differences between separately encoded
@@ -484,9 +487,12 @@ def render(
     if workers is not None and workers >= 1:
         check_workers(workers)
     scene = load(scene)
-    clip = as_clip(clip, time=time, first=first, frames=frames, fps=fps)
-    path = check_target(out, clip, size)
-    _check_chunking(path, clip, chunk, gop)
+    if isinstance(out, Target):
+        target = out  # checked, with its clip
+    else:
+        target = check_target(out, as_clip(clip, time=time, first=first, frames=frames, fps=fps), size)
+    path, clip = target.path, target.clip
+    _check_chunking(target, chunk, gop)
     shared = check_shared_dir(shared_dir) if shared_dir is not None else None
     topic = f"wgpu-lattice-{uuid.uuid4().hex[:12]}"
     job = Job(scene, tuple(size), path.name, gop, topic, shared and str(shared / topic), check_crf(crf))

@@ -12,6 +12,7 @@ from ..errors import LatticeError, MissingExtra
 from ..scene.clip import Clip
 from ..scene.limits import CRF
 from ..scene.model import Scene
+from .formats import Format, format_of
 
 if TYPE_CHECKING:
     from ..render.renderer import StepStats
@@ -43,12 +44,13 @@ class Job:
     crf: int = CRF  # an MP4's x264 CRF (mp4.Encoder)
 
     @property
-    def mp4(self) -> bool:
-        return self.name.lower().endswith(".mp4")
+    def format(self) -> Format:
+        return format_of(self.name)
 
     def chunk_name(self, chunk: Clip) -> str:
-        """The name a chunk's files are written under: an MP4 chunk's own, the PNG pattern itself."""
-        return f"chunk-{chunk.first:09d}.mp4" if self.mp4 else self.name
+        """The name a chunk's files are written under: a chunk's own where the chunks join (an
+        MP4's), else the output's name (a series' pattern)."""
+        return f"chunk-{chunk.first:09d}{self.format.suffix}" if self.format.joins else self.name
 
     def key(self, chunk: Clip) -> str:
         """The chunk's task key on the scheduler (it names the render, and so the project)."""

@@ -24,18 +24,19 @@ from .export import export
 
 REPORT_EVERY = 0.25  # seconds between a task's progress events
 
-_renderers: dict[tuple, Renderer] = {}  # this process's Renderer, by scene and size
+_renderers: dict[tuple, Renderer] = {}  # this process's Renderer, by scene, size and pixels
 _lock = threading.Lock()  # one task at a time uses the Renderer (a worker may run several threads)
 
 
-def worker_renderer(scene: Scene, size: tuple[int, int]) -> tuple[Renderer, bool]:
-    """This process's Renderer for the scene and size, built on first use and kept (another scene
-    or size replaces it, so GPU memory stays bounded), and whether this call built it."""
-    key = (json.dumps(dataclasses.asdict(scene), sort_keys=True), tuple(size))
+def worker_renderer(scene: Scene, size: tuple[int, int], pixels: str = "display") -> tuple[Renderer, bool]:
+    """This process's Renderer for the scene, size and pixels (plan.PIXELS), built on first use and
+    kept (another scene, size or pixels replaces it, so GPU memory stays bounded), and whether this
+    call built it."""
+    key = (json.dumps(dataclasses.asdict(scene), sort_keys=True), tuple(size), pixels)
     built = key not in _renderers
     if built:
         _renderers.clear()
-        _renderers[key] = Renderer(scene, size)
+        _renderers[key] = Renderer(scene, size, pixels=pixels)
     return _renderers[key], built
 
 
@@ -83,7 +84,7 @@ def render_chunk(job: Job, chunk: Clip) -> ChunkResult:
     folder = _try_folder(job, chunk)
     try:
         with _lock:
-            renderer, built = worker_renderer(job.scene, job.size)
+            renderer, built = worker_renderer(job.scene, job.size, job.format.pixels)
             on_frame = _reporter(job.topic, chunk)
             files = export(
                 renderer,

@@ -1,4 +1,5 @@
-"""Headless export: frames of a Renderer to PNG, MP4 (H.264, yuv420p) or GIF.
+"""Headless export: frames of a Renderer to the files of an output format (formats.py: PNG,
+16-bit PNG, EXR, MP4 (H.264, yuv420p) or GIF).
 
 An export renders a Clip (scene/clip.py): frame k at time + k / fps, so an export is reproducible,
 and frames first .. first + frames - 1 are the same frames as that part of a whole export.
@@ -20,14 +21,12 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import io
 import queue
 import threading
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
-
-import imageio_ffmpeg
 
 from .. import signals
 from ..errors import ExportError
@@ -35,29 +34,35 @@ from ..scene.clip import Clip
 from ..scene.limits import CRF, GOP
 from . import atomic
 from .atomic import check_writable
+from .formats import SUFFIXES, Format, format_of
 
 if TYPE_CHECKING:  # annotations only: join and the cli load no wgpu through this module
     from ..render.renderer import Renderer
     from .mp4 import Encoder, Mp4Writer
 
-# PIL, numpy (gif.py, mp4.py) and tqdm load where they are used, not with this module:
-# the cli checks its target through it before it says what it renders
+# PIL, numpy (the writers: formats.py) and tqdm load where they are used, not with this
+# module: the cli checks its target through it before it says what it renders
 
-FORMATS = (".png", ".mp4", ".gif")
 CHUNK_FORMAT = "wgpu-lattice-chunk/1"  # the "format" of chunk_metadata
 
 
-def is_numbered(path: Path) -> bool:
-    """Whether a PNG file name is a printf pattern such as frame_%04d.png (folders are literal)."""
-    try:
-        return path.name % 0 != path.name
-    except (TypeError, ValueError):
-        return False
+@dataclass(frozen=True)
+class Target:
+    """A checked output (check_target): its path, its format and its clip; export and the Dask
+    client take it as it is, without checking it again."""
 
+    path: Path
+    format: Format
+    clip: Clip
 
-def is_series(path: Path) -> bool:
-    """Whether `path` names a numbered series of PNGs, one file a frame."""
-    return path.suffix.lower() == ".png" and is_numbered(path)
+    @property
+    def kind(self) -> str:
+        """ "still", "series" or "video" (Format.kind)."""
+        return self.format.kind(self.path)
+
+    @property
+    def series(self) -> bool:
+        return self.kind == "series"
 
 
 def numbered(path: Path, k: int) -> Path:
@@ -85,33 +90,30 @@ def as_clip(
         raise ExportError(str(err)) from None
 
 
-def check_target(out: str | Path, clip: Clip, size: tuple[int, int] | None = None) -> Path:
-    """The output path for `clip` (at `size`, where known), or an ExportError saying why it cannot
-    be written."""
+def check_target(out: str | Path | Target, clip: Clip, size: tuple[int, int] | None = None) -> Target:
+    """The output for `clip` (at `size`, where known) as a Target, or an ExportError saying why it
+    cannot be written (a MissingExtra where its writer's library is not installed). A Target
+    given is taken as checked."""
+    if isinstance(out, Target):
+        return out
     path = check_writable(out)
-    suffix = path.suffix.lower()
-    if path.name.lower() in FORMATS:
+    fmt = format_of(path)
+    if fmt is not None and path.name.lower() == fmt.suffix:
         raise ExportError(f"{path.name!r} is only an extension: give a name before it, such as out{path.name}")
-    if suffix not in FORMATS:
-        raise ExportError(f"cannot write {path.name!r}: the output must end in {', '.join(FORMATS)}")
-    if suffix == ".png" and clip.frames > 1 and not is_numbered(path):
-        raise ExportError(f"{clip.frames} frames need a numbered name such as frame_%04d.png, got {path.name!r}")
-    if is_series(path):  # the names the pattern makes, the longest (the most digits) among them
+    if fmt is None:
+        raise ExportError(f"cannot write {path.name!r}: the output must end in {', '.join(SUFFIXES)}")
+    target = Target(path, fmt, clip)
+    if not fmt.video and clip.frames > 1 and not target.series:
+        example = f"frame_%04d{fmt.suffix}"
+        raise ExportError(f"{clip.frames} frames need a numbered name such as {example}, got {path.name!r}")
+    if target.series:  # the names the pattern makes, the longest (the most digits) among them
         for k in (clip.first, clip.last):
             check_writable(numbered(path, k))
-    if suffix == ".mp4" and size is not None and (size[0] % 2 or size[1] % 2):
-        raise ExportError(f"MP4 (H.264, yuv420p) needs an even width and height, got {size[0]}x{size[1]}")
-    return path
-
-
-def write_png(path: Path, image) -> None:
-    """One PNG, encoded in memory and then written: a failed write (a full disk) raises here, and
-    no half-closed encoder is left to fail again in a finaliser."""
-    from PIL import Image
-
-    buffer = io.BytesIO()
-    Image.fromarray(image).save(buffer, format="PNG")
-    path.write_bytes(buffer.getbuffer())
+    if fmt.even_size and size is not None and (size[0] % 2 or size[1] % 2):
+        raise ExportError(f"{fmt.name} ({fmt.what}) needs an even width and height, got {size[0]}x{size[1]}")
+    if fmt.requires is not None:
+        fmt.requires()
+    return target
 
 
 def chunk_metadata(scene, size, clip: Clip, encoder: Encoder) -> dict:
@@ -139,53 +141,33 @@ def mp4_writer(path: Path, fps: float, gop: int = GOP, metadata: dict | None = N
 
 
 class _Writer:
-    """Receives frames in order and writes them to `target`: a numbered series of PNGs, each
-    written whole (atomic.replacing), or one file, written to `into` (the temporary file that
-    becomes `target`)."""
+    """Receives frames in order and writes them to `target`'s files: a numbered series, each
+    written whole (atomic.replacing), or one file (a still or a video), written to `into` (the
+    temporary file that becomes the target's path). The format's writer does the writing."""
 
     def __init__(
-        self,
-        target: Path,
-        clip: Clip,
-        into: Path | None = None,
-        encoder: Encoder | None = None,
-        metadata: dict | None = None,
+        self, target: Target, into: Path | None = None, encoder: Encoder | None = None, metadata: dict | None = None
     ):
-        self.target, self.first = target, clip.first
-        self.path = into if into is not None else target
-        suffix = target.suffix.lower()
-        self.series = is_series(target)
-        self.video = None
-        if suffix == ".mp4":
-            from .mp4 import Mp4Writer
-
-            self.video = Mp4Writer(self.path, clip.fps, encoder, metadata)
-        self.gif = None
-        if suffix == ".gif":
-            from .gif import GifWriter
-
-            self.gif = GifWriter(self.path, clip.fps, clip.frames)
+        self.format, self.target, self.first = target.format, target.path, target.clip.first
+        self.path = into if into is not None else target.path
+        self.series = target.series
+        self.video = self.format.writer(self.path, target.clip, encoder, metadata) if self.format.video else None
         self.index = 0  # frames written
 
     def write(self, image) -> None:
-        rgb = image[:, :, :3]
         if self.video is not None:
-            self.video.append_data(rgb)
-        elif self.gif is not None:
-            self.gif.write(rgb)
+            self.video.write(image[:, :, :3])
         elif self.series:
             with atomic.replacing(numbered(self.target, self.first + self.index)) as tmp:
-                write_png(tmp, image)
+                self.format.writer(tmp, image)
         else:
-            write_png(self.path, image)
+            self.format.writer(self.path, image)
         self.index += 1
 
     def close(self, abort: bool = False) -> None:
         """Finish the file; with abort (an interrupt: the file is thrown away) stop at once."""
         if self.video is not None:
             self.video.close(abort=abort)
-        if self.gif is not None:
-            self.gif.close()
 
     def files(self) -> list[Path]:
         if self.series:
@@ -197,9 +179,9 @@ class _Writer:
         series' frames are each written whole); the MP4's frames are counted back."""
         if not self.path.is_file() or self.path.stat().st_size == 0:
             raise ExportError(f"writing {self.target} failed: the encoder wrote nothing")
-        if self.video is not None:
+        if self.video is not None and self.video.count is not None:
             try:
-                count = imageio_ffmpeg.count_frames_and_secs(str(self.path))[0]
+                count = self.video.count(self.path)
             except (RuntimeError, OSError):
                 # a Ctrl-C reaches the counting ffmpeg too (it shares this process group): that
                 # is the interrupt, not a file that does not read back
@@ -294,10 +276,10 @@ def _pump(
         raise atomic.write_error(writer.target, encoder.failure[0])
 
 
-def _export_series(path: Path, clip: Clip, pump: Callable[[_Writer], None]) -> list[Path]:
-    """A numbered series of PNGs: each frame's file whole; the files written so far are kept on
-    failure or interrupt, and the message says which."""
-    writer = _Writer(path, clip)
+def _export_series(target: Target, pump: Callable[[_Writer], None]) -> list[Path]:
+    """A numbered series: each frame's file whole; the files written so far are kept on failure or
+    interrupt, and the message says which."""
+    writer = _Writer(target)
     try:
         pump(writer)
     except signals.Interrupted as err:
@@ -309,16 +291,17 @@ def _export_series(path: Path, clip: Clip, pump: Callable[[_Writer], None]) -> l
 
 
 def _export_file(
-    path: Path, clip: Clip, pump: Callable[[_Writer], None], encoder: Encoder | None, metadata: dict | None
+    target: Target, pump: Callable[[_Writer], None], encoder: Encoder | None, metadata: dict | None
 ) -> list[Path]:
-    """One file (a PNG, an MP4, a GIF), written to a temporary file that replaces `path` once
-    complete; the earlier file at `path` is kept on failure or interrupt."""
+    """One file (a still or a video), written to a temporary file that replaces the target's path
+    once complete; the earlier file there is kept on failure or interrupt."""
+    path, clip = target.path, target.clip
     existed = path.is_file()
     writer = None
     try:
         with atomic.replacing(path) as tmp:
             try:
-                writer = _Writer(path, clip, into=tmp, encoder=encoder, metadata=metadata)
+                writer = _Writer(target, into=tmp, encoder=encoder, metadata=metadata)
             except OSError as err:
                 raise atomic.write_error(path, err) from None
             pump(writer)
@@ -336,7 +319,7 @@ def _export_file(
 
 def export(
     renderer: Renderer,
-    out: str | Path,
+    out: str | Path | Target,
     clip: Clip | None = None,
     *,
     time: float | None = None,
@@ -349,26 +332,35 @@ def export(
     on_frame: Callable[[int], None] | None = None,
 ) -> list[Path]:
     """Render `clip` (or the Clip of time, frames, fps and first: frames first .. first + frames
-    - 1, frame k at time + k / fps) and write it to `out` (a numbered PNG name counts from the
-    clip's first frame; an MP4 has closed GOPs of `gop` frames, x264's CRF `crf`, and the clip in
-    its metadata);
-    returns the files. `progress` shows a bar (progress.py); on_frame(k) is called once k frames
+    - 1, frame k at time + k / fps) and write it to `out` (a file name of a format in formats.py,
+    or a Target checked already, which brings its clip; a numbered name counts from the clip's
+    first frame; an MP4 has closed GOPs of `gop` frames, x264's CRF `crf`, and the clip in its
+    metadata); the Renderer's pixels must be those the format needs (Format.pixels). Returns the
+    files. `progress` shows a bar (progress.py); on_frame(k) is called once k frames
     are rendered and handed to the encoder.
 
     On failure (ExportError) or interrupt (signals.Interrupted, whose `outcome` then says what
     was kept) a single file's target is left as it was before, and a series keeps the frames it
     finished."""
-    clip = as_clip(clip, time=time, frames=frames, fps=fps, first=first)
-    path = check_target(out, clip, renderer.size)
-    mp4 = path.suffix.lower() == ".mp4"
+    if isinstance(out, Target):
+        target = out  # checked, with its clip
+    else:
+        target = check_target(out, as_clip(clip, time=time, frames=frames, fps=fps, first=first), renderer.size)
+    fmt, clip = target.format, target.clip
+    pixels = getattr(renderer, "pixels", "display")  # a stand-in that makes frames makes display ones
+    if pixels != fmt.pixels:
+        raise ExportError(
+            f"{target.path.name} ({fmt.name}: {fmt.what}) needs a Renderer of pixels={fmt.pixels!r}, this one's are "
+            f"{pixels!r}"
+        )
     encoder = None
-    if mp4:
+    if fmt.joins:
         from .mp4 import Encoder
 
         encoder = Encoder(gop=gop, crf=crf)
     signals.check()  # before a temporary file exists
     pump = functools.partial(_pump, renderer, clip.times(), progress=progress, on_frame=on_frame)
-    if is_series(path):
-        return _export_series(path, clip, pump)
-    metadata = chunk_metadata(renderer.scene, renderer.size, clip, encoder) if mp4 else None
-    return _export_file(path, clip, pump, encoder, metadata)
+    if target.series:
+        return _export_series(target, pump)
+    metadata = chunk_metadata(renderer.scene, renderer.size, clip, encoder) if fmt.joins else None
+    return _export_file(target, pump, encoder, metadata)

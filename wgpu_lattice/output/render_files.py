@@ -11,6 +11,7 @@ from ..errors import ExportError
 from ..scene.clip import Clip
 from ..scene.limits import CRF, GOP
 from ..scene.model import Scene
+from .export import Target, check_target
 
 if TYPE_CHECKING:  # annotations only: the GPU and Dask load when a render starts
     from ..render.renderer import StepStats
@@ -26,7 +27,7 @@ class Rendered:
 def render_files(
     scene: Scene,
     size: tuple[int, int],
-    out: str | Path,
+    out: str | Path | Target,
     clip: Clip,
     *,
     gop: int = GOP,
@@ -37,35 +38,38 @@ def render_files(
     shared_dir: str | Path | None = None,
     progress: bool | None = None,
 ) -> Rendered:
-    """Render `clip` of `scene` at `size` to `out`: on Dask with `workers` (a local cluster) or
-    `address` (a scheduler), where `chunk` and `shared_dir` apply (dask_client.render), else in this
-    process (export). An MP4 has closed GOPs of `gop` frames at x264's CRF `crf`."""
-    if workers is not None or address is not None:
-        return _on_dask(scene, size, out, clip, gop, crf, workers, address, chunk, shared_dir, progress)
-    if chunk is not None or shared_dir is not None:
+    """Render `clip` of `scene` at `size` to `out` (a file name, or a Target checked already, which
+    brings its clip): on Dask with `workers` (a local cluster) or `address` (a scheduler), where
+    `chunk` and `shared_dir` apply (dask_client.render), else in this process (export). An MP4 has
+    closed GOPs of `gop` frames at x264's CRF `crf`."""
+    on_dask = workers is not None or address is not None
+    if not on_dask and (chunk is not None or shared_dir is not None):
         raise ExportError(
             f"{'chunk' if chunk is not None else 'shared_dir'} is for a render on Dask: give workers or an address"
         )
-    return _here(scene, size, out, clip, gop, crf, progress)
+    target = check_target(out, clip, size)
+    if on_dask:
+        return _on_dask(scene, size, target, gop, crf, workers, address, chunk, shared_dir, progress)
+    return _here(scene, size, target, gop, crf, progress)
 
 
-def _here(scene, size, out, clip: Clip, gop: int, crf: int, progress: bool | None) -> Rendered:
+def _here(scene, size, target: Target, gop: int, crf: int, progress: bool | None) -> Rendered:
     from ..render.renderer import Renderer
     from .export import export
 
-    renderer = Renderer(scene, size)
-    files = export(renderer, out, clip, gop=gop, crf=crf, progress=progress)
+    renderer = Renderer(scene, size, pixels=target.format.pixels)
+    files = export(renderer, target, gop=gop, crf=crf, progress=progress)
     d = renderer.describe()
     effects = ", ".join(d["march_effects"] + d["post_effects"]) or "none"
     stats = None if scene.accumulate is not None else renderer.stats()  # an accumulated picture keeps none
     return Rendered(files, stats, f"passes dispatched: {', '.join(d['passes'])}; effects compiled in: {effects}")
 
 
-def _on_dask(scene, size, out, clip: Clip, gop, crf, workers, address, chunk, shared_dir, progress) -> Rendered:
+def _on_dask(scene, size, target: Target, gop, crf, workers, address, chunk, shared_dir, progress) -> Rendered:
     from .dask_client import render
 
     result = render(
-        scene, size, out, clip, workers=workers, address=address, gop=gop, crf=crf, chunk=chunk,
+        scene, size, target, workers=workers, address=address, gop=gop, crf=crf, chunk=chunk,
         shared_dir=shared_dir,
         progress=progress,
     )  # fmt: skip
@@ -73,7 +77,7 @@ def _on_dask(scene, size, out, clip: Clip, gop, crf, workers, address, chunk, sh
     how = (
         f"on {result.workers} Dask worker(s): {result.chunks} chunk(s) of up to {result.chunk} frames, "
         f"{sum(result.builds.values())} Renderer(s) built; connecting {s['connect']:.1f} s, "
-        f"collecting chunks {s['collect']:.1f} s, {'joining' if result.files[0].suffix == '.mp4' else 'moving'} "
+        f"collecting chunks {s['collect']:.1f} s, {'joining' if target.format.joins else 'moving'} "
         f"{s['join']:.1f} s"
     )
     return Rendered(result.files, result.steps, how)

@@ -1,0 +1,164 @@
+"""The output formats, in one table: what each file type is, how it is rendered and what writes it.
+
+    suffix  image/video  chunkable  even size  default frames  pixels         writer
+    .png    image        yes        no         1               display        png.write_png
+    .mp4    video        yes (GOPs) yes        90              display        mp4.Mp4Writer
+    .gif    video        no         no         90              display        gif.GifWriter
+
+An image format writes one file a frame: a still, or with a numbered name (frame_%04d.png) a
+series; a video writes every frame into one file. `pixels` is what the Renderer's output holds
+for it (render/plan.py PIXELS): the 8-bit display image, the same unrounded in float, or the
+linear HDR image before the display curve (above 1 where bright). The exporter, the command line
+and the Dask client ask this table; none of them looks at a suffix.
+
+A new format is a row here and its writer (a function for an image, a class for a video).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # the table loads with the command line's parser: the writers import the rest
+    import numpy as np
+
+    from ..scene.clip import Clip
+
+
+def is_numbered(path: Path) -> bool:
+    """Whether a file name is a printf pattern such as frame_%04d.png (folders are literal)."""
+    try:
+        return path.name % 0 != path.name
+    except (TypeError, ValueError):
+        return False
+
+
+@dataclass(frozen=True)
+class Format:
+    """One output format (see the module docstring)."""
+
+    suffix: str  # the end of the file name, lower case (".16.png": the longest that matches wins)
+    name: str  # what messages call it
+    what: str  # what it holds, for help and messages
+    video: bool  # every frame in one file (else one file a frame: a still or a numbered series)
+    chunkable: bool  # may be rendered on Dask in chunks (a video's are joined: joins)
+    writer: Callable  # an image's write(path, image) or a video's open(path, clip, encoder, metadata)
+    pixels: str = "display"  # the Renderer's output (plan.PIXELS)
+    even_size: bool = False  # needs an even width and height
+    default_frames: int = 1  # frames rendered where none are asked for
+    joins: bool = False  # chunks join into one file without re-encoding (join.py); it carries metadata
+    requires: Callable[[], None] | None = None  # raises MissingExtra where the writer's library is missing
+    note: Callable[[Clip], str | None] | None = None  # a line for the user on what was written, or None
+
+    def kind(self, path: Path) -> str:
+        """ "still", "series" (a numbered name) or "video"."""
+        if self.video:
+            return "video"
+        return "series" if is_numbered(path) else "still"
+
+
+def _write_png(path: Path, image: np.ndarray) -> None:
+    from .png import write_png
+
+    write_png(path, image)
+
+
+def _gif_note(clip: Clip) -> str | None:
+    from .gif import timing_note  # numpy and PIL's GIF plugin: for a GIF only
+
+    return timing_note(clip.frames, clip.fps)
+
+
+class _Mp4:
+    """An MP4 opened for frames (mp4.Mp4Writer: the Encoder's settings, metadata in its tags)."""
+
+    def __init__(self, path: Path, clip: Clip, encoder, metadata: dict | None):
+        from .mp4 import Mp4Writer
+
+        self.writer = Mp4Writer(path, clip.fps, encoder, metadata)
+
+    def write(self, rgb: np.ndarray) -> None:
+        self.writer.append_data(rgb)
+
+    def close(self, abort: bool = False) -> None:
+        self.writer.close(abort=abort)
+
+    @staticmethod
+    def count(path: Path) -> int:
+        """The frames in a written MP4, as ffmpeg counts them back."""
+        import imageio_ffmpeg
+
+        return imageio_ffmpeg.count_frames_and_secs(str(path))[0]
+
+
+class _Gif:
+    """A GIF opened for frames (gif.GifWriter: each frame's delay right at the clip's rate)."""
+
+    def __init__(self, path: Path, clip: Clip, _encoder=None, _metadata=None):
+        from .gif import GifWriter
+
+        self.writer = GifWriter(path, clip.fps, clip.frames)
+
+    def write(self, rgb: np.ndarray) -> None:
+        self.writer.write(rgb)
+
+    def close(self, abort: bool = False) -> None:  # noqa: ARG002  a GIF's close is quick either way
+        self.writer.close()
+
+    count = None  # its frames are not counted back
+
+
+FORMATS = (
+    Format(".png", "PNG", "8-bit, the display image", video=False, chunkable=True, writer=_write_png),
+    Format(
+        ".mp4",
+        "MP4",
+        "H.264, yuv420p",
+        video=True,
+        chunkable=True,
+        writer=_Mp4,
+        even_size=True,
+        default_frames=90,
+        joins=True,
+    ),  # fmt: skip
+    Format(
+        ".gif",
+        "GIF",
+        "animated, 256 colours a frame",
+        video=True,
+        chunkable=False,
+        writer=_Gif,
+        default_frames=90,
+        note=_gif_note,
+    ),
+)
+SUFFIXES = tuple(f.suffix for f in FORMATS)
+
+
+def format_of(path: str | Path) -> Format | None:
+    """The format a file name asks for (the longest suffix its name ends in), or None."""
+    name = Path(path).name.lower()
+    found = [f for f in FORMATS if name.endswith(f.suffix)]
+    return max(found, key=lambda f: len(f.suffix)) if found else None
+
+
+def names() -> str:
+    """The formats' names for help: "PNG, 16-bit PNG, EXR, MP4 or GIF"."""
+    return ", ".join(f.name for f in FORMATS[:-1]) + f" or {FORMATS[-1].name}"
+
+
+def examples() -> str:
+    """Output names for help: "out.png, frame_%04d.png, ... or out.gif"."""
+    images = [f for f in FORMATS if not f.video]
+    shown = [f"out{images[0].suffix}", f"frame_%04d{images[0].suffix}"]
+    shown += [f"out{f.suffix}" for f in FORMATS if f is not images[0]]
+    return ", ".join(shown[:-1]) + f" or {shown[-1]}"
+
+
+def default_frames(path: str | Path) -> int:
+    """The frames rendered to `path` where none are asked for (a series' one, like a still's; a
+    name of no format's: a video's, and check_target says why it cannot be written)."""
+    fmt = format_of(path)
+    return fmt.default_frames if fmt is not None else max(f.default_frames for f in FORMATS)
