@@ -122,16 +122,16 @@ def _scene(args):
 def workers(text: str) -> int:
     """--workers: at least 1, refused far above this machine's CPU cores, with a warning on
     stderr above them (dask_client.check_workers)."""
-    from .output.dask_client import ClusterError, check_workers
+    from .output.dask_client import ClusterError, checked_workers
 
     count = at_least(1)(text)
     try:
-        warning = check_workers(count)
+        checked = checked_workers(count)  # render() takes it as checked
     except ClusterError as err:
         raise argparse.ArgumentTypeError(str(err)) from None
-    if warning is not None:
-        print(f"wgpu-lattice: warning: {warning}", file=sys.stderr)
-    return count
+    if checked.warning is not None:
+        print(f"wgpu-lattice: warning: {checked.warning}", file=sys.stderr)
+    return checked
 
 
 def scheduler_address(text: str) -> str:
@@ -153,8 +153,6 @@ def cmd_render(args) -> int:
     target = check_target(args.output, as_clip(time=time, fps=args.fps, first=args.first, frames=frames), args.size)
     clip = target.clip
     on_dask = args.workers is not None or args.cluster is not None
-    if not on_dask and (args.chunk is not None or args.shared_dir is not None):
-        raise LatticeError(f"{'--chunk' if args.chunk is not None else '--shared-dir'} needs --workers or --cluster")
     # said at once, before the GPU's libraries load: the rest takes a second or more
     on = f" on Dask ({args.cluster or f'{args.workers} local workers'})" if on_dask else ""
     frames_said = f"{clip.frames} frame{'s' if clip.frames != 1 else ''}"

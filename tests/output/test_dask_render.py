@@ -225,7 +225,7 @@ ERRORS = {
     "cluster-unreachable": (["--cluster", UNREACHABLE], f"cannot reach a Dask scheduler at {UNREACHABLE}", False),
     "shared-dir-missing": (["--workers", "1", "--shared-dir", "{tmp}/no"], "shared folder {tmp}/no does not", False),
     "shared-dir-unwritable": (["--workers", "1", "--shared-dir", "/proc"], "folder /proc is not writable", False),
-    "shared-dir-alone": (["--shared-dir", "{tmp}"], "--shared-dir needs --workers or --cluster", False),
+    "shared-dir-alone": (["--shared-dir", "{tmp}"], "shared_dir is for a render on Dask: give workers or", False),
     "chunk-not-whole-gops": (["--workers", "1", "--chunk", "6"], "chunks of 6 frames are not whole GOPs of 4", False),
     "gif": (["--workers", "1", "-o", "{tmp}/x.gif"], "a GIF cannot be rendered in chunks", False),
 }  # fmt: skip

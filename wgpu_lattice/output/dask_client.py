@@ -62,6 +62,7 @@ __all__ = [
     "check_address",
     "check_shared_dir",
     "check_workers",
+    "checked_workers",
     "connect",
     "cpu_seconds",
     "default_chunk",
@@ -140,6 +141,20 @@ def _check_chunking(target: Target, chunk: int | None, gop: int) -> None:
         )
 
 
+class Workers(int):
+    """A local cluster's size that check_workers has passed (the command line's --workers), with
+    its warning or None; render() does not check it again."""
+
+    warning: str | None = None
+
+
+def checked_workers(workers: int) -> Workers:
+    """`workers` as Workers, once check_workers passes it (a ClusterError where it does not)."""
+    checked = Workers(workers)
+    checked.warning = check_workers(workers)
+    return checked
+
+
 def check_workers(workers: int) -> str | None:
     """A ClusterError where a local cluster of `workers` processes is far more than this machine's
     CPU cores (WORKERS_PER_CORE a core) could run; a warning to show where it is more than one a
@@ -213,14 +228,23 @@ def _read(sock: socket.socket, n: int, deadline: float) -> bytes:
     return data
 
 
-@contextlib.contextmanager
 def connect(workers: int | None = None, address: str | None = None):
     """A Dask client: of a local cluster of `workers` processes (one thread each; refused far
     above the CPU cores, check_workers), or of the scheduler at `address` (its protocol checked,
     and what answers there, within CONNECT_TIMEOUT)."""
+    if address is not None:
+        check_address(address)
+    elif workers is not None:
+        check_workers(workers)
+    return _connect(workers, address)
+
+
+@contextlib.contextmanager
+def _connect(workers: int | None, address: str | None):
+    """connect() for options render() has checked."""
     dask = distributed()
     if address is not None:
-        _probe(check_address(address), CONNECT_TIMEOUT)
+        _probe(address, CONNECT_TIMEOUT)
         try:
             client = dask.Client(address, timeout=CONNECT_TIMEOUT, set_as_default=False)
         except (OSError, TimeoutError) as err:
@@ -233,7 +257,6 @@ def connect(workers: int | None = None, address: str | None = None):
         return
     if workers is None or workers < 1:
         raise ClusterError(f"workers must be at least 1, got {workers}")
-    check_workers(workers)
     cluster = dask.LocalCluster(
         n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
         dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
@@ -484,7 +507,7 @@ def render(
     begin = clock.perf_counter()
     if address is not None:
         check_address(address)
-    if workers is not None and workers >= 1:
+    if workers is not None and not isinstance(workers, Workers):
         check_workers(workers)
     scene = load(scene)
     if isinstance(out, Target):
@@ -499,7 +522,7 @@ def render(
     existed = path.exists()
     try:
         try:
-            with connect(workers, address) if client is None else contextlib.nullcontext(client) as client:
+            with _connect(workers, address) if client is None else contextlib.nullcontext(client) as client:
                 return _run(client, job, path, clip, chunk, retries, progress, task, begin)
         except Exception:
             signals.check()  # a failure after a signal is the signal's (a Ctrl-C reaches workers and ffmpeg)

@@ -4,7 +4,7 @@
 An export renders a Clip (scene/clip.py): frame k at time + k / fps, so an export is reproducible,
 and frames first .. first + frames - 1 are the same frames as that part of a whole export.
 The GPU renders frame k+1 while frame k is read back (Renderer.frames), and encoding runs on a
-thread of its own.
+thread of its own (but for a single still, written on the caller's thread).
 
 Every MP4 is encoded with the same H.264 settings (mp4.Encoder) and closed GOPs of a fixed
 length, and carries its scene, clip and settings as JSON in its `comment` tag (chunk_metadata), so
@@ -241,6 +241,30 @@ class _EncoderThread:
         self.thread.join()
 
 
+class _InPlace:
+    """_EncoderThread's calls for a single still, on the caller's thread: no thread for one frame."""
+
+    def __init__(self, writer: _Writer):
+        self.writer = writer
+        self.failure: list[BaseException] = []
+        self.stopped = threading.Event()
+
+    def stop(self) -> None:
+        self.stopped.set()
+
+    def put(self, image) -> None:
+        try:
+            self.writer.write(image)
+        except BaseException as err:
+            self.failure.append(err)
+
+    def finish(self) -> None:
+        try:
+            self.writer.close(abort=self.stopped.is_set() and not self.writer.series)
+        except BaseException as err:
+            self.failure.append(err)
+
+
 def _pump(
     renderer: Renderer,
     times: list[float],
@@ -254,7 +278,7 @@ def _pump(
     from ..progress import bar as progress_bar  # tqdm, once frames are to be counted
 
     bar = progress_bar(len(times), "rendering", "frame", progress)
-    encoder = _EncoderThread(writer)
+    encoder = _EncoderThread(writer) if len(times) > 1 else _InPlace(writer)
     try:
         signals.check()
         for k, image in enumerate(renderer.frames(times), 1):
