@@ -165,6 +165,20 @@ def test_a_failed_task_is_retried(client, reference, tmp_path, capsys):
     assert sorted(p.name for p in folder.iterdir()) == ["out.mp4"]  # no chunks left behind
 
 
+def test_an_exr_series_splits_the_same_way(client, tmp_path):
+    """Any image format's series is chunked (formats.py: chunkable): the EXRs the chunks wrote,
+    moved into place, hold what one process writes; the workers build a Renderer of linear pixels."""
+    import OpenEXR
+
+    clip = Clip(TIME, FPS, 2, 4)
+    here = export(Renderer("lattice", SIZE, pixels="linear"), tmp_path / "here_%02d.exr", clip, progress=False)
+    result = dask_client.render("lattice", SIZE, tmp_path / "f_%02d.exr", clip, client=client, chunk=2)
+    assert result.chunks == 2 and [f.name for f in result.files] == [f"f_{k:02d}.exr" for k in range(2, 6)]
+    for a, b in zip(here, result.files, strict=True):
+        pixels = [OpenEXR.File(str(f)).channels()["RGB"].pixels for f in (a, b)]
+        assert pixels[0].max() > 1.0 and (pixels[0] == pixels[1]).all()
+
+
 def test_a_chunk_that_fails_for_good_names_itself_and_leaves_nothing(client, tmp_path):
     folder = tmp_path / "out"
     folder.mkdir()

@@ -2,14 +2,16 @@
 
     suffix  image/video  chunkable  even size  default frames  pixels         writer
     .png    image        yes        no         1               display        png.write_png
+    .16.png image        yes        no         1               display-float  png.write_png16
+    .exr    image        yes        no         1               linear         exr.write_exr (extra)
     .mp4    video        yes (GOPs) yes        90              display        mp4.Mp4Writer
     .gif    video        no         no         90              display        gif.GifWriter
 
 An image format writes one file a frame: a still, or with a numbered name (frame_%04d.png) a
 series; a video writes every frame into one file. `pixels` is what the Renderer's output holds
-for it (render/plan.py PIXELS): the 8-bit display image, the same unrounded in float, or the
-linear HDR image before the display curve (above 1 where bright). The exporter, the command line
-and the Dask client ask this table; none of them looks at a suffix.
+for it (render/plan.py PIXELS): the 8-bit display image, the same unrounded in float (a 16-bit
+PNG's), or the linear HDR image before the display curve (an EXR's, above 1 where bright). The
+exporter, the command line and the Dask client ask this table; none of them looks at a suffix.
 
 A new format is a row here and its writer (a function for an image, a class for a video).
 """
@@ -65,10 +67,28 @@ def _write_png(path: Path, image: np.ndarray) -> None:
     write_png(path, image)
 
 
+def _write_png16(path: Path, image: np.ndarray) -> None:
+    from .png import write_png16
+
+    write_png16(path, image)
+
+
+def _write_exr(path: Path, image: np.ndarray) -> None:
+    from .exr import write_exr
+
+    write_exr(path, image)
+
+
 def _gif_note(clip: Clip) -> str | None:
     from .gif import timing_note  # numpy and PIL's GIF plugin: for a GIF only
 
     return timing_note(clip.frames, clip.fps)
+
+
+def _exr_installed() -> None:
+    from .exr import check
+
+    check()
 
 
 class _Mp4:
@@ -112,6 +132,25 @@ class _Gif:
 
 FORMATS = (
     Format(".png", "PNG", "8-bit, the display image", video=False, chunkable=True, writer=_write_png),
+    Format(
+        ".16.png",
+        "16-bit PNG",
+        "the display image unrounded",
+        video=False,
+        chunkable=True,
+        writer=_write_png16,
+        pixels="display-float",
+    ),  # fmt: skip
+    Format(
+        ".exr",
+        "EXR",
+        "half float, the linear HDR image before the display curve",
+        video=False,
+        chunkable=True,
+        writer=_write_exr,
+        pixels="linear",
+        requires=_exr_installed,
+    ),  # fmt: skip
     Format(
         ".mp4",
         "MP4",
