@@ -1,4 +1,4 @@
-// needs: common field march pixel
+// needs: codes common field march pixel
 // antialias.wgsl: anti-aliasing's parts: the edge test of adaptive anti-aliasing, the rotated grid
 // of samples over a pixel, and a pixel's sum of its samples.
 
@@ -20,7 +20,7 @@ fn grazed(tr: Trace) -> bool {
 fn test_crease(out: ptr<function, Sample>, p: vec3f, n: vec3f, t: f32, d: f32) {
     let crease = face_ends(p, n, t, d);
     (*out).edge = (*out).edge || crease;
-    (*out).evals.w = EDGE_TAPS;
+    (*out).evals[SLOT_ANTIALIAS] = EDGE_TAPS;
 }
 
 // Whether the face p lies on, t along the ray, ends within the pixel: on a flat face the field
@@ -50,5 +50,7 @@ fn add_sample(px: ptr<function, Pixel>, s: Sample) {
     (*px).steps += s.steps;
     (*px).max_steps = max((*px).max_steps, s.steps);
     (*px).rays += u32(s.traced);
-    (*px).evals += s.evals;
+    for (var i = 0u; i < EVAL_SLOTS; i++) {   // (a pointer to the member trips naga's SPIR-V writer)
+        (*px).evals[i] += s.evals[i];
+    }
 }

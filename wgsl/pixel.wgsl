@@ -1,4 +1,4 @@
-// needs: common
+// needs: codes common
 // pixel.wgsl: what a sample and a pixel of the march pass hold, and where a pixel goes: the image
 // (a storage texture, HDR, or the final 8-bit image when no post pass runs: the loader substitutes
 // OUTPUT_FORMAT), the refine pass's list, and the traced pixels the fill pass reads.
@@ -7,12 +7,32 @@ override ENCODE_SRGB: bool;   // this pass writes the final image
 
 @group(0) @binding(1) var output: texture_storage_2d<OUTPUT_FORMAT, write>;
 
+// map() evaluations by what they were for, a slot each (layouts.EVAL_SLOTS): SLOT_TRACE (a step
+// each), SLOT_NORMAL, a slot for each effect that counts its own (SLOT_THICKNESS) and
+// SLOT_ANTIALIAS. The loader declares the slots from Python's list.
+alias Evals = array<u32, EVAL_SLOTS>;
+
+// The evaluations of one slot alone.
+fn evals_in(slot: u32, n: u32) -> Evals {
+    var e = Evals();
+    e[slot] = n;
+    return e;
+}
+
+fn total_evals(e: Evals) -> u32 {
+    var n = 0u;
+    for (var i = 0u; i < EVAL_SLOTS; i++) {
+        n += e[i];
+    }
+    return n;
+}
+
 struct Sample {
     colour: vec3f,
     steps: u32,
     traced: bool,     // false where no ray was traced (the SDF slice)
     edge: bool,       // an edge crosses the pixel: a surface grazed, or a crease at the hit
-    evals: vec4u,     // map() evaluations: trace (one a step), normal, thickness, antialias
+    evals: Evals,     // map() evaluations, by what for
     t: f32,           // the hit's distance along the ray, -1 for a miss
     passed: f32,      // where it first passed a surface within PASS_NEAR footprints (1e30: nowhere)
     n: vec3f,         // the normal at the hit ((0, 0, 0) for a miss)
@@ -25,7 +45,7 @@ struct Pixel {
     max_steps: u32,   // of its longest ray
     rays: u32,        // rays traced: none under the legend or in the SDF slice
     refined: bool,    // listed for the refine pass (adaptive anti-aliasing)
-    evals: vec4u,     // over all its rays
+    evals: Evals,     // over all its rays
     trace: Traced,    // its centre sample, for the fill pass
 }
 

@@ -1,4 +1,4 @@
-// needs: common tiles pixel stats render_path fill_pass
+// needs: codes common tiles pixel stats render_path fill_pass
 // refine_pass.wgsl: the refine pass, after the march pass (and the fill pass): the pixels listed
 // for it, traced again.
 
@@ -22,7 +22,7 @@ fn refine_main(@builtin(global_invocation_id) gid: vec3u,
         } else {
             px = render_grid(pixel, 0.0);
             px.refined = false;   // counted once, by the march pass
-            px.evals = vec4u(0u, 0u, 0u, px.evals.x + px.evals.y + px.evals.z + px.evals.w);
+            px.evals = evals_in(SLOT_ANTIALIAS, total_evals(px.evals));
         }
         store(pixel, px.colour);
         count_pixel(px, 0u);

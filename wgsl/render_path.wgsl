@@ -6,7 +6,7 @@
 // ANTIALIAS_ADAPTIVE, a centre sample that finds an edge crossing the pixel lists it for refining
 // (where find_edges: the march pass's pixels). What the centre sample saw is kept for the fill pass.
 fn render_pixel(pixel: vec2u, t0: f32, find_edges: bool) -> Pixel {
-    var px = Pixel(vec3f(0.0), 0u, 0u, 0u, false, vec4u(0u), Traced(vec3f(0.0), 1e30, vec3f(0.0), 0.0));
+    var px = Pixel(vec3f(0.0), 0u, 0u, 0u, false, Evals(), Traced(vec3f(0.0), 1e30, vec3f(0.0), 0.0));
     if (VIEW == VIEW_STEP_COST) {
         let key = legend(pixel);
         if (key.covers) {
@@ -30,11 +30,11 @@ fn render_pixel(pixel: vec2u, t0: f32, find_edges: bool) -> Pixel {
 fn render_sample(uv: vec2f, t0: f32, find_edges: bool) -> Sample {
     if (VIEW == VIEW_SDF_SLICE) {
         let none = vec3f(0.0);
-        return Sample(slice_view(uv), 0u, false, false, vec4u(0u), -1.0, 1e30, none, none);   // no ray
+        return Sample(slice_view(uv), 0u, false, false, Evals(), -1.0, 1e30, none, none);   // no ray
     }
     let rd = camera_ray(uv);
     let tr = trace(frame.eye, rd, t0);
-    let evals = vec4u(tr.steps, 0u, 0u, 0u);
+    let evals = evals_in(SLOT_TRACE, tr.steps);
     var out = Sample(BACKGROUND, tr.steps, true, grazed(tr), evals, tr.t, tr.passed, vec3f(0.0), rd);
     if (VIEW == VIEW_STEP_COST) {
         out.colour = cost_colour(tr.steps);
@@ -46,7 +46,7 @@ fn render_sample(uv: vec2f, t0: f32, find_edges: bool) -> Sample {
     }
     let p = frame.eye + rd * tr.t;
     let s = surface(p, tr.t, rd, tr.d);
-    out.evals.y = s.evals;
+    out.evals[SLOT_NORMAL] = s.evals;
     out.n = s.n;
     if (find_edges && ANTIALIAS == ANTIALIAS_ADAPTIVE) {
         test_crease(&out, p, s.n, tr.t, tr.d);
@@ -57,13 +57,13 @@ fn render_sample(uv: vec2f, t0: f32, find_edges: bool) -> Sample {
     }
     let inside = thickness(p, rd, tr.d);
     out.colour = shade(p, rd, tr.t, s, inside.length);
-    out.evals.z = inside.evals;
+    out.evals[SLOT_THICKNESS] = inside.evals;
     return out;
 }
 
 // The mean of the SAMPLES_SIDE x SAMPLES_SIDE samples on the rotated grid over a pixel.
 fn render_grid(pixel: vec2u, t0: f32) -> Pixel {
-    var px = Pixel(vec3f(0.0), 0u, 0u, 0u, false, vec4u(0u), Traced(vec3f(0.0), 1e30, vec3f(0.0), 0.0));
+    var px = Pixel(vec3f(0.0), 0u, 0u, 0u, false, Evals(), Traced(vec3f(0.0), 1e30, vec3f(0.0), 0.0));
     let n = SAMPLES_SIDE;
     for (var k = 0u; k < n * n; k++) {
         add_sample(&px, render_sample(screen_uv(pixel, grid_offset(k, n)), t0, true));

@@ -38,7 +38,7 @@ def test_raymarch_cost_with_64_samples_is_refused_on_llvmpipe_with_the_reason():
     with pytest.raises(limits.LoopLimitError) as caught:
         Renderer(scene, (32, 18))
     message = str(caught.value)
-    assert message.startswith("raymarch-cost: its march pass may run 96,120 loop iterations in one shader invocation")
+    assert message.startswith("raymarch-cost: its march pass may run 96,376 loop iterations in one shader invocation")
     assert "(64 sample(s) of up to 1500 steps)" in message and "more than the 65,535 llvmpipe runs" in message
 
 

@@ -14,12 +14,15 @@ from wgpu_lattice.scene import model as scene
 # WGSL's layout rules for the types these structs use: (size, alignment) in bytes.
 WGSL_TYPES = {"f32": (4, 4), "u32": (4, 4), "i32": (4, 4), "vec2f": (8, 8), "vec3f": (12, 16), "vec4f": (16, 16),
               "vec2u": (8, 8), "vec3u": (12, 16), "vec4u": (16, 16)}  # fmt: skip
+# The aliases the shaders declare (alias NAME = TYPE;), by name.
+ALIASES = dict(re.findall(r"^alias (\w+) = ([^;]+);", shaders.source("pixel"), re.M))
 
 
 def wgsl_type(text: str) -> tuple[int, int]:
     """(size, alignment) of a WGSL type: a scalar or vector, atomic<T> (as T), array<T, N>, or a
     runtime-sized array<T> (size 0: it takes the rest of the buffer)."""
     text = text.replace(" ", "")
+    text = ALIASES.get(text, text).replace(" ", "")
     if text.startswith("atomic<"):
         return wgsl_type(text[len("atomic<") : -1])
     if text.startswith("array<"):
@@ -27,6 +30,7 @@ def wgsl_type(text: str) -> tuple[int, int]:
         if not comma:  # array<T>
             return 0, wgsl_type(count)[1]
         size, align = wgsl_type(element)
+        count = constants.codes().get(count, count)  # array<u32, EVAL_SLOTS>: a const the loader declares
         return int(count) * (-(-size // align) * align), align
     return WGSL_TYPES[text]
 

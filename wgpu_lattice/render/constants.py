@@ -15,15 +15,19 @@ import math
 from ..scene import effects as effects_model
 from ..scene import fields
 from ..scene.model import CODES, DRIFT_Z, Scene
+from .layouts import EVAL_SLOTS
 
 
 def codes() -> dict[str, int]:
-    """CODES as the WGSL names them: {"VIEW_SHADED": 0, ..., "MARCHER_FIXED_STEP": 1}."""
-    return {
+    """CODES as the WGSL names them ({"VIEW_SHADED": 0, ..., "MARCHER_FIXED_STEP": 1}), and the
+    statistics slots (layouts.EVAL_SLOTS: SLOT_TRACE, ..., and EVAL_SLOTS, how many)."""
+    named = {
         f"{kind}_{name}".upper().replace("-", "_"): code
         for kind, names in CODES.items()
         for name, code in names.items()
     }
+    slots = {f"SLOT_{name.upper()}": slot for slot, name in enumerate(EVAL_SLOTS)}
+    return {**named, **slots, "EVAL_SLOTS": len(EVAL_SLOTS)}
 
 
 def field(scene: Scene) -> dict:

@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..scene import effects
+
 F32, U32 = "<f4", "<u4"
 
 
@@ -106,6 +108,12 @@ PROBE = _layout(
 
 PROBE_RESULT = _layout([("value", F32, 1), ("steps", U32, 1)])
 
+# What the map() evaluations a pixel costs are counted for, one statistics slot each: tracing (and
+# the cone marches), the normals, each effect that declares a slot (scene/effects.py: the
+# thickness march's), and anti-aliasing (its edge test and the refine pass's samples). The WGSL
+# indexes them by SLOT_NAME consts the loader declares (constants.codes), EVAL_SLOTS of them.
+EVAL_SLOTS = ("trace", "normal", *effects.slots(), "antialias")
+
 WORKGROUP_STATS = _layout(
     [
         ("steps_sum", U32, 1),
@@ -113,10 +121,7 @@ WORKGROUP_STATS = _layout(
         ("rays", U32, 1),
         ("non_finite", U32, 1),
         ("refined", U32, 1),
-        ("trace_evals", U32, 1),
-        ("normal_evals", U32, 1),
-        ("thickness_evals", U32, 1),
-        ("antialias_evals", U32, 1),
+        ("evals", U32, (len(EVAL_SLOTS),)),  # map() evaluations, by what for (EVAL_SLOTS)
     ],
 )
 

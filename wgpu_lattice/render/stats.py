@@ -7,9 +7,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .layouts import WORKGROUP_STATS
+from .layouts import EVAL_SLOTS, WORKGROUP_STATS
 
-EVALS = ("trace", "normal", "thickness", "antialias")  # what map() evaluations are counted for
+EVALS = EVAL_SLOTS  # what map() evaluations are counted for
 
 
 @dataclass(frozen=True)
@@ -43,7 +43,7 @@ class MarchStats:
             non_finite=total("non_finite"),
             refined=total("refined"),
             pixels=pixels,
-            evals={name: total(f"{name}_evals") for name in EVALS},
+            evals={name: int(groups["evals"][:, slot].sum(dtype=np.uint64)) for slot, name in enumerate(EVALS)},
         )
 
     def evals_per_pixel(self) -> dict[str, float]:
