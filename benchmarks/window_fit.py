@@ -36,7 +36,7 @@ def fit(size, seconds: float) -> dict:
     said = []
     window = LatticeWindow("lattice", size, backend=module, report=lambda line, _error=False: said.append(line))
     frames, moves, start = [], [], time.perf_counter()
-    draw, rebuild = window.draw, window.rebuild
+    draw, rebuild = window.loop.draw, window.rebuild
 
     def timed_draw():
         draw()
@@ -53,7 +53,7 @@ def fit(size, seconds: float) -> dict:
         )
         return ok
 
-    window.draw, window.rebuild = timed_draw, timed_rebuild
+    window.rebuild = timed_rebuild
     window.canvas.request_draw(timed_draw)
     try:
         module.loop.run()

@@ -128,7 +128,7 @@ def window_resizes(resizes: int = 500) -> dict:
     window = LatticeWindow("lattice", WINDOW_SIZES[0], canvas=canvas)
     state = {"resizes": 0, "drawn": None, "sizes": set()}
     samples = [(0, rss_mb())]
-    draw = window.draw
+    draw = window.loop.draw
 
     def draw_and_resize() -> None:
         draw()

@@ -133,7 +133,7 @@ def overlay(window, _press: Press) -> None:
 
 
 def quit_window(window, _press: Press) -> None:
-    window.canvas.close()
+    window.close()
 
 
 KEYS = KeyTable(

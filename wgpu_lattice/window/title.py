@@ -10,6 +10,8 @@ wall time measured then, and says so.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from ..render.timing import time_isolated, trusted
@@ -62,13 +64,16 @@ class Title:
         self.state = ""  # the title last written, less its fps (summary() adds the pass times)
         self.due = 0.0  # when the title is next written (0: at the next frame)
         self.size = None  # the size the title shows
-        self.notes: list[str] = []  # the window's own, after the time (the governor, the samples)
+        # the window's own notes after the time (the governor, the samples): asked for only as the
+        # title is written, not every frame
+        self.notes: Callable[[], list[str]] = list
         self.restart()
 
     def restart(self) -> None:
         """A new pipeline: its pass times start afresh and get the wall-clock check again."""
         self.times = RollingTimes()
         self.timing = None  # (pass times, source) from timing.trusted, once checked
+        self.stamped = False  # whether the check trusted the timestamps (decided once, with timing)
 
     def refresh(self) -> None:
         """Something the title shows has changed: write it at the next frame."""
@@ -81,6 +86,7 @@ class Title:
         if self.timing is None and (len(self.times.frames) >= 3 or check_now):
             stamped = None if renderer.timer is None else self.times.medians()
             self.timing = trusted(stamped, time_isolated(renderer, time))
+            self.stamped = self.timing[1] == "timestamp-query"
 
     def update(self, now: float, size, scene, time: float, error: str | None = None, force: bool = False) -> None:
         """Write the title where it is due (or `force`d) at wall-clock time `now`."""
@@ -98,7 +104,7 @@ class Title:
             text = str(error)
             parts.append("ERROR " + (text if len(text) <= ERROR_CHARS else text[: ERROR_CHARS - 3] + "..."))
         parts.append(f"paused at T = {time:.3f} s" if play.paused else f"T = {time:.1f} s")
-        parts += self.notes
+        parts += self.notes()
         if play.speed != 1.0:
             parts.append(f"speed {play.speed:g}x")
         if self.captures.recording is not None:

@@ -1,0 +1,150 @@
+"""The scene a window shows and its builds: switching scenes and quality, the settings panel's
+edits, hot reload and the governor's moves, each a new Renderer (and blit) or the last good one
+kept with the error shown.
+
+Pipelines are built between frames: a scene or quality not built before in this window (the first
+one too, in a window of its own) is built at the frame after one that shows "compiling ..."
+(switch: the window's FrameStates moves to COMPILING), so the window never sits black or frozen
+without saying why. The scene file is read when a scene is chosen (at the start, 1 - 9) and when
+--watch sees it saved; a quality key, the governor and the panel build from the scene as read.
+"""
+
+from __future__ import annotations
+
+import json
+
+from ..render.renderer import Renderer, SizeError
+from ..scene.model import load
+from .blit import Blit
+from .governor import Governor
+from .reload import RELOAD_ERRORS, failure, scene_file
+
+
+def scene_key(scene) -> str:
+    """What a built pipeline depends on, to tell a scene already built in this window."""
+    return json.dumps(scene.__dict__, sort_keys=True, default=str)
+
+
+class Scenes:
+    """What `window` (a LatticeWindow) shows: `source` (a built-in name, a .toml path or a Scene)
+    at `quality` (a preset, pinned; None: the scene's own, adapted by `governor` where there is
+    one), as `renderer` and `blit` once built; `error` is why the last build failed."""
+
+    def __init__(self, window, source, quality: str | None, governor: Governor | None):
+        self.window, self.source, self.quality, self.governor = window, source, quality, governor
+        self.live = None  # the scene as the settings panel edited it, over the file's
+        self.read = None  # the scene file of `source` as last read (the governor's moves read no file)
+        self.renderer = self.blit = None
+        self.error = None  # why the last build failed; the last good pipeline keeps running
+        self.seen: set[str] = set()  # the scenes built in this window (scene_key)
+        self.pending = None  # a switch waiting for its "compiling" frame (switch)
+
+    def load(self, source=None, quality=None):
+        """The scene of `source` (None: the one shown, as the settings panel left it) at `quality`."""
+        if source is not None:
+            scene = load(source)
+        elif self.live is not None:
+            scene = self.live
+        else:
+            if self.read is None:
+                self.read = load(self.source)
+            scene = self.read
+        quality = quality or self.quality
+        scene = scene.with_quality(quality) if quality else scene
+        if self.governor is not None:  # adapting: the governor's rung over the scene's quality
+            scene = scene.with_knobs(**self.governor.knobs())
+        return scene
+
+    def build(self, scene, size) -> tuple[Renderer, Blit]:
+        """A Renderer and the blit for `scene`; raises (and changes nothing) where the WGSL or
+        the scene is broken."""
+        size = tuple(max(1, int(v)) for v in size)
+        window = self.window
+        return Renderer(scene, size, timestamps=True, extra_passes=("blit",)), Blit(window.device, window.format)
+
+    def rebuild(self, source=None, quality=None, scene=None) -> bool:
+        """Switch to another scene (`source`, or a Scene as the settings panel edited it) or
+        quality, or reload, now: new pipelines, or the old ones kept and the error shown. Time,
+        pause and view carry on either way."""
+        given, source = source, self.source if source is None else source
+        size = self.renderer.size if self.renderer is not None else self.window.canvas.get_physical_size()
+        if quality:  # a preset chosen ([ or ]) pins the quality: no more adapting
+            self.governor = None
+        try:
+            new = scene if scene is not None else self.load(given, quality)
+            self.renderer, self.blit = self.build(new, size)
+        except RELOAD_ERRORS as err:
+            self.failed(err, source)
+            return False
+        self.seen.add(scene_key(new))
+        self.live = new if scene is not None or (given is None and self.live is not None) else None
+        if given is not None:
+            self.read = None  # read again from the new source when next needed
+        self.source, self.quality, self.error = source, quality or self.quality, None
+        self.window.rebuilt()
+        return True
+
+    def failed(self, err, source) -> None:
+        """A build that failed: the error kept for the overlay and the title, and reported."""
+        self.error = failure(err, scene_file(source))
+        shown = f"\n    {self.error.line} | {self.error.source.strip()}" if self.error.source else ""
+        if self.renderer is None:  # nothing built yet: no last good pipeline to keep
+            raise err
+        self.window.report(f"{self.error} (the last good pipeline keeps running){shown}", error="reload failed")
+        self.window.changed()
+
+    def switch(self, source=None, quality=None, scene=None, then=None) -> None:
+        """rebuild(), at once where this window has built that scene before, else at the frame
+        after one that shows "compiling ..."; then(ok) after it."""
+        if quality:  # a preset chosen pins the quality: no more adapting
+            self.governor = None
+        try:
+            new = scene if scene is not None else self.load(source, quality)
+        except RELOAD_ERRORS as err:
+            self.failed(err, self.source if source is None else source)
+            return
+        if scene_key(new) in self.seen:
+            ok = self.rebuild(source, quality, scene)
+            if then is not None:
+                then(ok)
+            return
+        self.pending = (source, quality, scene, then, new)
+        window = self.window
+        if window.overlay is not None:
+            window.overlay.compiling = f"{new.name} ({new.quality['preset']})"
+        window.states.switch()
+        window.canvas.request_draw()
+
+    def coming(self):
+        """The scene being switched to (keys pressed while it compiles step on from it), else
+        the one shown."""
+        return self.pending[4] if self.pending is not None else self.renderer.scene
+
+    def build_pending(self) -> bool:
+        """The switch whose "compiling" frame is on screen, built now; False where it failed with
+        nothing to fall back on (the first build), and the window is to close with `err`."""
+        (source, quality, scene, then, _), self.pending = self.pending, None
+        window = self.window
+        if window.overlay is not None:
+            window.overlay.compiling = None
+        try:
+            ok = self.rebuild(source, quality, scene)
+        except (*RELOAD_ERRORS, SizeError) as err:  # the first build: nothing to fall back on
+            window.fail(err)
+            return False
+        window.states.built(ok)
+        if then is not None:
+            then(ok)
+        return True
+
+    def reload(self, watcher) -> None:
+        """Rebuild where a file `watcher` watches has changed since the last frame (the saved file
+        wins over the settings panel's edits)."""
+        changed = watcher.take()
+        if not changed:
+            return
+        if any(p.suffix == ".wgsl" for p in changed):
+            self.seen.clear()  # the shader caches were cleared: everything compiles again
+        names = ", ".join(sorted(p.name for p in changed))
+        self.live = self.read = None
+        self.switch(then=lambda ok: ok and self.window.report(f"reloaded after {names} changed"))
