@@ -54,6 +54,7 @@ class FrameLoop:
         self.last_draw = None  # when the previous frame was drawn, while playing
         self.gpu_ms = None  # the last timed frame's GPU time, where the timestamps are trusted
         self.blit_writes = None  # the blit's timestamp_writes, for the Renderer built
+        self.drawing: State | None = None  # the state the last frame was drawn in (None: none drawn)
         self.draws = {
             State.COMPILING: self.compiling,
             State.PLAYING: self.fresh,
@@ -72,7 +73,8 @@ class FrameLoop:
     def draw(self) -> None:
         """The canvas's draw callback: one frame, as its state draws it."""
         frame = self.begin()
-        if frame is None or self.draws[self.states.state](frame) is False:
+        self.drawing = None if frame is None else self.states.state
+        if frame is None or self.draws[self.drawing](frame) is False:
             return  # nothing to draw, interrupted, or closed
         if self.states.drawn() is State.ACCUMULATING:
             self.window.canvas.request_draw()  # a paused window draws on request: the next samples
@@ -109,7 +111,7 @@ class FrameLoop:
         try:
             self.window.renderer.resize(size)
         except SizeError as err:
-            self.window.fail(SizeError(f"the window at {err}"))
+            self.window.close(SizeError(f"the window at {err}"))
             return False
         self.window.captures.fit(size)
         return True
@@ -178,7 +180,9 @@ class FrameLoop:
         # it costs nothing: the last frame, one read back already, or a paused window's one frame
         self.note_times(frame, n if last or frame.capture or frame.paused else self.previous, last)
         self.previous = n
-        window.title.update(frame.now, frame.size, window.renderer.scene, frame.time, window.error, force=last)
+        # the title written at once where no frame may come after: the last, one that converges
+        force = last or self.states.completes
+        window.title.update(frame.now, frame.size, window.renderer.scene, frame.time, window.error, force=force)
         self.govern(frame)
         self.last_draw = None if frame.paused else frame.now
         if self.frames_left is not None:

@@ -130,7 +130,7 @@ class Scenes:
         try:
             ok = self.rebuild(source, quality, scene)
         except (*RELOAD_ERRORS, SizeError) as err:  # the first build: nothing to fall back on
-            window.fail(err)
+            window.close(err)
             return False
         window.states.built(ok)
         if then is not None:

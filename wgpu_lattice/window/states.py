@@ -176,6 +176,11 @@ class FrameStates:
         return self.accumulated + self.adding
 
     @property
+    def completes(self) -> bool:
+        """Whether this frame's samples make the picture converged (the window then idles)."""
+        return self.adding and self.samples >= self.cap
+
+    @property
     def converging(self) -> bool:
         """Whether another frame adds samples (a paused window then asks for it)."""
         return self.settled() is State.ACCUMULATING

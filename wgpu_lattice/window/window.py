@@ -172,14 +172,10 @@ class LatticeWindow:
 
     def close(self, why: Exception | None = None) -> None:
         """Close the window (Esc, Q, --frames): nothing is drawn after; `why` is an error it
-        cannot go on after (fatal)."""
+        cannot go on after (a first build that failed, a size the adapter cannot render), which
+        run() raises."""
         self.states.close(why)
         self.canvas.close()
-
-    def fail(self, err: Exception) -> None:
-        """Close the window for `err` (a first build that failed, a size the adapter cannot
-        render), which run() raises."""
-        self.close(err)
 
     # --- input --------------------------------------------------------------------------
 
@@ -251,7 +247,6 @@ class LatticeWindow:
         paused = self.playback.toggle_pause()
         self.states.pause(paused)
         self.canvas.set_update_mode("ondemand" if paused else self.mode)
-        self.loop.last_draw = None
 
     def changed(self) -> None:
         """Something the picture or the title shows has changed: draw (a paused window draws

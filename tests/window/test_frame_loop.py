@@ -1,0 +1,67 @@
+"""The window's frame loop (window/frames.py) on an offscreen canvas, no display needed: the state
+each frame is in as keys and sizes come, and the window closing itself where it cannot go on."""
+
+from __future__ import annotations
+
+import pytest
+
+from wgpu_lattice.render.renderer import SizeError
+from wgpu_lattice.window.states import ACCUMULATE_CAP, State
+
+SIZE = (64, 36)
+
+
+@pytest.fixture
+def window(tmp_path, monkeypatch):
+    from rendercanvas.offscreen import RenderCanvas
+
+    from wgpu_lattice.window.window import LatticeWindow
+
+    monkeypatch.chdir(tmp_path)
+    w = LatticeWindow("lattice", SIZE, canvas=RenderCanvas(size=SIZE), quality="low", report=lambda *_a, **_k: None)
+    yield w
+    w.finish()
+
+
+def press(w, key: str) -> None:
+    w.on_key({"key": key, "modifiers": ()})
+
+
+def draws(w, n: int) -> list[State]:
+    """`n` frames drawn; the state each was drawn in."""
+    seen = []
+    for _ in range(n):
+        w.canvas.draw()
+        seen.append(w.loop.drawing)
+    return seen
+
+
+def test_a_paused_window_converges_and_a_key_plays_it_again(window):
+    assert draws(window, 2) == [State.PLAYING, State.PLAYING]  # a given canvas is built at once
+    press(window, " ")
+    assert draws(window, ACCUMULATE_CAP) == [State.ACCUMULATING] * ACCUMULATE_CAP
+    # converged, and the title says so at once: no frame may come after to write it
+    assert window.states.state is State.CONVERGED and window.title.text.endswith("| 64 samples")
+    assert draws(window, 1) == [State.CONVERGED]  # asked to draw: nothing rendered, nothing added
+    press(window, "ArrowRight")  # another time: another picture
+    assert draws(window, 1) == [State.ACCUMULATING] and window.accumulated == 1
+    press(window, "s")
+    assert draws(window, 1) == [State.CAPTURING] and window.states.state is State.ACCUMULATING
+    press(window, " ")
+    assert draws(window, 1) == [State.PLAYING]
+
+
+def test_esc_closes_and_nothing_is_drawn_after(window):
+    draws(window, 1)
+    press(window, "Escape")
+    assert window.states.state is State.CLOSING and window.fatal is None
+    window.loop.draw()  # a draw the backend still sends: nothing drawn
+    assert window.loop.drawing is None
+
+
+def test_a_window_made_larger_than_the_adapter_renders_closes_with_the_reason(window, monkeypatch):
+    draws(window, 1)
+    monkeypatch.setattr(window.canvas, "get_physical_size", lambda: (1 << 20, 64))
+    assert draws(window, 1) == [None]
+    assert window.states.state is State.CLOSING
+    assert isinstance(window.fatal, SizeError) and str(window.fatal).startswith("the window at size 1048576x64")
