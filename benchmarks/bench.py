@@ -19,10 +19,8 @@ stdout and the figures to benchmarks/results/bench.json (or --out).
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -33,8 +31,11 @@ import numpy as np
 
 import wgpu_lattice
 from wgpu_lattice.measure.profile import run_profile
-from wgpu_lattice.render import gpu
-from wgpu_lattice.scene.limits import parse_size
+
+try:  # python -m benchmarks.bench, or the checkout on sys.path
+    from benchmarks import common
+except ModuleNotFoundError:  # python benchmarks/bench.py from anywhere: its folder is on sys.path
+    import common
 
 HERE = Path(__file__).resolve().parent
 PRESETS = ("seed", "low", "medium", "high")
@@ -89,11 +90,11 @@ def frame_ms(renderers: dict, times, rounds: int, tries: int = 2) -> dict[str, f
         r.wait()
         return 1000 * (time.perf_counter() - t0)
 
-    got = {name: [] for name in renderers}
-    for _ in range(rounds):
-        for name, r in renderers.items():
-            got[name].append(float(np.mean([min(one(r, t) for _ in range(tries)) for t in times])))
-    return {name: statistics.median(v) for name, v in got.items()}
+    def a_round(r) -> float:
+        return float(np.mean([common.least(lambda t=t: one(r, t), tries) for t in times]))
+
+    turns = {name: (lambda r=r: a_round(r)) for name, r in renderers.items()}
+    return common.timed_in_turns(turns, rounds)
 
 
 def baseline_rows(rev: str, sizes, rounds: int, frames: int) -> list[dict]:
@@ -107,42 +108,44 @@ def baseline_rows(rev: str, sizes, rounds: int, frames: int) -> list[dict]:
         subprocess.run(["tar", "-x", "-C", tmp], input=archive, check=True)
         env_here = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
         env_then = {**env_here, "PYTHONPATH": tmp}
+
+        def least_ms(who: str, env: dict, size) -> float:
+            cmd = [sys.executable, str(script), common.size_text(size), "--frames", str(frames)]
+            out = subprocess.run(cmd, env=env, cwd=tmp, capture_output=True, text=True, check=True).stdout
+            result = json.loads(out.strip().splitlines()[-1])
+            assert result["package"].startswith(tmp) == (who == "baseline"), f"{who}: {result['package']}"
+            return result["min_ms"]
+
         for size in sizes:
-            got = {"this": [], "baseline": []}
-            for _ in range(rounds):
-                for who, env in (("this", env_here), ("baseline", env_then)):
-                    cmd = [sys.executable, str(script), f"{size[0]}x{size[1]}", "--frames", str(frames)]
-                    out = subprocess.run(cmd, env=env, cwd=tmp, capture_output=True, text=True, check=True).stdout
-                    result = json.loads(out.strip().splitlines()[-1])
-                    assert result["package"].startswith(tmp) == (who == "baseline"), f"{who}: {result['package']}"
-                    got[who].append(result["min_ms"])
-            this, then = statistics.median(got["this"]), statistics.median(got["baseline"])
+            turns = {who: (lambda who=who, env=env, size=size: least_ms(who, env, size))
+                     for who, env in (("this", env_here), ("baseline", env_then))}  # fmt: skip
+            got = common.timed_in_turns(turns, rounds)
+            this, then = got["this"], got["baseline"]
             rows.append({"size": list(size), "this_ms": this, "baseline_ms": then, "speedup": then / this})
             print(f"  baseline {size[0]}x{size[1]}: {then:.1f} ms against {this:.1f} ms", file=sys.stderr)
     return rows
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = common.parser(__doc__, "bench.json")
     p.add_argument("--scene", default="lattice")
-    p.add_argument("--sizes", nargs="+", type=parse_size, default=[(640, 360), (1280, 720), (1920, 1080)])
+    common.add_sizes(p, [(640, 360), (1280, 720), (1920, 1080)])
     p.add_argument("--presets", nargs="+", default=list(PRESETS))
-    p.add_argument("--times", nargs="+", type=float, default=[2.0, 30.0])
-    p.add_argument("--frames", type=int, default=10, help="frames the profiler times per row")
-    p.add_argument("--rounds", type=int, default=5, help="rounds of whole frames, the presets taking turns")
+    common.add_times(p)
+    common.add_frames(p, 10, "frames the profiler times per row")
+    common.add_rounds(p, 5, "rounds of whole frames, the presets taking turns")
     p.add_argument("--baseline", metavar="REV", help="also time the default quality against this commit's")
     p.add_argument("--no-flip", action="store_true", help="skip the reference renders and FLIP")
-    p.add_argument("--out", type=Path, default=HERE / "results" / "bench.json")
     args = p.parse_args(argv)
     base = wgpu_lattice.load_scene(args.scene)
-    a = gpu.describe()
-    print(f"adapter: {a['name']} ({a['backend']}, {a['type']}); scene {args.scene}, T = {args.times}")
+    a = common.adapter()
+    print(f"{common.adapter_line(a)}; scene {args.scene}, T = {args.times}")
     rows = []
     for size in args.sizes:
         reference = None if args.no_flip else frames_at(base.with_quality("reference"), size, args.times)
         measured, renderers = {}, {}
         for preset in args.presets:
-            print(f"  {size[0]}x{size[1]} {preset}", file=sys.stderr)
+            common.note(f"  {common.size_text(size)} {preset}")
             measured[preset], renderers[preset] = measure(
                 base.with_quality(preset), size, args.times, args.frames, reference
             )
@@ -154,27 +157,31 @@ def main(argv=None) -> int:
             )
             rows.append(row)
         del renderers
-    print(f"{'size':<11}{'preset':<9}{'frame ms':>9}{'x seed':>8}{'steps':>7}{'evals/px':>10}  "
-          f"{'trace/normal/thick/aa':<22}{'FLIP':>8}  passes (ms)")  # fmt: skip
-    for r in rows:
-        e = r["evals_per_pixel"]
-        split = "/".join(f"{e[k]:.1f}" for k in ("trace", "normal", "thickness", "antialias"))
-        flip = f"{r['flip']:8.4f}" if "flip" in r else f"{'-':>8}"
-        passes = ", ".join(f"{n} {ms:.2f}" for n, ms in r["passes_ms"].items())
-        ratio = f"{r['vs_seed']:7.2f}x" if r["vs_seed"] else f"{'-':>8}"
-        print(f"{r['size'][0]}x{r['size'][1]:<6}{r['preset']:<9}{r['frame_ms']:9.2f}{ratio}{r['steps']:7.1f}"
-              f"{e['total']:10.1f}  {split:<22}{flip}  {passes}")  # fmt: skip
-    report = {"adapter": a, "scene": args.scene, "times": args.times, "rounds": args.rounds, "rows": rows}
+    print(table(rows))
+    report = common.report(a, scene=args.scene, times=args.times, rounds=args.rounds, rows=rows)
     if args.baseline:
         report["baseline"] = {"rev": args.baseline, "rows": baseline_rows(args.baseline, args.sizes, args.rounds, 10)}
         print(f"\nthe default quality against {args.baseline}'s (whole frames, least of 10 a run, median of runs):")
         for r in report["baseline"]["rows"]:
-            print(f"{r['size'][0]}x{r['size'][1]:<6} {r['this_ms']:9.2f} ms against {r['baseline_ms']:9.2f} ms: "
+            print(f"{common.size_text(r['size']):<11}{r['this_ms']:9.2f} ms against {r['baseline_ms']:9.2f} ms: "
                   f"{r['speedup']:.2f}x faster")  # fmt: skip
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(report, indent=2))
-    print(f"wrote {args.out}")
+    common.write_json(args.out, report)
     return 0
+
+
+def table(rows: list[dict]) -> str:
+    columns = [("size", "<11"), ("preset", "<9"), ("frame ms", "9.2f"), ("x seed", "7.2f"), ("", "<1"),
+               ("steps", "7.1f"), ("evals/px", "10.1f"), ("", "<2"), ("trace/normal/thick/aa", "<22"),
+               ("FLIP", "8.4f"), ("", "<2"), ("passes (ms)", "<1")]  # fmt: skip
+    cells = []
+    for r in rows:
+        e = r["evals_per_pixel"]
+        split = "/".join(f"{e[k]:.1f}" for k in ("trace", "normal", "thickness", "antialias"))
+        passes = ", ".join(f"{n} {ms:.2f}" for n, ms in r["passes_ms"].items())
+        ratio = r["vs_seed"]
+        cells.append((common.size_text(r["size"]), r["preset"], r["frame_ms"], ratio, "x" if ratio else "",
+                      r["steps"], e["total"], "", split, r.get("flip"), "", passes))  # fmt: skip
+    return common.table(columns, cells)
 
 
 if __name__ == "__main__":

@@ -33,14 +33,12 @@ clocks also sampled during each row's frames) where it exists.
 
 from __future__ import annotations
 
-import argparse
 import csv
 import ctypes
 import datetime
 import glob
 import importlib
 import importlib.metadata
-import json
 import math
 import os
 import platform
@@ -58,12 +56,13 @@ import wgpu_lattice
 from wgpu_lattice.errors import LatticeError
 from wgpu_lattice.measure.profile import run_profile
 from wgpu_lattice.render import gpu
-from wgpu_lattice.scene.limits import parse_size
 from wgpu_lattice.scene.quality import DEFAULT
 
-try:  # python -m benchmarks.gpu from the checkout
+try:  # python -m benchmarks.gpu, or the checkout on sys.path
+    from benchmarks import common
     from benchmarks.bench import frames_at, image_figures
-except ModuleNotFoundError:  # python benchmarks/gpu.py, from anywhere (gpu.sh)
+except ModuleNotFoundError:  # python benchmarks/gpu.py from anywhere (gpu.sh): its folder is on sys.path
+    import common
     from bench import frames_at, image_figures
 
 HERE = Path(__file__).resolve().parent
@@ -322,7 +321,7 @@ def in_flight(renderer, start: float, warmup_s: float, batch_s: float, rounds: i
         got = [batch(renderer, frames, start) for _ in range(rounds)]
     ms = [1000 * elapsed / frames for elapsed, _ in got]
     submit = [1000 * submitted / frames for _, submitted in got]
-    median = statistics.median(ms)
+    median = common.median_of_least(ms)
     return {
         "fps": 1000.0 / median,
         "ms_per_frame": median,
@@ -465,21 +464,20 @@ def table(report: dict) -> str:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = common.parser(__doc__, "bench-gpu.json")
     p.add_argument("--scene", default="lattice")
-    p.add_argument("--sizes", nargs="+", type=parse_size, default=list(SIZES))
+    common.add_sizes(p, SIZES)
     p.add_argument("--presets", nargs="+", default=list(PRESETS))
-    p.add_argument("--times", nargs="+", type=float, default=[2.0, 30.0], help="scene times of the images")
+    common.add_times(p, help="scene times of the images")
     p.add_argument("--warmup-s", type=float, default=1.0, help="seconds of frames in flight before a row's")
     p.add_argument("--batch-s", type=float, default=0.5, help="seconds of frames a round, back to back")
-    p.add_argument("--rounds", type=int, default=3)
+    common.add_rounds(p, 3, "batches of frames in flight a row; the median counts")
     p.add_argument("--profile-frames", type=int, default=30, help="frames the profiler times per row")
     p.add_argument("--row-budget-s", type=float, default=30.0, help="skip a row that would take longer")
     p.add_argument("--no-flip", action="store_true", help="skip the reference renders and FLIP")
     p.add_argument("--allow-software", action="store_true", help="measure a software adapter too")
     p.add_argument("--commit", default=None, help="the checkout's commit (gpu.sh passes it)")
     p.add_argument("--dirty", choices=("yes", "no"), help="whether the checkout had uncommitted changes")
-    p.add_argument("--out", type=Path, default=HERE / "results" / "bench-gpu.json")
     args = p.parse_args(argv)
     started = time.perf_counter()
     try:
@@ -503,6 +501,7 @@ def main(argv=None) -> int:
         "started": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "adapter": adapter,
         "adapters": [x.summary for x in wgpu.gpu.enumerate_adapters_sync()],
+        "machine": common.machine(),
         "software": adapter["software"],
         "allow_software": args.allow_software,
         # a GPU through OpenGL (EGL) where Vulkan found none
@@ -550,9 +549,7 @@ def main(argv=None) -> int:
     report["cone"] = cone_rows(report["rows"])
     report["elapsed_s"] = time.perf_counter() - started
     print(table(report))
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(report, indent=2))
-    print(f"wrote {args.out}")
+    common.write_json(args.out, report)
     return 0
 
 

@@ -13,17 +13,18 @@ mean march steps (a change that moves them changes the picture too: check it wit
 
 from __future__ import annotations
 
-import argparse
-import json
 import os
 import statistics
 import sys
 import time
-from pathlib import Path
 
 from wgpu_lattice import Renderer, load_scene
-from wgpu_lattice.render import gpu, shaders
-from wgpu_lattice.scene.limits import parse_size
+from wgpu_lattice.render import shaders
+
+try:  # python -m benchmarks.shader_ab, or the checkout on sys.path
+    from benchmarks import common
+except ModuleNotFoundError:  # python benchmarks/shader_ab.py from anywhere: its folder is on sys.path
+    import common
 
 
 def renderer_for(variant: str, scene: str, quality: str, size) -> Renderer:
@@ -37,16 +38,15 @@ def renderer_for(variant: str, scene: str, quality: str, size) -> Renderer:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = common.parser(__doc__, flags=("--json", "--out"), out_help="JSON file (default: none written)")
     p.add_argument("variants", nargs="+", help="FOLDER[:PRESET], '-' for the installed sources")
     p.add_argument("--scene", default="lattice")
     p.add_argument("--quality", default="medium", help="the preset of variants that name none")
-    p.add_argument("--size", type=parse_size, default=(640, 360))
-    p.add_argument("--times", nargs="+", type=float, default=[2.0, 30.0])
+    common.add_size(p, (640, 360))
+    common.add_times(p)
     p.add_argument("--passes", default="march", help="comma-separated passes timed (default: march)")
-    p.add_argument("--rounds", type=int, default=6)
-    p.add_argument("--tries", type=int, default=3)
-    p.add_argument("--json", type=Path)
+    common.add_rounds(p, 6)
+    p.add_argument("--tries", type=int, default=3, help="frames at each time a round; the least counts")
     args = p.parse_args(argv)
     renderers = {v: renderer_for(v, args.scene, args.quality, args.size) for v in args.variants}
     wanted = args.passes.split(",")
@@ -57,25 +57,23 @@ def main(argv=None) -> int:
         r.wait()
         return 1000 * (time.perf_counter() - t0)
 
-    got = {v: [] for v in renderers}
-    for _ in range(args.rounds):
-        for v, r in renderers.items():
-            once(r, args.times[0])
-            got[v].append(statistics.mean(min(once(r, t) for _ in range(args.tries)) for t in args.times))
-    a = gpu.describe()
-    print(f"adapter: {a['name']} ({a['backend']}, {a['type']}); {args.scene} at {args.size[0]}x{args.size[1]}, "
-          f"passes {args.passes}, T = {args.times}")  # fmt: skip
-    first = statistics.median(got[args.variants[0]])
+    def a_round(r: Renderer) -> float:
+        once(r, args.times[0])
+        return statistics.mean(common.least(lambda t=t: once(r, t), args.tries) for t in args.times)
+
+    got = common.timed_in_turns({v: (lambda r=r: a_round(r)) for v, r in renderers.items()}, args.rounds)
+    a = common.adapter()
+    print(f"{common.adapter_line(a)}; {args.scene} at {common.size_text(args.size)}, passes {args.passes}, "
+          f"T = {args.times}")  # fmt: skip
+    first = got[args.variants[0]]
     rows = []
     for v, r in renderers.items():
         r.render(args.times[0])
-        ms = statistics.median(got[v])
-        rows.append({"variant": v, "ms": ms, "ratio": ms / first, "mean_steps": r.stats().mean})
-        print(f"{v:<32}{ms:9.2f} ms  {ms / first:6.3f}x  steps {rows[-1]['mean_steps']:.2f}")
-    if args.json:
-        args.json.write_text(
-            json.dumps({"adapter": a, "size": list(args.size), "passes": wanted, "rows": rows}, indent=2)
-        )
+        rows.append({"variant": v, "ms": got[v], "ratio": got[v] / first, "mean_steps": r.stats().mean})
+    print(common.table([("variant", "<32"), ("ms", "9.2f"), ("x first", "9.3f"), ("steps", "8.2f")],
+                       [(r["variant"], r["ms"], r["ratio"], r["mean_steps"]) for r in rows]))  # fmt: skip
+    if args.out:
+        common.write_json(args.out, common.report(a, size=list(args.size), passes=wanted, rows=rows))
     return 0
 
 

@@ -18,21 +18,21 @@ benchmarks/results/side_by_side.json (or --out).
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
 
 from wgpu_lattice import Renderer
-from wgpu_lattice.cli import parse_size
 from wgpu_lattice.measure import image_error
 from wgpu_lattice.measure.accuracy import parse_variant
-from wgpu_lattice.render import gpu
 from wgpu_lattice.scene.model import load
 
-HERE = Path(__file__).resolve().parent
+try:  # python -m benchmarks.side_by_side, or the checkout on sys.path
+    from benchmarks import common
+except ModuleNotFoundError:  # python benchmarks/side_by_side.py from anywhere: its folder is on sys.path
+    import common
+
 TIMES = (2.0, 30.0)
 SIZES = ("160x90", "320x180", "640x360", "1280x720", "1920x1080")
 
@@ -70,21 +70,20 @@ def measure(scene, size, rows: dict, reps: int) -> dict:
         r.wait()
     wall = {name: [] for name in renderers}
     cpu = {name: [] for name in renderers}
-    for k in range(reps):
-        for name, r in renderers.items():
-            w0, c0 = time.perf_counter(), time.process_time()
-            r.render(TIMES[k % 2] + 0.01 * k, readback=False)
-            r.wait()
-            wall[name].append(time.perf_counter() - w0)
-            cpu[name].append(time.process_time() - c0)
+    for k, name in common.turn_order(renderers, reps):  # one frame a round: its time is the least
+        w0, c0 = time.perf_counter(), time.process_time()
+        renderers[name].render(TIMES[k % 2] + 0.01 * k, readback=False)
+        renderers[name].wait()
+        wall[name].append(time.perf_counter() - w0)
+        cpu[name].append(time.process_time() - c0)
     for name in renderers:
-        out[name]["wall_ms"] = 1000.0 * float(np.median(wall[name]))
-        out[name]["cpu_ms"] = 1000.0 * float(np.median(cpu[name]))
+        out[name]["wall_ms"] = 1000.0 * common.median_of_least(wall[name])
+        out[name]["cpu_ms"] = 1000.0 * common.median_of_least(cpu[name])
     return out
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = common.parser(__doc__, "side_by_side.json")
     p.add_argument("--sizes", nargs="+", default=list(SIZES), help="WxH ... (default: 160x90 to 1920x1080)")
     p.add_argument("--scenes", nargs="+", default=["lattice", "lattice-ggx"])
     p.add_argument("--presets", nargs="+", default=["seed", "low", "medium", "high"])
@@ -92,22 +91,20 @@ def main(argv=None) -> int:
     p.add_argument(
         "--reps", type=int, default=7, help="rounds of frames at 640x360 and up, the rows taking turns (default 7)"
     )
-    p.add_argument("--out", type=Path, default=HERE / "results" / "side_by_side.json")
     args = p.parse_args(argv)
     try:
         extra = [parse_variant(v) for v in args.variant]
-        sizes = [parse_size(s) for s in args.sizes]
+        sizes = [common.parse_size(s) for s in args.sizes]
     except (ValueError, argparse.ArgumentTypeError) as err:
         print(f"side_by_side: {err}", file=sys.stderr)
         return 2
     if "seed" not in args.presets:
         args.presets.insert(0, "seed")
-    adapter = gpu.describe()
-    print(
-        f"adapter {adapter['name']} ({adapter['backend']}, {adapter['type']}); {args.reps} rounds"
-        " (more below 640x360), rows taking turns"
-    )
-    print(f"{'size':>10} {'scene':<12} {'row':<14}{'cpu ms':>9}{'wall ms':>9}{'x seed':>8}{'FLIP':>9}{'/ seed':>8}")
+    adapter = common.adapter()
+    print(f"{common.adapter_line(adapter)}; {args.reps} rounds (more below 640x360), rows taking turns")
+    columns = [("size", "<11"), ("scene", "<13"), ("row", "<14"), ("cpu ms", "9.1f"), ("wall ms", "9.1f"),
+               ("x seed", "8.2f"), ("FLIP", "9.4f"), ("/ seed", "8.2f")]  # fmt: skip
+    print(common.heading(columns))
     results = []
     for size in sizes:
         for name in args.scenes:
@@ -119,16 +116,12 @@ def main(argv=None) -> int:
                         "faster_than_seed": seed["cpu_ms"] / m["cpu_ms"],
                         "flip_over_seed": m["flip"] / seed["flip"]}  # fmt: skip
                 results.append(line)
-                print(
-                    f"{size[0]:>5}x{size[1]:<4} {name:<12} {row:<14}{m['cpu_ms']:9.1f}{m['wall_ms']:9.1f}"
-                    f"{line['faster_than_seed']:8.2f}{m['flip']:9.4f}{line['flip_over_seed']:8.2f}",
-                    flush=True,
-                )
-    report = {"adapter": adapter, "reps": args.reps, "times": list(TIMES), "rows": results,
-              "variants": {n: {"base": b, "knobs": k} for n, b, k in extra}}  # fmt: skip
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(image_error.json_ready(report), indent=2))
-    print(f"wrote {args.out}")
+                cells = (common.size_text(size), name, row, m["cpu_ms"], m["wall_ms"], line["faster_than_seed"],
+                         m["flip"], line["flip_over_seed"])  # fmt: skip
+                print(common.line(columns, cells), flush=True)
+    report = common.report(adapter, reps=args.reps, times=list(TIMES), rows=results,
+                           variants={n: {"base": b, "knobs": k} for n, b, k in extra})  # fmt: skip
+    common.write_json(args.out, report)
     return 0
 
 
