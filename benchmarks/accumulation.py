@@ -12,26 +12,21 @@ same code (image_error.flip_error). The ms column is the wall time of one accumu
 
 from __future__ import annotations
 
-import argparse
-import json
 import time
-from pathlib import Path
 
 import numpy as np
 
 from wgpu_lattice import Renderer
 from wgpu_lattice.measure.image_error import flip_error
-from wgpu_lattice.render import gpu
 from wgpu_lattice.scene.model import load
 
-HERE = Path(__file__).resolve().parent
+try:  # python -m benchmarks.accumulation, or the checkout on sys.path
+    from benchmarks import common
+except ModuleNotFoundError:  # python benchmarks/accumulation.py from anywhere: its folder is on sys.path
+    import common
+
 SCENES = ("lattice", "lattice-ggx")
 T = 2.0
-
-
-def size_arg(text: str) -> tuple[int, int]:
-    width, height = text.lower().split("x")
-    return int(width), int(height)
 
 
 def timed_frame(renderer: Renderer, **render) -> tuple[np.ndarray, float]:
@@ -64,38 +59,29 @@ def measure(scene_name: str, size, counts: list[int]) -> dict:
 
 def table(rows: list[dict], counts: list[int]) -> str:
     head = ["scene", *(f"{n} frames" for n in counts), "high", "default", "ms/frame acc", "high ms", "default ms"]
-    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    lines = []
     for row in rows:
         default = row[row["default"]]
         cells = [row["scene"], *(f"{row['accumulated'][n]:.4f}" for n in counts)]
         cells += [f"{row['high']['flip']:.4f}", f"{default['flip']:.4f} ({row['default']})"]
         cells += [f"{row['accumulating_frame_ms']:.0f}", f"{row['high']['ms']:.0f}", f"{default['ms']:.0f}"]
-        lines.append("| " + " | ".join(cells) + " |")
-    return "\n".join(lines)
+        lines.append(cells)
+    return common.markdown(head, lines)
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--size", type=size_arg, default=(320, 180))
+    p = common.parser(__doc__, "accumulation.json")
+    common.add_size(p, (320, 180))
     p.add_argument("--frames", default="1,4,16,64", help="the accumulated counts to measure FLIP at")
     p.add_argument("--scenes", default=",".join(SCENES))
-    p.add_argument("--out", type=Path, default=HERE / "results" / "accumulation.json")
     args = p.parse_args(argv)
     counts = sorted({int(n) for n in args.frames.split(",")})
     rows = [measure(name, args.size, counts) for name in args.scenes.split(",")]
-    info = gpu.adapter().info
-    report = {
-        "adapter": f"{info.get('device', '')} ({info.get('backend_type', '')})",
-        "size": list(args.size),
-        "time": T,
-        "counts": counts,
-        "rows": rows,
-    }
-    print(f"FLIP against reference, {args.size[0]}x{args.size[1]}, T = {T:g}, {report['adapter']}")
+    a = common.adapter()
+    report = common.report(a, size=list(args.size), time=T, counts=counts, rows=rows)
+    print(f"FLIP against reference, {common.size_text(args.size)}, T = {T:g}, {a['name']} ({a['backend']})")
     print(table(rows, counts))
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(report, indent=2))
-    print(f"wrote {args.out}")
+    common.write_json(args.out, report)
     return 0
 
 

@@ -20,18 +20,17 @@ benchmarks/results/clip_table.json (or --out).
 from __future__ import annotations
 
 import argparse
-import json
 import sys
-from pathlib import Path
 
-from wgpu_lattice.cli import parse_size
-from wgpu_lattice.measure import image_error
 from wgpu_lattice.measure.accuracy import Clip, Variant, measure_rows, parse_variant
-from wgpu_lattice.render import gpu
 from wgpu_lattice.scene.model import load
 from wgpu_lattice.scene.quality import PRESETS
 
-HERE = Path(__file__).resolve().parent
+try:  # python -m benchmarks.clip_table, or the checkout on sys.path
+    from benchmarks import common
+except ModuleNotFoundError:  # python benchmarks/clip_table.py from anywhere: its folder is on sys.path
+    import common
+
 SIZES = ("160x90", "320x180", "640x360", "1280x720", "1920x1080")
 SCENES = ("lattice", "lattice-ggx")
 PRESET_ROWS = ("seed", "low", "medium", "high")
@@ -45,31 +44,31 @@ def rows_for(scene, presets, extra) -> list[Variant]:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = common.parser(__doc__, "clip_table.json")
     p.add_argument("--sizes", nargs="+", default=list(SIZES), help="WxH ... (default: 160x90 to 1920x1080)")
     p.add_argument("--scenes", nargs="+", default=list(SCENES))
     p.add_argument("--presets", nargs="+", default=list(PRESET_ROWS), choices=list(PRESETS))
     p.add_argument("--variant", action="append", default=[], metavar="NAME=BASE:knob=v,...")
-    p.add_argument("--frames", type=int, default=30, help="frames per clip (default 30)")
+    common.add_frames(p, 30, "frames per clip (default 30)")
     p.add_argument("--fps", type=float, default=30.0)
-    p.add_argument("--times", type=float, nargs="+", default=[2.0, 30.0], help="clip starts (default 2 30)")
+    common.add_times(p, help="clip starts (default 2 30)")
     p.add_argument("--profile-frames", type=int, default=3, help="frames timed per row (default 3)")
-    p.add_argument("--out", type=Path, default=HERE / "results" / "clip_table.json")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress bars")
+    common.add_quiet(p)
     args = p.parse_args(argv)
     try:
         extra = [parse_variant(v) for v in args.variant]
-        sizes = [parse_size(s) for s in args.sizes]
+        sizes = [common.parse_size(s) for s in args.sizes]
     except (ValueError, argparse.ArgumentTypeError) as err:
         print(f"clip_table: {err}", file=sys.stderr)
         return 2
     progress = False if args.quiet else None
-    adapter = gpu.describe()
+    adapter = common.adapter()
     results = []
-    head = f"{'size':>10} {'scene':<12} {'row':<18}{'ms':>9}{'FLIP':>9}{'p95':>9}{'flicker':>9}{'ref':>7}{'ref ms':>9}"
-    print(f"adapter {adapter['name']} ({adapter['backend']}, {adapter['type']}); {args.frames} frames at "
-          f"{args.fps:g} fps from {', '.join(f'{t:g}' for t in args.times)} s")  # fmt: skip
-    print(head)
+    columns = [("size", "<11"), ("scene", "<13"), ("row", "<18"), ("ms", "9.1f"), ("FLIP", "9.4f"), ("p95", "9.4f"),
+               ("flicker", "9.2f"), ("ref", "7.2f"), ("ref ms", "9.1f")]  # fmt: skip
+    print(f"{common.adapter_line(adapter)}; {args.frames} frames at {args.fps:g} fps from "
+          f"{', '.join(f'{t:g}' for t in args.times)} s")  # fmt: skip
+    print(common.heading(columns))
     for size in sizes:
         for scene_name in args.scenes:
             scene = load(scene_name)
@@ -87,22 +86,12 @@ def main(argv=None) -> int:
                     "reference_flicker": ref["flicker"], "reference_ms": ref["ms"]["median"], "timing": r["timing"],
                 }  # fmt: skip
                 results.append(line)
-                print(
-                    f"{size[0]:>5}x{size[1]:<4} {scene_name:<12} {r['name']:<18}{line['ms']:9.1f}{r['flip']:9.4f}"
-                    f"{r['clip_flip_p95']:9.4f}{r['flicker']:9.2f}{ref['flicker']:7.2f}{line['reference_ms']:9.1f}",
-                    flush=True,
-                )
-    report = {
-        "adapter": adapter,
-        "frames": args.frames,
-        "fps": args.fps,
-        "times": args.times,
-        "variants": {name: {"base": base, "knobs": knobs} for name, base, knobs in extra},
-        "rows": results,
-    }
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(image_error.json_ready(report), indent=2))
-    print(f"wrote {args.out}")
+                cells = (common.size_text(size), scene_name, r["name"], line["ms"], r["flip"], r["clip_flip_p95"],
+                         r["flicker"], ref["flicker"], line["reference_ms"])  # fmt: skip
+                print(common.line(columns, cells), flush=True)
+    variants = {name: {"base": base, "knobs": knobs} for name, base, knobs in extra}
+    report = common.report(adapter, frames=args.frames, fps=args.fps, times=args.times, variants=variants, rows=results)
+    common.write_json(args.out, report)
     return 0
 
 

@@ -12,8 +12,6 @@ time per frame (the renderer's threads and the encoder's) does not depend on it.
 
 from __future__ import annotations
 
-import argparse
-import json
 import os
 import sys
 import tempfile
@@ -23,8 +21,11 @@ from pathlib import Path
 from wgpu_lattice import Renderer
 from wgpu_lattice.output import dask_client as cluster
 from wgpu_lattice.output.export import export
-from wgpu_lattice.render import gpu
-from wgpu_lattice.scene.limits import parse_size
+
+try:  # python -m benchmarks.cluster, or the checkout on sys.path
+    from benchmarks import common
+except ModuleNotFoundError:  # python benchmarks/cluster.py from anywhere: its folder is on sys.path
+    import common
 
 
 def one_process(size, frames: int, out: Path) -> dict:
@@ -55,11 +56,10 @@ def on_workers(size, frames: int, workers: int, out: Path, shared: Path | None) 
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--size", type=parse_size, default=(640, 360))
-    p.add_argument("--frames", type=int, default=240)
+    p = common.parser(__doc__, "cluster.json")
+    common.add_size(p, (640, 360))
+    common.add_frames(p, 240)
     p.add_argument("--workers", type=int, default=2)
-    p.add_argument("--out", type=Path, help="JSON file (default benchmarks/results/cluster.json)")
     args = p.parse_args(argv)
     load = os.getloadavg()
     rows = {}
@@ -74,38 +74,23 @@ def main(argv=None) -> int:
         ):
             rows[name] = run()
             rows[name]["load_after"] = os.getloadavg()[0]  # other work on the machine shows here
-    a = gpu.describe()
-    print(
-        f"adapter: {a['name']} ({a['backend']}, {a['type']}); {os.cpu_count()} CPU cores, load {load[0]:.1f} "
-        f"before; lattice {args.size[0]}x{args.size[1]}, {args.frames} frames to MP4"
-    )
-    print(f"{'':<22}{'wall s':>8}{'frames/s':>10}{'start s':>9}{'tasks s':>9}{'CPU ms/frame':>14}{'collect s':>11}"
-          f"{'join s':>8}{'collect+join':>14}{'load':>6}")  # fmt: skip
+    a = common.adapter()
+    print(f"{common.adapter_line(a)}; {os.cpu_count()} CPU cores, load {load[0]:.1f} before; "
+          f"lattice {common.size_text(args.size)}, {args.frames} frames to MP4")  # fmt: skip
+    columns = [("", "<22"), ("wall s", "8.1f"), ("frames/s", "10.2f"), ("start s", "9.1f"), ("tasks s", "9.1f"),
+               ("CPU ms/frame", "14.0f"), ("collect s", "11.2f"), ("join s", "8.2f"), ("collect+join", "13.1f"),
+               ("", "<1"), ("load", "6.1f")]  # fmt: skip
+    cells = []
     for name, r in rows.items():
         r["frames_per_s"] = args.frames / r["wall_s"]
         r["frames_per_s_after_start"] = args.frames / (r["wall_s"] - r["start_s"])
         r["collect_join_share"] = (r["collect_s"] + r["join_s"]) / r["wall_s"]
-        print(
-            f"{name:<22}{r['wall_s']:8.1f}{r['frames_per_s']:10.2f}{r['start_s']:9.1f}{r['task_s']:9.1f}"
-            f"{1000 * r['cpu_s'] / args.frames:14.0f}{r['collect_s']:11.2f}{r['join_s']:8.2f}"
-            f"{100 * r['collect_join_share']:13.1f}%{r['load_after']:6.1f}"
-        )
-    out = args.out or Path(__file__).parent / "results" / "cluster.json"
-    out.write_text(
-        json.dumps(
-            {
-                "adapter": a,
-                "cpu_count": os.cpu_count(),
-                "load_before": load[0],
-                "size": list(args.size),
-                "frames": args.frames,
-                "workers": args.workers,
-                "rows": rows,
-            },
-            indent=2,
-        )  # fmt: skip
-    )
-    print(f"wrote {out}")
+        cells.append((name, r["wall_s"], r["frames_per_s"], r["start_s"], r["task_s"], 1000 * r["cpu_s"] / args.frames,
+                      r["collect_s"], r["join_s"], 100 * r["collect_join_share"], "%", r["load_after"]))  # fmt: skip
+    print(common.table(columns, cells))
+    report = common.report(a, cpu_count=os.cpu_count(), load_before=load[0], size=list(args.size),
+                           frames=args.frames, workers=args.workers, rows=rows)  # fmt: skip
+    common.write_json(args.out, report)
     return 0
 
 

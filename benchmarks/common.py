@@ -208,3 +208,10 @@ def line(columns: Sequence[tuple[str, str]], cells: Sequence) -> str:
 def table(columns: Sequence[tuple[str, str]], rows: Iterable[Sequence]) -> str:
     """A plain-text table: `columns` as (heading, format spec), each row its cells in that order."""
     return "\n".join([heading(columns), *(line(columns, cells) for cells in rows)])
+
+
+def markdown(headings: Sequence[str], rows: Iterable[Sequence[str]]) -> str:
+    """A Markdown table (for a script whose table goes into BENCHMARKS.md as it is), cells as text."""
+    lines = ["| " + " | ".join(headings) + " |", "|" + "---|" * len(headings)]
+    lines += ["| " + " | ".join(cells) + " |" for cells in rows]
+    return "\n".join(lines)

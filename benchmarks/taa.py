@@ -36,21 +36,22 @@ the same flows as every other row. Prints a table and writes benchmarks/results/
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from wgpu_lattice import Renderer
-from wgpu_lattice.cli import parse_size
-from wgpu_lattice.measure import image_error, motion
+from wgpu_lattice.measure import motion
 from wgpu_lattice.measure.accuracy import Clip, clip_errors, clip_times
-from wgpu_lattice.render import gpu
 from wgpu_lattice.render.accumulate import R2
 from wgpu_lattice.scene.model import load
 
-HERE = Path(__file__).resolve().parent
+try:  # python -m benchmarks.taa, or the checkout on sys.path
+    from benchmarks import common
+except ModuleNotFoundError:  # python benchmarks/taa.py from anywhere: its folder is on sys.path
+    import common
+
 SIZES = ("160x90", "320x180")
 SCENES = ("lattice", "lattice-ggx")
 PRESETS = ("medium", "low")
@@ -250,23 +251,22 @@ def measure(scene_name, size, args) -> tuple[list[dict], dict]:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = common.parser(__doc__, "taa.json")
     p.add_argument("--sizes", nargs="+", default=list(SIZES), help="WxH ... (default: 160x90 320x180)")
     p.add_argument("--scenes", nargs="+", default=list(SCENES))
     p.add_argument("--presets", nargs="+", default=list(PRESETS))
-    p.add_argument("--frames", type=int, default=12, help="frames measured per clip (default 12)")
+    common.add_frames(p, 12, "frames measured per clip (default 12)")
     p.add_argument("--warmup", type=int, default=8, help="TAA frames before each clip start (default 8)")
     p.add_argument("--fps", type=float, default=30.0)
-    p.add_argument("--times", type=float, nargs="+", default=[2.0, 30.0], help="clip starts (default 2 30)")
+    common.add_times(p, help="clip starts (default 2 30)")
     p.add_argument("--alphas", type=float, nargs="+", default=list(ALPHAS))
     p.add_argument("--jitter", choices=("halton", "r2"), default="halton")
     p.add_argument("--unjitter", choices=("none", "resample"), default="none")
     p.add_argument("--history-tap", choices=("catmull-rom", "bilinear"), default="catmull-rom")
     p.add_argument("--strip", type=Path, help="a PNG: 4 frames of the first size and scene, enlarged 4x")
-    p.add_argument("--out", type=Path, default=HERE / "results" / "taa.json")
     args = p.parse_args(argv)
     try:
-        sizes = [parse_size(s) for s in args.sizes]
+        sizes = [common.parse_size(s) for s in args.sizes]
         if args.frames < 2 or args.warmup < 0 or not all(0 < a <= 1 for a in args.alphas):
             raise ValueError("--frames must be 2 or more, --warmup 0 or more, --alphas in (0, 1]")
         for s in args.scenes:
@@ -274,13 +274,14 @@ def main(argv=None) -> int:
     except (ValueError, argparse.ArgumentTypeError) as err:
         print(f"taa: {err}", file=sys.stderr)
         return 2
-    adapter = gpu.describe()
-    print(f"adapter {adapter['name']} ({adapter['backend']}, {adapter['type']}); {args.frames} frames at "
+    adapter = common.adapter()
+    print(f"{common.adapter_line(adapter)}; {args.frames} frames at "
           f"{args.fps:g} fps from {', '.join(f'{t:g}' for t in args.times)} s after {args.warmup} warm-up frames; "
           f"jitter {args.jitter}, unjitter {args.unjitter}, history tap {args.history_tap}")  # fmt: skip
-    head = f"{'size':>10} {'scene':<12} {'preset':<7} {'row':<16}{'FLIP':>8}{'p95':>8}{'flicker':>9}{'ref':>7}"
-    head += "".join(f"{f'FLIP@{t:g}':>10}{f'flk@{t:g}':>9}" for t in args.times)
-    print(head)
+    columns = [("size", "<11"), ("scene", "<13"), ("preset", "<8"), ("row", "<16"), ("FLIP", "8.4f"), ("p95", "8.4f"),
+               ("flicker", "9.2f"), ("ref", "7.2f")]  # fmt: skip
+    columns += [c for t in args.times for c in ((f"FLIP@{t:g}", "10.4f"), (f"flk@{t:g}", "9.2f"))]
+    print(common.heading(columns))
     results, kept, strip_rows = [], [], []
     for size in sizes:
         for scene_name in args.scenes:
@@ -297,28 +298,15 @@ def main(argv=None) -> int:
                 Image.fromarray(strip(extra["frames"], first=0)).save(args.strip)
                 strip_rows = list(extra["frames"])
             for r in rows:
-                line = (
-                    f"{size[0]:>5}x{size[1]:<4} {scene_name:<12} {r['preset']:<7} {r['row']:<16}{r['clip_flip']:8.4f}"
-                    f"{r['clip_flip_p95']:8.4f}{r['flicker']:9.2f}{r['reference_flicker']:7.2f}"
-                )
-                line += "".join(f"{e['clip_flip']:10.4f}{e['flicker']:9.2f}" for e in r["per_start"])
-                print(line, flush=True)
+                cells = [common.size_text(size), scene_name, r["preset"], r["row"], r["clip_flip"], r["clip_flip_p95"],
+                         r["flicker"], r["reference_flicker"]]  # fmt: skip
+                cells += [v for e in r["per_start"] for v in (e["clip_flip"], e["flicker"])]
+                print(common.line(columns, cells), flush=True)
             results += rows
-    report = {
-        "adapter": adapter,
-        "frames": args.frames,
-        "warmup": args.warmup,
-        "fps": args.fps,
-        "times": args.times,
-        "alphas": args.alphas,
-        "jitter": args.jitter,
-        "unjitter": args.unjitter,
-        "history_tap": args.history_tap,
-        "history": kept,
-        "rows": results,
-    }
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(image_error.json_ready(report), indent=2))
+    report = common.report(adapter, frames=args.frames, warmup=args.warmup, fps=args.fps, times=args.times,
+                           alphas=args.alphas, jitter=args.jitter, unjitter=args.unjitter,
+                           history_tap=args.history_tap, history=kept, rows=results)  # fmt: skip
+    common.write_json(args.out, report, say=False)
     if args.strip is not None:
         print(f"wrote {args.strip}: rows {', '.join(strip_rows)}; 4 frames from the first start")
     print(f"wrote {args.out}")

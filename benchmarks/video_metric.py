@@ -19,20 +19,18 @@ both. Writes benchmarks/results/video_metric.json (or --out).
 
 from __future__ import annotations
 
-import argparse
-import json
 import sys
-from pathlib import Path
 
 import numpy as np
 
-from wgpu_lattice.cli import parse_size
-from wgpu_lattice.measure import image_error
 from wgpu_lattice.measure.accuracy import Clip, Variant, measure
-from wgpu_lattice.render import gpu
 from wgpu_lattice.scene.model import load
 
-HERE = Path(__file__).resolve().parent
+try:  # python -m benchmarks.video_metric, or the checkout on sys.path
+    from benchmarks import common
+except ModuleNotFoundError:  # python benchmarks/video_metric.py from anywhere: its folder is on sys.path
+    import common
+
 PRESETS = ("seed", "low", "medium", "high")
 
 
@@ -60,19 +58,18 @@ def spearman(a: list[float], b: list[float]) -> float:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--size", type=parse_size, default=(160, 90))
+    p = common.parser(__doc__, "video_metric.json")
+    common.add_size(p, (160, 90))
     p.add_argument("--scenes", nargs="+", default=["lattice", "lattice-ggx"])
-    p.add_argument("--frames", type=int, default=12)
+    common.add_frames(p, 12)
     p.add_argument("--fps", type=float, default=30.0)
-    p.add_argument("--times", type=float, nargs="+", default=[2.0, 30.0])
+    common.add_times(p)
     p.add_argument("--display", default="standard_fhd", help="cvvdp's display model (default standard_fhd)")
-    p.add_argument("--out", type=Path, default=HERE / "results" / "video_metric.json")
     args = p.parse_args(argv)
     metric, torch_version = cvvdp_metric(args.display)
     size, times = args.size, tuple(args.times)
-    report = {"adapter": gpu.describe(), "size": list(size), "frames": args.frames, "fps": args.fps,
-              "times": list(times), "display": args.display, "torch": torch_version, "scenes": {}}  # fmt: skip
+    report = common.report(common.adapter(), size=list(size), frames=args.frames, fps=args.fps, times=list(times),
+                           display=args.display, torch=torch_version, scenes={})  # fmt: skip
     for scene_name in args.scenes:
         scene = load(scene_name)
         clip = Clip.of(scene, size, times, args.frames, args.fps, progress=False)
@@ -103,11 +100,10 @@ def main(argv=None) -> int:
         print(f"{scene_name} at {w}x{h}, {args.frames} frames at {args.fps:g} fps from "
               f"{', '.join(f'{t:g}' for t in times)} s; reference flicker {ref_row['flicker']:.2f}, "
               f"warp sees {clip.mask_share:.0%}")  # fmt: skip
-        print(f"  {'preset':<8}{'flicker':>9}{'excess':>8}{'clip FLIP':>11}{'JOD':>8}")
-        for r in rows:
-            print(
-                f"  {r['name']:<8}{r['flicker']:9.2f}{r['flicker_excess']:+8.2f}{r['clip_flip']:11.4f}{r['jod']:8.3f}"
-            )
+        columns = [("", "<2"), ("preset", "<8"), ("flicker", "9.2f"), ("excess", "+8.2f"), ("clip FLIP", "11.4f"),
+                   ("JOD", "8.3f")]  # fmt: skip
+        cells = [("", r["name"], r["flicker"], r["flicker_excess"], r["clip_flip"], r["jod"]) for r in rows]
+        print(common.table(columns, cells))
         alike = "alike" if by["flicker"] == by["cvvdp"] else "differently"
         print(f"  ranked by flicker excess: {' < '.join(by['flicker'])}")
         print(f"  ranked by clip FLIP:      {' < '.join(by['clip_flip'])}")
@@ -115,9 +111,7 @@ def main(argv=None) -> int:
         print(
             f"  flicker and cvvdp rank them {alike} (Spearman {rho_flicker:+.2f}; clip FLIP and cvvdp {rho_flip:+.2f})"
         )
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(image_error.json_ready(report), indent=2))
-    print(f"wrote {args.out}")
+    common.write_json(args.out, report)
     return 0
 
 

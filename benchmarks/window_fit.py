@@ -11,24 +11,18 @@ median frame time at that rung, what it said, and the time a move took (the Rend
 
 from __future__ import annotations
 
-import argparse
 import itertools
-import json
 import time
-from pathlib import Path
 
 import numpy as np
 
-from wgpu_lattice.render import gpu
 from wgpu_lattice.window.backend import choose_backend
 from wgpu_lattice.window.window import LatticeWindow
 
-HERE = Path(__file__).resolve().parent
-
-
-def size_arg(text: str) -> tuple[int, int]:
-    width, height = text.lower().split("x")
-    return int(width), int(height)
+try:  # python -m benchmarks.window_fit, or the checkout on sys.path
+    from benchmarks import common
+except ModuleNotFoundError:  # python benchmarks/window_fit.py from anywhere: its folder is on sys.path
+    import common
 
 
 def fit(size, seconds: float) -> dict:
@@ -75,27 +69,22 @@ def fit(size, seconds: float) -> dict:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--sizes", default="320x180,960x540")
+    p = common.parser(__doc__, "window_fit.json")
+    p.add_argument("--sizes", default="320x180,960x540", help="WxH,... (default 320x180,960x540)")
     p.add_argument("--seconds", type=float, default=8.0)
-    p.add_argument("--out", type=Path, default=HERE / "results" / "window_fit.json")
     args = p.parse_args(argv)
-    rows = [fit(size_arg(s), args.seconds) for s in args.sizes.split(",")]
-    info = gpu.adapter().info
-    adapter = f"{info.get('device', '')} ({info.get('backend_type', '')})"
-    print(f"the adaptive window on {adapter}, {args.seconds:g} s a size")
-    print("| size | budget | frames | rungs taken | ended at | frame ms there | a move's rebuild ms | said |")
-    print("|---|---|---|---|---|---|---|---|")
+    rows = [fit(common.parse_size(s), args.seconds) for s in args.sizes.split(",")]
+    a = common.adapter()
+    print(f"the adaptive window on {a['name']} ({a['backend']}), {args.seconds:g} s a size")
+    heads = ["size", "budget", "frames", "rungs taken", "ended at", "frame ms there", "a move's rebuild ms", "said"]
+    cells = []
     for r in rows:
         ms = "-" if r["final_frame_ms"] is None else f"{r['final_frame_ms']:.1f}"
         rebuild = "/".join(f"{m['ms']:.0f}" for m in r["moves"]) or "-"
-        print(
-            f"| {r['size'][0]}x{r['size'][1]} | {r['budget_fps']:g} fps | {r['frames']} | {' > '.join(r['rungs'])} "
-            f"| {r['final']} | {ms} | {rebuild} | {'; '.join(r['said']) or '-'} |"
-        )
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps({"adapter": adapter, "seconds": args.seconds, "rows": rows}, indent=2))
-    print(f"wrote {args.out}")
+        cells.append([common.size_text(r["size"]), f"{r['budget_fps']:g} fps", str(r["frames"]),
+                      " > ".join(r["rungs"]), r["final"], ms, rebuild, "; ".join(r["said"]) or "-"])  # fmt: skip
+    print(common.markdown(heads, cells))
+    common.write_json(args.out, common.report(a, seconds=args.seconds, rows=rows))
     return 0
 
 
