@@ -22,7 +22,7 @@ from wgpu_lattice.scene.model import load
 
 try:  # python -m benchmarks.accumulation, or the checkout on sys.path
     from benchmarks import common
-except ModuleNotFoundError:  # python benchmarks/accumulation.py from anywhere: its folder is on sys.path
+except ImportError:  # python benchmarks/accumulation.py from anywhere: its folder is on sys.path
     import common
 
 SCENES = ("lattice", "lattice-ggx")

@@ -34,7 +34,7 @@ from wgpu_lattice.measure.profile import run_profile
 
 try:  # python -m benchmarks.bench, or the checkout on sys.path
     from benchmarks import common
-except ModuleNotFoundError:  # python benchmarks/bench.py from anywhere: its folder is on sys.path
+except ImportError:  # python benchmarks/bench.py from anywhere: its folder is on sys.path
     import common
 
 HERE = Path(__file__).resolve().parent

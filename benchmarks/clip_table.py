@@ -28,7 +28,7 @@ from wgpu_lattice.scene.quality import PRESETS
 
 try:  # python -m benchmarks.clip_table, or the checkout on sys.path
     from benchmarks import common
-except ModuleNotFoundError:  # python benchmarks/clip_table.py from anywhere: its folder is on sys.path
+except ImportError:  # python benchmarks/clip_table.py from anywhere: its folder is on sys.path
     import common
 
 SIZES = ("160x90", "320x180", "640x360", "1280x720", "1920x1080")

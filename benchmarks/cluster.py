@@ -24,7 +24,7 @@ from wgpu_lattice.output.export import export
 
 try:  # python -m benchmarks.cluster, or the checkout on sys.path
     from benchmarks import common
-except ModuleNotFoundError:  # python benchmarks/cluster.py from anywhere: its folder is on sys.path
+except ImportError:  # python benchmarks/cluster.py from anywhere: its folder is on sys.path
     import common
 
 

@@ -7,7 +7,7 @@ runs gpu.py so, against an installed wheel):
 
     try:
         from benchmarks import common
-    except ModuleNotFoundError:
+    except ImportError:
         import common
 
 Timings take turns: each round measures every variant once, one after the other (a busy machine

@@ -19,7 +19,7 @@ from wgpu_lattice.output.export import export, mp4_writer
 
 try:  # python -m benchmarks.export_overlap, or the checkout on sys.path
     from benchmarks import common
-except ModuleNotFoundError:  # python benchmarks/export_overlap.py from anywhere: its folder is on sys.path
+except ImportError:  # python benchmarks/export_overlap.py from anywhere: its folder is on sys.path
     import common
 
 

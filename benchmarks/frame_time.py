@@ -5,23 +5,29 @@ render(t, readback=False) and wait(). So the same script times this checkout and
 
     python benchmarks/frame_time.py 640x360 [--frames 20]
 
-prints one line of JSON: the wgpu_lattice it imported, and the median and least frame time.
+prints one line of JSON: the wgpu_lattice it imported, and the median and least frame time
+(--out also writes it to a file). It imports benchmarks/common.py from beside itself, not from the
+checkout timed, which may be older than the helper.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import statistics
 import time
 
 import wgpu_lattice
 
+try:  # python -m benchmarks.frame_time, or the checkout on sys.path
+    from benchmarks import common
+except ImportError:  # python benchmarks/frame_time.py from anywhere, or an older checkout's benchmarks/ first
+    import common
+
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = common.parser(__doc__, out_help="also write the JSON line to this file")
     p.add_argument("size", help="WxH")
-    p.add_argument("--frames", type=int, default=20, help="frames timed, at T = 2 and 30 s in turn")
+    common.add_frames(p, 20, "frames timed, at T = 2 and 30 s in turn")
     args = p.parse_args(argv)
     size = tuple(int(n) for n in args.size.lower().split("x"))
     renderer = wgpu_lattice.Renderer("lattice", size)
@@ -32,7 +38,10 @@ def main(argv=None) -> int:
         renderer.wait()
         ms.append(1000 * (time.perf_counter() - t0))
     ms = ms[2:]
-    print(json.dumps({"package": wgpu_lattice.__file__, "median_ms": statistics.median(ms), "min_ms": min(ms)}))
+    result = {"package": wgpu_lattice.__file__, "median_ms": statistics.median(ms), "min_ms": min(ms)}
+    print(json.dumps(result))
+    if args.out:
+        common.write_json(args.out, result, say=False)
     return 0
 
 

@@ -61,7 +61,7 @@ from wgpu_lattice.scene.quality import DEFAULT
 try:  # python -m benchmarks.gpu, or the checkout on sys.path
     from benchmarks import common
     from benchmarks.bench import frames_at, image_figures
-except ModuleNotFoundError:  # python benchmarks/gpu.py from anywhere (gpu.sh): its folder is on sys.path
+except ImportError:  # python benchmarks/gpu.py from anywhere (gpu.sh): its folder is on sys.path
     import common
     from bench import frames_at, image_figures
 

@@ -2,8 +2,8 @@
 
     python benchmarks/image_quality.py --before /tmp/before     # a checkout of an older commit
 
-For the default scene and `lattice-ggx` at 640x360, at T = 2 and 30 s, each row renders the
-scene and is held against the `reference` preset of the same code:
+For the default scene and `lattice-ggx` at 640x360 (--size), at T = 2 and 30 s (--times), each row
+renders the scene and is held against the `reference` preset of the same code:
 
     FLIP       mean FLIP against the reference (image_error.errors), averaged over the times
     sparkle    share of isolated bright pixels: luminance more than 0.35 above the median of
@@ -17,7 +17,6 @@ run, each importing its own wgpu_lattice (PYTHONPATH), so they see the same mach
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import subprocess
@@ -28,10 +27,13 @@ from pathlib import Path
 import numpy as np
 
 from wgpu_lattice.measure import image_error
-from wgpu_lattice.render import gpu
 
-HERE = Path(__file__).resolve().parent
-ROOT = HERE.parent
+try:  # python -m benchmarks.image_quality, or the checkout on sys.path
+    from benchmarks import common
+except ImportError:  # python benchmarks/image_quality.py from anywhere: its folder is on sys.path
+    import common
+
+ROOT = Path(__file__).resolve().parents[1]
 SCENES = ("lattice", "lattice-ggx")
 TIMES = (2.0, 30.0)
 SIZE = (640, 360)
@@ -86,18 +88,18 @@ def flicker(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.abs(a.astype(np.int16) - b.astype(np.int16)).mean())
 
 
-def render(code: Path, rows: dict, tmp: Path, tag: str):
+def render(code: Path, rows: dict, tmp: Path, tag: str, size, times):
     out = str(tmp / tag)
     env = {**os.environ, "PYTHONPATH": str(code)}
-    args = [json.dumps(rows), json.dumps(list(SIZE)), json.dumps(list(TIMES)), out]
+    args = [json.dumps(rows), json.dumps(list(size)), json.dumps(list(times)), out]
     subprocess.run([sys.executable, "-c", WORKER, *args], check=True, env=env, cwd=tmp)
     frames = np.load(out + ".npz")
     return {k: frames[k] for k in frames.files}, json.loads(Path(out + ".json").read_text())
 
 
-def summarise(frames: dict, report: dict, key: str, ref_key: str) -> dict:
+def summarise(frames: dict, report: dict, key: str, ref_key: str, times) -> dict:
     errs, sparkles, flickers = [], [], []
-    for k in range(len(TIMES)):
+    for k in range(len(times)):
         image, ref = frames[f"{key}|{k}|0"], frames[f"{ref_key}|{k}|0"]
         errs.append(image_error.errors(ref, image))
         sparkles.append(sparkle_share(image))
@@ -111,9 +113,10 @@ def summarise(frames: dict, report: dict, key: str, ref_key: str) -> dict:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = common.parser(__doc__, "image_quality.json")
     p.add_argument("--before", type=Path, help="a checkout of the code to compare with (its repository root)")
-    p.add_argument("--out", type=Path, default=HERE / "results" / "image_quality.json")
+    common.add_size(p, SIZE)
+    common.add_times(p, TIMES)
     args = p.parse_args(argv)
     versions = [("after", ROOT, {"reference": ("reference", {}), **{k: ("medium", v) for k, v in AFTER.items()}})]
     if args.before:
@@ -125,28 +128,25 @@ def main(argv=None) -> int:
         for version, code, rows in versions:
             for scene in SCENES:
                 keyed = {f"{scene}/{name}": (scene, preset, knobs) for name, (preset, knobs) in rows.items()}
-                print(f"rendering {version}: {scene}", file=sys.stderr)
-                frames, report = render(code, keyed, Path(tmp), f"{version}-{scene}")
-                ref = summarise(frames, report, f"{scene}/reference", f"{scene}/reference")
+                common.note(f"rendering {version}: {scene}")
+                frames, report = render(code, keyed, Path(tmp), f"{version}-{scene}", args.size, args.times)
+                ref = summarise(frames, report, f"{scene}/reference", f"{scene}/reference", args.times)
                 for name in rows:
                     if name == "reference":
                         continue
-                    row = summarise(frames, report, f"{scene}/{name}", f"{scene}/reference")
+                    row = summarise(frames, report, f"{scene}/{name}", f"{scene}/reference", args.times)
                     results.append({"version": version, "scene": scene, "row": name, **row,
                                     "reference_sparkle": ref["sparkle"], "reference_flicker": ref["flicker"],
                                     "reference_ms": ref["ms"]})  # fmt: skip
-    a = gpu.describe()
-    print(f"adapter: {a['name']} ({a['backend']}, {a['type']}); {SIZE[0]}x{SIZE[1]}, T = {TIMES}")
-    print(f"{'version':<8}{'scene':<13}{'row':<12}{'FLIP':>8}{'sparkle':>9}{'(ref)':>8}{'flicker':>9}{'(ref)':>7}"
-          f"{'ms':>8}{'post ms':>9}")  # fmt: skip
-    for r in results:
-        post = f"{r['post_ms']:9.1f}" if r["post_ms"] is not None else f"{'-':>9}"
-        print(f"{r['version']:<8}{r['scene']:<13}{r['row']:<12}{r['flip']:8.4f}{r['sparkle']:9.2%}"
-              f"{r['reference_sparkle']:8.2%}{r['flicker']:9.2f}{r['reference_flicker']:7.2f}"
-              f"{r['ms']:8.1f}{post}")  # fmt: skip
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps({"adapter": a, "size": list(SIZE), "times": list(TIMES), "rows": results}, indent=2))
-    print(f"wrote {args.out}")
+    a = common.adapter()
+    print(f"{common.adapter_line(a)}; {common.size_text(args.size)}, T = {tuple(args.times)}")
+    columns = [("version", "<8"), ("scene", "<13"), ("row", "<12"), ("FLIP", "8.4f"), ("sparkle", "9.2%"),
+               ("(ref)", "8.2%"), ("flicker", "9.2f"), ("(ref)", "7.2f"), ("ms", "8.1f"),
+               ("post ms", "9.1f")]  # fmt: skip
+    cells = [(r["version"], r["scene"], r["row"], r["flip"], r["sparkle"], r["reference_sparkle"], r["flicker"],
+              r["reference_flicker"], r["ms"], r["post_ms"]) for r in results]  # fmt: skip
+    print(common.table(columns, cells))
+    common.write_json(args.out, common.report(a, size=list(args.size), times=list(args.times), rows=results))
     return 0
 
 

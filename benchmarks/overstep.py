@@ -17,15 +17,14 @@ map() and a conservative tracer, half of the twist-bounded step, 4000 steps):
 
 from __future__ import annotations
 
-import argparse
-import json
-import sys
-from pathlib import Path
-
 import wgpu_lattice
-from wgpu_lattice.render import gpu
 from wgpu_lattice.render.probes import PROBE_HEIGHT
 from wgpu_lattice.scene.model import from_dict
+
+try:  # python -m benchmarks.overstep, or the checkout on sys.path
+    from benchmarks import common
+except ImportError:  # python benchmarks/overstep.py from anywhere: its folder is on sys.path
+    import common
 
 try:  # harness/ is the checkout's, beside benchmarks/: run from the checkout root as a module
     from harness import seed_reference as ref
@@ -56,7 +55,7 @@ def measure(quality: str) -> list[dict]:
                 r.t, r.steps, o, d, T, ref_t, max_steps=sc.quality["max_steps"], precision=precision, floor=floor
             )
             rows.append({"z0": z0, "T": T, "safe_step": safe, "quality": quality, **rep})
-            print(f"  measured z0={z0:g} T={T:g} safe_step={safe}", file=sys.stderr)
+            common.note(f"  measured z0={z0:g} T={T:g} safe_step={safe}")
     return rows
 
 
@@ -88,36 +87,28 @@ def pct(v: float) -> str:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = common.parser(__doc__, out_help="JSON file (default benchmarks/results/overstep-QUALITY.json)")
     p.add_argument("--quality", choices=("low", "medium", "high"), default="medium")
-    p.add_argument("--out", type=Path, help="JSON file (default benchmarks/results/overstep-QUALITY.json)")
     args = p.parse_args(argv)
 
     rows = measure(args.quality)
     totals = {"before": total(rows, False), "after": total(rows, True)}
-    adapter = gpu.describe()
-    print(
-        f"adapter: {adapter['name']} ({adapter['backend']}, {adapter['type']}); "
-        f"lattice scene, quality {args.quality}; rays from r = 2..8 against the float64 reference"
-    )
-    head = (
-        f"{'z0':>8}{'T':>8}  {'safe_step':<10}{'rays':>6}{'bad hits':>10}{'false miss':>12}"
-        f"{'of rays':>9}{'no steps':>10}{'t off>1%':>10}{'steps':>8}"
-    )
-    print(head)
-    for r in rows + [{"z0": None, "T": None, "safe_step": k == "after", **v} for k, v in totals.items()]:
-        where = f"{r['z0']:>8g}{r['T']:>8g}" if r["z0"] is not None else f"{'all':>16}"
-        print(
-            f"{where}  {str(r['safe_step']).lower():<10}{r['rays']:>6}{pct(r['bad_hits']):>10}"
-            f"{pct(r['false_misses_of_misses']):>12}{pct(r['false_misses_of_rays']):>9}"
-            f"{pct(r['out_of_steps']):>10}{pct(r['t_mismatch']):>10}{r['mean_steps']:>8.1f}"
-        )
-    out = args.out or Path(__file__).parent / "results" / f"overstep-{args.quality}.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"adapter": adapter, "quality": args.quality, "rows": rows, "totals": totals}, indent=2))
-    print(f"wrote {out}")
+    adapter = common.adapter()
+    print(f"{common.adapter_line(adapter)}; lattice scene, quality {args.quality}; rays from r = 2..8 against the "
+          "float64 reference")  # fmt: skip
+    columns = [("z0", ">8g"), ("T", ">8g"), ("", "<2"), ("safe_step", "<10"), ("rays", ">6"), ("bad hits", ">10"),
+               ("false miss", ">12"), ("of rays", ">9"), ("no steps", ">10"), ("t off>1%", ">10"),
+               ("steps", ">8.1f")]  # fmt: skip
+    cells = []
+    for r in rows + [{"z0": "", "T": "all", "safe_step": k == "after", **v} for k, v in totals.items()]:
+        shares = [pct(r[k]) for k in ("bad_hits", "false_misses_of_misses", "false_misses_of_rays", "out_of_steps",
+                                      "t_mismatch")]  # fmt: skip
+        cells.append((r["z0"], r["T"], "", str(r["safe_step"]).lower(), r["rays"], *shares, r["mean_steps"]))
+    print(common.table(columns, cells))
+    out = args.out or common.RESULTS / f"overstep-{args.quality}.json"
+    common.write_json(out, common.report(adapter, quality=args.quality, rows=rows, totals=totals))
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())

@@ -12,16 +12,14 @@ trusted for a pass that follows another (the profiler checks and says so).
 
 from __future__ import annotations
 
-import argparse
-import json
-import sys
-from pathlib import Path
-
 from wgpu_lattice.measure.profile import run_profile
-from wgpu_lattice.render import gpu
-from wgpu_lattice.scene.limits import parse_size
 from wgpu_lattice.scene.model import load
 from wgpu_lattice.scene.quality import PRESETS
+
+try:  # python -m benchmarks.passes, or the checkout on sys.path
+    from benchmarks import common
+except ImportError:  # python benchmarks/passes.py from anywhere: its folder is on sys.path
+    import common
 
 EFFECT_SCENES = ["lattice-lambert", "lattice-ggx", "lattice-ggx-sss", "lattice"]
 COST_SCENES = ["raymarch-cost", "sphere-trace-cost"]
@@ -46,19 +44,14 @@ def measure(scene: str, size, frames: int, warmup: int, quality: str | None = No
     }
 
 
-def fmt(v) -> str:
-    return "-" if v is None else f"{v:.2f}"
-
-
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = common.parser(__doc__)
     p.add_argument("--scene", action="append", help="scene(s) to measure")
-    p.add_argument("--size", action="append", type=parse_size, help="WxH size(s)")
+    p.add_argument("--size", action="append", type=common.parse_size, help="WxH size(s)")
     p.add_argument("--effects", action="store_true", help="the effect scenes and the cost scenes at 640x360")
     p.add_argument("--qualities", action="store_true", help="the lattice at each quality preset, 640x360")
-    p.add_argument("--frames", type=int, default=10)
+    common.add_frames(p, 10)
     p.add_argument("--warmup", type=int, default=2)
-    p.add_argument("--out", type=Path, help="JSON file (default benchmarks/results/<name>.json)")
     args = p.parse_args(argv)
 
     qualities = [None]
@@ -75,33 +68,24 @@ def main(argv=None) -> int:
         for size in sizes:
             for quality in qualities:
                 rows.append(measure(scene, size, args.frames, args.warmup, quality))
-                print(f"  measured {scene} {size[0]}x{size[1]} {rows[-1]['quality']}", file=sys.stderr)
-    adapter = gpu.describe()
-    print(
-        f"adapter: {adapter['name']} ({adapter['backend']}, {adapter['type']}); "
-        f"{args.frames} frames after {args.warmup} warm-up; medians in ms"
-    )
-    print(
-        f"{'scene':<18}{'quality':<8}{'size':>10}{'march wall':>12}{'post wall':>11}{'march GPU':>11}"
-        f"{'post GPU':>10}{'frame':>9}{'steps/px':>10}{'max':>6}"
-    )
-    for r in rows:
-        print(
-            f"{r['scene']:<18}{r['quality']:<8}{r['size'][0]:>5}x{r['size'][1]:<4}{fmt(r['march_wall_ms']):>12}"
-            f"{fmt(r['post_wall_ms']):>11}{fmt(r['march_gpu_ms']):>11}{fmt(r['post_gpu_ms']):>10}"
-            f"{fmt(r['frame_wall_ms']):>9}{r['mean_steps']:>10.1f}{r['max_steps']:>6}"
-        )
+                common.note(f"  measured {scene} {common.size_text(size)} {rows[-1]['quality']}")
+    adapter = common.adapter()
+    print(f"{common.adapter_line(adapter)}; {args.frames} frames after {args.warmup} warm-up; medians in ms")
+    columns = [("scene", "<18"), ("quality", "<8"), ("size", ">10"), ("march wall", "12.2f"), ("post wall", "11.2f"),
+               ("march GPU", "11.2f"), ("post GPU", "10.2f"), ("frame", "9.2f"), ("steps/px", "10.1f"),
+               ("max", ">6")]  # fmt: skip
+    keys = ("march_wall_ms", "post_wall_ms", "march_gpu_ms", "post_gpu_ms", "frame_wall_ms", "mean_steps", "max_steps")
+    cells = [(r["scene"], r["quality"], common.size_text(r["size"]), *(r[k] for k in keys)) for r in rows]
+    print(common.table(columns, cells))
     if not all(r["timestamps_trustworthy"] for r in rows):
         print(
             "note: the GPU columns come from timestamps the profiler found untrustworthy on this "
             "adapter; the wall columns time each pass alone"
         )
-    out = args.out or Path(__file__).parent / "results" / f"{name}.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({"adapter": adapter, "frames": args.frames, "rows": rows}, indent=2))
-    print(f"wrote {out}")
+    out = args.out or common.RESULTS / f"{name}.json"
+    common.write_json(out, common.report(adapter, frames=args.frames, rows=rows))
     return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    raise SystemExit(main())

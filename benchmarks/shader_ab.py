@@ -23,7 +23,7 @@ from wgpu_lattice.render import shaders
 
 try:  # python -m benchmarks.shader_ab, or the checkout on sys.path
     from benchmarks import common
-except ModuleNotFoundError:  # python benchmarks/shader_ab.py from anywhere: its folder is on sys.path
+except ImportError:  # python benchmarks/shader_ab.py from anywhere: its folder is on sys.path
     import common
 
 

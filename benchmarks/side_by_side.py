@@ -30,7 +30,7 @@ from wgpu_lattice.scene.model import load
 
 try:  # python -m benchmarks.side_by_side, or the checkout on sys.path
     from benchmarks import common
-except ModuleNotFoundError:  # python benchmarks/side_by_side.py from anywhere: its folder is on sys.path
+except ImportError:  # python benchmarks/side_by_side.py from anywhere: its folder is on sys.path
     import common
 
 TIMES = (2.0, 30.0)

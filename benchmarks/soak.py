@@ -18,8 +18,6 @@ is harness/soak.py, which tests/project/test_soak.py and tests/cli/test_signals.
 
 from __future__ import annotations
 
-import argparse
-import json
 import os
 import random
 import signal
@@ -29,7 +27,10 @@ import tempfile
 import time
 from pathlib import Path
 
-from wgpu_lattice.render import gpu
+try:  # python -m benchmarks.soak, or the checkout on sys.path
+    from benchmarks import common
+except ImportError:  # python benchmarks/soak.py from anywhere: its folder is on sys.path
+    import common
 
 try:  # harness/ is the checkout's, beside benchmarks/: run from the checkout root as a module
     from harness import soak
@@ -84,32 +85,31 @@ def window_try(display: str, sig: int, delay: float) -> dict:
 
 
 def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--frames", type=int, default=10_000, help="frames through one Renderer")
+    p = common.parser(__doc__, "soak.json")
+    common.add_frames(p, 10_000, "frames through one Renderer")
     p.add_argument("--export-frames", type=int, default=2000, help="frames of each export")
     p.add_argument("--resizes", type=int, default=500, help="window resizes")
     p.add_argument("--tries", type=int, default=20, help="signal tries per format (and for imports, window)")
-    p.add_argument("--out", type=Path, help="JSON file (default benchmarks/results/soak.json)")
     args = p.parse_args(argv)
     rng = random.Random()
     runs = {}
 
-    print("  renderer ...", file=sys.stderr)
+    common.note("  renderer ...")
     runs["renderer"] = soak.renderer_run(args.frames, (32, 18), every=max(args.frames // 100, 1))
     with tempfile.TemporaryDirectory() as tmp:
         for suffix in (".mp4", ".gif"):
-            print(f"  {suffix} export ...", file=sys.stderr)
+            common.note(f"  {suffix} export ...")
             runs[suffix[1:]] = soak.export_run(suffix, args.export_frames, (160, 90), tmp)
     tries = []
     with soak.Xvfb() as server:
-        print("  window resizes ...", file=sys.stderr)
+        common.note("  window resizes ...")
         runs["window"] = soak.window_resizes_in_subprocess(args.resizes, server.display)
-        print("  window signals ...", file=sys.stderr)
+        common.note("  window signals ...")
         for k in range(args.tries):
             tries.append(window_try(server.display, SIGNALS[k % 2], rng.uniform(0.0, 3.0)))
     with tempfile.TemporaryDirectory() as tmp:
         for kind in soak.TRIES:
-            print(f"  {kind} signals ...", file=sys.stderr)
+            common.note(f"  {kind} signals ...")
             prep = soak.prepare(kind, Path(tmp) / kind)
             for k in range(args.tries):
                 tries.append(soak.signal_try(prep, SIGNALS[k % 2], rng.uniform(0.0, prep.seconds)))
@@ -121,46 +121,49 @@ def main(argv=None) -> int:
                         result["verdict"] = "bad"
                     tries.append(result)
 
-    adapter = gpu.describe()
-    print(f"adapter: {adapter['name']} ({adapter['backend']}, {adapter['type']}); resident memory, MiB")
-    print(f"bound: at most {soak.GROWTH_BOUND_MB:g} MiB gained after the first tenth of each run")
-    print(f"{'run':<10}{'length':>16}{'s':>8}{'start':>8}{'baseline':>10}{'peak':>8}{'end':>8}{'growth':>8}  ok")
+    adapter = common.adapter()
+    print(f"{common.adapter_line(adapter)}; resident memory, MiB")
+    print(tables(runs, tries, args))
+    for t in tries:
+        t.pop("stderr", None)
+    for r in runs.values():
+        r["samples"] = thinned(r["samples"])
+    common.write_json(args.out, common.report(adapter, bound_mb=soak.GROWTH_BOUND_MB, runs=runs, tries=tries))
+    ok = all(r["within_bound"] for r in runs.values()) and not any(t["verdict"] == "bad" for t in tries)
+    return 0 if ok else 1
+
+
+def tables(runs: dict, tries: list[dict], args) -> str:
+    """The runs' memory, the signal tries' verdicts, and what went bad."""
+    lines = [f"bound: at most {soak.GROWTH_BOUND_MB:g} MiB gained after the first tenth of each run"]
     lengths = {
         "renderer": f"{args.frames} frames",
         "mp4": f"{args.export_frames} frames",
         "gif": f"{args.export_frames} frames",
         "window": f"{runs['window']['resizes']} resizes",
     }
-    for name, r in runs.items():
-        print(
-            f"{name:<10}{lengths[name]:>16}{r['seconds']:8.1f}{r['start_mb']:8.1f}{r['baseline_mb']:10.1f}"
-            f"{r['peak_mb']:8.1f}{r['end_mb']:8.1f}{r['growth_mb']:8.1f}  {'yes' if r['within_bound'] else 'NO'}"
-        )
-    print()
-    print(f"{'signal tries':<12}{'tries':>7}{'interrupted':>13}{'finished':>10}{'bad':>6}")
-    kinds = ["window", *soak.TRIES, "imports"]
-    for kind in kinds:
+    columns = [("run", "<10"), ("length", ">16"), ("s", "8.1f"), ("start", "8.1f"), ("baseline", "10.1f"),
+               ("peak", "8.1f"), ("end", "8.1f"), ("growth", "8.1f"), ("", "<2"), ("ok", "<3")]  # fmt: skip
+    cells = [(name, lengths[name], r["seconds"], r["start_mb"], r["baseline_mb"], r["peak_mb"], r["end_mb"],
+              r["growth_mb"], "", "yes" if r["within_bound"] else "NO") for name, r in runs.items()]  # fmt: skip
+    lines += [common.table(columns, cells), ""]
+    columns = [("signal tries", "<12"), ("tries", ">7"), ("interrupted", ">13"), ("finished", ">10"), ("bad", ">6")]
+    cells = []
+    for kind in ["window", *soak.TRIES, "imports"]:
         mine = [t for t in tries if t["kind"] == kind]
-        counts = {v: sum(t["verdict"] == v for t in mine) for v in ("interrupted", "finished", "bad")}
-        print(f"{kind:<12}{len(mine):>7}{counts['interrupted']:>13}{counts['finished']:>10}{counts['bad']:>6}")
-    bad = [t for t in tries if t["verdict"] == "bad"]
-    for t in bad:
-        print(f"bad: {t['kind']} {t['signal']} after {t['delay_s']:.2f} s, exit {t['rc']}: {t['why']}")
+        cells.append(
+            (kind, len(mine), *(sum(t["verdict"] == v for t in mine) for v in ("interrupted", "finished", "bad")))
+        )
+    lines.append(common.table(columns, cells))
+    for t in tries:
+        if t["verdict"] == "bad":
+            lines.append(f"bad: {t['kind']} {t['signal']} after {t['delay_s']:.2f} s, exit {t['rc']}: {t['why']}")
     ready = [t["ready_s"] for t in tries if "ready_s" in t]
     if ready:
-        print(f"handlers in place {min(ready) * 1000:.0f} to {max(ready) * 1000:.0f} ms after the process started")
-    out = args.out or Path(__file__).parent / "results" / "soak.json"
-    out.parent.mkdir(parents=True, exist_ok=True)
-    for t in tries:
-        t.pop("stderr", None)
-    for r in runs.values():
-        r["samples"] = thinned(r["samples"])
-    out.write_text(
-        json.dumps({"adapter": adapter, "bound_mb": soak.GROWTH_BOUND_MB, "runs": runs, "tries": tries}, indent=2)
-    )
-    print(f"wrote {out}")
-    ok = all(r["within_bound"] for r in runs.values()) and not bad
-    return 0 if ok else 1
+        lines.append(
+            f"handlers in place {min(ready) * 1000:.0f} to {max(ready) * 1000:.0f} ms after the process started"
+        )
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":

@@ -1,7 +1,7 @@
 """Frames far along z and late in time against frames near the origin: mean steps, mean
 luminance, NaN/Inf pixels, and how much a frame changes in 1/60 s. A table and JSON.
 
-    python -m benchmarks.stability
+    python -m benchmarks.stability [--out FILE]
 
 Uses the hard cases that tests/render/test_numerics.py asserts on, from harness/hard_cases.py (96x54
 frames at T = 0, 1, 2.5, 4 s; far cases at the same twist and colour phases, so only the hashed
@@ -10,13 +10,14 @@ frame sizes differ).
 
 from __future__ import annotations
 
-import json
 import sys
-from pathlib import Path
 
 import numpy as np
 
-from wgpu_lattice.render import gpu
+try:  # python -m benchmarks.stability, or the checkout on sys.path
+    from benchmarks import common
+except ImportError:  # python benchmarks/stability.py from anywhere: its folder is on sys.path
+    import common
 
 try:  # harness/ is the checkout's, beside benchmarks/: run from the checkout root as a module
     from harness import hard_cases
@@ -40,7 +41,8 @@ def change_in(renderer, t: float) -> float:
     return float(np.abs(a.astype(int) - b.astype(int)).mean())
 
 
-def main() -> int:
+def main(argv=None) -> int:
+    args = common.parser(__doc__, "stability.json").parse_args(argv)
     near = hard_cases.renderer(z=0.0)
     z6, z7 = hard_cases.same_phase_z(1e6), hard_cases.same_phase_z(1e7)
     rows = [
@@ -54,19 +56,15 @@ def main() -> int:
         f"T = {10 + hard_cases.LATE:.0f}": change_in(near, 10.0 + hard_cases.LATE),
         "T = 1e6": change_in(near, 1e6),
     }
-    a = gpu.describe()
-    print(f"adapter: {a['name']} ({a['backend']}, {a['type']}); {hard_cases.SIZE[0]}x{hard_cases.SIZE[1]} frames")
-    print(f"{'case':<22}{'mean steps':>11}{'luminance':>11}{'NaN/Inf px':>12}")
-    for r in rows:
-        print(f"{r['case']:<22}{r['mean_steps']:>11.2f}{r['mean_luminance']:>11.2f}{r['non_finite']:>12}")
+    a = common.adapter()
+    print(f"{common.adapter_line(a)}; {common.size_text(hard_cases.SIZE)} frames")
+    columns = [("case", "<22"), ("mean steps", ">11.2f"), ("luminance", ">11.2f"), ("NaN/Inf px", ">12")]
+    print(common.table(columns, [(r["case"], r["mean_steps"], r["mean_luminance"], r["non_finite"]) for r in rows]))
     print(
         "mean |change| of a frame over 1/60 s (8-bit levels): " + ", ".join(f"{k}: {v:.2f}" for k, v in changes.items())
     )
-    out = Path(__file__).parent / "results" / "stability.json"
-    out.write_text(
-        json.dumps({"adapter": a, "size": list(hard_cases.SIZE), "rows": rows, "change_in_1_60_s": changes}, indent=2)
-    )
-    print(f"wrote {out}")
+    report = common.report(a, size=list(hard_cases.SIZE), rows=rows, change_in_1_60_s=changes)
+    common.write_json(args.out, report)
     return 0
 
 

@@ -18,7 +18,6 @@ benchmarks/results/start_time.json.
 
 from __future__ import annotations
 
-import argparse
 import importlib.abc
 import importlib.util
 import json
@@ -216,7 +215,7 @@ def summarise(runs: list[dict]) -> dict:
 def table(results: dict[str, dict]) -> str:
     who = list(results)
     names = sorted({n for r in results.values() for n in r["parts_median_s"]}, key=_order)
-    rows = [["part (median s)", *who] + (["new / old"] if len(who) == 2 else [])]
+    rows = [["part (median s)", *who] + (["new / old"] if len(who) == 2 else [])]  # the heading, then the rows
 
     def row(label, values):
         cells = [label] + [f"{v:.3f}" if v is not None else "-" for v in values]
@@ -230,8 +229,9 @@ def table(results: dict[str, dict]) -> str:
     rows.append(row("first output line at", [results[w]["first_output_median_s"] for w in who]))
     rows.append(row("wall (median)", [results[w]["wall_median_s"] for w in who]))
     rows.append(row("wall (least)", [results[w]["wall_min_s"] for w in who]))
-    width = max(len(r[0]) for r in rows)
-    return "\n".join(f"{r[0]:<{width}}  " + "  ".join(f"{c:>9}" for c in r[1:]) for r in rows)
+    width = max(len(r[0]) for r in rows) + 2
+    columns = [(rows[0][0], f"<{width}")] + [(h, ">11") for h in rows[0][1:]]
+    return _common().table(columns, rows[1:])
 
 
 def _order(name: str) -> tuple:
@@ -253,11 +253,11 @@ def main(argv=None) -> int:
     if argv[:1] == ["--child"]:
         child(argv[1], argv[2], argv[3:])
         return 0
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    common = _common()
+    p = common.parser(__doc__, "start_time.json")
     p.add_argument("--runs", type=int, default=5, help="fresh processes per checkout (default 5)")
     p.add_argument("--size", default="64x36", help="WxH (default 64x36)")
     p.add_argument("--compare", type=Path, help="another checkout, run alternately with this one")
-    p.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "start_time.json")
     p.add_argument("extra", nargs="*", help="more arguments for `render` (after --)")
     args = p.parse_args(argv)
     checkouts = {"this": ROOT}
@@ -267,12 +267,12 @@ def main(argv=None) -> int:
         checkouts["other"] = args.compare.resolve()
     runs = {who: [] for who in checkouts}
     with tempfile.TemporaryDirectory() as tmp:
-        for k in range(args.runs):
-            for who, path in checkouts.items():
-                run = one_run(path, args.size, args.extra, Path(tmp), k)
-                if not run["package"].startswith(str(path)):
-                    raise SystemExit(f"{who}: imported {run['package']}, not the checkout at {path}")
-                runs[who].append(run)
+        for k, who in common.turn_order(checkouts, args.runs):
+            path = checkouts[who]
+            run = one_run(path, args.size, args.extra, Path(tmp), k)
+            if not run["package"].startswith(str(path)):
+                raise SystemExit(f"{who}: imported {run['package']}, not the checkout at {path}")
+            runs[who].append(run)
     results = {who: summarise(r) for who, r in runs.items()}
     print(f"render --size {args.size} {' '.join(args.extra)}: {args.runs} fresh processes each, taking turns")
     print(table(results))
@@ -282,13 +282,22 @@ def main(argv=None) -> int:
         "adapter": adapter,
         "load_average": os.getloadavg(),
         "cpus": os.cpu_count(),
+        "machine": common.machine(),
         "checkouts": {who: str(path) for who, path in checkouts.items()},
         "results": results,
     }
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(report, indent=1))
+    common.write_json(args.out, report, indent=1, say=False)
     print(f"adapter {adapter}; load average {os.getloadavg()[0]:.2f} on {os.cpu_count()} CPUs; wrote {args.out}")
     return 0
+
+
+def _common():
+    """benchmarks/common.py, imported by the parent only: the child's start is what is timed."""
+    try:  # python -m benchmarks.start_time, or the checkout on sys.path
+        from benchmarks import common
+    except ImportError:  # python benchmarks/start_time.py from anywhere: its folder is on sys.path
+        import common
+    return common
 
 
 def _adapter_name() -> str:

@@ -49,7 +49,7 @@ from wgpu_lattice.scene.model import load
 
 try:  # python -m benchmarks.taa, or the checkout on sys.path
     from benchmarks import common
-except ModuleNotFoundError:  # python benchmarks/taa.py from anywhere: its folder is on sys.path
+except ImportError:  # python benchmarks/taa.py from anywhere: its folder is on sys.path
     import common
 
 SIZES = ("160x90", "320x180")

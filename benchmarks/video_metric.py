@@ -28,7 +28,7 @@ from wgpu_lattice.scene.model import load
 
 try:  # python -m benchmarks.video_metric, or the checkout on sys.path
     from benchmarks import common
-except ModuleNotFoundError:  # python benchmarks/video_metric.py from anywhere: its folder is on sys.path
+except ImportError:  # python benchmarks/video_metric.py from anywhere: its folder is on sys.path
     import common
 
 PRESETS = ("seed", "low", "medium", "high")

@@ -21,7 +21,7 @@ from wgpu_lattice.window.window import LatticeWindow
 
 try:  # python -m benchmarks.window_fit, or the checkout on sys.path
     from benchmarks import common
-except ModuleNotFoundError:  # python benchmarks/window_fit.py from anywhere: its folder is on sys.path
+except ImportError:  # python benchmarks/window_fit.py from anywhere: its folder is on sys.path
     import common
 
 
