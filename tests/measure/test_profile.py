@@ -1,3 +1,6 @@
+"""The profiler (`wgpu-lattice profile`, measure/profile.py): its JSON, table and trace, timings that fit
+inside the wall time, and the fallback to the wall clock where timestamps cannot be trusted."""
+
 import json
 import re
 

@@ -1,3 +1,6 @@
+"""Exports (output/export.py): MP4, GIF, one PNG and numbered PNGs hold the frames rendered, and a bad
+output, an odd MP4 size or a failing encoder is a clear error, never a hang or a half file."""
+
 import imageio.v3 as iio
 import imageio_ffmpeg
 import numpy as np

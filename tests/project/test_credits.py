@@ -1,3 +1,6 @@
+"""The credits: `wgpu-lattice info --credits` names every work without asking for a GPU, and the
+README's Credits section matches the package's list."""
+
 import re
 from pathlib import Path
 

@@ -1,3 +1,6 @@
+"""The Renderer: frames deterministic and showing the lattice, the camera, post pass, pipelining,
+resizing and step counts as documented, and no GPU object made per frame or compiled twice."""
+
 import numpy as np
 import pytest
 

@@ -1,3 +1,6 @@
+"""The built-in scenes (every TOML in wgpu_lattice/scene/scenes/): each matches its reference image,
+each effect changes the picture, and user scene files load or fail with a clear error."""
+
 import numpy as np
 import pytest
 
