@@ -118,7 +118,7 @@ print(" ".join(re.findall(r"\"([^\"]+)\"", re.search(r"\[build-system\][^\[]*?re
 # shellcheck disable=SC2086  # a list of requirements
 "${pip[@]}" $build_reqs wheel || die "cannot install the build requirements ($build_reqs wheel)"
 mkdir -p "$work/src" "$work/dist"
-cp -R "$root/pyproject.toml" "$root/README.md" "$root/LICENSE" "$root/wgpu_lattice" "$work/src/"
+cp -R "$root/pyproject.toml" "$root/README.md" "$root/LICENSE" "$root/wgpu_lattice" "$root/wgsl" "$work/src/"
 find "$work/src" -name __pycache__ -prune -exec rm -rf {} +
 "$py" -m pip wheel -q --no-deps --no-build-isolation -w "$work/dist" "$work/src" >"$work/build.log" 2>&1 \
     || { cat "$work/build.log" >&2; die "the project's wheel did not build"; }
