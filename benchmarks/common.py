@@ -58,8 +58,8 @@ def parse_size(text: str) -> tuple[int, int]:
 
 def add_sizes(p: argparse.ArgumentParser, default: Sequence, help: str | None = None) -> None:
     """--sizes WxH ...: several sizes."""
-    p.add_argument("--sizes", nargs="+", type=parse_size, default=[parse_size(s) if isinstance(s, str) else tuple(s)
-                   for s in default], help=help or "WxH ...")  # fmt: skip
+    sizes = [parse_size(s) if isinstance(s, str) else tuple(s) for s in default]
+    p.add_argument("--sizes", nargs="+", type=parse_size, default=sizes, help=help or "WxH ...")
 
 
 def add_size(p: argparse.ArgumentParser, default: tuple[int, int], help: str | None = None) -> None:

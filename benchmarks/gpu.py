@@ -463,7 +463,8 @@ def table(report: dict) -> str:
     return "\n".join(lines)
 
 
-def main(argv=None) -> int:
+def parser():
+    """The arguments (--help lists them)."""
     p = common.parser(__doc__, "bench-gpu.json")
     p.add_argument("--scene", default="lattice")
     common.add_sizes(p, SIZES)
@@ -478,7 +479,11 @@ def main(argv=None) -> int:
     p.add_argument("--allow-software", action="store_true", help="measure a software adapter too")
     p.add_argument("--commit", default=None, help="the checkout's commit (gpu.sh passes it)")
     p.add_argument("--dirty", choices=("yes", "no"), help="whether the checkout had uncommitted changes")
-    args = p.parse_args(argv)
+    return p
+
+
+def main(argv=None) -> int:
+    args = parser().parse_args(argv)
     started = time.perf_counter()
     try:
         chosen = gpu.adapter()
