@@ -37,7 +37,7 @@ CREDITS: tuple[Credit, ...] = (
         what="sdBoxFrame, the box frame distance function, and domain repetition",
         author="Inigo Quilez",
         source='"distance functions" article, iquilezles.org',
-        used="wgsl/sdf.wgsl",
+        used="wgsl/sdf.wgsl, wgsl/field_lattice.wgsl",
         url="https://iquilezles.org/articles/distfunctions/",
     ),
     Credit(
@@ -45,6 +45,13 @@ CREDITS: tuple[Credit, ...] = (
         author="Inigo Quilez",
         source='"Normals for an SDF" (article "normalsSDF"), iquilezles.org, 2015',
         used="wgsl/march.wgsl",
+    ),
+    Credit(
+        what="ambient occlusion from a few taps of the distance field along the normal, each "
+        "height's shortfall weighed down with height (here normalised so that full occlusion is 1)",
+        author="Inigo Quilez",
+        source='"Rendering Worlds with Two Triangles with raytracing on the GPU in 4096 bytes", NVScene 2008',
+        used="wgsl/occlusion.wgsl",
     ),
     Credit(
         what="sphere tracing: stepping by the distance bound",

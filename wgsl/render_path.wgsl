@@ -1,4 +1,4 @@
-// needs: codes common march shade legend camera pixel antialias
+// needs: codes common march shade occlusion legend camera pixel antialias
 // render_path.wgsl: a pixel of the march pass: its ray (or a grid of SAMPLES_SIDE x SAMPLES_SIDE
 // rays) from the eye, traced from where its block's cone stopped, and shaded.
 
@@ -56,8 +56,10 @@ fn render_sample(uv: vec2f, t0: f32, find_edges: bool) -> Sample {
         return out;
     }
     let inside = thickness(p, rd, tr.d);
-    out.colour = shade(p, rd, tr.t, s, inside.length);
+    let open = occlusion(p, s.n);
+    out.colour = shade(p, rd, tr.t, s, inside.length, open.light);
     out.evals[SLOT_THICKNESS] = inside.evals;
+    out.evals[SLOT_OCCLUSION] = open.evals;
     return out;
 }
 

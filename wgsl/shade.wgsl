@@ -109,8 +109,10 @@ fn filtered_alpha2(roughness: f32, curvature: f32, footprint: f32) -> f32 {
 }
 
 // The colour of the surface s at p, t along the ray rd; thick is the ray's length inside the
-// solid behind it (thickness), which the light from behind passes through.
-fn shade(p: vec3f, rd: vec3f, t: f32, s: Surface, thick: f32) -> vec3f {
+// solid behind it (thickness), which the light from behind passes through, and open the share of
+// the light that reaches p past the surfaces about it (occlusion: 1 with the effect off; the
+// seed's light casts no shadows, and this darkens every term alike).
+fn shade(p: vec3f, rd: vec3f, t: f32, s: Surface, thick: f32, open: f32) -> vec3f {
     let n = s.n;
     let to_light = frame.light - p;
     let l = normalize(to_light);
@@ -133,6 +135,7 @@ fn shade(p: vec3f, rd: vec3f, t: f32, s: Surface, thick: f32) -> vec3f {
         let back = 0.5 + 0.5 * max(dot(rd, l), 0.0);
         col += TRANSLUCENCY_GAIN * base * back * falloff * exp(-ABSORPTION * thick);
     }
+    col *= open;   // the light a crease or a corner keeps out (the fog lies in front of it)
     if (FOG) {
         col = mix(BACKGROUND, col, exp(-FOG_DENSITY * t));
     }

@@ -38,7 +38,11 @@ def test_raymarch_cost_with_64_samples_is_refused_on_llvmpipe_with_the_reason():
     with pytest.raises(limits.LoopLimitError) as caught:
         Renderer(scene, (32, 18))
     message = str(caught.value)
-    assert message.startswith("raymarch-cost: its march pass may run 96,376 loop iterations in one shader invocation")
+    runs = limits.loop_iterations(scene)["march"]  # 64 samples of 1500 steps, their counts, the legend
+    assert 64 * 1500 < runs < 64 * 1600
+    assert message.startswith(
+        f"raymarch-cost: its march pass may run {runs:,} loop iterations in one shader invocation"
+    )
     assert "(64 sample(s) of up to 1500 steps)" in message and "more than the 65,535 llvmpipe runs" in message
 
 

@@ -66,6 +66,15 @@ EFFECTS = (
         slot="thickness",
     ),
     Effect("colour", "march", "colour from the world position", default=True),
+    Effect(
+        "ambient_occlusion", "march", "creases and corners darkened: a few taps of the field along the normal",
+        settings={"ao_radius": (Number(0.005, 1.0), 0.1), "ao_strength": (Number(0.0, 1.0), 0.8)},
+        knobs={"ao_taps": (Number(1, 32, integer=True), 5)},
+        sweep={"ao_taps": (2, 3, 8)},
+        evals=lambda q: q["ao_taps"],
+        loops=lambda q: q["ao_taps"],
+        slot="occlusion",
+    ),
     Effect("fog", "march", "exponential fog", default=True, settings={"fog_density": (Number(0.0, 10.0), 0.1)}),
     Effect(
         "bloom", "post", "a glow around bright pixels", default=True,
