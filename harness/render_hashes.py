@@ -4,7 +4,7 @@
     python -m harness.render_hashes --compare before.json
 
 The set: every built-in scene at two sizes and two times, the lattice at every preset, a frame
-accumulated from four jittered ones, frames in bands, and the probes (sdf and march). Each entry
+accumulated from four jittered ones, and the probes (sdf and march). Each entry
 is the SHA-256 of the image's bytes (or the probe's arrays) and the march statistics' mean steps.
 """
 
