@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 
 from tests.project.test_packaging import clean_env, fail_or_skip_offline
+from wgpu_lattice.render.layouts import EVAL_SLOTS
 
 pytestmark = pytest.mark.benchmarks
 
@@ -40,7 +41,7 @@ def test_bench_rows_and_a_baseline_from_a_git_archive(tmp_path):
     assert set(rows) == {"seed", "medium"} and rows["seed"]["vs_seed"] == 1.0
     for r in rows.values():
         assert r["frame_ms"] > 0 and 0 < r["flip"] < 1
-        assert set(r["evals_per_pixel"]) == {"trace", "normal", "thickness", "antialias", "total"}
+        assert set(r["evals_per_pixel"]) == {*EVAL_SLOTS, "total"} >= {"trace", "normal", "thickness", "antialias"}
     (base,) = report["baseline"]["rows"]
     assert base["size"] == [32, 18] and base["baseline_ms"] > 0 and base["speedup"] > 0
     assert "x seed" in table and "faster" in table
