@@ -50,6 +50,7 @@ struct Frame {
     accumulated: f32,    // frames already in the accumulation (accumulate.wgsl): 0 starts it afresh
     jitter: vec2f,       // this frame's sub-pixel offset of every sample, in traced pixels (0 unless
                          // accumulating: accumulate.py's sequence), added by screen_uv_at
+    time: f32,           // the scene time T, seconds: what a scene's own field animates by
 }
 
 // The integer cell the shader's local coordinates are measured from. The render pass

@@ -19,6 +19,8 @@ DECLARED = re.compile(r"^(?:@\w+(?:\([^)]*\))?\s*)*(?:fn|struct|const|override|v
 # What every field's file declares for the tracers (scene/fields.py): the needs name `field` stands
 # for the scene's field's file.
 FIELD_INTERFACE = {"Field", "field", "map", "gradient", "field_step_scale", "field_ray_step_scale"}
+# A field file (examples/gyroid.wgsl is one) offers sdf, which user_field.wgsl makes that interface of.
+FIELD_FILE = "file=" + str(ROOT / "examples" / "gyroid.wgsl")
 
 
 def resolved(name: str, field: str = "lattice") -> str:
@@ -47,7 +49,8 @@ def test_a_file_is_short_and_its_header_says_what_it_holds(name):
 @pytest.mark.parametrize("name", FILES)
 def test_a_file_compiles_with_the_files_its_header_names(name):
     """The needs are enough: the file and its needs alone are a module naga accepts."""
-    text = "\n".join(shaders.source(part) for part in shaders.chain(name))
+    field = FIELD_FILE if name == shaders.USER_FIELD else shaders.DEFAULT_FIELD
+    text = "\n".join(shaders.source(part) for part in shaders.chain(name, field=field))
     gpu.device().create_shader_module(label=name, code=text.replace("OUTPUT_FORMAT", "rgba8unorm"))
 
 
@@ -55,6 +58,8 @@ def offered(name: str) -> set[str]:
     """The names NAME.wgsl (or the generated codes, or any field's file) declares for other files."""
     if name == shaders.FIELD:
         return FIELD_INTERFACE
+    if name == shaders.USER:
+        return {"sdf"}
     return set(constants.codes()) if name == shaders.GENERATED else set(DECLARED.findall(code(name)))
 
 

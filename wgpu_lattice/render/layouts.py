@@ -99,6 +99,7 @@ FRAME = _layout(
         ("x_stretch", F32, 1),
         ("accumulated", F32, 1),
         ("jitter", F32, 2),
+        ("time", F32, 1),
     ]
 )
 

@@ -82,7 +82,7 @@ class MarchPass(FramePass):
 
     def __init__(self, device, scene: Scene, plan: FramePlan, uniforms, target, budget: float):
         self.device, self.scene, self.refines, self.fill = device, scene, plan.refines, plan.fill
-        self.chain = shaders.with_field("march", scene.geometry["kind"])  # its WGSL, with the scene's field
+        self.chain = shaders.of_scene("march", scene)  # its WGSL, with the scene's field
         self.uniforms_buffer = uniforms
         values = {**constants.march(scene), **constants.display(scene), "GROUP": GROUP, "FILL": plan.fill}
         self.cone = values["CONE"]  # the cone pass runs first

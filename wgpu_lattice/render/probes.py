@@ -97,7 +97,7 @@ def _run_chunk(scene: Scene, entry: str, probes: np.ndarray, time: float) -> np.
     results = device.create_buffer(
         size=PROBE_RESULT.itemsize * n, usage=wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC
     )
-    module = shaders.with_field("probe", scene.geometry["kind"])
+    module = shaders.of_scene("probe", scene)
     pipeline = shaders.compute_pipeline(module, _probe_constants(scene, entry), entry=entry)
     bind = device.create_bind_group(
         layout=pipeline.get_bind_group_layout(0),

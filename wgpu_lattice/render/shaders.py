@@ -24,7 +24,8 @@ from pathlib import Path
 import wgpu
 
 from ..errors import LatticeError
-from . import constants, gpu
+from . import constants, field_file, gpu
+from .shader_error import ShaderError
 
 SHADERS_ENV = "WGPU_LATTICE_SHADERS"
 PACKAGE = __package__.partition(".")[0]  # wgpu_lattice
@@ -46,16 +47,10 @@ NEEDS = re.compile(r"^//\s*needs:(.*)$")  # the header line naming the files a f
 # named without one has the lattice.
 FIELD = "field"
 DEFAULT_FIELD = "lattice"
-
-
-class ShaderError(LatticeError, ValueError):
-    """A WGSL source that does not compile: `file`, `line` and `column` (1-based, None where naga
-    gave no place) and naga's `message`."""
-
-    def __init__(self, file: str, line: int | None, column: int | None, message: str):
-        self.file, self.line, self.column, self.message = file, line, column, message
-        where = file + "".join(f":{n}" for n in (line, column) if n is not None)
-        super().__init__(f"{where}: {message}")
+# A field file's (field_file.py) interface is wgsl/user_field.wgsl, whose needs line's `user` is
+# the file itself.
+USER = "user"
+USER_FIELD = "user_field"
 
 
 def wgsl_dir() -> Path:
@@ -78,6 +73,8 @@ def source(name: str) -> str:
     if name == GENERATED:
         lines = [f"const {key}: u32 = {value}u;" for key, value in constants.codes().items()]
         return "// codes.wgsl (generated from scene.CODES by shaders.py)\n" + "\n".join(lines) + "\n"
+    if field_file.is_part(name):
+        return field_file.source(name)
     path = wgsl_dir() / f"{name}.wgsl"
     try:
         data = path.read_bytes()
@@ -114,6 +111,8 @@ def _needs(name: str) -> tuple[int | None, tuple[str, ...]]:
     """The line of NAME.wgsl's `// needs:` header (None where it has none) and the files it names."""
     if name == GENERATED:
         return None, ()
+    if field_file.is_part(name):
+        return None, field_file.NEEDS
     for number, line in enumerate(source(name).split("\n"), start=1):
         if not line.startswith("//"):
             break
@@ -124,8 +123,26 @@ def _needs(name: str) -> tuple[int | None, tuple[str, ...]]:
 
 
 def with_field(module: str, field: str) -> str:
-    """The name of module `module` composed with the distance field `field` ("march:sphere")."""
+    """The name of module `module` composed with the distance field `field` ("march:sphere", or
+    "march:file=PATH" for a field file)."""
     return f"{module}:{field}"
+
+
+def of_scene(module: str, scene) -> str:
+    """The name of module `module` composed with the field `scene` traces."""
+    return with_field(module, field_file.field_of(scene))
+
+
+def _part(name: str, field: str) -> str:
+    """A needs line's name as the loader takes it for a module of `field`: `field` is the field's
+    file (user_field.wgsl for a field file), `user` a field file itself."""
+    if name == FIELD:
+        return USER_FIELD if field_file.is_part(field) else f"{FIELD}_{field}"
+    if name == USER:
+        if not field_file.is_part(field):
+            raise ShaderError(f"{USER_FIELD}.wgsl", None, None, "composed without a field file")
+        return field
+    return name
 
 
 def chain_of(module: str) -> tuple[str, ...]:
@@ -148,11 +165,11 @@ def chain(*files: str, field: str = DEFAULT_FIELD) -> tuple[str, ...]:
         path = (*path, name)
         line, names = _needs(name)
         for needed in names:
-            needed = f"{FIELD}_{field}" if needed == FIELD else needed
+            needed = _part(needed, field)
             if needed in path:
                 loop = " -> ".join((*path[path.index(needed) :], needed))
                 raise ShaderError(f"{name}.wgsl", line, None, f"the needs go round: {loop}")
-            if needed != GENERATED and not (wgsl_dir() / f"{needed}.wgsl").is_file():
+            if needed != GENERATED and not field_file.is_part(needed) and not (wgsl_dir() / f"{needed}.wgsl").is_file():
                 raise ShaderError(f"{name}.wgsl", line, None, f"needs {needed}: there is no {needed}.wgsl")
             visit(needed, path)
         order.append(name)
@@ -170,14 +187,27 @@ def compose(module: str, substitutions: dict[str, str] | None = None) -> str:
     return text
 
 
+def shown(name: str) -> str:
+    """A part of a module as errors name it: NAME.wgsl, "codes", or a field file's path."""
+    if name == GENERATED:
+        return name
+    return field_file.shown(name) if field_file.is_part(name) else f"{name}.wgsl"
+
+
 def locate(module: str, line: int) -> tuple[str, int]:
-    """The file (NAME.wgsl, or "codes" for the generated part) and its line that line `line` of
-    compose(module) comes from. Placeholders hold no newlines, so substitutions move no line."""
+    """The file (NAME.wgsl, "codes" for the generated part, or a field file's path) and its line
+    that line `line` of compose(module) comes from. Placeholders hold no newlines, so
+    substitutions move no line."""
+    part, line = _part_at(module, line)
+    return shown(part), line
+
+
+def _part_at(module: str, line: int) -> tuple[str, int]:
     start = 1
     for name in chain_of(module):
         length = source(name).count("\n") + 1  # the join's newline ends each part's last line
         if line < start + length:
-            return (name if name == GENERATED else f"{name}.wgsl"), line - start + 1
+            return name, line - start + 1
         start += length
     raise ValueError(f"line {line} is past the end of the composed {module!r} module")
 
@@ -199,8 +229,9 @@ def shader_error(chain: str, err: Exception) -> ShaderError:
     place = _PLACE.search(text)
     if place is None:
         return ShaderError(f"{MODULES[chain.partition(':')[0]][-1]}.wgsl ({chain} module)", None, None, message)
-    file, line = locate(chain, int(place.group(1)))
-    return ShaderError(file, line, int(place.group(2)), message)
+    part, line = _part_at(chain, int(place.group(1)))
+    text = field_file.source_line(source(part), line) if field_file.is_part(part) else ""
+    return ShaderError(shown(part), line, int(place.group(2)), message, text)
 
 
 _BINDING = re.compile(r"@group\(0\)\s*@binding\((\d+)\)\s*var(?:<[^>]*>)?\s+(\w+)")

@@ -40,6 +40,7 @@ def frame_uniforms(
     width, height = output_size or march_size
     u["x_stretch"] = (width / height) / (march_size[0] / march_size[1])  # 1.0 exactly where the aspects agree
     u["jitter"], u["accumulated"] = jitter, accumulated
+    u["time"] = view.time
     for name, value in tracing.items():
         u[name] = value
     return u

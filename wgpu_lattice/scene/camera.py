@@ -102,6 +102,7 @@ class View:
     drift: float
     slice_z: float
     axes: tuple = AXES  # right, up, forward
+    time: float = 0.0  # the scene time, seconds (a scene's own field may move with it)
 
 
 def view_at(scene, time: float, pose: Pose | None = None) -> View:
@@ -124,4 +125,5 @@ def view_at(scene, time: float, pose: Pose | None = None) -> View:
         drift=float(phase(DRIFT_Z * math.fmod(z_cell, TAU / DRIFT_Z) + DRIFT_T * time)),
         slice_z=scene.view["slice_z"] - z_cell,
         axes=look_axes(pose.yaw, pose.pitch),
+        time=float(time),
     )

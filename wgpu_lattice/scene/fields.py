@@ -72,14 +72,33 @@ FIELDS = (
 
 BY_NAME = {f.name: f for f in FIELDS}
 
+# A scene's own field: `kind = "file"` (or `wgsl` alone) and `wgsl`, a WGSL file beside the scene
+# file holding fn sdf(p: vec3f, time: f32) -> f32 (docs/fields.md), with its declared Lipschitz
+# bound. It runs the general path: no cone march (whose bound per block is the lattice's), fill
+# and refine within its bound.
+FILE = "file"
+FILE_PARAMS = {
+    "wgsl": (str, ""),  # the field file, relative to the scene file's folder
+    "lipschitz": (Number(1.0, 1000.0), 1.0),  # how much faster than distance its value may change
+}
+
 
 def names() -> tuple[str, ...]:
+    """The built-in fields, each a declaration and its WGSL file."""
     return tuple(BY_NAME)
 
 
+def kinds() -> tuple[str, ...]:
+    """What [geometry] kind may be: a built-in field, or a field file."""
+    return (*names(), FILE)
+
+
 def of_scene(scene) -> Field:
-    """The field a scene traces (its [geometry] kind)."""
-    return BY_NAME[scene.geometry["kind"]]
+    """The field a scene traces (its [geometry] kind): a built-in's declaration, or its file's."""
+    g = scene.geometry
+    if g["kind"] == FILE:
+        return Field(FILE, f"the field of {g['wgsl']}", lipschitz=g["lipschitz"], cone=False)
+    return BY_NAME[g["kind"]]
 
 
 def schema() -> dict:
@@ -88,4 +107,4 @@ def schema() -> dict:
     keys = {}
     for f in FIELDS:
         keys.update(f.params)
-    return keys
+    return {**keys, **FILE_PARAMS}

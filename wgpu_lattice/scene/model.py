@@ -45,7 +45,7 @@ CODES = {
 # section -> key -> (rule, default)
 SCHEMA: dict[str, dict[str, tuple[object, object]]] = {
     "geometry": {
-        "kind": (Choice(fields_model.names()), "lattice"),  # the distance field (fields.py)
+        "kind": (Choice(fields_model.kinds()), "lattice"),  # the distance field (fields.py)
         **fields_model.schema(),  # each field's own keys
     },
     "camera": {
@@ -171,7 +171,8 @@ class Scene:
     def from_dict(cls, data: dict, name: str = "custom") -> Scene:
         """A scene from the tables of a scene file as a dict (what tomllib.loads gives of one),
         checked, with every key left out at its default; `name` is what reports and file names
-        call it. A wrong key or value is a SceneError naming it."""
+        call it. A wrong key or value is a SceneError naming it. A field file it names
+        ([geometry] wgsl) is found in the working folder, or give its whole path."""
         return from_dict(data, name)
 
     def with_quality(self, preset: str) -> Scene:
@@ -192,8 +193,9 @@ class Scene:
         return quality_model.tracing(self.quality, self.camera["fov"], height)
 
 
-def from_dict(data: dict, name: str) -> Scene:
-    """Validate a parsed TOML table and fill in the defaults."""
+def from_dict(data: dict, name: str, base: Path | None = None) -> Scene:
+    """Validate a parsed TOML table and fill in the defaults; a field file it names is found in
+    `base` (the scene file's folder; the working folder where None)."""
     for key in data:
         if key not in SCHEMA and key not in TOP_LEVEL and key != "pose":
             raise SceneError(f"{name}: unknown key {key!r}{closest(key, [*TOP_LEVEL, *SCHEMA, 'pose'])}")
@@ -220,10 +222,30 @@ def from_dict(data: dict, name: str) -> Scene:
     overrides = {key: quality_model.check_knob(key, quality[key]) for key in quality_model.KNOBS if key in quality}
     preset = sections["quality"]["preset"]
     sections["quality"] = {"preset": preset, **quality_model.PRESETS[preset], **overrides}
+    sections["geometry"] = _field_file(sections["geometry"], data.get("geometry", {}), name, base)
     return Scene(
         name=name, description=description, quality_overrides=overrides, time=time, pose=pose, accumulate=accumulate,
         **sections,
     )  # fmt: skip
+
+
+def _field_file(geometry: dict, given: dict, name: str, base: Path | None) -> dict:
+    """[geometry] with its field file, if it names one, as a kind of its own and a whole path
+    (beside the scene file); a SceneError where kind is "file" with no file, the kind is another
+    field's, or the file does not exist."""
+    wgsl, file = geometry["wgsl"], fields_model.FILE
+    if not wgsl:
+        if geometry["kind"] == file:
+            raise SceneError(f"{name}: geometry.kind = 'file' needs geometry.wgsl, the field's WGSL file")
+        return geometry
+    if given.get("kind", file) != file:
+        kind = given["kind"]
+        raise SceneError(f"{name}: geometry.wgsl names a field file: its kind is 'file' (or none), not {kind!r}")
+    path = Path(wgsl).expanduser()
+    path = path if path.is_absolute() else (base or Path.cwd()) / path
+    if not path.is_file():
+        raise SceneError(f"{name}: geometry.wgsl = {wgsl!r}: no such file ({path})")
+    return {**geometry, "kind": file, "wgsl": str(path.resolve())}
 
 
 def _pose(given, time: float | None, name: str) -> dict:
@@ -326,18 +348,18 @@ def load(scene: Scene | str | Path) -> Scene:
         )
     if is_path(scene if isinstance(scene, os.PathLike) else text_name):
         path = Path(text_name)
-        text, name = _read(path), path.stem
+        text, name, base = _read(path), path.stem, path.parent
     else:
         entry = builtin_dir() / f"{text_name}.toml"
         if not entry.is_file():
             names = builtin_names()
             local = f"; for the file {text_name} here, give ./{text_name}" if os.path.lexists(text_name) else ""
             raise SceneError(f"unknown scene {text_name!r}{closest(text_name, names)}{local}")
-        text, name = entry.read_text(encoding="utf-8"), text_name
+        text, name, base = entry.read_text(encoding="utf-8"), text_name, None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
         raise SceneError(f"{name}: TOML syntax error: {err}") from None
     except RecursionError:
         raise SceneError(f"{name}: arrays or tables nested too deeply for the TOML parser") from None
-    return from_dict(data, name)
+    return from_dict(data, name, base)

@@ -1,0 +1,78 @@
+"""A scene's own distance field: the WGSL file its [geometry] wgsl names (scene/fields.py FILE),
+read as one part of the modules that trace it, checked for the function the field interface
+calls (wgsl/user_field.wgsl), and named in errors as a path the user knows.
+
+A module traced through a field file is named "march:file=/its/path.wgsl" (shaders.with_field);
+the part "file=/its/path.wgsl" is the file itself.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from pathlib import Path
+
+from ..scene import fields
+from .shader_error import ShaderError
+
+PREFIX = "file="
+SIGNATURE = "fn sdf(p: vec3f, time: f32) -> f32"  # what a field file defines (docs/fields.md)
+NEEDS = ("common", "sdf")  # what a field file may use: common.wgsl's and sdf.wgsl's functions
+_SDF = re.compile(r"\bfn\s+sdf\s*\(([^)]*)\)\s*(?:->\s*([\w<>]+))?")
+_FN = re.compile(r"\bfn\s+(\w+)")
+_VEC3F = ("vec3f", "vec3<f32>")
+
+
+def field_of(scene) -> str:
+    """The field part of the name of a module that traces `scene`: its kind, or its file's."""
+    g = scene.geometry
+    return PREFIX + g["wgsl"] if g["kind"] == fields.FILE else g["kind"]
+
+
+def is_part(name: str) -> bool:
+    """Whether a part of a module is a field file (rather than a file of wgsl/)."""
+    return name.startswith(PREFIX)
+
+
+def shown(name: str) -> str:
+    """A field file's path as errors show it: relative to the working folder where it is inside."""
+    path = Path(name.removeprefix(PREFIX))
+    try:
+        return os.fspath(path.relative_to(Path.cwd()))
+    except ValueError:
+        return os.fspath(path)
+
+
+def source_line(text: str, line: int | None) -> str:
+    """Line `line` of a field file's text (empty where there is none)."""
+    lines = text.split("\n")
+    return lines[line - 1] if line is not None and 0 < line <= len(lines) else ""
+
+
+def source(name: str) -> str:
+    """The text of a field file, with the one function the field interface calls checked: fn sdf
+    taking the point (vec3f) and the scene time (f32) and returning the distance (f32)."""
+    path = Path(name.removeprefix(PREFIX))
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except FileNotFoundError:
+        raise ShaderError(shown(name), None, None, "no such field file (the scene's [geometry] wgsl)") from None
+    except UnicodeDecodeError:
+        raise ShaderError(shown(name), None, None, "not UTF-8 text (WGSL files are UTF-8)") from None
+    _check_sdf(name, re.sub(r"//[^\n]*", lambda m: " " * len(m.group()), text), text)
+    return text
+
+
+def _check_sdf(name: str, code: str, text: str) -> None:
+    found = _SDF.search(code)
+    if found is None:
+        others = [fn for fn in _FN.findall(code) if "sdf" in fn.lower()]
+        hint = f" (it defines {', '.join(others)})" if others else ""
+        raise ShaderError(shown(name), None, None, f"no {SIGNATURE}: the field's distance{hint}")
+    params = [p.strip() for p in found.group(1).split(",") if p.strip()]
+    types = [p.partition(":")[2].replace(" ", "") for p in params]
+    if len(types) != 2 or types[0] not in _VEC3F or types[1] != "f32" or found.group(2) != "f32":
+        line = code.count("\n", 0, found.start()) + 1
+        column = found.start() - (code.rfind("\n", 0, found.start()) + 1) + 1
+        message = f"the field's distance is {SIGNATURE} (the point, the scene time; the distance)"
+        raise ShaderError(shown(name), line, column, message, source_line(text, line))
