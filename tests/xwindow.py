@@ -142,9 +142,11 @@ class Window:
         ).stdout
         return iio.imread(io.BytesIO(png))[..., :3]
 
-    def still(self, timeout: float = 10.0) -> np.ndarray:
+    def still(self, timeout: float = 40.0) -> np.ndarray:
         """The picture once two screenshots 0.2 s apart agree (a paused window's last frame is
-        on screen), for a baseline."""
+        on screen), for a baseline. A paused window converges over 64 frames first: at 320x180 on
+        lavapipe, past 10 s on a busy 2-core machine (the bound is how long to wait, not a timing
+        the test holds the window to)."""
         last = [self.shot()]
 
         def settled():
