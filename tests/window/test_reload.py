@@ -57,7 +57,7 @@ def test_a_bad_scene_file_keeps_the_last_good_picture(watched):
     line = watched.wait_line(
         r"^wgpu-lattice: reload failed: (.*) \(the last good pipeline keeps running\)$", stream="err"
     )
-    assert line.group(1) == "mine.toml: geometry.kind = 'latice': expected one of 'lattice', 'sphere'"
+    assert line.group(1) == "mine.toml: geometry.kind = 'latice': expected one of 'lattice', 'sphere', 'file'"
     watched.wait_title(r"\| ERROR mine\.toml: geometry\.kind = 'latice'")
     assert watched.proc.poll() is None
     assert np.array_equal(watched.shot(), good)
