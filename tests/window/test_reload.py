@@ -132,3 +132,24 @@ def test_failure_is_one_line():
     assert str(failure(syntax, Path("/a/mine.toml"))) == (
         "mine.toml: TOML syntax error: Expected '=' (at line 3, column 5)"
     )
+
+
+def test_an_edited_field_file_reloads_and_a_broken_one_keeps_the_last_picture(display, tmp_path):
+    """A scene's own field (docs/fields.md) is watched beside its scene file."""
+    sphere = "fn sdf(p: vec3f, time: f32) -> f32 {\n    return length(p - vec3f(0.0, 0.0, 3.0)) - RADIUS;\n}\n"
+    (tmp_path / "ball.wgsl").write_text("const RADIUS = 1.0;\n" + sphere)
+    (tmp_path / "ball.toml").write_text('[geometry]\nwgsl = "ball.wgsl"\n')
+    w = Window(display, "--size", "160x90", "--watch", "--scene", str(tmp_path / "ball.toml"), cwd=tmp_path)
+    try:
+        w.toggle("space", r"paused at T = ([\d.]+) s")
+        time.sleep(0.3)  # the watcher's thread is up by now
+        small = w.still()
+        (tmp_path / "ball.wgsl").write_text("const RADIUS = 2.0;\n" + sphere)
+        w.wait_line(r"^wgpu-lattice: reloaded after ball\.wgsl changed$")
+        w.wait(lambda: (np.abs(w.shot().astype(int) - small) > 40).mean() > 0.1, 10, "the bigger ball")
+        big = w.still()
+        (tmp_path / "ball.wgsl").write_text("const RADIUS = 2.0\n" + sphere)
+        w.wait_title(r"\| ERROR ball\.wgsl:1:")
+        assert w.proc.poll() is None and np.array_equal(w.shot(), big)
+    finally:
+        assert w.close() == 0

@@ -1,4 +1,5 @@
-"""Hot reload for the window (`watch`): watch the WGSL folder and the scene file.
+"""Hot reload for the window (`watch`): watch the WGSL folder, the scene file and the WGSL files
+beside it (a field file, docs/fields.md).
 
 A thread runs watchfiles over the folders that hold them and keeps the paths that changed; the
 window takes them (take()) when it next draws, and the callback wakes it, since a paused window
@@ -82,8 +83,9 @@ def broken_line(text: str, line: int, column: int, message: str) -> tuple[int, i
 
 
 def shader_failure(err) -> Failure:
-    """A ShaderError's Failure, at the broken line, with that line of the file on disk."""
-    path = shaders.wgsl_dir() / err.file
+    """A ShaderError's Failure, at the broken line, with that line of the file on disk (a field
+    file's error names its path, and brings its source line)."""
+    path = Path(err.file) if err.text else shaders.wgsl_dir() / err.file
     try:
         text = path.read_text()
     except (OSError, UnicodeDecodeError):  # the generated codes, or a file gone since
@@ -97,8 +99,8 @@ RELOAD_ERRORS = (LatticeError, wgpu.GPUError)  # what a reload may raise and the
 
 
 class Watcher:
-    """Watches the WGSL sources (*.wgsl in shaders.wgsl_dir()) and one scene file, which the
-    window may change (`scene`) when it switches scenes."""
+    """Watches the WGSL sources (*.wgsl in shaders.wgsl_dir()), one scene file, which the window
+    may change (`scene`) when it switches scenes, and the *.wgsl beside it (its field file)."""
 
     def __init__(self, scene: Path | None, notify: Callable[[], None]):
         import watchfiles
@@ -120,7 +122,8 @@ class Watcher:
 
     def _wanted(self, _change, path: str) -> bool:
         p = Path(path)
-        return (p.suffix == ".wgsl" and p.parent == self.wgsl) or p == self.scene
+        beside = self.scene is not None and p.parent == self.scene.parent
+        return (p.suffix == ".wgsl" and (p.parent == self.wgsl or beside)) or p == self.scene
 
     def _run(self) -> None:
         for changes in self._changes:
