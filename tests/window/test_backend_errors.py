@@ -3,10 +3,12 @@ its own; the command line adds where to go instead (`render`, xvfb-run, --backen
 
 from __future__ import annotations
 
+import signal
 import sys
 
 import pytest
 
+from wgpu_lattice import signals
 from wgpu_lattice.cli import main
 from wgpu_lattice.window.backend import MissingToolkit, NoDisplay, WindowError, choose_backend
 
@@ -41,6 +43,20 @@ def test_a_missing_toolkit_is_named_with_its_backend(monkeypatch):
         choose_backend("qt")
     assert (caught.value.backend, caught.value.package) == ("qt", "PySide6")
     assert str(caught.value) == "the qt backend needs PySide6, which is not installed: pip install PySide6"
+
+
+def test_an_import_a_signal_cut_short_is_the_signal(monkeypatch):
+    """pyGLFW loads its library in a child Python, which a Ctrl-C to the process group kills: glfw
+    then says it has no library. With a signal noted, that is the signal, not a missing glfw."""
+    monkeypatch.setitem(sys.modules, "glfw", None)  # import glfw fails, as it then does
+    monkeypatch.setenv("DISPLAY", ":0")
+    monkeypatch.delenv("RENDERCANVAS_FORCE_OFFSCREEN", raising=False)
+    with pytest.raises(MissingToolkit):
+        choose_backend("glfw")
+    monkeypatch.setattr(signals, "_pending", signal.SIGINT)
+    with pytest.raises(signals.Interrupted) as caught:
+        choose_backend("glfw")
+    assert caught.value.exit_status == 130
 
 
 def test_an_unknown_backend_is_refused(monkeypatch):

@@ -38,6 +38,7 @@ import math
 import os
 import sys
 
+from .. import signals
 from ..errors import LatticeError
 
 BACKENDS = ("glfw", "qt")
@@ -93,11 +94,15 @@ def choose_backend(name: str = "glfw"):
         try:
             import PySide6.QtWidgets  # noqa: F401
         except ImportError:
+            signals.check()  # an import a Ctrl-C cut short is the Ctrl-C, as for glfw below
             raise MissingToolkit("qt") from None
         return importlib.import_module("rendercanvas.pyside6")
     try:
         import glfw
     except ImportError:
+        # pyGLFW finds its library by loading it in a child Python: a Ctrl-C sent to the process
+        # group kills that child, and glfw says it found no library. That is the Ctrl-C.
+        signals.check()
         raise MissingToolkit("glfw") from None
     reporting, glfw.ERROR_REPORTING = glfw.ERROR_REPORTING, "ignore"
     try:
