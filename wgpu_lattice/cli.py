@@ -316,6 +316,22 @@ def cmd_accuracy(args) -> int:
     return 0
 
 
+def cmd_check(args) -> int:
+    from .measure.field_check import format_table, result_path, run_check, write_json
+    from .output.atomic import check_writable
+    from .scene.model import is_path
+
+    json_path = args.json
+    if json_path is None and is_path(args.scene):
+        json_path = str(result_path(args.scene))
+    if json_path is not None:
+        check_writable(json_path)
+    check = run_check(_scene(args), tuple(args.time), flight=args.flight, progress=None if not args.quiet else False)
+    print(format_table(check))
+    _write_outputs([(json_path, lambda path: write_json(check, path), f"wrote {json_path}")])
+    return 0 if check.passed else 1
+
+
 def _report(line: str, error: bool | str = False) -> None:
     """How `run` prints what the window reports: a line after the program's name; errors on
     stderr, after "error: " or the window's own word for them ("reload failed: ")."""
@@ -407,12 +423,16 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
 
 def _scene_args(q, size: tuple[int, int] = DEFAULT_SIZE) -> None:
     """The options every command that renders a scene takes."""
-    from .scene.quality import PRESETS
-
     q.add_argument("--scene", default="lattice", help="built-in scene name or path to a .toml file")
     q.add_argument(
         "--size", type=parse_size, default=size, metavar="WxH", help="the image's width and height in pixels"
     )
+    _quality_arg(q)
+
+
+def _quality_arg(q) -> None:
+    from .scene.quality import PRESETS
+
     q.add_argument(
         "--quality", type=preset, metavar="|".join(PRESETS), help="the quality preset (default: the scene's own)"
     )
@@ -557,6 +577,29 @@ def _add_accuracy(sub) -> None:
     a.set_defaults(func=cmd_accuracy)
 
 
+def _add_check(sub) -> None:
+    """`check`: the field's numerics (measure/field_check.py)."""
+    c = sub.add_parser(
+        "check",
+        help="check a scene's field: its Lipschitz bound measured against the declared one, overshoot, "
+        "float32 precision along the flight, NaN and infinite values, rays out of steps",
+        epilog="Exits 1 when the field fails, with the fix. A scene file's result is also written beside it "
+        "(NAME.check.json), where the window's overlay shows it.",
+    )
+    c.add_argument("scene", nargs="?", default="lattice", help="built-in scene name or path to a .toml file")
+    _quality_arg(c)
+    c.add_argument("--time", type=scene_time, nargs="+", default=[0.0, 5.0, 10.0, 20.0], help="scene times checked")
+    c.add_argument(
+        "--flight", type=positive, default=3600.0, metavar="SECONDS",
+        help="the flight whose far end the precision is checked at",
+    )  # fmt: skip
+    c.add_argument(
+        "--json", metavar="FILE", help="write the result as JSON (default: NAME.check.json beside a scene file)"
+    )
+    c.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    c.set_defaults(func=cmd_check)
+
+
 def _add_scenes(sub) -> None:
     """`scenes`: the built-in scenes or the quality presets."""
     s = sub.add_parser("scenes", help="list the built-in scenes")
@@ -576,7 +619,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--version", action="version", version=f"wgpu-lattice {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
-    for add in (_add_render, _add_join, _add_info, _add_profile, _add_run, _add_accuracy, _add_scenes):
+    for add in (_add_render, _add_join, _add_info, _add_profile, _add_run, _add_accuracy, _add_check, _add_scenes):
         add(sub)
     for parser in (p, *sub.choices.values()):  # every option's default in its help (HelpFormatter)
         parser.formatter_class = HelpFormatter
