@@ -159,3 +159,8 @@ fn twist_reach(p: vec3f, f: Field) -> vec2f {
     let rate = min(f.twist_rate + top * (TWIST_FREQ * d + 1e-3), top);
     return vec2f(rate, length(p.xy) + d);
 }
+
+// The surface's colour at p: the tint from the world position (shade.wgsl), as it is.
+fn field_colour(p: vec3f, tint: vec3f) -> vec3f {
+    return tint;
+}

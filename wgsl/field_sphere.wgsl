@@ -32,3 +32,8 @@ fn field_step_scale(p: vec3f, f: Field) -> f32 {
 fn field_ray_step_scale(p: vec3f, f: Field, v: vec3f, m: f32) -> f32 {
     return 1.0;
 }
+
+// The surface's colour at p: the tint from the world position (shade.wgsl), as it is.
+fn field_colour(p: vec3f, tint: vec3f) -> vec3f {
+    return tint;
+}

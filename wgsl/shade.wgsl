@@ -120,7 +120,7 @@ fn shade(p: vec3f, rd: vec3f, t: f32, s: Surface, thick: f32, open: f32) -> vec3
     let v = -rd;
     var base = vec3f(0.85);
     if (COLOUR) {
-        base = tint(p);
+        base = field_colour(p, tint(p));   // the field's own colour, or the tint
     }
     var col = 0.02 * base;                             // ambient
     if (LAMBERT) {

@@ -1,4 +1,4 @@
-// needs: common user
+// needs: common user surface
 // user_field.wgsl: a scene's own field, the fn sdf(p, time) of its WGSL file (docs/fields.md),
 // as the field interface the tracers call (what field_lattice.wgsl is for the lattice).
 
@@ -32,6 +32,12 @@ fn gradient(p: vec3f) -> vec3f {
     let h = USER_GRADIENT_STEP;
     return k.xyy * map(p + k.xyy * h) + k.yyx * map(p + k.yyx * h) + k.yxy * map(p + k.yxy * h)
         + k.xxx * map(p + k.xxx * h);
+}
+
+// The surface's colour at p: the field file's fn colour where it has one, else the tint
+// (`surface`: user_colour.wgsl or user_tint.wgsl).
+fn field_colour(p: vec3f, tint: vec3f) -> vec3f {
+    return surface_colour(world(p), tint);
 }
 
 fn field_step_scale(p: vec3f, f: Field) -> f32 {

@@ -18,7 +18,7 @@ DECLARED = re.compile(r"^(?:@\w+(?:\([^)]*\))?\s*)*(?:fn|struct|const|override|v
 
 # What every field's file declares for the tracers (scene/fields.py): the needs name `field` stands
 # for the scene's field's file.
-FIELD_INTERFACE = {"Field", "field", "map", "gradient", "field_step_scale", "field_ray_step_scale"}
+FIELD_INTERFACE = {"Field", "field", "map", "gradient", "field_step_scale", "field_ray_step_scale", "field_colour"}
 # A field file (examples/gyroid.wgsl is one) offers sdf, which user_field.wgsl makes that interface of.
 FIELD_FILE = "file=" + str(ROOT / "examples" / "gyroid.wgsl")
 
@@ -47,9 +47,16 @@ def test_a_file_is_short_and_its_header_says_what_it_holds(name):
 
 
 @pytest.mark.parametrize("name", FILES)
-def test_a_file_compiles_with_the_files_its_header_names(name):
+def test_a_file_compiles_with_the_files_its_header_names(name, tmp_path):
     """The needs are enough: the file and its needs alone are a module naga accepts."""
     field = FIELD_FILE if name == shaders.USER_FIELD else shaders.DEFAULT_FIELD
+    if name == "user_colour":  # a field file's own colour: one that has one
+        coloured = tmp_path / "coloured.wgsl"
+        coloured.write_text(
+            "fn sdf(p: vec3f, time: f32) -> f32 { return length(p) - 1.0; }\n"
+            "fn colour(p: vec3f, time: f32) -> vec3f { return abs(p); }\n"
+        )
+        field = f"file={coloured}"
     text = "\n".join(shaders.source(part) for part in shaders.chain(name, field=field))
     gpu.device().create_shader_module(label=name, code=text.replace("OUTPUT_FORMAT", "rgba8unorm"))
 
@@ -59,8 +66,19 @@ def offered(name: str) -> set[str]:
     if name == shaders.FIELD:
         return FIELD_INTERFACE
     if name == shaders.USER:
-        return {"sdf"}
+        return {"sdf", "colour"}
+    if name == shaders.SURFACE:  # user_colour.wgsl or user_tint.wgsl
+        return {"surface_colour"}
     return set(constants.codes()) if name == shaders.GENERATED else set(DECLARED.findall(code(name)))
+
+
+def source_of(other: str, word: str) -> str:
+    """The needs name under which file `other` offers `word`: `field` for a field's file (and
+    user_field.wgsl, a field file's) offering the field interface, `surface` for a field file's
+    colour (user_colour.wgsl or user_tint.wgsl), else its own name."""
+    if word in FIELD_INTERFACE and (other.startswith("field_") or other == shaders.USER_FIELD):
+        return shaders.FIELD
+    return shaders.SURFACE if word in offered(shaders.SURFACE) else other
 
 
 @pytest.mark.parametrize("name", FILES)
@@ -76,9 +94,7 @@ def test_a_file_s_header_names_the_files_it_draws_on(name):
         assert words & offered(needed), f"{name}.wgsl needs {needed} but uses nothing of it"
     for word in sorted(words):
         sources = {
-            shaders.FIELD if other.startswith("field_") and word in FIELD_INTERFACE else other
-            for other in [shaders.GENERATED, *FILES]
-            if other != name and word in offered(other)
+            source_of(other, word) for other in [shaders.GENERATED, *FILES] if other != name and word in offered(other)
         }
         assert not sources or sources & set(shaders.needs(name)), f"{name}.wgsl uses {word} of {sorted(sources)}"
 

@@ -17,8 +17,10 @@ from .shader_error import ShaderError
 
 PREFIX = "file="
 SIGNATURE = "fn sdf(p: vec3f, time: f32) -> f32"  # what a field file defines (docs/fields.md)
+COLOUR_SIGNATURE = "fn colour(p: vec3f, time: f32) -> vec3f"  # what it may define too
 NEEDS = ("common", "sdf")  # what a field file may use: common.wgsl's and sdf.wgsl's functions
 _SDF = re.compile(r"\bfn\s+sdf\s*\(([^)]*)\)\s*(?:->\s*([\w<>]+))?")
+_COLOUR = re.compile(r"\bfn\s+colour\s*\(([^)]*)\)\s*(?:->\s*([\w<>]+))?")
 _FN = re.compile(r"\bfn\s+(\w+)")
 _VEC3F = ("vec3f", "vec3<f32>")
 
@@ -50,8 +52,9 @@ def source_line(text: str, line: int | None) -> str:
 
 
 def source(name: str) -> str:
-    """The text of a field file, with the one function the field interface calls checked: fn sdf
-    taking the point (vec3f) and the scene time (f32) and returning the distance (f32)."""
+    """The text of a field file, with the functions the field interface calls checked: fn sdf
+    taking the point (vec3f) and the scene time (f32) and returning the distance (f32), and fn
+    colour, where it has one, taking the same and returning the surface's colour (vec3f)."""
     path = Path(name.removeprefix(PREFIX))
     try:
         text = path.read_text(encoding="utf-8-sig")
@@ -59,20 +62,39 @@ def source(name: str) -> str:
         raise ShaderError(shown(name), None, None, "no such field file (the scene's [geometry] wgsl)") from None
     except UnicodeDecodeError:
         raise ShaderError(shown(name), None, None, "not UTF-8 text (WGSL files are UTF-8)") from None
-    _check_sdf(name, re.sub(r"//[^\n]*", lambda m: " " * len(m.group()), text), text)
-    return text
-
-
-def _check_sdf(name: str, code: str, text: str) -> None:
+    code = _code(text)
     found = _SDF.search(code)
     if found is None:
         others = [fn for fn in _FN.findall(code) if "sdf" in fn.lower()]
         hint = f" (it defines {', '.join(others)})" if others else ""
         raise ShaderError(shown(name), None, None, f"no {SIGNATURE}: the field's distance{hint}")
+    _check_signature(
+        name, code, text, found, "f32", f"the field's distance is {SIGNATURE} (the point, the scene time; the distance)"
+    )
+    found = _COLOUR.search(code)
+    if found is not None:
+        message = f"the surface's colour is {COLOUR_SIGNATURE} (the point, the scene time; linear RGB)"
+        _check_signature(name, code, text, found, _VEC3F, message)
+    return text
+
+
+def _code(text: str) -> str:
+    """A field file's text with its comments blanked (its lines and columns kept)."""
+    return re.sub(r"//[^\n]*", lambda m: " " * len(m.group()), text)
+
+
+def has_colour(name: str) -> bool:
+    """Whether a field file defines fn colour (its surface's colour, in place of the tint)."""
+    return _COLOUR.search(_code(source(name))) is not None
+
+
+def _check_signature(name: str, code: str, text: str, found: re.Match, returns, message: str) -> None:
+    """A ShaderError at `found`, a fn of the field interface, unless it takes (vec3f, f32) and
+    returns `returns` (a type's name, or the names of one type)."""
     params = [p.strip() for p in found.group(1).split(",") if p.strip()]
     types = [p.partition(":")[2].replace(" ", "") for p in params]
-    if len(types) != 2 or types[0] not in _VEC3F or types[1] != "f32" or found.group(2) != "f32":
+    returns = (returns,) if isinstance(returns, str) else returns
+    if len(types) != 2 or types[0] not in _VEC3F or types[1] != "f32" or found.group(2) not in returns:
         line = code.count("\n", 0, found.start()) + 1
         column = found.start() - (code.rfind("\n", 0, found.start()) + 1) + 1
-        message = f"the field's distance is {SIGNATURE} (the point, the scene time; the distance)"
         raise ShaderError(shown(name), line, column, message, source_line(text, line))

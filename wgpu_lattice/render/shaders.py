@@ -51,6 +51,9 @@ DEFAULT_FIELD = "lattice"
 # the file itself.
 USER = "user"
 USER_FIELD = "user_field"
+# user_field.wgsl's `surface` is its surface's colour: the field file's own fn colour
+# (user_colour.wgsl), or the tint every field has (user_tint.wgsl).
+SURFACE = "surface"
 
 
 def wgsl_dir() -> Path:
@@ -135,12 +138,14 @@ def of_scene(module: str, scene) -> str:
 
 def _part(name: str, field: str) -> str:
     """A needs line's name as the loader takes it for a module of `field`: `field` is the field's
-    file (user_field.wgsl for a field file), `user` a field file itself."""
+    file (user_field.wgsl for a field file), `user` a field file itself, `surface` its colour."""
     if name == FIELD:
         return USER_FIELD if field_file.is_part(field) else f"{FIELD}_{field}"
-    if name == USER:
+    if name in (USER, SURFACE):
         if not field_file.is_part(field):
             raise ShaderError(f"{USER_FIELD}.wgsl", None, None, "composed without a field file")
+        if name == SURFACE:
+            return "user_colour" if field_file.has_colour(field) else "user_tint"
         return field
     return name
 
