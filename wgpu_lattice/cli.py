@@ -317,8 +317,9 @@ def cmd_accuracy(args) -> int:
 
 
 def cmd_check(args) -> int:
-    from .measure.field_check import format_table, result_path, run_check, write_json
+    from .measure.field_check import format_table, run_check, write_json
     from .output.atomic import check_writable
+    from .output.check_file import result_path
     from .scene.model import is_path
 
     json_path = args.json

@@ -12,6 +12,7 @@ import pytest
 
 from wgpu_lattice.cli import main
 from wgpu_lattice.measure import field_check
+from wgpu_lattice.output import check_file
 from wgpu_lattice.scene.model import load
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
@@ -111,5 +112,19 @@ def test_the_command_prints_the_table_writes_json_beside_the_scene_and_fails(tmp
     assert "lipschitz" in out and "fail" in out and "set lipschitz = 1.8" in out
     data = json.loads((tmp_path / "gyroid.check.json").read_text())
     assert data["passed"] is False and data["field"] == "gyroid.wgsl"
-    assert data["sha256"] == field_check.field_hash(load(str(toml)))
+    assert data["sha256"] == check_file.field_hash(load(str(toml)))
     assert [r["name"] for r in data["rows"]] == ["lipschitz", "overshoot", "precision", "finite", "step limit"]
+
+
+def test_the_window_shows_the_last_result_and_when_the_field_has_changed_since(tmp_path):
+    from wgpu_lattice.window.overlay import check_line
+
+    toml = gyroid_declaring(tmp_path, 1.0)
+    scene = load(str(toml))
+    assert check_line(str(toml), scene) is None  # not checked yet
+    assert main(["check", str(toml), "-q"]) == 1
+    assert check_line(str(toml), scene) == "check: failed: the field's gradient reaches 1.73: set lipschitz = 1.8"
+    wgsl = tmp_path / "gyroid.wgsl"
+    wgsl.write_text(wgsl.read_text() + "\n// edited\n")
+    assert check_line(str(toml), scene).endswith("(the field has changed since: run check again)")
+    assert check_line("lattice", load("lattice")) is None

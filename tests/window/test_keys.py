@@ -221,8 +221,9 @@ def test_a_settings_edit_rebuilds_the_picture_and_keeps_the_rest(window):
     from wgpu_lattice.window.overlay import edited, settings_rules
 
     scene = window.renderer.scene
-    offered = {(table, key) for table, key, _ in settings_rules()}
+    offered = {(table, key) for table, key, _ in settings_rules(scene)}
     assert {("geometry", "twist"), ("effects", "colour"), ("quality", "samples")} <= offered
+    assert ("geometry", "lipschitz") not in offered  # a field file's key, not the lattice's
     press(window, " ")
     before = draw(window)
     untwisted = edited(scene, "geometry", "twist", 0.0)

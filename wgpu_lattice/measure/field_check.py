@@ -24,7 +24,6 @@ single bound to hold against: its lipschitz row is measured and marked n/a.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import json
 import math
 from dataclasses import dataclass, field
@@ -33,8 +32,9 @@ from pathlib import Path
 import numpy as np
 
 from ..output import atomic
+from ..output.check_file import field_hash
 from ..progress import bar as progress_bar
-from ..render import probes
+from ..render import constants, probes
 from ..render.probes import PROBE_HEIGHT
 from ..scene import camera, fields
 from ..scene.model import Scene
@@ -87,13 +87,6 @@ class FieldCheck:
         }  # fmt: skip
 
 
-def field_hash(scene: Scene) -> str | None:
-    """sha256 of a field file's text (None for a built-in field): what a check result is of."""
-    if scene.geometry["kind"] != fields.FILE:
-        return None
-    return hashlib.sha256(Path(scene.geometry["wgsl"]).read_bytes()).hexdigest()
-
-
 def view_rays(scene: Scene, time: float, u: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The camera's rays through points (u, v) of the frame, each in [-1, 1] (v up): float64 world
     origins and unit directions."""
@@ -112,7 +105,7 @@ def pixel(scene: Scene) -> float:
 
 
 def far(scene: Scene) -> float:
-    return float(scene.quality["max_dist"])
+    return float(constants.reach(scene))
 
 
 def gradients(scene: Scene, points: np.ndarray, time: float) -> tuple[np.ndarray, np.ndarray]:
@@ -326,10 +319,3 @@ def format_table(check: FieldCheck) -> str:
 
 def write_json(check: FieldCheck, path) -> None:
     atomic.write_text(path, json.dumps(check.as_dict(), indent=1) + "\n")
-
-
-def result_path(scene_file: str | Path) -> Path:
-    """Where a scene file's last check is written by default, and where the window looks for it:
-    beside it, NAME.check.json."""
-    p = Path(scene_file)
-    return p.with_name(p.stem + ".check.json")

@@ -34,8 +34,16 @@ def field(scene: Scene) -> dict:
     """Override constants of the scene's distance field (wgsl/field_NAME.wgsl): its [geometry]
     keys (but those the CPU reads) and its fixed values, by their upper case (scene/fields.py)."""
     f = fields.of_scene(scene)
+    if f.name == fields.FILE:  # a field file's own parameters, by the names its overrides have
+        return {key: value for key, value in scene.geometry.items() if key not in fields.schema() and key != "kind"}
     values = {key.upper(): scene.geometry[key] for key in f.params if key not in f.host}
     return {**values, **{key.upper(): value for key, value in f.fixed.items()}}
+
+
+def reach(scene: Scene) -> float:
+    """How far a ray goes: the quality's max_dist, or a field file's `far` where it is nearer."""
+    far = scene.geometry["far"]
+    return min(scene.quality["max_dist"], far) if far > 0 else scene.quality["max_dist"]
 
 
 def tracer(scene: Scene) -> dict:
@@ -45,7 +53,7 @@ def tracer(scene: Scene) -> dict:
     q, m = scene.quality, scene.marcher
     return {
         "MAX_STEPS": q["max_steps"],
-        "MAX_DIST": q["max_dist"],
+        "MAX_DIST": reach(scene),
         "MARCHER": CODES["marcher"][m["kind"]],
         "SAFE_STEP": q["safe_step"],
         "RELAX": q["relax"],

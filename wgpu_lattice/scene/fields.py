@@ -27,6 +27,7 @@ named by its upper case. No WGSL name is written here.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 from .rules import Number
@@ -80,7 +81,30 @@ FILE = "file"
 FILE_PARAMS = {
     "wgsl": (str, ""),  # the field file, relative to the scene file's folder
     "lipschitz": (Number(1.0, 1000.0), 1.0),  # how much faster than distance its value may change
+    "far": (Number(0.0, 1e5), 0.0),  # how far from the camera it reaches: rays stop there (0: max_dist)
 }
+# A field file's own parameters are its f32 overrides, each with its default, and a range for the
+# settings panel in a comment after it: `override radius: f32 = 1.0;   // 0.5 .. 2`. The scene file
+# sets them in [geometry] by name (`radius = 1.2`).
+_OVERRIDE = re.compile(
+    r"^\s*override\s+(\w+)\s*:\s*f32\s*=\s*([-+0-9.eE]+)\s*;[ \t]*(?://[ \t]*([-+0-9.eE]+)\s*\.\.\s*([-+0-9.eE]+))?",
+    re.M,
+)
+
+
+def file_params(text: str) -> dict:
+    """The parameters a field file's text declares: name -> (rule, default). Without a range, a
+    parameter ranges from 0 to four times its default (or from -1 to 1 about a default of 0), and
+    wider where the default lies outside."""
+    params = {}
+    for name, default, low, high in _OVERRIDE.findall(text):
+        value = float(default)
+        if low:
+            lo, hi = sorted((float(low), float(high)))
+        else:
+            lo, hi = (-1.0, 1.0) if value == 0 else sorted((0.0, 4.0 * value))
+        params[name] = (Number(min(lo, value), max(hi, value)), value)
+    return params
 
 
 def names() -> tuple[str, ...]:

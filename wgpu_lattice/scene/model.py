@@ -208,6 +208,8 @@ def from_dict(data: dict, name: str, base: Path | None = None) -> Scene:
         given = data.get(section, {})
         if not isinstance(given, dict):
             raise SceneError(f"{section} = {shown(given)}: expected a table [{section}]")
+        if section == "geometry":
+            keys = {**keys, **_own_params(given, name, base)}
         allowed = list(keys) + (list(quality_model.KNOBS) if section == "quality" else [])
         for key in given:
             if f"{section}.{key}" in MOVED:
@@ -241,11 +243,43 @@ def _field_file(geometry: dict, given: dict, name: str, base: Path | None) -> di
     if given.get("kind", file) != file:
         kind = given["kind"]
         raise SceneError(f"{name}: geometry.wgsl names a field file: its kind is 'file' (or none), not {kind!r}")
+    return {**geometry, "kind": file, "wgsl": str(_field_path(wgsl, name, base))}
+
+
+def _field_path(wgsl: str, name: str, base: Path | None) -> Path:
+    """The whole path of a field file [geometry] wgsl names (beside the scene file)."""
     path = Path(wgsl).expanduser()
     path = path if path.is_absolute() else (base or Path.cwd()) / path
     if not path.is_file():
         raise SceneError(f"{name}: geometry.wgsl = {wgsl!r}: no such file ({path})")
-    return {**geometry, "kind": file, "wgsl": str(path.resolve())}
+    return path.resolve()
+
+
+def geometry_keys(scene: Scene) -> dict:
+    """The [geometry] keys of the field `scene` traces: key -> (rule, default): a built-in
+    field's `kind` and its own keys, or a field file's path, bound and reach and the parameters
+    it declares."""
+    g = scene.geometry
+    if g["kind"] != fields_model.FILE:
+        return {"kind": SCHEMA["geometry"]["kind"], **fields_model.BY_NAME[g["kind"]].params}
+    return {**fields_model.FILE_PARAMS, **_own_params(g, scene.name, None)}
+
+
+def _own_params(given: dict, name: str, base: Path | None) -> dict:
+    """The [geometry] keys of the field file `given` names, if any: its own parameters
+    (fields.file_params); a SceneError where one has the name of a key [geometry] has already."""
+    wgsl = given.get("wgsl")
+    if not isinstance(wgsl, str) or not wgsl:
+        return {}
+    try:
+        text = _field_path(wgsl, name, base).read_text(encoding="utf-8-sig")
+    except (OSError, UnicodeDecodeError):
+        return {}  # the render names what is wrong with the file (render/field_file.py)
+    params = fields_model.file_params(text)
+    for key in params:
+        if key in SCHEMA["geometry"]:
+            raise SceneError(f"{name}: {wgsl}: override {key} has the name of a [geometry] key: rename it")
+    return params
 
 
 def _pose(given, time: float | None, name: str) -> dict:

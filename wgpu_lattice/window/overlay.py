@@ -14,7 +14,9 @@ the overlay: S and L read the Renderer's output texture, which the overlay does 
 from __future__ import annotations
 
 import time as clock
+from pathlib import Path
 
+from ..output import check_file
 from ..scene import model as scene_mod
 from ..scene import quality as quality_mod
 from ..scene.rules import Choice, Number, SceneError
@@ -53,14 +55,40 @@ def status_lines(window) -> list[str]:
     fps = f"{1000.0 / frame:.1f} fps, {frame:.1f} ms a frame" if frame else "fps: -"
     when = f"T = {play.time:.3f} s, paused" if play.paused else f"T = {play.time:.1f} s"
     speed = f", flight speed {play.speed:g}x" if play.speed != 1.0 else ""
-    return [f"{scene.name} | {quality}", fps, pass_times(title), when + speed]
+    lines = [f"{scene.name} | {quality}", fps, pass_times(title), when + speed]
+    check = check_line(window.scenes.source, scene)
+    return lines + ([check] if check else [])
 
 
-def settings_rules() -> list[tuple[str, str, object]]:
-    """(table, key, rule) of every setting the settings panel offers: the scene schema's
-    geometry, camera and effects, then the quality knobs."""
-    rows = [(table, key, rule) for table in SECTIONS for key, (rule, _) in scene_mod.SCHEMA[table].items()]
-    return rows + [("quality", key, rule) for key, rule in quality_mod.KNOBS.items()]
+def check_line(source, scene) -> str | None:
+    """The last field check of the scene file `source` (check_file.summary), read again only
+    when its result or its field file changes."""
+    if isinstance(source, scene_mod.Scene) or not scene_mod.is_path(source):
+        return None
+    files = [check_file.result_path(source)]
+    if scene.geometry["kind"] == "file":
+        files.append(Path(scene.geometry["wgsl"]))
+    try:
+        stamp = tuple(f.stat().st_mtime_ns for f in files)
+    except OSError:
+        return None
+    key = (str(source), stamp)
+    if key not in _CHECKS:
+        _CHECKS.clear()  # one scene's at a time
+        _CHECKS[key] = check_file.summary(source, scene)
+    return _CHECKS[key]
+
+
+_CHECKS: dict = {}  # check_line's last answer, by scene file and the files' modification times
+
+
+def settings_rules(scene) -> list[tuple[str, str, object]]:
+    """(table, key, rule) of every setting the settings panel offers `scene`: the keys of its
+    field (a field file's own parameters among them), the scene schema's camera and effects, then
+    the quality knobs. A path is not a setting."""
+    geometry = [("geometry", key, rule) for key, (rule, _) in scene_mod.geometry_keys(scene).items() if rule is not str]
+    rows = [(table, key, rule) for table in SECTIONS[1:] for key, (rule, _) in scene_mod.SCHEMA[table].items()]
+    return geometry + rows + [("quality", key, rule) for key, rule in quality_mod.KNOBS.items()]
 
 
 def edited(scene, table: str, key: str, value):
@@ -211,7 +239,7 @@ class Overlay:
         if changed:
             window.switch(quality=presets[i])
         table_shown = None
-        for table, key, rule in settings_rules():
+        for table, key, rule in settings_rules(scene):
             if table != table_shown:
                 imgui.separator_text(table)
                 table_shown = table
