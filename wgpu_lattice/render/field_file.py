@@ -12,7 +12,7 @@ import os
 import re
 from pathlib import Path
 
-from ..scene import fields
+from ..scene import field_text, fields
 from .shader_error import ShaderError
 
 PREFIX = "file="
@@ -35,8 +35,11 @@ def is_part(name: str) -> bool:
 
 
 def shown(name: str) -> str:
-    """A field file's path as errors show it: relative to the working folder where it is inside."""
+    """A field file's path as errors show it: relative to the working folder where it is inside;
+    one made from text (scene/field_text.py) as its maker named it ("<wgsl string>")."""
     path = Path(name.removeprefix(PREFIX))
+    if (made := field_text.shown(path)) is not None:
+        return made
     try:
         return os.fspath(path.relative_to(Path.cwd()))
     except ValueError:

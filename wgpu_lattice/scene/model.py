@@ -26,6 +26,7 @@ from importlib import resources
 from pathlib import Path
 
 from . import effects as effects_model
+from . import field_text
 from . import fields as fields_model
 from . import quality as quality_model
 from .limits import ACCUMULATE_LIMIT, TIME_LIMIT
@@ -117,7 +118,8 @@ class Scene:
     lattice or a sphere, the twist, the frames' sizes), `camera` (speed, fov, z at T = 0), `view`
     (shaded or a debug view), `marcher`, `effects` (lighting, colour, fog, bloom, vignette) and
     `quality` (a preset and its knobs, scene/quality.py). Make one from a built-in scene or a file
-    with load_scene, or in Python with Scene.from_dict, whose table is a scene file's as a dict;
+    with load_scene, or in Python with Scene.from_dict, whose table is a scene file's as a dict
+    (Scene.from_wgsl: with a distance field of your own, given as WGSL text);
     change one with with_quality (a preset) and with_knobs (single quality knobs), each a new Scene:
 
     >>> from wgpu_lattice import Scene, load_scene
@@ -174,6 +176,32 @@ class Scene:
         call it. A wrong key or value is a SceneError naming it. A field file it names
         ([geometry] wgsl) is found in the working folder, or give its whole path."""
         return from_dict(data, name)
+
+    @classmethod
+    def from_wgsl(cls, text: str, lipschitz: float = 1.0, *, name: str = "custom", **data) -> Scene:
+        """A scene of your own field given as WGSL text, which defines
+        fn sdf(p: vec3f, time: f32) -> f32 (docs/fields.md), bound by `lipschitz`; `data` is the
+        rest of a scene file's tables, as from_dict takes them (effects={"bloom": False}). The
+        text is kept as a field file in a cache folder (scene/field_text.py), so a Renderer, the
+        probes, the tools and a render on Dask take it as any field file; its errors name it
+        "<wgsl string>", at the line and column of the text:
+
+        >>> from wgpu_lattice import Scene
+        >>> ball = Scene.from_wgsl("fn sdf(p: vec3f, time: f32) -> f32 { return length(p - vec3f(0, 0, 3)) - 1.0; }")
+        >>> ball.geometry["kind"], ball.geometry["lipschitz"]
+        ('file', 1.0)
+        """
+        if not isinstance(text, str):
+            raise SceneError(f"{name}: the field's WGSL is text (a str), not {type(text).__name__}")
+        geometry = data.pop("geometry", {})
+        if not isinstance(geometry, dict) or "wgsl" in geometry:
+            raise SceneError(f"{name}: from_wgsl's field is its text: give no geometry.wgsl")
+        try:
+            path = field_text.store(text)
+        except OSError as err:
+            raise SceneError(f"{name}: cannot keep the field's WGSL as a file: {err}") from None
+        geometry = {**geometry, "wgsl": str(path), "lipschitz": lipschitz}
+        return from_dict({**data, "geometry": geometry}, name)
 
     def with_quality(self, preset: str) -> Scene:
         """The scene at another quality preset; knobs the scene file set itself still apply."""
