@@ -49,7 +49,7 @@ from ..scene.clip import Clip
 from ..scene.limits import CRF, GOP
 from ..scene.model import Scene, load
 from . import atomic
-from .dask_job import ChunkResult, ClusterError, Job, distributed, read_progress_event
+from .dask_job import ChunkResult, ClusterError, Job, distributed, field_file_of, read_progress_event
 from .dask_worker import cpu_seconds, render_chunk
 from .export import Target, as_clip, check_target
 from .formats import FORMATS
@@ -518,7 +518,8 @@ def render(
     _check_chunking(target, chunk, gop)
     shared = check_shared_dir(shared_dir) if shared_dir is not None else None
     topic = f"wgpu-lattice-{uuid.uuid4().hex[:12]}"
-    job = Job(scene, tuple(size), path.name, gop, topic, shared and str(shared / topic), check_crf(crf))
+    field = field_file_of(scene)  # read here, checked: the workers have no copy of the client's files
+    job = Job(scene, tuple(size), path.name, gop, topic, shared and str(shared / topic), check_crf(crf), field)
     existed = path.exists()
     try:
         try:

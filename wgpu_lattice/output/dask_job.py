@@ -1,7 +1,7 @@
 """What travels between the client (dask_client.py) and the workers (dask_worker.py) of a render on
-Dask: the Job sent with every task, the ChunkResult each task returns, and the progress events a
-task logs as it renders; and what both sides use: Dask itself (an optional extra) and the
-ClusterError either raises."""
+Dask: the Job sent with every task (with the scene's field file, if it has one: FieldFile), the
+ChunkResult each task returns, and the progress events a task logs as it renders; and what both
+sides use: Dask itself (an optional extra) and the ClusterError either raises."""
 
 from __future__ import annotations
 
@@ -9,6 +9,8 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from ..errors import LatticeError, MissingExtra
+from ..render import field_file
+from ..scene import field_text, fields
 from ..scene.clip import Clip
 from ..scene.limits import CRF
 from ..scene.model import Scene
@@ -32,6 +34,26 @@ def distributed():
 
 
 @dataclass(frozen=True)
+class FieldFile:
+    """A scene's field file as it travels with a job: the worker has no copy of the client's
+    files, so it writes this text to its own cache (scene/field_text.py) and checks its sha256."""
+
+    text: str
+    sha256: str  # of the text's UTF-8 bytes, as the client read it
+    shown: str  # what errors call it: the client's path, as field_file.shown gives it there
+
+
+def field_file_of(scene: Scene) -> FieldFile | None:
+    """The field file of `scene`, read and checked (a ShaderError naming it where it is wrong),
+    or None for a built-in field."""
+    if scene.geometry["kind"] != fields.FILE:
+        return None
+    name = field_file.field_of(scene)
+    text = field_file.source(name)
+    return FieldFile(text, field_text.sha256(text), field_file.shown(name))
+
+
+@dataclass(frozen=True)
 class Job:
     """What every task of one render needs besides its chunk's Clip."""
 
@@ -42,6 +64,7 @@ class Job:
     topic: str  # the progress events' topic, unique to this render
     shared: str | None  # this render's folder in the shared folder, or None: bytes come back
     crf: int = CRF  # an MP4's x264 CRF (mp4.Encoder)
+    field: FieldFile | None = None  # the scene's field file (field_file_of), which the worker writes
 
     @property
     def format(self) -> Format:

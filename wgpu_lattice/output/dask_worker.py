@@ -1,6 +1,7 @@
 """What a Dask worker runs for each chunk of a render on Dask (dask_client.py): render_chunk, through
 the process's one Renderer for the scene and size (kept between tasks), reporting progress events
-to the client."""
+to the client. A scene's field file comes as text with the job: the worker checks its sha256 and
+writes it to its own cache (scene/field_text.py), and its scene names that copy."""
 
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from ..render.renderer import Renderer
+from ..scene import field_text
 from ..scene.clip import Clip
 from ..scene.model import Scene
 from .dask_job import ChunkResult, ClusterError, Job, distributed, progress_event
@@ -38,6 +40,25 @@ def worker_renderer(scene: Scene, size: tuple[int, int], pixels: str = "display"
         _renderers.clear()
         _renderers[key] = Renderer(scene, size, pixels=pixels)
     return _renderers[key], built
+
+
+def worker_scene(job: Job) -> Scene:
+    """The job's scene as this worker renders it: with its field file, if it has one, written to
+    this worker's cache from the text that came with the job, once the text's sha256 is the one
+    the client sent (a ClusterError where it is not)."""
+    if job.field is None:
+        return job.scene
+    found = field_text.sha256(job.field.text)
+    if found != job.field.sha256:
+        raise ClusterError(
+            f"the field file {job.field.shown} reached {where()} changed: its text's sha256 is {found[:16]}..., "
+            f"the client's {job.field.sha256[:16]}..."
+        )
+    try:
+        path = field_text.store(job.field.text, shown=job.field.shown)
+    except OSError as err:
+        raise ClusterError(f"cannot write the field file {job.field.shown} on {where()}: {err}") from None
+    return dataclasses.replace(job.scene, geometry={**job.scene.geometry, "wgsl": str(path)})
 
 
 def cpu_seconds() -> float:
@@ -84,7 +105,7 @@ def render_chunk(job: Job, chunk: Clip) -> ChunkResult:
     folder = _try_folder(job, chunk)
     try:
         with _lock:
-            renderer, built = worker_renderer(job.scene, job.size, job.format.pixels)
+            renderer, built = worker_renderer(worker_scene(job), job.size, job.format.pixels)
             on_frame = _reporter(job.topic, chunk)
             files = export(
                 renderer,
