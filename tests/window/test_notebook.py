@@ -89,6 +89,29 @@ def test_show_draws_with_no_front_end():
     canvas.close()
 
 
+@pytest.mark.parametrize("given", ["file", "text"])
+def test_show_draws_a_scene_s_own_field(tmp_path, monkeypatch, given):
+    """examples/gyroid.toml, by its path or as a Scene of its WGSL text: the cell's output is its
+    first frame, and a paused snapshot is what a Renderer of the scene draws at that time."""
+    pytest.importorskip("rendercanvas.jupyter", reason="jupyter_rfb is not installed")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "cache"))
+    toml = Path(__file__).resolve().parents[2] / "examples" / "gyroid.toml"
+    scene = wgpu_lattice.load_scene(str(toml))
+    if given == "text":
+        text = Path(scene.geometry["wgsl"]).read_text()
+        scene = wgpu_lattice.Scene.from_wgsl(text, scene.geometry["lipschitz"], effects=dict(scene.effects))
+    canvas = wgpu_lattice.show(str(toml) if given == "file" else scene, size=SIZE)
+    bundle = canvas._repr_mimebundle_()
+    first = png_image((bundle[0] if isinstance(bundle, tuple) else bundle)["image/png"])
+    assert first.shape == (36, 64, 4) and first.reshape(-1, 4).std(axis=0).max() > 5  # not one flat colour
+    canvas.submit_event({"event_type": "key_down", "key": " ", "modifiers": ()})
+    snapshot = canvas.snapshot()
+    renderer = wgpu_lattice.Renderer(scene, SIZE)
+    renderer.render(canvas.lattice_window.playback.time, accumulate=0)  # paused: the accumulation's first
+    assert differs(snapshot.data, renderer.read()) < 0.002
+    canvas.close()
+
+
 def test_a_renderer_shows_itself_as_the_png_of_its_latest_frame():
     """A Renderer at the end of a cell: IPython shows the PNG of its latest frame, a frame at time
     0 rendered first where none was; the PNG holds exactly what read() gives."""
