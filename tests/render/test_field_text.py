@@ -2,6 +2,7 @@
 text, it renders what the same text in a file beside a scene file renders, the probes evaluate
 it, and its errors name "<wgsl string>" at the text's line and column."""
 
+import re
 import tomllib
 from pathlib import Path
 
@@ -14,7 +15,8 @@ from wgpu_lattice.render.shader_error import ShaderError
 from wgpu_lattice.scene import field_text
 from wgpu_lattice.scene.model import load
 
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+ROOT = Path(__file__).resolve().parents[2]
+EXAMPLES = ROOT / "examples"
 SPHERE = "fn sdf(p: vec3f, time: f32) -> f32 {\n    return length(p - vec3f(0.0, 0.0, 3.0)) - 1.0;\n}\n"
 
 
@@ -62,6 +64,24 @@ def test_the_text_is_one_file_named_for_it(cache):
     assert Path(Scene.from_wgsl(SPHERE).geometry["wgsl"]).read_text() == SPHERE
     other = Scene.from_wgsl(SPHERE.replace("1.0;", "0.5;"))
     assert Path(other.geometry["wgsl"]) != path and len(list(cache.iterdir())) == 2
+
+
+def test_a_scene_whose_file_was_cleared_from_the_cache_names_the_string(cache):
+    scene = Scene.from_wgsl(SPHERE.replace("1.0;", "0.75;"))
+    Path(scene.geometry["wgsl"]).unlink()  # the cache folder emptied after the scene was made
+    with pytest.raises(ShaderError, match=r"^<wgsl string>: no such field file"):
+        wgpu_lattice.Renderer(scene, (16, 9))
+
+
+def test_the_fields_page_example_runs():
+    text = (ROOT / "docs" / "fields.md").read_text(encoding="utf-8")
+    code = re.search(r"```python\n(.*?)```", text, re.S).group(1)
+    names: dict = {}
+    exec(compile(code, "docs/fields.md", "exec"), names)
+    image = names["image"]
+    assert image.shape == (180, 320, 4) and abs(names["d"][0] - 2.0) < 1e-5
+    centre, corner = image[80:100, 150:170, :3].mean(), image[:20, :20, :3].mean()
+    assert abs(centre - corner) > 20  # the ball in the middle, the background about it
 
 
 @pytest.mark.parametrize(
