@@ -12,6 +12,7 @@ import pytest
 
 from tests.video import same_frames
 from wgpu_lattice import Renderer, Scene
+from wgpu_lattice.cli import main
 from wgpu_lattice.output import dask_client, dask_worker
 from wgpu_lattice.output.dask_job import ClusterError, Job, field_file_of
 from wgpu_lattice.output.export import export
@@ -80,6 +81,18 @@ def test_the_worker_renders_its_own_copy_and_names_the_client_s_file(tmp_path, m
     with pytest.raises(ShaderError) as error:
         dask_worker.render_chunk(sent, Clip(1.0, 30.0, 0, 1))
     assert str(error.value).startswith('mine.wgsl:3:1: expected `;`, found "}"'), error.value
+
+
+def test_a_wrong_sdf_is_one_line_before_any_cluster_starts(tmp_path, monkeypatch, capsys):
+    (tmp_path / "mine.wgsl").write_text("// a ball\n\nfn sdf(p: vec3f) -> f32 { return length(p) - 1.0; }\n")
+    (tmp_path / "mine.toml").write_text('[geometry]\nwgsl = "mine.wgsl"\n')
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(dask_client, "_connect", None)  # a cluster started would fail otherwise
+    args = ["render", "--scene", "mine.toml", "--size", "16x9", "--frames", "4", "--workers", "1", "-q"]
+    assert main([*args, "-o", "f_%02d.png"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("wgpu-lattice: error: mine.wgsl:3:1: the field's distance is ") and err.count("\n") == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine.toml", "mine.wgsl"]
 
 
 # --- on a local Dask cluster ------------------------------------------------------------
