@@ -11,7 +11,8 @@ into numpy arrays as here:
 
 Renderer      renders a scene at a size: render(time), read(), stats(), frames(times)
 Scene         a scene as checked data: load_scene(name or .toml path), Scene.from_dict(...),
-              .with_quality(preset), .with_knobs(...); SceneError names a wrong key or value
+              Scene.from_wgsl(text) (a distance field of your own), .with_quality(preset),
+              .with_knobs(...); SceneError names a wrong key or value
 MarchStats    what a frame's march counted (steps per ray, map() evaluations)
 sdf, march    the distance field at points you give, and rays traced through it (MarchResult)
 show          the window in a Jupyter notebook (pip install 'wgpu-lattice[notebook]')

@@ -2,6 +2,7 @@
 text, it renders what the same text in a file beside a scene file renders, the probes evaluate
 it, and its errors name "<wgsl string>" at the text's line and column."""
 
+import doctest
 import re
 import tomllib
 from pathlib import Path
@@ -45,6 +46,13 @@ def test_a_field_from_text_renders_the_field_file_s_pixels():
         images.append(renderer.read())
     assert images[0][..., :3].std() > 10  # walls lit and unlit, not one flat colour
     assert np.array_equal(images[0], images[1])
+
+
+def test_the_docstring_example_runs():
+    (test,) = doctest.DocTestFinder(recurse=False).find(Scene.from_wgsl, "Scene.from_wgsl", globs={})
+    runner = doctest.DocTestRunner()
+    runner.run(test)
+    assert len(test.examples) >= 2 and runner.summarize(verbose=False).failed == 0
 
 
 def test_the_probes_evaluate_it():
