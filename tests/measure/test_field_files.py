@@ -25,8 +25,11 @@ def test_profile_times_the_passes_of_a_field_file(tmp_path, capsys):
     data = json.loads(out.read_text())
     assert data["scene"] == "gyroid" and data["frames"] == 3
     assert set(data["passes"]) == {"march", "post"}
+    # a pass timed alone is its frame less an empty frame: the post pass at 32x18 may read 0 on a
+    # loaded machine (tests/measure/test_profile.py), never less; the march, the frame's work, more
     for times in data["passes"].values():
-        assert 0 < times["min_ms"] <= times["median_ms"] <= times["max_ms"]
+        assert 0 <= times["min_ms"] <= times["median_ms"] <= times["max_ms"]
+    assert data["passes"]["march"]["median_ms"] > 0 and data["frame_wall_ms"]["min_ms"] > 0
     assert data["mean_steps"] > 1  # rays marched through the field, not stopped at once
 
 
