@@ -256,3 +256,13 @@ def test_taa_rows_plain_jittered_and_taa_with_alpha_one_the_jittered_clip(tmp_pa
     with Image.open(strip) as im:  # 5 rows (reference, plain, jittered, two TAAs) of 3 frames, 4x, 2 px apart
         assert im.size == (3 * 64 * 4 + 2 * 2, 5 * 36 * 4 + 4 * 2)
     assert "taa a=0.1 edges" in table
+
+
+def test_fields_reports_each_example_s_frame_times_front_and_check(tmp_path):
+    out = tmp_path / "fields.json"
+    table = run("fields.py", "--scenes", str(ROOT / "examples" / "gyroid.toml"), "--size", "32x18",
+                "--accuracy-size", "32x18", "--times", "2", "--reps", "1", "--out", str(out))  # fmt: skip
+    (scene,) = json.loads(out.read_text())["scenes"]
+    assert set(scene["frame_times"]) == {"seed", "medium"} and scene["frame_times"]["seed"]["cpu_ms"] > 0
+    assert any(r["pareto"] for r in scene["accuracy"]["rows"]) and scene["check"]["passed"] is True
+    assert "x seed" in table and "the field passes" in table
