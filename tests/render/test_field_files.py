@@ -8,34 +8,11 @@ import numpy as np
 import pytest
 
 import wgpu_lattice
+from tests.example_fields import EXAMPLES, gyroid_sdf, sphere_trace
 from wgpu_lattice import SceneError
 from wgpu_lattice.cli import main
 from wgpu_lattice.render import constants, probes, shaders
 from wgpu_lattice.scene.model import from_dict, load
-
-EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
-CELL, WALL, TUNNEL = 3.0, 0.35, 0.6  # examples/gyroid.wgsl's
-
-
-def gyroid_sdf(p: np.ndarray, time: float) -> np.ndarray:
-    """examples/gyroid.wgsl's sdf in float64."""
-    q = p * CELL + np.array([0.0, 0.0, 0.2 * time])
-    g = np.sin(q[:, 0]) * np.cos(q[:, 1]) + np.sin(q[:, 1]) * np.cos(q[:, 2]) + np.sin(q[:, 2]) * np.cos(q[:, 0])
-    return np.maximum((np.abs(g) - WALL) / CELL, TUNNEL - np.hypot(p[:, 0], p[:, 1]))
-
-
-def sphere_trace(o, d, time, lipschitz, hit, max_steps, max_dist):
-    """Rays from o along d stepped by the field over its bound until it is below hit(t): t, or inf."""
-    t = np.zeros(len(o))
-    done = np.full(len(o), np.inf)
-    live = np.ones(len(o), bool)
-    for _ in range(max_steps):
-        f = gyroid_sdf(o + d * t[:, None], time)
-        found = live & (f < hit(t))
-        done[found] = t[found]
-        live &= ~found & (t <= max_dist)
-        t = np.where(live, t + f / lipschitz, t)
-    return done
 
 
 def field_file(tmp_path: Path, body: str) -> Path:
@@ -69,7 +46,7 @@ def test_its_rays_end_where_a_float64_tracer_s_do():
     got = probes.march(o, d, 0.0, scene)
     tracing, q = scene.tracing(probes.PROBE_HEIGHT), scene.quality
     hit = lambda t: np.maximum(tracing["epsilon_slope"] * t, tracing["epsilon_floor"])  # noqa: E731
-    want = sphere_trace(o, d, 0.0, 1.75, hit, q["max_steps"], q["max_dist"])
+    want = sphere_trace(gyroid_sdf, o, d, 0.0, 1.75, hit, q["max_steps"], q["max_dist"])
     both = got.hit & np.isfinite(want)
     assert both.mean() > 0.9 and (got.hit == np.isfinite(want)).mean() > 0.98
     close = np.abs(got.t[both] - want[both]) < 1e-3 * want[both] + 2e-3
