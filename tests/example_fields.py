@@ -21,7 +21,41 @@ def gyroid_sdf(p: np.ndarray, time: float) -> np.ndarray:
     return np.maximum((np.abs(g) - wall) / cell, tunnel - np.hypot(p[:, 0], p[:, 1]))
 
 
-FIELDS: dict[str, Field] = {"gyroid": gyroid_sdf}
+def smin(a: np.ndarray, b: np.ndarray, k: float) -> np.ndarray:
+    """Quilez's quadratic smooth minimum, blend width k."""
+    h = np.maximum(k - np.abs(a - b), 0.0) / k
+    return np.minimum(a, b) - 0.25 * k * h * h
+
+
+def round_box(q: np.ndarray, b: float, r: float) -> np.ndarray:
+    v = np.abs(q) - b + r
+    return np.linalg.norm(np.maximum(v, 0.0), axis=1) + np.minimum(v.max(axis=1), 0.0) - r
+
+
+def blob_cell(q: np.ndarray, cell: np.ndarray, time: float) -> np.ndarray:
+    """examples/blobs.wgsl's cell_shape: the core and the two orbiting balls of each cell id."""
+    phase = cell @ np.array([1.9, 2.7, 1.3])
+    a = 0.6 * time + phase
+    tilt = 0.7 * phase
+    arm = 0.42 * np.stack([np.cos(a), np.sin(a) * np.cos(tilt), np.sin(a) * np.sin(tilt)], axis=1)
+    balls = np.minimum(np.linalg.norm(q - arm, axis=1), np.linalg.norm(q + arm, axis=1)) - 0.18
+    return smin(round_box(q, 0.2, 0.08), balls, 0.3)
+
+
+def blobs_sdf(p: np.ndarray, time: float) -> np.ndarray:
+    """examples/blobs.wgsl's sdf: the cell and its seven neighbours on the point's side."""
+    size, offset = 1.6, np.array([0.8, 0.8, 0.0])
+    c = (p - offset) / size
+    cell = np.round(c)
+    side = np.sign(c - cell)
+    d = np.full(len(p), 0.5 * size)
+    for i in range(8):
+        n = cell + side * np.array([i & 1, (i >> 1) & 1, i >> 2], dtype=np.float64)
+        d = np.minimum(d, blob_cell(p - offset - size * n, n, time))
+    return d
+
+
+FIELDS: dict[str, Field] = {"gyroid": gyroid_sdf, "blobs": blobs_sdf}
 
 
 def sphere_trace(sdf: Field, o, d, time, lipschitz, hit, max_steps, max_dist) -> np.ndarray:

@@ -40,6 +40,15 @@ def normals(sdf, p, time, h=1e-4):
     return g / np.linalg.norm(g, axis=1, keepdims=True)
 
 
+@pytest.mark.parametrize("name", ["blobs"])
+def test_its_distance_is_the_float64_field_s(name):
+    scene = load(str(EXAMPLES / f"{name}.toml"))
+    p = np.random.default_rng(4).uniform(*SEEN, (4000, 3))
+    for time in (0.0, 2.5):
+        got = wgpu_lattice.sdf(p, time, scene=scene).astype(np.float64)
+        assert np.abs(got - FIELDS[name](p, time)).max() < 2e-5, time
+
+
 @pytest.mark.parametrize("name", list(FIELDS))
 def test_a_small_render_shows_the_float64_tracer_s_surfaces(name):
     """The normals view at 64x36, one sample a pixel: a pixel shows a surface where the float64
