@@ -55,7 +55,27 @@ def blobs_sdf(p: np.ndarray, time: float) -> np.ndarray:
     return d
 
 
-FIELDS: dict[str, Field] = {"gyroid": gyroid_sdf, "blobs": blobs_sdf}
+def square_bars(q: np.ndarray, w: float) -> np.ndarray:
+    """The distance to the three square bars of half-width w along the axes through the origin."""
+    d = np.abs(q) - w
+    bars = []
+    for u, v in ((0, 1), (1, 2), (2, 0)):
+        du, dv = d[:, u], d[:, v]
+        bars.append(np.hypot(np.maximum(du, 0.0), np.maximum(dv, 0.0)) + np.minimum(np.maximum(du, dv), 0.0))
+    return np.minimum.reduce(bars)
+
+
+def fractal_sdf(p: np.ndarray, time: float) -> np.ndarray:
+    """examples/fractal.wgsl's sdf: the endless Menger sponge, four levels of tunnels."""
+    d = np.full(len(p), -1e9)
+    cell = 3.0
+    for _ in range(4):
+        d = np.maximum(d, -square_bars(p - cell * np.round(p / cell), cell / 6.0))
+        cell /= 3.0
+    return d
+
+
+FIELDS: dict[str, Field] = {"gyroid": gyroid_sdf, "blobs": blobs_sdf, "fractal": fractal_sdf}
 
 
 def sphere_trace(sdf: Field, o, d, time, lipschitz, hit, max_steps, max_dist) -> np.ndarray:

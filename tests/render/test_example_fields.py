@@ -40,7 +40,7 @@ def normals(sdf, p, time, h=1e-4):
     return g / np.linalg.norm(g, axis=1, keepdims=True)
 
 
-@pytest.mark.parametrize("name", ["blobs"])
+@pytest.mark.parametrize("name", ["blobs", "fractal"])
 def test_its_distance_is_the_float64_field_s(name):
     scene = load(str(EXAMPLES / f"{name}.toml"))
     p = np.random.default_rng(4).uniform(*SEEN, (4000, 3))
