@@ -1,14 +1,16 @@
-"""Render every built-in scene into one labelled contact sheet, docs/gallery.png.
+"""Render every built-in scene and every example into one labelled contact sheet, docs/gallery.png.
 
     python docs/make_gallery.py                 # 320x180 tiles at T = 2 s -> docs/gallery.png
     python docs/make_gallery.py --size 64x36 -o /tmp/sheet.png
 
 Each tile is one frame from wgpu_lattice.Renderer, the same pipeline the exporter and the window
 use, labelled "fig N: scene" with the seed's figure number, which each scene's description names.
-Tiles run in figure order, three to a row. Rerun it whenever the pictures change (shaders, scenes,
-camera) and look at the result before committing it; README.md shows it in its Scenes section.
-The sheet is saved as an optimised PNG; where that is larger than --max-kb it is reduced to 256
-colours, which the dark, mostly smooth images survive well.
+Tiles run in figure order, three to a row, then the scenes of examples/ with fields of their own,
+labelled "example: name" (EXAMPLES gives their order). Rerun it whenever the pictures change
+(shaders, scenes, camera) and look at the result before committing it; README.md shows it in its
+Scenes section. The sheet is saved as an optimised PNG; where that is larger than --max-kb it is
+reduced to 256 colours, which the dark, mostly smooth images survive fairly well (a few per cent
+of the pixels of twelve tiles then differ by more than the gallery test allows).
 """
 
 from __future__ import annotations
@@ -24,9 +26,10 @@ from PIL import Image, ImageDraw, ImageFont
 
 import wgpu_lattice
 from wgpu_lattice.render import gpu
-from wgpu_lattice.scene.model import in_figure_order
+from wgpu_lattice.scene.model import in_figure_order, load
 
 HERE = Path(__file__).resolve().parent
+EXAMPLES = ("gyroid", "blobs", "fractal")  # examples/NAME.toml, in the sheet's order
 COLUMNS = 3
 GAP = 4  # pixels between tiles and around the sheet
 LABEL_HEIGHT = 20
@@ -39,16 +42,23 @@ def scenes_in_figure_order() -> list[tuple[int, str]]:
     return in_figure_order()
 
 
+def tile_scenes() -> list[tuple[str, str | wgpu_lattice.Scene]]:
+    """Each tile's label and scene: the built-in scenes by name, then the examples' scenes."""
+    built_in = [(f"fig {fig}: {name}", name) for fig, name in scenes_in_figure_order()]
+    examples = [(f"example: {name}", load(str(HERE.parent / "examples" / f"{name}.toml"))) for name in EXAMPLES]
+    return built_in + examples
+
+
 def render_tiles(size: tuple[int, int], time_s: float, progress=print) -> list[tuple[str, np.ndarray]]:
     tiles = []
-    for fig, name in scenes_in_figure_order():
+    for label, scene in tile_scenes():
         start = time.perf_counter()
-        renderer = wgpu_lattice.Renderer(name, size=size)
+        renderer = wgpu_lattice.Renderer(scene, size=size)
         renderer.render(time=time_s)
         image = renderer.read()
         if progress:
-            progress(f"fig {fig:>2}: {name:<18} {time.perf_counter() - start:5.1f} s")
-        tiles.append((f"fig {fig}: {name}", image))
+            progress(f"{label:<26} {time.perf_counter() - start:5.1f} s")
+        tiles.append((label, image))
     return tiles
 
 
@@ -83,7 +93,7 @@ def png_bytes(sheet: Image.Image, max_kb: float) -> bytes:
 
 
 def make_gallery(
-    output: Path, size: tuple[int, int] = (320, 180), time_s: float = 2.0, max_kb: float = 400, progress=print
+    output: Path, size: tuple[int, int] = (320, 180), time_s: float = 2.0, max_kb: float = 500, progress=print
 ) -> Path:
     sheet = contact_sheet(render_tiles(size, time_s, progress))
     data = png_bytes(sheet, max_kb)
@@ -101,7 +111,7 @@ def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--size", type=parse_size, default=(320, 180), help="WxH of each tile (default 320x180)")
     p.add_argument("--time", type=float, default=2.0, help="scene time of every tile, seconds (default 2)")
-    p.add_argument("--max-kb", type=float, default=400, help="reduce to 256 colours above this size (default 400)")
+    p.add_argument("--max-kb", type=float, default=500, help="reduce to 256 colours above this size (default 500)")
     p.add_argument("-o", "--output", type=Path, default=HERE / "gallery.png")
     args = p.parse_args(argv)
     make_gallery(args.output, args.size, args.time, args.max_kb)

@@ -1,4 +1,5 @@
-"""docs/make_gallery.py: its sheet opens with the right size and labels, and the committed one is current."""
+"""docs/make_gallery.py: its sheet opens with the right size and labels, the examples' tiles after
+the built-in scenes', and the committed one is current."""
 
 import importlib.util
 import re
@@ -23,7 +24,8 @@ def gallery():
 
 
 def sheet_size(g, w, h):
-    return g.GAP + 3 * (w + g.GAP), g.GAP + 3 * (h + g.LABEL_HEIGHT + g.GAP)
+    rows = 4  # nine built-in scenes and three examples, three to a row
+    return g.GAP + 3 * (w + g.GAP), g.GAP + rows * (h + g.LABEL_HEIGHT + g.GAP)
 
 
 def test_labels_follow_the_readme_scene_table(gallery):
@@ -33,6 +35,12 @@ def test_labels_follow_the_readme_scene_table(gallery):
     assert len(order) == 9
     assert {name: fig for fig, name in order} == table
     assert [fig for fig, _ in order] == sorted(table.values())
+
+
+def test_the_examples_follow_the_built_in_scenes(gallery):
+    labels = [label for label, _ in gallery.tile_scenes()]
+    assert labels[9:] == ["example: gyroid", "example: blobs", "example: fractal"]
+    assert {f"{name}.toml" for name in gallery.EXAMPLES} == {p.name for p in (ROOT / "examples").glob("*.toml")}
 
 
 def test_small_sheet_opens_with_the_right_size(gallery, tmp_path):
@@ -47,7 +55,7 @@ def test_small_sheet_opens_with_the_right_size(gallery, tmp_path):
 
 
 def test_committed_gallery_is_small_and_current(gallery):
-    assert COMMITTED.stat().st_size < 400 * 1024
+    assert COMMITTED.stat().st_size < 500 * 1024
     with Image.open(COMMITTED) as im:
         assert im.size == sheet_size(gallery, 320, 180)
         committed = np.asarray(im.convert("RGB")).astype(np.int16)
