@@ -30,13 +30,36 @@ fn tunnels(q: vec3f, w: f32) -> f32 {
     return min(bar(q.xy, w), min(bar(q.yz, w), bar(q.zx, w)));
 }
 
-fn sdf(p: vec3f, time: f32) -> f32 {
-    var d = -1e9;
-    var cell = 2.0 * HALF;   // the period of this level's cells
-    for (var i = 0; i < LEVELS; i++) {
-        let q = p - cell * round(p / cell);   // from the nearest cell's centre
-        d = max(d, -tunnels(q, cell / 6.0));
+// Each level's term: the depth into the nearest of its tunnels (negative in the solid).
+fn level(p: vec3f, i: i32) -> f32 {
+    var cell = 2.0 * HALF;   // the period of this level's cells: the largest's, a third i times
+    for (var j = 0; j < i; j++) {
         cell /= 3.0;
     }
+    let q = p - cell * round(p / cell);   // from the nearest cell's centre
+    return -tunnels(q, cell / 6.0);
+}
+
+fn sdf(p: vec3f, time: f32) -> f32 {
+    var d = level(p, 0);
+    for (var i = 1; i < LEVELS; i++) {
+        d = max(d, level(p, i));
+    }
     return d;
+}
+
+// The colour of the walls of the level whose tunnel the surface is: warm stone for the largest,
+// cooler and darker for each smaller one.
+fn colour(p: vec3f, time: f32) -> vec3f {
+    var d = level(p, 0);
+    var wall = 0;
+    for (var i = 1; i < LEVELS; i++) {
+        let e = level(p, i);
+        if (e > d) {
+            d = e;
+            wall = i;
+        }
+    }
+    let k = f32(wall) / f32(LEVELS - 1);
+    return mix(vec3f(0.85, 0.62, 0.42), vec3f(0.25, 0.35, 0.55), k);
 }
