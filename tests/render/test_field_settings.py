@@ -116,3 +116,27 @@ def test_a_colour_of_the_wrong_signature_is_one_line(tmp_path, monkeypatch, caps
     err = capsys.readouterr().err
     assert err.count("\n") == 1, err
     assert "ball.wgsl:7:1: the surface's colour is fn colour(p: vec3f, time: f32) -> vec3f" in err, err
+
+
+@pytest.mark.parametrize(
+    "line, expected",
+    [
+        (
+            "fn cross(a: vec3f, b: vec3f) -> vec3f { return a; }",
+            "ball.wgsl:1:4: fn cross would hide WGSL's built-in cross(), which the shaders call: rename it",
+        ),
+        ("const map = 2.0;", "ball.wgsl:1:7: const map would hide the shaders' own map (user_field.wgsl): rename it"),
+    ],
+    ids=["builtin", "shaders-own"],
+)
+def test_a_name_that_would_hide_the_shaders_own_is_one_line(tmp_path, monkeypatch, capsys, line, expected):
+    monkeypatch.chdir(tmp_path)
+    toml = scene_file(tmp_path, line + "\n" + BALL)
+    assert main(["render", "--scene", str(toml), "--size", "16x9", "-o", "x.png", "-q"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and expected in err, err
+
+
+def test_a_function_s_own_names_may_be_any(tmp_path):
+    body = BALL.replace("return length(", "let map = 0.0;\n    let cross = map;\n    return cross + length(")
+    assert lit_rows(picture(load(str(scene_file(tmp_path, body))))) > 0

@@ -3,9 +3,10 @@
 evaluate the scene's own field and run its own tracer, over the view of a 640x360 frame at the
 scene times checked:
 
-    lipschitz   how much faster than distance the field changes: the longest central-difference
-                gradient over points of the view (the camera's rays out to the far distance),
-                refined about the steepest of them, against the declared bound the steps divide by
+    lipschitz   how much faster than distance the field changes: the steepest slope over points
+                of the view (the camera's rays out to the far distance), each along the gradient
+                central differences estimate there, refined about the steepest of them, against
+                the declared bound the steps divide by
     overshoot   the share of the view's rays whose hit lies inside the solid (the field there is
                 below minus a pixel's footprint), or behind a surface that a careful retrace (the
                 `reference` preset with steps of half the bound's) meets more than a pixel sooner
@@ -109,16 +110,23 @@ def far(scene: Scene) -> float:
 
 
 def gradients(scene: Scene, points: np.ndarray, time: float) -> tuple[np.ndarray, np.ndarray]:
-    """The field's values at `points` and its gradient's length there, by central differences; both
-    float64 from the GPU's float32, and every value sampled (for the finite row)."""
-    n = len(points)
-    offsets = np.concatenate([np.eye(3), -np.eye(3)]) * GRADIENT_STEP
+    """The field's slope at `points`: its difference across 2 GRADIENT_STEP along the gradient
+    that central differences estimate there, over that length. A difference quotient can never
+    exceed the field's true bound, where the estimated gradient's own length can (its differences
+    along x and y may come from two walls across a crease); where the field is smooth the two
+    agree. Also every value sampled (for the finite row); both float64 from the GPU's float32."""
+    n, h = len(points), GRADIENT_STEP
+    offsets = np.concatenate([np.eye(3), -np.eye(3)]) * h
     around = (points[:, None, :] + offsets[None]).reshape(-1, 3)
     values = probes.sdf(np.vstack([points, around]), time, scene).astype(np.float64)
     taps = values[n:].reshape(n, 6)
-    with np.errstate(invalid="ignore", over="ignore"):
-        g = np.linalg.norm((taps[:, :3] - taps[:, 3:]) / (2.0 * GRADIENT_STEP), axis=1)
-    return g, values
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        g = taps[:, :3] - taps[:, 3:]
+        g = np.nan_to_num(g / np.linalg.norm(g, axis=1)[:, None], nan=0.0, posinf=0.0, neginf=0.0)
+        g[~g.any(axis=1)] = (1.0, 0.0, 0.0)  # a flat field: any direction
+        ends = probes.sdf(np.vstack([points + g * h, points - g * h]), time, scene).astype(np.float64)
+        slope = np.abs(ends[:n] - ends[n:]) / (2.0 * h)
+    return slope, np.concatenate([values, ends])
 
 
 def _view_points(scene: Scene, time: float, n: int, rng: np.random.Generator) -> np.ndarray:

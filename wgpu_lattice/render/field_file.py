@@ -86,6 +86,151 @@ def _code(text: str) -> str:
     return re.sub(r"//[^\n]*", lambda m: " " * len(m.group()), text)
 
 
+# WGSL's built-in functions (the WGSL spec, section 17): a field file that declares one hides it
+# from every file of the module, the shaders' own among them.
+BUILTINS = frozenset(
+    (
+        "abs",
+        "acos",
+        "acosh",
+        "all",
+        "any",
+        "arrayLength",
+        "asin",
+        "asinh",
+        "atan",
+        "atan2",
+        "atanh",
+        "bitcast",
+        "ceil",
+        "clamp",
+        "cos",
+        "cosh",
+        "countLeadingZeros",
+        "countOneBits",
+        "countTrailingZeros",
+        "cross",
+        "degrees",
+        "determinant",
+        "distance",
+        "dot",
+        "dot4I8Packed",
+        "dot4U8Packed",
+        "dpdx",
+        "dpdxCoarse",
+        "dpdxFine",
+        "dpdy",
+        "dpdyCoarse",
+        "dpdyFine",
+        "exp",
+        "exp2",
+        "extractBits",
+        "faceForward",
+        "firstLeadingBit",
+        "firstTrailingBit",
+        "floor",
+        "fma",
+        "fract",
+        "frexp",
+        "fwidth",
+        "fwidthCoarse",
+        "fwidthFine",
+        "insertBits",
+        "inverseSqrt",
+        "ldexp",
+        "length",
+        "log",
+        "log2",
+        "max",
+        "min",
+        "mix",
+        "modf",
+        "normalize",
+        "pack2x16float",
+        "pack2x16snorm",
+        "pack2x16unorm",
+        "pack4x8snorm",
+        "pack4x8unorm",
+        "pow",
+        "quantizeToF16",
+        "radians",
+        "reflect",
+        "refract",
+        "reverseBits",
+        "round",
+        "saturate",
+        "select",
+        "sign",
+        "sin",
+        "sinh",
+        "smoothstep",
+        "sqrt",
+        "step",
+        "storageBarrier",
+        "tan",
+        "tanh",
+        "textureBarrier",
+        "textureDimensions",
+        "textureGather",
+        "textureLoad",
+        "textureSample",
+        "textureSampleLevel",
+        "textureStore",
+        "transpose",
+        "trunc",
+        "unpack2x16float",
+        "unpack2x16snorm",
+        "unpack2x16unorm",
+        "unpack4x8snorm",
+        "unpack4x8unorm",
+        "workgroupBarrier",
+        "workgroupUniformLoad",
+        "atomicAdd",
+        "atomicLoad",
+        "atomicStore",
+        "atomicMax",
+        "atomicMin",
+        "atomicSub",
+    )
+)
+# A declaration (its kind, its name): at module scope where it starts a line (shaders.declared).
+DECLARED = re.compile(
+    r"^[ \t]*(?:@\w+(?:\([^)]*\))?\s*)*(fn|struct|const|override|var(?:<[^>]*>)?|alias)\s+(\w+)", re.M
+)
+
+
+def check_names(name: str, text: str, shaders: dict[str, str]) -> None:
+    """A ShaderError at the first module-scope name of a field file that is a WGSL built-in
+    function's or a name of the shaders' own (`shaders`: name -> the file that declares it), which
+    the module would take for the file's: each is the user's to rename."""
+    code = _code(text)
+    depth_at = _depths(code)
+    for found in DECLARED.finditer(code):
+        if depth_at[found.start(2)]:
+            continue  # a function's own let, var or const
+        word = found.group(2)
+        if word in BUILTINS:
+            why = f"WGSL's built-in {word}(), which the shaders call"
+        elif word in shaders:
+            why = f"the shaders' own {word} ({shaders[word]})"
+        else:
+            continue
+        line = code.count("\n", 0, found.start(2)) + 1
+        column = found.start(2) - (code.rfind("\n", 0, found.start(2)) + 1) + 1
+        message = f"{found.group(1).split('<')[0]} {word} would hide {why}: rename it"
+        raise ShaderError(shown(name), line, column, message, source_line(text, line))
+
+
+def _depths(code: str) -> list[int]:
+    """The brace depth at each character of `code`."""
+    depth, out = 0, []
+    for ch in code:
+        depth += ch == "{"
+        depth -= ch == "}"
+        out.append(depth)
+    return out
+
+
 def has_colour(name: str) -> bool:
     """Whether a field file defines fn colour (its surface's colour, in place of the tint)."""
     return _COLOUR.search(_code(source(name))) is not None

@@ -77,7 +77,9 @@ def source(name: str) -> str:
         lines = [f"const {key}: u32 = {value}u;" for key, value in constants.codes().items()]
         return "// codes.wgsl (generated from scene.CODES by shaders.py)\n" + "\n".join(lines) + "\n"
     if field_file.is_part(name):
-        return field_file.source(name)
+        text = field_file.source(name)
+        field_file.check_names(name, text, declared(name))
+        return text
     path = wgsl_dir() / f"{name}.wgsl"
     try:
         data = path.read_bytes()
@@ -92,6 +94,23 @@ def source(name: str) -> str:
         column = err.start - (data.rfind(b"\n", 0, err.start) + 1) + 1
         message = f"not UTF-8 text: byte {err.start} is {data[err.start : err.start + 1]!r} (WGSL files are UTF-8)"
         raise ShaderError(path.name, line, column, message) from None
+
+
+@functools.cache
+def declared(field: str) -> dict[str, str]:
+    """The module-scope names of the shaders' files that a field file `field` is composed with
+    (fn, struct, const, override, var), each with its file: what the field file may not name
+    its own."""
+    names = dict.fromkeys(constants.codes(), GENERATED)
+    for entries in MODULES.values():
+        files = chain(*entries, field=field)
+        if field not in files:
+            continue
+        for name in files:
+            if name != field and name != GENERATED:
+                for _, word in field_file.DECLARED.findall(source(name)):
+                    names.setdefault(word, f"{name}.wgsl")
+    return names
 
 
 def wgsl_const(file: str, name: str) -> int:
@@ -264,6 +283,7 @@ def covering(size, group: int) -> tuple[int, int]:
 def clear() -> None:
     """Forget the sources, modules and pipelines made so far, so the next ones read the files again."""
     source.cache_clear()
+    declared.cache_clear()
     chain.cache_clear()
     module.cache_clear()
     _compute_pipeline.cache_clear()
