@@ -46,10 +46,13 @@ def test_an_understated_bound_is_caught_with_the_measured_factor(tmp_path):
     assert lip.fix == f"the field's gradient reaches {lip.data['measured']:.3g}: set lipschitz = 1.8"
 
 
-def test_the_example_passes_with_its_bound_declared():
-    check = field_check.run_check(load(str(EXAMPLES / "gyroid.toml")), progress=False)
+@pytest.mark.parametrize("example", sorted(p.name for p in EXAMPLES.glob("*.toml")))
+def test_every_example_passes_with_its_bound_declared(example):
+    scene = load(str(EXAMPLES / example))
+    check = field_check.run_check(scene, progress=False)
     assert check.passed, field_check.format_table(check)
-    assert rows(check)["lipschitz"].data["declared"] == 1.75
+    lip = rows(check)["lipschitz"].data
+    assert lip["measured"] <= lip["declared"] * field_check.SLACK and lip["declared"] == scene.geometry["lipschitz"]
 
 
 def test_steps_four_times_too_long_pass_through_a_slab(tmp_path):
