@@ -44,6 +44,7 @@ from typing import TYPE_CHECKING
 
 from .. import signals
 from .._version import __version__
+from ..errors import ExportError
 from ..progress import bar as progress_bar
 from ..scene.clip import Clip
 from ..scene.limits import CRF, GOP
@@ -51,7 +52,7 @@ from ..scene.model import Scene, load
 from . import atomic
 from .dask_job import ChunkResult, ClusterError, Job, distributed, field_file_of, read_progress_event
 from .dask_worker import cpu_seconds, render_chunk
-from .export import Target, as_clip, check_target
+from .export import Target, as_clip, check_target, kept
 from .formats import FORMATS
 from .join import join
 from .mp4 import check_crf
@@ -434,21 +435,24 @@ def _as_completed(client, futures):
 
 def _assemble(files: list[Path], path: Path, joins: bool) -> list[Path]:
     """The output from the chunks' files in order: the chunks joined (an MP4's: Format.joins), or
-    a series' files moved into place by the outputs' policy (atomic.py; all or none: a series half
-    moved into place is no use either)."""
+    a series' files moved into place by the outputs' policy (atomic.py). Every name of a series is
+    checked before any file is moved, so a name that cannot be written (a folder made there
+    meanwhile) leaves every earlier file as it was; a failure while they are moved (a full disk)
+    keeps the files moved so far, each whole, as a series rendered in one process does, and the
+    message says which."""
     if joins:
         return [join(files, path)]
+    dests = [path.parent / f.name for f in files]
+    for dest in dests:
+        atomic.check_writable(dest)
     placed: list[Path] = []
     try:
-        for f in files:
-            dest = path.parent / f.name
+        for f, dest in zip(files, dests, strict=True):
             with atomic.replacing(dest) as tmp:
                 shutil.copyfile(f, tmp)  # into the temporary the policy made (its mode kept)
             placed.append(dest)
-    except BaseException:
-        for f in placed:
-            f.unlink(missing_ok=True)
-        raise
+    except ExportError as err:  # replacing() says an OSError as one
+        raise ExportError(f"{err}; {kept(placed)}") from None
     return placed
 
 
