@@ -35,7 +35,7 @@ from ..errors import LatticeError
 from ..scene.clip import Clip
 from . import atomic
 from .export import CHUNK_FORMAT
-from .mp4 import tag_file
+from .mp4 import ffmpeg_path, ffmpeg_version, tag_file
 
 # What must be equal for chunks to join, in the order a mismatch is reported.
 MATCHING = ("size", "fps", "encoder", "time", "scene", "wgpu_lattice")
@@ -97,7 +97,7 @@ def _unescape(text: str) -> dict[str, str]:
 
 def metadata(path: str | Path) -> dict | None:
     """The chunk metadata an MP4 carries, or None when it has none."""
-    proc = _ffmpeg("-i", str(path), "-f", "ffmetadata", "-")
+    proc = _ffmpeg("-i", ffmpeg_path(path), "-f", "ffmetadata", "-")
     if proc.returncode != 0:
         raise JoinError(f"{Path(path).name} does not open as a video: {_failure(proc)}")
     try:
@@ -118,7 +118,7 @@ class Packet(NamedTuple):
 def packets(path: str | Path) -> tuple[dict[str, str], list[Packet]]:
     """The video stream's header lines (time base, codec, dimensions, codec headers) and its
     packets in decoding order, read by stream copy, never decoded."""
-    proc = _ffmpeg("-i", str(path), "-map", "0:v:0", "-c", "copy", "-f", "framemd5", "-")
+    proc = _ffmpeg("-i", ffmpeg_path(path), "-map", "0:v:0", "-c", "copy", "-f", "framemd5", "-")
     if proc.returncode != 0:
         raise JoinError(f"{Path(path).name} does not open as a video: {_failure(proc)}")
     header, rows = {}, []
@@ -279,6 +279,7 @@ def join_chunks(paths, out: str | Path) -> Joined:
     out = atomic.check_writable(out)
     if out.suffix.lower() != ".mp4":
         raise JoinError(f"the joined file is an MP4: {out.name!r} must end in .mp4")
+    ffmpeg_version()  # an ffmpeg that does not run is said before any chunk is probed
     chunks = check([probe(p) for p in paths])
     for c in chunks:
         if out.exists() and os.path.samefile(c.path, out):
@@ -299,8 +300,8 @@ def join_chunks(paths, out: str | Path) -> Joined:
             # auto_convert 0: no Annex B conversion, which would put the codec headers back into
             # every keyframe; the packets go through as they are.
             proc = _ffmpeg(
-                "-f", "concat", "-safe", "0", "-auto_convert", "0", "-i", str(listing), *tags,
-                "-map", "0:v:0", "-c", "copy", "-f", "mp4", "-y", str(partial),
+                "-f", "concat", "-safe", "0", "-auto_convert", "0", "-i", ffmpeg_path(listing),
+                *tags, "-map", "0:v:0", "-c", "copy", "-f", "mp4", "-y", ffmpeg_path(partial),
             )  # fmt: skip
             if proc.returncode != 0:
                 raise JoinError(f"joining into {out.name} failed: {_failure(proc)}")

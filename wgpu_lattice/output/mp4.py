@@ -22,6 +22,7 @@ import contextlib
 import errno
 import functools
 import json
+import os
 import re
 import subprocess
 import tempfile
@@ -35,7 +36,48 @@ import numpy as np
 from ..errors import ExportError
 from ..scene.limits import CRF, CRF_RANGE, GOP
 
-ffmpeg_version = functools.cache(imageio_ffmpeg.get_ffmpeg_version)
+FFMPEG_ENV = "IMAGEIO_FFMPEG_EXE"  # imageio-ffmpeg's choice of binary, where the user makes one
+VERSION_TIMEOUT = 30.0  # seconds for `ffmpeg -version`
+
+
+def _unusable(exe: str, why: str) -> ExportError:
+    named = (
+        f" (the {FFMPEG_ENV} variable names it: point it at an ffmpeg, or unset it)" if os.getenv(FFMPEG_ENV) else ""
+    )
+    return ExportError(f"cannot write an MP4: ffmpeg {exe} {why}{named}")
+
+
+@functools.cache
+def ffmpeg_version() -> str:
+    """The version of the ffmpeg that writes MP4s, or an ExportError in one line where none is
+    found or the one found does not run as ffmpeg: asked before any frame is rendered."""
+    try:
+        exe = imageio_ffmpeg.get_ffmpeg_exe()
+    except RuntimeError as err:
+        raise ExportError(f"cannot write an MP4: {err}") from None
+    try:
+        proc = subprocess.run(
+            [exe, "-version"], capture_output=True, stdin=subprocess.DEVNULL, timeout=VERSION_TIMEOUT,
+            start_new_session=True,
+        )  # fmt: skip
+    except FileNotFoundError:
+        raise _unusable(exe, "does not exist") from None
+    except subprocess.TimeoutExpired:
+        raise _unusable(exe, f"did not answer -version in {VERSION_TIMEOUT:g} s") from None
+    except OSError as err:
+        raise _unusable(exe, f"does not run: {err.strerror or err}") from None
+    line = (proc.stdout.splitlines() or [b""])[0].decode("utf-8", "replace").strip()
+    if proc.returncode != 0 or not line.startswith("ffmpeg version"):
+        said = f"exit status {proc.returncode}" if proc.returncode != 0 else f"it printed {line[:60]!r}"
+        raise _unusable(exe, f"is not a working ffmpeg (asked its -version: {said})")
+    return (line.split("version", 1)[1].split() or [""])[0]
+
+
+def ffmpeg_path(path: str | Path) -> str:
+    """A path as ffmpeg is given it: absolute, or relative from ./, so that no name is taken for
+    a protocol (ffmpeg reads take-12:30.mp4 as a URL of the protocol take-12)."""
+    text = os.fspath(path)
+    return text if os.path.isabs(text) else os.path.join(".", text)
 
 
 def check_crf(value) -> int:
@@ -96,7 +138,7 @@ def tag_file(metadata: dict | None):
     with tempfile.TemporaryDirectory(prefix="wgpu-lattice-tags-") as folder:
         file = Path(folder) / "tags.txt"
         file.write_text(ffmetadata(metadata), encoding="utf-8")
-        yield ["-f", "ffmetadata", "-i", str(file), "-map_metadata", "1"]
+        yield ["-f", "ffmetadata", "-i", ffmpeg_path(file), "-map_metadata", "1"]
 
 
 def retag(source: Path, path: Path, metadata: dict) -> None:
@@ -106,8 +148,8 @@ def retag(source: Path, path: Path, metadata: dict) -> None:
     with tag_file(metadata) as tags:
         proc = subprocess.run(
             [
-                imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-nostdin", "-y", "-v", "error", "-i", str(source),
-                *tags, "-map", "0:v:0", "-c", "copy", "-f", "mp4", str(path),
+                imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-nostdin", "-y", "-v", "error", "-i",
+                ffmpeg_path(source), *tags, "-map", "0:v:0", "-c", "copy", "-f", "mp4", ffmpeg_path(path),
             ],
             capture_output=True, text=True, start_new_session=True,
         )  # fmt: skip
@@ -118,12 +160,13 @@ def retag(source: Path, path: Path, metadata: dict) -> None:
 
 def command(path: Path, size: tuple[int, int], fps: float, encoder: Encoder, tags: list[str] = ()) -> list[str]:
     """ffmpeg's arguments: raw RGB frames of `size` on its standard input, encoded with `encoder`
-    into `path`, with `tags` (tag_file's options)."""
+    into `path` as an MP4 whatever its name ends in (a stream's temporary file has no extension),
+    with `tags` (tag_file's options)."""
     rate = str(Fraction(fps).limit_denominator())
     return [
         imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-v", "error",
         "-f", "rawvideo", "-vcodec", "rawvideo", "-s", f"{size[0]}x{size[1]}", "-pix_fmt", "rgb24", "-r", rate,
-        "-i", "-", *tags, "-map", "0:v", "-an", *encoder.arguments(), str(path),
+        "-i", "-", *tags, "-map", "0:v", "-an", *encoder.arguments(), "-f", "mp4", ffmpeg_path(path),
     ]  # fmt: skip
 
 
