@@ -34,7 +34,7 @@ from ..scene.clip import Clip
 from ..scene.limits import CRF, GOP
 from . import atomic
 from .atomic import check_writable
-from .formats import SUFFIXES, Format, format_of
+from .formats import SUFFIXES, Format, format_of, widest
 
 if TYPE_CHECKING:  # annotations only: join and the cli load no wgpu through this module
     from ..render.renderer import Renderer
@@ -90,22 +90,43 @@ def as_clip(
         raise ExportError(str(err)) from None
 
 
-def check_target(out: str | Path | Target, clip: Clip, size: tuple[int, int] | None = None) -> Target:
+def _format(path: Path, stream: bool, fmt: Format | None) -> Format:
+    """The format written to `path`: the one its name ends in, or `fmt` where it ends in none (a
+    device or FIFO, such as /dev/stdout, may take any); an ExportError where neither says."""
+    named = format_of(path)
+    if named is not None and path.name.lower() == named.suffix:
+        raise ExportError(f"{path.name!r} is only an extension: give a name before it, such as out{path.name}")
+    if named is not None and fmt is not None and named is not fmt:
+        raise ExportError(f"{path.name!r} ends in {named.suffix}, not the {fmt.suffix} of the {fmt.name} asked for")
+    if named is None and fmt is None:
+        how = (
+            "; for a device, a FIFO or /dev/stdout, name its format (render --format)"
+            if stream or not path.suffix
+            else ""
+        )
+        raise ExportError(f"cannot write {path.name!r}: the output must end in {', '.join(SUFFIXES)}{how}")
+    return named or fmt
+
+
+def check_target(
+    out: str | Path | Target, clip: Clip, size: tuple[int, int] | None = None, fmt: Format | None = None
+) -> Target:
     """The output for `clip` (at `size`, where known) as a Target, or an ExportError saying why it
-    cannot be written (a MissingExtra where its writer's library is not installed). A Target
-    given is taken as checked."""
+    cannot be written (a MissingExtra where its writer's library is not installed). Its format is
+    the one its name ends in, or `fmt` for a name that ends in none (a device, /dev/stdout). A
+    Target given is taken as checked."""
     if isinstance(out, Target):
         return out
-    path = check_writable(out)
-    fmt = format_of(path)
-    if fmt is not None and path.name.lower() == fmt.suffix:
-        raise ExportError(f"{path.name!r} is only an extension: give a name before it, such as out{path.name}")
-    if fmt is None:
-        raise ExportError(f"cannot write {path.name!r}: the output must end in {', '.join(SUFFIXES)}")
+    checked = atomic.target(out)
+    path = checked.path
+    fmt = _format(path, checked.stream, fmt)
     target = Target(path, fmt, clip)
     if not fmt.video and clip.frames > 1 and not target.series:
         example = f"frame_%04d{fmt.suffix}"
-        raise ExportError(f"{clip.frames} frames need a numbered name such as {example}, got {path.name!r}")
+        how = " (one %d, with a width such as %04d, and any other % written %%)" if "%" in path.name else ""
+        raise ExportError(f"{clip.frames} frames need a numbered name such as {example}{how}, got {path.name!r}")
+    if target.series and widest(path) > atomic.NAME_MAX:
+        raise ExportError(f"{path.name!r} pads its numbers to {widest(path)} characters, more than a name may have")
     if target.series:  # the names the pattern makes, the longest (the most digits) among them
         for k in (clip.first, clip.last):
             check_writable(numbered(path, k))
@@ -320,7 +341,7 @@ def _export_file(
     """One file (a still or a video), written to a temporary file that replaces the target's path
     once complete; the earlier file there is kept on failure or interrupt."""
     path, clip = target.path, target.clip
-    existed = path.is_file()
+    existed, stream = path.is_file(), atomic.target(path).stream
     writer = None
     try:
         with atomic.replacing(path) as tmp:
@@ -332,9 +353,12 @@ def _export_file(
             writer.check()
     except signals.Interrupted as err:
         done = writer.index if writer is not None else 0
-        err.outcome = (
-            f"removed the unfinished {path.name} ({done} of {clip.frames} frames)" if done else "nothing written"
-        )
+        if stream:  # the frames were in a private temporary file, never at the target
+            err.outcome = f"nothing written to {path}" + (f" ({done} of {clip.frames} frames rendered)" if done else "")
+        else:
+            err.outcome = (
+                f"removed the unfinished {path.name} ({done} of {clip.frames} frames)" if done else "nothing written"
+            )
         if existed:
             err.outcome += f"; the earlier {path.name} is kept"
         raise

@@ -18,6 +18,7 @@ A new format is a row here and its writer (a function for an image, a class for 
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -29,12 +30,23 @@ if TYPE_CHECKING:  # the table loads with the command line's parser: the writers
     from ..scene.clip import Clip
 
 
+# A printf conversion in a file name: %% (a literal %), or an integer's (flags, width, precision)
+CONVERSION = re.compile(r"%(?:%|[-+ #0]*([0-9]*)(?:\.([0-9]*))?[diuoxX])")
+
+
 def is_numbered(path: Path) -> bool:
-    """Whether a file name is a printf pattern such as frame_%04d.png (folders are literal)."""
-    try:
-        return path.name % 0 != path.name
-    except (TypeError, ValueError):
-        return False
+    """Whether a file name is a numbered name such as frame_%04d.png: one integer conversion (d,
+    i, u, o, x or X, with flags, a width and a precision), any other % written %%, so that every
+    frame has a name of its own. Any other name (50%.png, x%s.png, x%c.png) is a literal one;
+    folders are literal too."""
+    name = path.name
+    found = [m for m in CONVERSION.finditer(name) if m[0] != "%%"]
+    return len(found) == 1 and "%" not in CONVERSION.sub("", name)
+
+
+def widest(path: Path) -> int:
+    """The largest width or precision in a numbered name's conversion (0 for none)."""
+    return max((int(n) for m in CONVERSION.finditer(path.name) for n in m.groups() if n), default=0)
 
 
 @dataclass(frozen=True)
@@ -51,7 +63,7 @@ class Format:
     even_size: bool = False  # needs an even width and height
     default_frames: int = 1  # frames rendered where none are asked for
     joins: bool = False  # chunks join into one file without re-encoding (join.py); it carries metadata
-    requires: Callable[[], None] | None = None  # raises MissingExtra where the writer's library is missing
+    requires: Callable[[], None] | None = None  # raises a LatticeError where the writer cannot run (MissingExtra)
     note: Callable[[Clip], str | None] | None = None  # a line for the user on what was written, or None
 
     def kind(self, path: Path) -> str:
@@ -85,6 +97,12 @@ def _gif_note(clip: Clip) -> str | None:
     return timing_note(clip.frames, clip.fps)
 
 
+def _ffmpeg_runs() -> None:
+    from .mp4 import ffmpeg_version
+
+    ffmpeg_version()
+
+
 def _exr_installed() -> None:
     from .exr import check
 
@@ -110,7 +128,9 @@ class _Mp4:
         """The frames in a written MP4, as ffmpeg counts them back."""
         import imageio_ffmpeg
 
-        return imageio_ffmpeg.count_frames_and_secs(str(path))[0]
+        from .mp4 import ffmpeg_path
+
+        return imageio_ffmpeg.count_frames_and_secs(ffmpeg_path(path))[0]
 
 
 class _Gif:
@@ -161,6 +181,7 @@ FORMATS = (
         even_size=True,
         default_frames=90,
         joins=True,
+        requires=_ffmpeg_runs,
     ),  # fmt: skip
     Format(
         ".gif",
@@ -181,6 +202,15 @@ def format_of(path: str | Path) -> Format | None:
     name = Path(path).name.lower()
     found = [f for f in FORMATS if name.endswith(f.suffix)]
     return max(found, key=lambda f: len(f.suffix)) if found else None
+
+
+def named(name: str) -> Format:
+    """The format of a suffix without its dot ("png", "16.png", "mp4"): what `render --format`
+    takes, for a target whose name has no format's suffix (a device, /dev/stdout)."""
+    found = [f for f in FORMATS if f.suffix[1:] == name.lower().lstrip(".")]
+    if not found:
+        raise ValueError(f"no format is called {name!r}: {', '.join(f.suffix[1:] for f in FORMATS)}")
+    return found[0]
 
 
 def names() -> str:
