@@ -17,9 +17,13 @@ one policy, checked before any work starts (check_writable) and again as the fil
 - A character device (/dev/null, a terminal) or a FIFO (a named pipe; /dev/stdout where it is a
   pipe or a terminal): the whole file is written to a temporary file in a private temporary
   folder, then streamed to the target in order, so every format streams (an MP4 is complete, its
-  index written, before its first byte goes out). Opening a FIFO waits for its reader.
-- A folder, a block device or a socket: refused with a line.
+  index written, before its first byte goes out). Opening a FIFO waits for its reader, and a
+  slow reader is waited for, a signal (signals.check) ending either wait.
+- A folder (a name ending in /, . or ..), a block device or a socket: refused with a line.
 - `-`: refused with a line; /dev/stdout writes to standard output, and ./- is a file named -.
+
+Two outputs of one command are never one file (check_distinct): the second would overwrite the
+first.
 
 So:
 
@@ -39,14 +43,17 @@ import contextlib
 import errno
 import os
 import secrets
+import select
 import shutil
 import stat
 import tempfile
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
+from .. import signals
 from ..errors import ExportError
 
 FULL_ERRNOS = (errno.ENOSPC, errno.EDQUOT)
@@ -57,6 +64,8 @@ FULL_MARGIN = 1 << 20
 NAME_MAX = 255  # bytes in a file name, where the folder does not say
 PATH_MAX = 4096  # bytes in a path, likewise
 SUFFIX_MAX = 16  # a longer extension is not kept on the temporary file (the encoders need short ones)
+WAIT_S = 0.05  # how often a stream waiting for its reader looks for a signal (signals.check)
+BLOCK = 1 << 16  # bytes written to a stream at a time
 REFUSED = ((stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket"))  # kinds of file not written to
 
 
@@ -128,6 +137,8 @@ def target(out: str | Path) -> Target:
         raise ExportError("'-' is not an output here: give a file name (./- for one named -), or /dev/stdout")
     if text.endswith(("/", os.sep)):
         raise ExportError(f"{text!r} ends in {text[-1]!r}, so it names a folder: give a file name such as out.png")
+    if os.path.basename(text) in (".", ".."):
+        raise ExportError(f"{text!r} names a folder: give a file name such as out.png")
     path = Path(text)
     _check_name(path)
     try:
@@ -165,6 +176,38 @@ def check_writable(out: str | Path) -> Path:
     """The output path, or an ExportError saying what is wrong with the name given or with what
     stands there (see the module); checked before a long run, not after it."""
     return target(out).path
+
+
+def _identity(path: str | Path) -> tuple | None:
+    """What makes two names one file: its device and inode where it exists (a hard link, a
+    symbolic link and ./name all match), else its resolved path; None for a character device or
+    FIFO, which takes any number of outputs one after the other."""
+    try:
+        st = os.stat(path)
+    except OSError:
+        return ("name", os.path.realpath(path))
+    if stat.S_ISCHR(st.st_mode) or stat.S_ISFIFO(st.st_mode):
+        return None
+    return ("file", st.st_dev, st.st_ino)
+
+
+def check_distinct(outputs: dict[str, str | Path | None], inputs: dict[str, str | Path | None] | None = None) -> None:
+    """An ExportError where two of a command's outputs (each named by its option: {"--json": path})
+    are one file, or an output is one of its inputs ({"the scene file": path}): one would
+    overwrite the other. Checked before any work; None is an output not asked for."""
+    seen: dict[tuple, str] = {}
+    for what, path in (inputs or {}).items():
+        if path is not None and (key := _identity(path)) is not None:
+            seen.setdefault(key, what)
+    for option, path in outputs.items():
+        if path is None or (key := _identity(path)) is None:
+            continue
+        if key in seen:
+            other = seen[key]
+            if other.startswith("-"):
+                raise ExportError(f"{other} and {option} both name {path}: give each its own file")
+            raise ExportError(f"{option} {path} is {other}: it is not overwritten; give another name")
+        seen[key] = option
 
 
 def temporary_name(path: Path) -> Path:
@@ -238,11 +281,44 @@ def _flush(tmp: Path) -> None:
         os.close(fd)
 
 
+def _open_stream(path: Path) -> int:
+    """A descriptor on a character device or FIFO, opened without O_CREAT (a target gone meanwhile
+    is an error, not a new regular file) and without blocking: a FIFO with no reader yet is tried
+    again every WAIT_S, a signal (signals.check) ending the wait."""
+    while True:
+        signals.check()
+        try:
+            return os.open(path, os.O_WRONLY | os.O_NONBLOCK)
+        except OSError as err:
+            if err.errno != errno.ENXIO:  # ENXIO: a FIFO that no process has open for reading
+                raise
+        time.sleep(WAIT_S)
+
+
+def _write_all(fd: int, data: bytes) -> None:
+    """Write `data` to a non-blocking descriptor, waiting (WAIT_S at a time, a signal ending the
+    wait) while a slow reader leaves no room in the pipe."""
+    view = memoryview(data)
+    while view:
+        signals.check()
+        if not select.select([], [fd], [], WAIT_S)[1]:
+            continue
+        try:
+            view = view[os.write(fd, view) :]
+        except BlockingIOError:
+            continue
+
+
 def _stream(tmp: Path, path: Path) -> None:
-    """Copy the finished file to a character device or FIFO, in order (opened without O_CREAT: a
-    target gone meanwhile is an error, not a new regular file)."""
-    with open(tmp, "rb") as source, os.fdopen(os.open(path, os.O_WRONLY), "wb") as sink:
-        shutil.copyfileobj(source, sink)
+    """Copy the finished file to a character device or FIFO, in order; a signal while its reader
+    is awaited, or while it reads slowly, ends the copy (signals.Interrupted)."""
+    fd = _open_stream(path)
+    try:
+        with open(tmp, "rb") as source:
+            while block := source.read(BLOCK):
+                _write_all(fd, block)
+    finally:
+        os.close(fd)
 
 
 @contextmanager
