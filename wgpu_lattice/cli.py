@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import math
 import re
 import sys
@@ -25,6 +26,8 @@ from .scene.limits import ACCUMULATE_LIMIT, CRF, CRF_RANGE, FPS_RANGE, GOP, TIME
 DEFAULT_SIZE = (640, 360)
 WINDOW_SIZE = (960, 540)  # run's window
 WATCH_S = 0.05  # how often the window's loop looks for a signal
+FILE_OPTIONS = {"-o", "--output", "--json", "--trace", "--plot", "--shared-dir"}  # options that take a file name
+NEGATIVE_VALUE = re.compile(r"^-(?:\.?[0-9]|inf|nan)", re.IGNORECASE)  # a negative number, a size or -inf
 
 
 def _number(text: str, kind=float):
@@ -141,22 +144,39 @@ def scheduler_address(text: str) -> str:
     return text
 
 
+def _is_stdout(path) -> bool:
+    """Whether an output is this process's standard output (/dev/stdout, or the file or pipe it
+    is): its own lines then go to stderr, out of the file's way."""
+    import os
+
+    try:
+        here, there = os.fstat(sys.stdout.fileno()), os.stat(path)
+    except (OSError, ValueError, AttributeError):
+        return False
+    return (here.st_dev, here.st_ino) == (there.st_dev, there.st_ino)
+
+
 def cmd_render(args) -> int:
     from .output.export import as_clip, check_target
-    from .output.formats import default_frames
+    from .output.formats import default_frames, named
 
-    frames = args.frames if args.frames is not None else default_frames(args.output)
+    fmt = named(args.format) if args.format is not None else None
+    if args.frames is not None:
+        frames = args.frames
+    else:
+        frames = fmt.default_frames if fmt is not None else default_frames(args.output)
     scene = _scene(args)
     if args.accumulate is not None:
         scene = dataclasses.replace(scene, accumulate=args.accumulate)
     time = args.time if args.time is not None else (scene.time if scene.time is not None else 0.0)
-    target = check_target(args.output, as_clip(time=time, fps=args.fps, first=args.first, frames=frames), args.size)
-    clip = target.clip
+    clip = as_clip(time=time, fps=args.fps, first=args.first, frames=frames)
+    target = check_target(args.output, clip, args.size, fmt)
+    say = functools.partial(print, file=sys.stderr if _is_stdout(target.path) else sys.stdout)
     on_dask = args.workers is not None or args.cluster is not None
     # said at once, before the GPU's libraries load: the rest takes a second or more
     on = f" on Dask ({args.cluster or f'{args.workers} local workers'})" if on_dask else ""
     frames_said = f"{clip.frames} frame{'s' if clip.frames != 1 else ''}"
-    print(f"rendering {scene.name} at {args.size[0]}x{args.size[1]}{on}: {frames_said} to {args.output}", flush=True)
+    say(f"rendering {scene.name} at {args.size[0]}x{args.size[1]}{on}: {frames_said} to {args.output}", flush=True)
     from .output.render_files import render_files
     from .render.renderer import describe_evals
 
@@ -169,20 +189,20 @@ def cmd_render(args) -> int:
     files, steps = done.files, done.steps
     where = files[0] if len(files) == 1 else f"{files[0]} .. {files[-1].name}"
     span = f" ({clip.span()})" if clip.first else ""
-    print(
+    say(
         f"wrote {where}: {clip.frames} frame(s){span} of {scene.name} at {args.size[0]}x{args.size[1]} "
         f"in {elapsed:.1f} s ({clip.frames / elapsed:.2f} fps)"
     )
     if steps is None:
-        print(f"march statistics: none, for pictures of {scene.accumulate} accumulated frames")
+        say(f"march statistics: none, for pictures of {scene.accumulate} accumulated frames")
     else:
-        print(f"march steps per ray (last frame): mean {steps.mean:.1f}, max {steps.max}")
-        print(f"map evaluations per traced pixel (last frame): {describe_evals(steps.evals_per_pixel())}")
+        say(f"march steps per ray (last frame): mean {steps.mean:.1f}, max {steps.max}")
+        say(f"map evaluations per traced pixel (last frame): {describe_evals(steps.evals_per_pixel())}")
         if steps.non_finite:
-            print(f"warning: {steps.non_finite} pixels of the last frame were NaN or infinite")
-    print(done.how)
+            say(f"warning: {steps.non_finite} pixels of the last frame were NaN or infinite")
+    say(done.how)
     if target.format.note is not None and (note := target.format.note(clip)):
-        print(f"note: {note}")
+        say(f"note: {note}")
     return 0
 
 
@@ -261,13 +281,22 @@ def _write_outputs(outputs) -> None:
         raise
 
 
-def cmd_profile(args) -> int:
-    from .measure.profile import format_table, run_profile, write_json, write_trace
-    from .output.atomic import check_writable
+def _check_outputs(outputs: dict, scene) -> None:
+    """Each output (by its option) writable, and none of them another or the scene's file
+    (atomic.check_distinct), before any work."""
+    from .output.atomic import check_distinct, check_writable
+    from .scene.model import is_path
 
-    for path in (args.json, args.trace):
+    for path in outputs.values():
         if path is not None:
             check_writable(path)
+    check_distinct(outputs, {"the scene file": scene if is_path(scene) else None})
+
+
+def cmd_profile(args) -> int:
+    from .measure.profile import format_table, run_profile, write_json, write_trace
+
+    _check_outputs({"--json": args.json, "--trace": args.trace}, args.scene)
     prof = run_profile(
         _scene(args),
         args.size,
@@ -293,11 +322,8 @@ def cmd_profile(args) -> int:
 def cmd_accuracy(args) -> int:
     from .errors import ExportError
     from .measure.accuracy import SWEEPS, format_table, parse_sweep, plot, run_accuracy, write_json
-    from .output.atomic import check_writable
 
-    for path in (args.json, args.plot):
-        if path is not None:
-            check_writable(path)
+    _check_outputs({"--json": args.json, "--plot": args.plot}, args.scene)
     if args.plot is not None and not args.plot.lower().endswith(".png"):
         raise ExportError(f"the plot is a PNG: {args.plot!r} must end in .png")
     sweeps = dict(parse_sweep(k) for k in args.knob) if args.knob else SWEEPS
@@ -318,15 +344,13 @@ def cmd_accuracy(args) -> int:
 
 def cmd_check(args) -> int:
     from .measure.field_check import format_table, run_check, write_json
-    from .output.atomic import check_writable
     from .output.check_file import result_path
     from .scene.model import is_path
 
     json_path = args.json
     if json_path is None and is_path(args.scene):
         json_path = str(result_path(args.scene))
-    if json_path is not None:
-        check_writable(json_path)
+    _check_outputs({"--json": json_path}, args.scene)
     check = run_check(_scene(args), tuple(args.time), flight=args.flight, progress=None if not args.quiet else False)
     print(format_table(check))
     _write_outputs([(json_path, lambda path: write_json(check, path), f"wrote {json_path}")])
@@ -466,6 +490,11 @@ def _add_render(sub) -> None:
     r.add_argument(
         "-o", "--output", default="lattice.mp4",
         help=f"{formats.examples().replace('%', '%%')} (docs/render.md: what each holds)",
+    )  # fmt: skip
+    r.add_argument(
+        "--format", choices=[f.suffix[1:] for f in formats.FORMATS],
+        help="the output's format, for a name that ends in none: a device or a FIFO (/dev/stdout: the lines "
+        "render prints then go to stderr)",
     )  # fmt: skip
     r.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     where = r.add_mutually_exclusive_group()
@@ -624,6 +653,9 @@ def build_parser() -> argparse.ArgumentParser:
         add(sub)
     for parser in (p, *sub.choices.values()):  # every option's default in its help (HelpFormatter)
         parser.formatter_class = HelpFormatter
+        # A value such as -1e12, -inf or -5x5 is a value, not an option: argparse's own pattern
+        # takes only -5 and -0.5 for numbers and says "expected one argument" of the rest.
+        parser._negative_number_matcher = NEGATIVE_VALUE
     return p
 
 
@@ -632,13 +664,15 @@ def _gpu_error(err: Exception) -> bool:
     return wgpu is not None and isinstance(err, wgpu.GPUError)
 
 
-def _joined_sizes(argv: list[str]) -> list[str]:
-    """argv with `--size -1x5` written `--size=-1x5`: argparse takes a value starting with "-" for
-    an option and says only "expected one argument"; joined, parse_size says what is wrong."""
+def _file_values(argv: list[str]) -> list[str]:
+    """argv with a file name that starts with "-" joined to its option (`-o -take.png` written
+    `-o=-take.png`), as getopt takes the word after -o whatever it is; argparse would take it for
+    an option and say only "expected one argument". A short option (-q) or a long one (--frames)
+    is left as it is: such a name is written ./-q or --output=--frames."""
     out = []
     for arg in argv:
-        if out and out[-1] == "--size" and re.fullmatch(r"-[0-9]\S*", arg):
-            out[-1] = f"--size={arg}"
+        if out and out[-1] in FILE_OPTIONS and re.fullmatch(r"-[^-].+", arg, re.DOTALL):
+            out[-1] = f"{out[-1]}={arg}"
         else:
             out.append(arg)
     return out
@@ -651,7 +685,7 @@ def main(argv=None) -> int:
             if not argv:  # a bare wgpu-lattice: what it does, not an error
                 build_parser().print_help()
                 return 0
-            args = build_parser().parse_args(_joined_sizes(argv))
+            args = build_parser().parse_args(_file_values(argv))
             signals.check()  # a signal during the imports
             return args.func(args)
         except signals.Interrupted as err:

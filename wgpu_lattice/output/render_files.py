@@ -12,6 +12,7 @@ from ..scene.clip import Clip
 from ..scene.limits import CRF, GOP
 from ..scene.model import Scene
 from .export import Target, check_target
+from .formats import format_of
 
 if TYPE_CHECKING:  # annotations only: the GPU and Dask load when a render starts
     from ..render.renderer import StepStats
@@ -48,6 +49,11 @@ def render_files(
             f"{'chunk' if chunk is not None else 'shared_dir'} is for a render on Dask: give workers or an address"
         )
     target = check_target(out, clip, size)
+    if on_dask and format_of(target.path) is not target.format:
+        raise ExportError(
+            f"a render on Dask names its format by the output's name: {target.path.name!r} ends in none "
+            f"(write to a file such as out{target.format.suffix}, or render in this process)"
+        )
     if on_dask:
         return _on_dask(scene, size, target, gop, crf, workers, address, chunk, shared_dir, progress)
     return _here(scene, size, target, gop, crf, progress)
