@@ -350,7 +350,7 @@ def cmd_check(args) -> int:
     json_path = args.json
     if json_path is None and is_path(args.scene):
         json_path = str(result_path(args.scene))
-    _check_outputs({"--json": json_path}, args.scene)
+    _check_outputs({"--json" if args.json is not None else "the result file": json_path}, args.scene)
     check = run_check(_scene(args), tuple(args.time), flight=args.flight, progress=None if not args.quiet else False)
     print(format_table(check))
     _write_outputs([(json_path, lambda path: write_json(check, path), f"wrote {json_path}")])
@@ -664,6 +664,12 @@ def _gpu_error(err: Exception) -> bool:
     return wgpu is not None and isinstance(err, wgpu.GPUError)
 
 
+def _one_line(text: str) -> str:
+    """A message as one line: a line break in it (a file name may hold one) written \\n, as repr
+    writes it."""
+    return re.sub(r"[\r\n]", lambda m: repr(m[0])[1:-1], text)
+
+
 def _file_values(argv: list[str]) -> list[str]:
     """argv with a file name that starts with "-" joined to its option (`-o -take.png` written
     `-o=-take.png`), as getopt takes the word after -o whatever it is; argparse would take it for
@@ -689,10 +695,11 @@ def main(argv=None) -> int:
             signals.check()  # a signal during the imports
             return args.func(args)
         except signals.Interrupted as err:
-            print(f"wgpu-lattice: interrupted by {err.name}: {err.outcome or 'nothing written'}", file=sys.stderr)
+            said = _one_line(err.outcome or "nothing written")
+            print(f"wgpu-lattice: interrupted by {err.name}: {said}", file=sys.stderr)
             return err.exit_status
         except LatticeError as err:
-            print(f"wgpu-lattice: error: {err}", file=sys.stderr)
+            print(f"wgpu-lattice: error: {_one_line(str(err))}", file=sys.stderr)
             return 2
         except Exception as err:
             if not _gpu_error(err):

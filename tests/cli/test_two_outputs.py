@@ -81,3 +81,16 @@ def test_a_device_takes_both_outputs(folder, capsys):
     assert main([*PROFILE, "--json", "/dev/null", "--trace", "/dev/null"]) == 0
     out = capsys.readouterr().out
     assert "wrote /dev/null\n" in out and "wrote /dev/null (open it in Perfetto" in out
+
+
+def test_a_check_result_linked_to_the_scene_file_is_refused(folder, capsys):
+    """check writes NAME.check.json beside a scene file unless told otherwise: a link there to the
+    scene file itself is not written through."""
+    (folder / "scene.check.json").symlink_to("scene.toml")
+    before = contents(folder)
+    assert main(["check", "scene.toml", "-q"]) == 2
+    assert one_error(capsys) == (
+        "wgpu-lattice: error: the result file scene.check.json is the scene file: it is not overwritten; "
+        "give another name"
+    )
+    assert contents(folder) == before

@@ -132,3 +132,10 @@ def test_an_mp4_name_with_a_newline_and_a_leading_dash_is_written(tmp_path, monk
     assert main([*MP4, "-o", "-y\nz:1.mp4"]) == 0
     assert names(tmp_path) == ["-y\nz:1.mp4"]
     assert metadata(os.path.join(".", "-y\nz:1.mp4"))["frames"] == 2
+
+
+def test_a_newline_in_a_name_keeps_the_error_on_one_line(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a\nb.png").mkdir()
+    assert main([*RENDER, "-o", "a\nb.png"]) == 2
+    assert one_error(capsys) == "wgpu-lattice: error: a\\nb.png is a folder"

@@ -101,7 +101,7 @@ def _format(path: Path, stream: bool, fmt: Format | None) -> Format:
     if named is None and fmt is None:
         how = (
             "; for a device, a FIFO or /dev/stdout, name its format (render --format)"
-            if stream or not path.suffix
+            if stream or "." not in path.name
             else ""
         )
         raise ExportError(f"cannot write {path.name!r}: the output must end in {', '.join(SUFFIXES)}{how}")
