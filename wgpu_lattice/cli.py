@@ -15,6 +15,7 @@ import argparse
 import dataclasses
 import functools
 import math
+import os
 import re
 import sys
 import time as clock
@@ -147,8 +148,6 @@ def scheduler_address(text: str) -> str:
 def _is_stdout(path) -> bool:
     """Whether an output is this process's standard output (/dev/stdout, or the file or pipe it
     is): its own lines then go to stderr, out of the file's way."""
-    import os
-
     try:
         here, there = os.fstat(sys.stdout.fileno()), os.stat(path)
     except (OSError, ValueError, AttributeError):
@@ -654,7 +653,8 @@ def build_parser() -> argparse.ArgumentParser:
     for parser in (p, *sub.choices.values()):  # every option's default in its help (HelpFormatter)
         parser.formatter_class = HelpFormatter
         # A value such as -1e12, -inf or -5x5 is a value, not an option: argparse's own pattern
-        # takes only -5 and -0.5 for numbers and says "expected one argument" of the rest.
+        # (an attribute of every parser, the same in Python 3.11 to 3.13) takes only -5 and -0.5
+        # for numbers and says "expected one argument" of the rest.
         parser._negative_number_matcher = NEGATIVE_VALUE
     return p
 
