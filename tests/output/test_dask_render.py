@@ -17,6 +17,7 @@ import pytest
 from tests.video import same_frames
 from wgpu_lattice import Renderer
 from wgpu_lattice.cli import main
+from wgpu_lattice.errors import ExportError
 from wgpu_lattice.output import dask_client, dask_worker
 from wgpu_lattice.output.export import export
 from wgpu_lattice.scene.clip import Clip
@@ -329,3 +330,16 @@ def test_a_png_series_on_dask_writes_through_a_link_and_keeps_a_mode(tmp_path):
     assert (tmp_path / "f_0001.png").is_symlink() and target.read_bytes()[:4] == b"\x89PNG"
     assert kept.read_bytes()[:4] == b"\x89PNG" and (kept.stat().st_mode & 0o777) == 0o600
     assert sorted(p.name for p in tmp_path.glob("f_*.png")) == [f"f_{k:04d}.png" for k in range(4)]
+
+
+def test_a_series_on_dask_that_cannot_place_a_frame_keeps_the_earlier_one(client, tmp_path):
+    """Issue 35, defect 1: an earlier series, a folder made where its f_05 was; the series on Dask
+    is refused at f_05 and every earlier frame is as it was (none replaced, none removed)."""
+    series = export(Renderer("lattice", SIZE), tmp_path / "f_%02d.png", Clip(5.0, FPS, 0, 8), progress=False)
+    series[5].unlink()
+    series[5].mkdir()
+    before = {p.name: p.read_bytes() for p in series if p.is_file()}
+    with pytest.raises(ExportError, match=r"f_05.png is a folder$"):
+        dask_client.render("lattice", SIZE, tmp_path / "f_%02d.png", Clip(TIME, FPS, 0, 8), client=client, chunk=4)
+    assert {p.name: p.read_bytes() for p in tmp_path.iterdir() if p.is_file()} == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == [f"f_{k:02d}.png" for k in range(8)]  # no staging left
