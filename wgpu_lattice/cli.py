@@ -170,6 +170,7 @@ def cmd_render(args) -> int:
     time = args.time if args.time is not None else (scene.time if scene.time is not None else 0.0)
     clip = as_clip(time=time, fps=args.fps, first=args.first, frames=frames)
     target = check_target(args.output, clip, args.size, fmt)
+    _check_outputs({"-o": args.output}, args.scene)
     say = functools.partial(print, file=sys.stderr if _is_stdout(target.path) else sys.stdout)
     on_dask = args.workers is not None or args.cluster is not None
     # said at once, before the GPU's libraries load: the rest takes a second or more

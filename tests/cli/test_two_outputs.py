@@ -1,5 +1,5 @@
 """Two outputs of one command on one file (profile's --json and --trace, accuracy's --json and
---plot), or an output on the command's scene file (profile, accuracy, check): refused in one line
+--plot), or an output on the command's scene file (profile, accuracy, check, render): refused in one line
 with exit status 2 before any work, whatever the names (./same.json, a symbolic or hard link), and
 every file there is left as it was. A device takes any number of outputs."""
 
@@ -34,6 +34,7 @@ def folder(tmp_path, monkeypatch):
     """The working folder, holding a scene file, an earlier same.json and links to it."""
     monkeypatch.chdir(tmp_path)
     shutil.copyfile(source_file("lattice"), tmp_path / "scene.toml")
+    shutil.copyfile(source_file("lattice"), tmp_path / "scene.png")  # a scene file by any name
     (tmp_path / "same.json").write_text("{}\n")
     (tmp_path / "link.json").symlink_to("same.json")
     (tmp_path / "hard.json").hardlink_to(tmp_path / "same.json")
@@ -64,8 +65,9 @@ def test_two_outputs_on_one_file_are_refused(folder, capsys, argv, said):
         (["check", "scene.toml", "-q", "--json", "scene.toml"], "--json"),
         ([*PROFILE, "--scene", "scene.toml", "--trace", "./scene.toml"], "--trace"),
         ([*ACCURACY, "--scene", "./scene.toml", "--json", "scene.toml"], "--json"),
+        (["render", "--size", "32x18", "-q", "--scene", "./scene.png", "-o", "scene.png"], "-o"),
     ],
-    ids=["check", "profile", "accuracy"],
+    ids=["check", "profile", "accuracy", "render"],
 )
 def test_an_output_on_the_scene_file_is_refused(folder, capsys, argv, option):
     before = contents(folder)
