@@ -35,7 +35,7 @@ fn lambert(n: vec3f, l: vec3f) -> f32 {
 fn ggx(n: vec3f, v: vec3f, l: vec3f, a2: f32, f0: f32) -> f32 {
     let h = normalize(v + l);
     let n_l = max(dot(n, l), 0.0);
-    let l_h = max(dot(l, h), 0.0);
+    let l_h = clamp(dot(l, h), 0.0, 1.0);   // rounding takes it past 1 where v meets l: pow's NaN
     let n_h = max(dot(n, h), 0.0);
     let denom = n_h * n_h * (a2 - 1.0) + 1.0;
     let d = a2 / (PI * denom * denom);

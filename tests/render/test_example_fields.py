@@ -80,3 +80,12 @@ def test_its_declared_bound_is_just_above_the_steepest_slope_found(name):
     bound = constants.tracer(load(str(EXAMPLES / f"{name}.toml")))["LIPSCHITZ"]
     slope = steepest_slope(FIELDS[name], *SEEN, times=(0.0, 2.5), pairs=20_000, rounds=4)
     assert 0.9 * bound < slope <= bound, f"steepest slope {slope:.3f}, declared {bound}"
+
+
+@pytest.mark.parametrize("size, time", [((128, 72), 10.0), ((192, 108), 9.5)])
+def test_the_blobs_shade_no_nan_where_view_and_light_meet(size, time):
+    # GGX's dot(l, h) came out past 1 by rounding where the view met the light, and pow(1 - l.h, 5)
+    # was NaN: 1 and 2 pixels of these frames, drawn black (shade.wgsl clamps it now)
+    r = wgpu_lattice.Renderer(load(str(EXAMPLES / "blobs.toml")).with_quality("reference"), size)
+    r.render(time)
+    assert r.stats().non_finite == 0
