@@ -81,6 +81,14 @@ def test_nan_distances_are_counted(tmp_path):
     assert r.verdict == "fail" and r.data["nan"] > 0
 
 
+def test_a_nan_colour_is_counted(tmp_path):
+    body = "fn sdf(p: vec3f, time: f32) -> f32 { return length(p - vec3f(0.0, 0.0, 4.0)) - 1.0; }\n"
+    body += "fn colour(p: vec3f, time: f32) -> vec3f { return vec3f(sqrt(p.x)); }\n"  # NaN left of x = 0
+    r = rows(field_check.run_check(load(str(scene_of(tmp_path, body))), progress=False))["finite"]
+    assert r.verdict == "fail" and r.data["nan"] == 0 and r.data["bad_colours"] > 0
+    assert r.fix.startswith("the shading comes out NaN or infinite")
+
+
 def test_a_field_with_no_surface_runs_out_of_steps(tmp_path):
     toml = scene_of(tmp_path, "fn sdf(p: vec3f, time: f32) -> f32 { return 0.001 + 0.0 * p.x; }")
     r = rows(field_check.run_check(load(str(toml)), progress=False))["step limit"]

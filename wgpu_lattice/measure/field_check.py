@@ -14,7 +14,8 @@ scene times checked:
                 the scatter of its values along z over steps finer than float32's spacing there,
                 about a parabola fit to them; and the z where it first exceeds a pixel's footprint
                 at the view's median hit distance
-    finite      NaN or infinite values among every value sampled
+    finite      NaN or infinite values among every value sampled, and colours among the pixels of
+                a 160x90 frame at each time (a colour function's, the shading's)
     step limit  the share of the view's rays that end on the step limit, neither hit nor past the
                 far distance (a bound too loose, or too few steps)
 
@@ -37,6 +38,7 @@ from ..output.check_file import field_hash
 from ..progress import bar as progress_bar
 from ..render import constants, probes
 from ..render.probes import PROBE_HEIGHT
+from ..render.renderer import Renderer
 from ..scene import camera, fields
 from ..scene.model import Scene
 
@@ -47,6 +49,7 @@ GRADIENT_STEP = 1e-3  # world units either side of a point for its central diffe
 POINTS = 1 << 15  # points of the view whose gradient is taken
 STEEPEST, AROUND, SPREAD = 64, 64, 0.02  # the steepest points refined: points about each, and how far
 RAYS = (160, 90)  # the view's rays traced per time: a grid over the 640x360 frame
+COLOURS = (160, 90)  # the frames rendered per time whose colours the finite row counts
 SLACK = 1.01  # a measured gradient within 1% of the declared bound passes (float32's own noise)
 OVERSHOOT_LIMIT = 1e-3  # share of rays that may overshoot
 STEP_LIMIT_WARN = 0.01  # share of rays ending on the step limit that earns a warning
@@ -287,29 +290,50 @@ def precision(scene: Scene, time: float, t_hit: float, rng, flight: float = FLIG
     return Row("precision", shown, f"a pixel: {limit:.1e}", "pass" if ok else "fail", fix, data)
 
 
-def finite(values: list) -> Row:
+def finite(values: list, colours: tuple[int, int]) -> Row:
+    """NaN and infinite values among every value sampled, and the pixels whose shaded colour was
+    NaN or infinite, of `colours` (bad, of all)."""
     allv = np.concatenate([np.ravel(v) for v in values])
     nan, inf = int(np.isnan(allv).sum()), int(np.isinf(allv).sum())
-    ok = nan == 0 and inf == 0
-    fix = None if ok else "the field returns NaN or infinity somewhere in the view"
-    shown = f"{nan} NaN, {inf} infinite of {len(allv):,} values"
-    return Row("finite", shown, "none", "pass" if ok else "fail", fix, {"nan": nan, "inf": inf, "values": len(allv)})
+    bad, pixels = colours
+    ok = nan == 0 and inf == 0 and bad == 0
+    fix = None
+    if nan or inf:
+        fix = "the field returns NaN or infinity somewhere in the view"
+    elif bad:
+        fix = "the shading comes out NaN or infinite (a colour function's, or the normals' where the field is flat)"
+    shown = f"{nan} NaN, {inf} infinite of {len(allv):,} values; {bad} of {pixels:,} colours"
+    data = {"nan": nan, "inf": inf, "values": len(allv), "bad_colours": bad, "colours": pixels}
+    return Row("finite", shown, "none", "pass" if ok else "fail", fix, data)
+
+
+def colours(scene: Scene, times) -> tuple[int, int]:
+    """The pixels of COLOURS frames at `times` whose shaded colour was NaN or infinite (the
+    march statistics count them), and how many pixels there were."""
+    renderer = Renderer(scene, COLOURS)
+    bad = 0
+    for time in times:
+        renderer.render(time)
+        bad += renderer.stats().non_finite
+    return bad, COLOURS[0] * COLOURS[1] * len(times)
 
 
 def run_check(scene: Scene, times=TIMES, flight: float = FLIGHT, progress: bool | None = None) -> FieldCheck:
     """The field check of `scene` at scene `times` (module docstring)."""
     rng = np.random.default_rng(20261225)
     values: list = []
-    with progress_bar(3, "checking the field", "part", progress) as bar:
+    with progress_bar(4, "checking the field", "part", progress) as bar:
         lip = lipschitz(scene, times, rng, values)
         bar.update()
         over, steps, t_hit = trace_rows(scene, times, lip.data["measured"], values)
         bar.update()
         prec = precision(scene, times[0], t_hit, rng, flight)
         bar.update()
+        shaded = colours(scene, times)
+        bar.update()
     g = scene.geometry
     name = Path(g["wgsl"]).name if g["kind"] == fields.FILE else g["kind"]
-    rows = (lip, over, prec, finite(values), steps)
+    rows = (lip, over, prec, finite(values, shaded), steps)
     return FieldCheck(scene.name, name, field_hash(scene), tuple(times), rows)
 
 
