@@ -8,11 +8,14 @@ OpenGL llvmpipe. WGPU_LATTICE_ADAPTER=text picks the first adapter whose descrip
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import logging
 import os
 import stat
 import sys
 import tempfile
+from collections.abc import Iterator
 
 import wgpu
 from wgpu.backends.wgpu_native import extras
@@ -26,7 +29,13 @@ OPTIONAL_FEATURES = ("timestamp-query",)
 
 
 class NoAdapterError(LatticeError, RuntimeError):
-    """No adapter wgpu can use."""
+    """No adapter wgpu can use, or no device it can make on the one there is."""
+
+
+NO_ADAPTER = (
+    "no GPU adapter found: install a GPU driver, or Mesa's lavapipe "
+    "(Debian/Ubuntu: apt-get install mesa-vulkan-drivers)"
+)
 
 
 # Discrete before integrated before anything unnamed (OpenGL reports "Unknown") before the CPU.
@@ -63,20 +72,51 @@ def _instance() -> None:
     extras.set_instance_extras(flags=["Default", "AutomaticTimestampNormalization"])
 
 
+@contextlib.contextmanager
+def _driver_log() -> Iterator[list[str]]:
+    """What wgpu-native logs while the adapters are enumerated ("enumerate_adapters: Initialization
+    of an object has failed", once per backend that fails), kept for the one line that says no
+    adapter was found instead of printed; passed on as it was when one is found."""
+    said: list[str] = []
+    records: list[logging.LogRecord] = []
+    log = logging.getLogger("wgpu")
+
+    class Keep(logging.Handler):
+        def emit(self, record: logging.LogRecord) -> None:
+            records.append(record)
+            if record.levelno >= logging.ERROR and record.getMessage() not in said:
+                said.append(record.getMessage())
+
+    keep, propagate = Keep(), log.propagate
+    log.addHandler(keep)
+    log.propagate = False
+    try:
+        yield said
+    except NoAdapterError:
+        records.clear()
+        raise
+    finally:
+        log.removeHandler(keep)
+        log.propagate = propagate
+        for record in records:
+            log.handle(record)
+
+
 @functools.cache
 def adapter():
     """The best adapter wgpu can see (see the module docstring for the order). A failure is not
     kept: a later call looks again (after WGPU_LATTICE_ADAPTER is changed, say)."""
     _instance()
-    adapters = wgpu.gpu.enumerate_adapters_sync()
-    if not adapters:
-        found = wgpu.gpu.request_adapter_sync(power_preference="high-performance")
-        if found is None:
-            raise NoAdapterError(
-                "no GPU adapter found: install a GPU driver, or Mesa's lavapipe "
-                "(Debian/Ubuntu: apt-get install mesa-vulkan-drivers)"
-            )
-        return found
+    with _driver_log() as said:
+        adapters = wgpu.gpu.enumerate_adapters_sync()
+        if not adapters:
+            try:
+                found = wgpu.gpu.request_adapter_sync(power_preference="high-performance")
+            except RuntimeError:  # wgpu-native's "Request adapter failed": what None once said
+                found = None
+            if found is None:
+                raise NoAdapterError(NO_ADAPTER + (f" (wgpu said: {said[0]})" if said else ""))
+            return found
     wanted = os.environ.get("WGPU_LATTICE_ADAPTER", "").strip().lower()
     if wanted:
         for a in adapters:
@@ -93,7 +133,10 @@ def device():
     """The shared device, with the optional features the adapter has."""
     a = adapter()
     features = [f for f in OPTIONAL_FEATURES if f in a.features]
-    return a.request_device_sync(required_features=features, label="wgpu-lattice")
+    try:
+        return a.request_device_sync(required_features=features, label="wgpu-lattice")
+    except (RuntimeError, MemoryError, wgpu.GPUError) as err:  # out of memory, a driver that fails
+        raise NoAdapterError(f"cannot make a device on {a.summary}: {error_text(err)}") from None
 
 
 def has_feature(name: str) -> bool:
