@@ -2,8 +2,8 @@
 
 Every mistake a user can make (a LatticeError, or a malformed argument caught by argparse) ends
 with exit status 2 and a message saying what was given; any other exception is a bug and shows
-its traceback. SIGINT and SIGTERM end a command at its next safe point (signals.py) with one line
-saying what was kept, and exit status 130 or 143.
+its traceback. SIGINT, SIGTERM, SIGHUP and SIGQUIT end a command at its next safe point
+(signals.py) with one line saying what was kept, and exit status 130, 143, 129 or 131.
 
 Only the standard library and signals.py are imported before main() installs the signal handlers:
 everything else (numpy, wgpu, the renderer) loads inside it.
@@ -686,6 +686,7 @@ def _file_values(argv: list[str]) -> list[str]:
 
 
 def main(argv=None) -> int:
+    program = argv is None  # the process itself, which ends when main() returns
     with signals.handled():
         try:
             argv = list(sys.argv[1:] if argv is None else argv)
@@ -696,6 +697,8 @@ def main(argv=None) -> int:
             signals.check()  # a signal during the imports
             return args.func(args)
         except signals.Interrupted as err:
+            if program:
+                signals.ending()
             said = _one_line(err.outcome or "nothing written")
             print(f"wgpu-lattice: interrupted by {err.name}: {said}", file=sys.stderr)
             return err.exit_status
