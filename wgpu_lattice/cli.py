@@ -12,6 +12,7 @@ everything else (numpy, wgpu, the renderer) loads inside it.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import functools
 import math
@@ -20,7 +21,7 @@ import re
 import sys
 import time as clock
 
-from . import signals
+from . import signals, streams
 from .errors import LatticeError
 from .scene.limits import ACCUMULATE_LIMIT, CRF, CRF_RANGE, FPS_RANGE, GOP, TIME_RULE, parse_size, time_ok
 
@@ -685,33 +686,58 @@ def _file_values(argv: list[str]) -> list[str]:
     return out
 
 
+def _command(argv, program: bool) -> int:
+    """main(), within its guards: the command's exit status, its errors said in one line."""
+    try:
+        argv = list(sys.argv[1:] if argv is None else argv)
+        if not argv:  # a bare wgpu-lattice: what it does, not an error
+            build_parser().print_help()
+            return 0
+        args = build_parser().parse_args(_file_values(argv))
+        signals.check()  # a signal during the imports
+        return args.func(args)
+    except signals.Interrupted as err:
+        if program:
+            signals.ending()
+        said = _one_line(err.outcome or "nothing written")
+        print(f"wgpu-lattice: interrupted by {err.name}: {said}", file=sys.stderr)
+        return err.exit_status
+    except LatticeError as err:
+        print(f"wgpu-lattice: error: {_one_line(str(err))}", file=sys.stderr)
+        return 2
+    except Exception as err:
+        if not _gpu_error(err):
+            raise
+        from .render.gpu import error_text
+
+        print(f"wgpu-lattice: GPU error: {error_text(err)}", file=sys.stderr)
+        return 2
+
+
+def _stream_status(status: int) -> int:
+    """The exit status, and the one line, for a standard output that could not be written (a
+    reader gone: `render | head -c 10`; a full device: `> /dev/full`): the command ran to its end
+    (streams.py), and only its report was lost."""
+    failed = streams.failure()
+    if failed is None or failed[0] != streams.STDOUT:
+        return status  # nothing failed, or only stderr, where nothing more can be said
+    err = failed[1]
+    with contextlib.suppress(OSError):
+        print(
+            f"wgpu-lattice: error: cannot write to standard output ({err.strerror or err}): the rest of the "
+            "report is lost",
+            file=sys.stderr,
+            flush=True,
+        )
+    return status or streams.exit_status(err)
+
+
 def main(argv=None) -> int:
     program = argv is None  # the process itself, which ends when main() returns
     with signals.handled():
-        try:
-            argv = list(sys.argv[1:] if argv is None else argv)
-            if not argv:  # a bare wgpu-lattice: what it does, not an error
-                build_parser().print_help()
-                return 0
-            args = build_parser().parse_args(_file_values(argv))
-            signals.check()  # a signal during the imports
-            return args.func(args)
-        except signals.Interrupted as err:
-            if program:
-                signals.ending()
-            said = _one_line(err.outcome or "nothing written")
-            print(f"wgpu-lattice: interrupted by {err.name}: {said}", file=sys.stderr)
-            return err.exit_status
-        except LatticeError as err:
-            print(f"wgpu-lattice: error: {_one_line(str(err))}", file=sys.stderr)
-            return 2
-        except Exception as err:
-            if not _gpu_error(err):
-                raise
-            from .render.gpu import error_text
-
-            print(f"wgpu-lattice: GPU error: {error_text(err)}", file=sys.stderr)
-            return 2
+        with streams.guarded():
+            status = _command(argv, program)
+        return _stream_status(status)
 
 
 if __name__ == "__main__":
