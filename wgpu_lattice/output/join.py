@@ -13,7 +13,8 @@ be identical), or their ranges leave a gap or overlap. They are
 joined in the order of their ranges, whatever the order given. The output is written as every
 output is (atomic.py): whole or not at all, so a failed join leaves nothing behind, and by the
 one policy for what stands at the target (a link written through, a FIFO streamed to, a
-read-only file refused).
+read-only file refused). ffmpeg runs out of the terminal's reach, and a signal to the command stops
+it at once (child_process.py).
 """
 
 from __future__ import annotations
@@ -31,9 +32,10 @@ from typing import NamedTuple
 
 import imageio_ffmpeg
 
+from .. import signals
 from ..errors import LatticeError
 from ..scene.clip import Clip
-from . import atomic
+from . import atomic, child_process
 from .export import CHUNK_FORMAT
 from .mp4 import ffmpeg_path, ffmpeg_version, tag_file
 
@@ -63,11 +65,8 @@ class Chunk:
 
 
 def _ffmpeg(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-nostdin", "-v", "error", *args],
-        capture_output=True,
-        text=True,
-    )
+    """ffmpeg run to its end, or killed and the command interrupted on a signal (child_process)."""
+    return child_process.run([imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-nostdin", "-v", "error", *args])
 
 
 def _failure(proc: subprocess.CompletedProcess) -> str:
@@ -275,8 +274,19 @@ def join(paths, out: str | Path) -> Path:
 
 def join_chunks(paths, out: str | Path) -> Joined:
     """join(), returning the path written and the clip it holds (an output that is streamed, to a
-    FIFO, cannot be read back for it)."""
+    FIFO, cannot be read back for it). A signal (signals.py) stops it at once, ffmpeg and all,
+    with nothing written (the earlier file at `out` kept)."""
     out = atomic.check_writable(out)
+    existed = out.is_file()
+    try:
+        return _join(paths, out)
+    except signals.Interrupted as err:
+        err.outcome = "nothing written" + (f"; the earlier {out.name} is kept" if existed else "")
+        raise
+
+
+def _join(paths, out: Path) -> Joined:
+    """join_chunks() for an output checked."""
     if out.suffix.lower() != ".mp4":
         raise JoinError(f"the joined file is an MP4: {out.name!r} must end in .mp4")
     ffmpeg_version()  # an ffmpeg that does not run is said before any chunk is probed
