@@ -16,7 +16,7 @@ into place. A task that fails is retried (`retries`); a chunk that fails for goo
 with a ClusterError naming it, and nothing is left of the output. A progress bar counts the frames
 rendered across the cluster, from the workers' events as they render. The client looks for
 SIGINT and SIGTERM (signals.py) while it waits for chunks: the first cancels the job's tasks (and
-ends a local cluster's worker processes), and nothing is left of the output.
+ends a local cluster's worker processes: dask_local.py), and nothing is left of the output.
 
 Dask is the optional extra `cluster` (`pip install 'wgpu-lattice[cluster]'`).
 """
@@ -24,12 +24,10 @@ Dask is the optional extra `cluster` (`pip install 'wgpu-lattice[cluster]'`).
 from __future__ import annotations
 
 import contextlib
-import logging
 import math
 import os
 import re
 import shutil
-import signal
 import socket
 import struct
 import tempfile
@@ -51,6 +49,7 @@ from ..scene.limits import CRF, GOP
 from ..scene.model import Scene, load
 from . import atomic
 from .dask_job import ChunkResult, ClusterError, Job, distributed, field_file_of, read_progress_event
+from .dask_local import local_cluster
 from .dask_worker import cpu_seconds, render_chunk
 from .export import Target, as_clip, check_target, kept
 from .formats import FORMATS
@@ -258,29 +257,8 @@ def _connect(workers: int | None, address: str | None):
         return
     if workers is None or workers < 1:
         raise ClusterError(f"workers must be at least 1, got {workers}")
-    cluster = dask.LocalCluster(
-        n_workers=workers, threads_per_worker=1, processes=True, host="127.0.0.1",
-        dashboard_address="127.0.0.1:0", silence_logs=logging.ERROR,
-    )  # fmt: skip
-    try:
-        with dask.Client(cluster, set_as_default=False) as client:
-            yield client
-    except signals.Interrupted:
-        _stop_workers(cluster)
-        raise
-    finally:
-        cluster.close()
-
-
-def _stop_workers(cluster) -> None:
-    """End a local cluster's worker processes at once (SIGKILL): after an interrupt their chunks
-    are cancelled and nothing of theirs is kept, and the cluster's close is then quick, where a
-    graceful one waits seconds for each worker."""
-    for nanny in list(cluster.workers.values()):
-        pid = getattr(nanny, "pid", None)
-        if pid:
-            with contextlib.suppress(ProcessLookupError):
-                os.kill(pid, signal.SIGKILL)
+    with local_cluster(dask, workers) as client:
+        yield client
 
 
 def _check_workers(client) -> int:
