@@ -23,6 +23,13 @@ clip, `wgpu-lattice --help` lists the rest.
 
 from __future__ import annotations
 
+import sys
+
+if sys.argv[:1] == ["-m"] or sys.argv[0].endswith("wgpu-lattice"):  # `python -m wgpu_lattice`, the script
+    from . import signals  # the command line's handlers before anything else loads (signals.early)
+
+    signals.early()
+
 import importlib
 from typing import TYPE_CHECKING
 

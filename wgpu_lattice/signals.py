@@ -18,7 +18,9 @@ would cut the clean-up short and leave the temporary files it was removing.
 SIGHUP (a closed terminal or ssh session) and SIGQUIT (Ctrl-\\) are handled as SIGINT and SIGTERM
 are: their default would end the process where it stands, temporary files and all.
 
-The command line installs the handler first thing, before its heavy imports (numpy, wgpu), and
+The command line installs the handler first thing (early(), as the package loads), before even
+its own light imports (argparse, dataclasses, re: some 50 ms on a busy machine), let alone its
+heavy ones (numpy, wgpu), and
 turns `Interrupted` into one line and exit status 128 + the signal's number: 130 for SIGINT, 143
 for SIGTERM, 129 for SIGHUP, 131 for SIGQUIT.
 """
@@ -94,6 +96,13 @@ def ending() -> None:
     end it by the signal's default instead of the exit status that says so."""
     global _ending
     _ending = True
+
+
+def early() -> None:
+    """The command line's handlers, as `python -m wgpu_lattice` or the wgpu-lattice script starts
+    (the package's __init__): what arrives before main() is noted, and main() acts on it."""
+    if threading.current_thread() is threading.main_thread():
+        install()
 
 
 @contextmanager

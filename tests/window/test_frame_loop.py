@@ -65,3 +65,32 @@ def test_a_window_made_larger_than_the_adapter_renders_closes_with_the_reason(wi
     assert draws(window, 1) == [None]
     assert window.states.state is State.CLOSING
     assert isinstance(window.fatal, SizeError) and str(window.fatal).startswith("the window at size 1048576x64")
+
+
+def test_an_interrupt_in_the_first_wall_clock_check_ends_the_frame_not_the_loop(window, monkeypatch):
+    """A signal noted during the title's wall-clock check (its frames check for one between a
+    heavy pass's bands) ends that frame; raised out of the draw callback it was "Task exception
+    was never retrieved" with a traceback (issue 35, defect 16). The loop's watch closes the
+    window after (cli.cmd_run); the check runs again on the next frames."""
+    import signal
+
+    from wgpu_lattice import signals
+    from wgpu_lattice.window import title
+
+    called = []
+
+    def interrupted(*_args):
+        called.append(True)
+        raise signals.Interrupted(signal.SIGTERM)
+
+    checks = title.time_isolated
+    monkeypatch.setattr(title, "time_isolated", interrupted)
+    for _ in range(10):
+        window.loop.draw()  # the draw callback itself, as the loop calls it: the check raises inside it
+        window.canvas.draw()  # (presents what it drew)
+        if called:
+            break
+    assert called and window.title.timing is None
+    monkeypatch.setattr(title, "time_isolated", checks)
+    draws(window, 1)
+    assert window.title.timing is not None

@@ -71,7 +71,16 @@ class FrameLoop:
         self.blit_writes = renderer.timestamp_writes("blit")
 
     def draw(self) -> None:
-        """The canvas's draw callback: one frame, as its state draws it."""
+        """The canvas's draw callback: one frame, as its state draws it. An interrupt raised in it
+        (signals.check between a heavy frame's bands, in a frame, a capture or the title's
+        wall-clock check) ends the frame there: the loop's watch closes the window (cli.cmd_run),
+        where raised out of the callback it was 'Task exception was never retrieved'."""
+        try:
+            self._draw()
+        except signals.Interrupted:
+            return
+
+    def _draw(self) -> None:
         frame = self.begin()
         self.drawing = None if frame is None else self.states.state
         if frame is None or self.draws[self.drawing](frame) is False:
