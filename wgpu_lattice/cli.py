@@ -23,13 +23,14 @@ import time as clock
 
 from . import signals, streams
 from .errors import LatticeError
-from .scene.limits import ACCUMULATE_LIMIT, CRF, CRF_RANGE, FPS_RANGE, GOP, TIME_RULE, parse_size, time_ok
+from .scene.limits import ACCUMULATE_LIMIT, CRF, CRF_RANGE, FPS_RANGE, GOP, GOP_MOST, TIME_RULE, parse_size, time_ok
 
 DEFAULT_SIZE = (640, 360)
 WINDOW_SIZE = (960, 540)  # run's window
 WATCH_S = 0.05  # how often the window's loop looks for a signal
 FILE_OPTIONS = {"-o", "--output", "--json", "--trace", "--plot", "--shared-dir"}  # options that take a file name
 NEGATIVE_VALUE = re.compile(r"^-(?:\.?[0-9]|inf|nan)", re.IGNORECASE)  # a negative number, a size or -inf
+PORT_MOST = 65535
 
 
 def _number(text: str, kind=float):
@@ -47,6 +48,15 @@ def accumulate_count(text: str) -> int:
     value = at_least(1)(text)
     if value > ACCUMULATE_LIMIT:
         raise argparse.ArgumentTypeError(f"must be at most {ACCUMULATE_LIMIT}, got {value}")
+    return value
+
+
+def gop(text: str) -> int:
+    """--gop: 1 to GOP_MOST frames (x264's limit, which ffmpeg would say only after the first
+    frame)."""
+    value = at_least(1)(text)
+    if value > GOP_MOST:
+        raise argparse.ArgumentTypeError(f"must be at most {GOP_MOST} (x264's limit), got {value}")
     return value
 
 
@@ -141,8 +151,11 @@ def workers(text: str) -> int:
 
 def scheduler_address(text: str) -> str:
     """A Dask scheduler's address: tcp://HOST:PORT (or another Dask protocol, or HOST:PORT)."""
-    if not re.fullmatch(r"([a-z][a-z0-9+.-]*://)?(\[[0-9a-fA-F:.]+\]|[A-Za-z0-9_.-]+):[0-9]{1,5}", text):
+    found = re.fullmatch(r"([a-z][a-z0-9+.-]*://)?(\[[0-9a-fA-F:.]+\]|[A-Za-z0-9_.-]+):([0-9]{1,5})", text)
+    if not found:
         raise argparse.ArgumentTypeError(f"must look like tcp://HOST:PORT, got {text!r}")
+    if not 1 <= int(found[3]) <= PORT_MOST:  # else the socket layer takes it modulo 65536
+        raise argparse.ArgumentTypeError(f"the port must be from 1 to {PORT_MOST}, got {found[3]} in {text!r}")
     return text
 
 
@@ -154,6 +167,13 @@ def _is_stdout(path) -> bool:
     except (OSError, ValueError, AttributeError):
         return False
     return (here.st_dev, here.st_ino) == (there.st_dev, there.st_ino)
+
+
+def _fits_any_adapter(size) -> bool:
+    """Whether every WebGPU adapter can render `size`: within the limits WebGPU guarantees, a
+    texture of 8192 each way and a buffer of 256 MiB (for 16 bytes a pixel, the most a format
+    reads back); a larger one is checked against this adapter before `render` says it renders."""
+    return max(size) <= 8192 and size[0] * size[1] * 16 <= 256 << 20
 
 
 def cmd_render(args) -> int:
@@ -174,7 +194,12 @@ def cmd_render(args) -> int:
     _check_outputs({"-o": args.output}, args.scene)
     say = functools.partial(print, file=sys.stderr if _is_stdout(target.path) else sys.stdout)
     on_dask = args.workers is not None or args.cluster is not None
-    # said at once, before the GPU's libraries load: the rest takes a second or more
+    if not on_dask and not _fits_any_adapter(args.size):
+        from .render.renderer import check_fits
+
+        check_fits(args.size, pixels=target.format.pixels)  # refused before it says it is rendering
+    # said at once, before the GPU's libraries load (where every adapter can render the size): the
+    # rest takes a second or more
     on = f" on Dask ({args.cluster or f'{args.workers} local workers'})" if on_dask else ""
     frames_said = f"{clip.frames} frame{'s' if clip.frames != 1 else ''}"
     say(f"rendering {scene.name} at {args.size[0]}x{args.size[1]}{on}: {frames_said} to {args.output}", flush=True)
@@ -477,7 +502,7 @@ def _add_render(sub) -> None:
     r.add_argument("--frames", type=at_least(1), help="number of frames (default 1 for an image, 90 for a video)")
     r.add_argument("--first", type=at_least(0), default=0, help="first frame number: render frames FIRST..FIRST+N-1")
     r.add_argument("--fps", type=fps, default=30.0, help="frames per second; frame k is at TIME + k/FPS")
-    r.add_argument("--gop", type=at_least(1), default=GOP, help=f"MP4 frames per closed GOP (default {GOP})")
+    r.add_argument("--gop", type=gop, default=GOP, help=f"MP4 frames per closed GOP (default {GOP})")
     r.add_argument(
         "--crf", type=crf, default=CRF, metavar="N",
         help=f"MP4 quality: x264's constant rate factor, {CRF_RANGE[0]} (closest to the frames, largest) to "

@@ -96,19 +96,26 @@ def test_render_refuses_a_last_frame_past_the_time_range_before_rendering(tmp_pa
 
 
 def test_profile_refuses_frames_past_the_time_range_before_rendering():
-    with pytest.raises(LatticeError, match=r"the last frame's time \(frame 1 at 60 fps from 1e\+12 s\) must be"):
+    said = r"^the 2 frames measured, 1/60 s apart from 1000000000000.0 s, would end at 1000000000000.0167 s: a scene"
+    with pytest.raises(LatticeError, match=said):
         run_profile(load("lattice"), (16, 8), frames=2, warmup=0, start_time=1e12, progress=False)
 
 
 def test_profile_refuses_more_frames_than_the_time_range_holds(capsys):
     assert main(["profile", "--size", "16x8", "-q", "--frames", str(60 * 10**12)]) == 2
-    assert "the last frame's time" in one_line(capsys)
+    assert "frames measured, 1/60 s apart from 0.0 s, would end at" in one_line(capsys)
 
 
 def test_accuracy_refuses_a_time_its_frames_would_pass_before_rendering(tmp_path, capsys):
     report = tmp_path / "a.json"
     assert main(["accuracy", "--size", "16x8", "-q", "--time", "1e12", "--json", str(report)]) == 2
-    assert "error: the last frame's time (frame 3 at 60 fps from 1e+12 s) must be" in one_line(capsys)
+    # the frames the rows time, 1/60 s apart, not "60 fps", which the user never gave
+    said = one_line(capsys)
+    assert (
+        "error: the 4 frames each row times, 1/60 s apart from 1000000000000.0 s, would end at 1000000000000.05 s"
+        in said
+    )
+    assert "fps" not in said
     assert not report.exists()
     with pytest.raises(LatticeError, match="time must be a finite number"):
         run_accuracy(load("lattice"), (16, 8), times=(2.0, float("nan")), sweeps={}, progress=False)

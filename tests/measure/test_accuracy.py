@@ -200,7 +200,7 @@ def test_a_clip_beyond_the_time_limit_is_refused_before_rendering(capsys):
     start = TIME_LIMIT - 0.03  # the profile's two frames at 60 fps fit; the clip's third at 30 fps does not
     assert main(["accuracy", "--time", repr(start), "--frames", "1", "--clip", "3", "-q"]) == 2
     err = capsys.readouterr().err
-    assert "frame 2 at 30 fps" in err and len(err.strip().splitlines()) == 1
+    assert "the 3 frames of each clip, 1/30 s apart" in err and len(err.strip().splitlines()) == 1
 
 
 @pytest.mark.parametrize(

@@ -46,7 +46,7 @@ def test_frame_times_and_parts():
         ({"fps": 0.0}, "fps must be between 0.01 and 1000, got 0.0"),
         ({"fps": float("nan")}, "fps must be between"),
         ({"time": float("inf")}, "time must be a finite number of seconds within +-1e+12"),
-        ({"time": 1e12, "first": 30}, "frame 30 would be at time 1e+12: must be a finite number"),
+        ({"time": 1e12, "first": 30}, "frame 30 would be at time 1000000000001.0: must be a finite number"),
     ],
 )
 def test_a_clip_out_of_range_says_which_number(values, message):

@@ -164,7 +164,7 @@ class Clip:
     def check(starts, frames: int, fps: float = CLIP_FPS) -> None:
         """A TimeError unless every frame of the clips is at a time the renderer takes."""
         for t in starts:
-            check_times(t, frames, fps)
+            check_times(t, frames, fps, what="of each clip")
 
     @classmethod
     def of(cls, scene: Scene, size, starts, frames: int, fps: float = CLIP_FPS, progress: bool | None = None):
@@ -344,7 +344,7 @@ def run_accuracy(
     the first or a clip's frames, is a TimeError before anything is rendered."""
     for t in times:
         check_time(t)
-    check_times(times[0], warmup + frames)  # each row's profile (measure)
+    check_times(times[0], warmup + frames, what="each row times")  # each row's profile (measure)
     if clip is not None:
         Clip.check(times, clip, fps)
     todo = variants(scene, base, sweeps)

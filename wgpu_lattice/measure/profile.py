@@ -32,7 +32,7 @@ from ..progress import bar as progress_bar
 from ..render import gpu, shaders
 from ..render.renderer import Renderer, describe_evals
 from ..render.timing import REPEATS, durations_ms, rejections, shares, summary, time_isolated, trusted, untrusted
-from ..scene.limits import check_time
+from ..scene.limits import TIME_RULE, TimeError, check_time, time_ok
 
 PROFILE_FPS = 60.0  # frame k of a profile is at start_time + k / PROFILE_FPS
 
@@ -219,12 +219,18 @@ class Profile:
         return events
 
 
-def check_times(start_time: float, count: int, fps: float = PROFILE_FPS) -> None:
+def check_times(start_time: float, count: int, fps: float = PROFILE_FPS, what: str = "measured") -> None:
     """A TimeError unless the `count` frames from start_time at `fps` (run_profile's) are all at
-    scene times the renderer takes (limits.check_time)."""
+    scene times the renderer takes (limits.check_time); the message names them as the frames
+    `what` ("measured", "each row times"), their spacing and where they would end, in full (1e12 +
+    1/60 is not 1e+12)."""
     check_time(start_time, "the first frame's time")
     last = start_time + (count - 1) / fps
-    check_time(last, f"the last frame's time (frame {count - 1} at {fps:g} fps from {start_time:g} s)")
+    if not time_ok(last):
+        raise TimeError(
+            f"the {count} frames {what}, 1/{fps:g} s apart from {start_time!r} s, would end at {last!r} s: "
+            f"a scene time must be {TIME_RULE}"
+        )
 
 
 def run_profile(

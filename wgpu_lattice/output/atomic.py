@@ -109,10 +109,20 @@ def _check_name(path: Path) -> None:
         )
 
 
+def read_only_mount(path: Path) -> bool:
+    """Whether `path` is on a file system mounted read-only (where os.access says only "no")."""
+    try:
+        return bool(os.statvfs(path).f_flag & os.ST_RDONLY)
+    except OSError:
+        return False
+
+
 def _check_folder(path: Path) -> None:
     if not path.parent.is_dir():
         raise ExportError(f"folder {path.parent} does not exist")
     if not os.access(path.parent, os.W_OK):
+        if read_only_mount(path.parent):
+            raise ExportError(f"folder {path.parent} is on a read-only file system")
         raise ExportError(f"folder {path.parent} is not writable")
 
 
@@ -125,6 +135,8 @@ def _check_file(path: Path, st: os.stat_result) -> None:
             f"{path} is read-only (mode {mode:04o}): it is not replaced; make it writable (chmod u+w) or remove it"
         )
     if not os.access(path, os.W_OK):
+        if read_only_mount(path):
+            raise ExportError(f"{path} is on a read-only file system: it is not replaced")
         raise ExportError(f"{path} is not writable by this user (mode {mode:04o}): it is not replaced")
 
 
@@ -244,6 +256,8 @@ def write_error(path: Path, err: BaseException) -> ExportError:
         return err
     if disk_full(err, path.parent):
         return ExportError(f"cannot write {path}: the disk is full (no space left on device)")
+    if isinstance(err, OSError) and err.errno == errno.EFBIG:
+        return ExportError(f"cannot write {path}: it is over this process's file size limit (ulimit -f)")
     reason = (err.strerror if isinstance(err, OSError) and err.strerror else str(err)).strip()
     return ExportError(f"cannot write {path}: {(reason.splitlines() or [type(err).__name__])[0]}")
 

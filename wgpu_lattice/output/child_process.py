@@ -10,11 +10,26 @@ signals.check() between: an interrupt kills it and is raised, for the caller's c
 
 from __future__ import annotations
 
+import signal
 import subprocess
 
 from .. import signals
 
 WAIT_S = 0.05  # how often a wait looks for a signal
+
+
+def exit_text(returncode: int) -> str:
+    """How a child that said nothing ended: its exit status, or the signal that killed it, named
+    (subprocess's -25 is SIGXFSZ: the file size limit)."""
+    if returncode >= 0:
+        return f"it stopped with exit status {returncode}"
+    try:
+        name = signal.Signals(-returncode).name
+    except ValueError:
+        return f"it was killed by signal {-returncode}"
+    if name == "SIGXFSZ":
+        return "it was killed by SIGXFSZ: the file reached this process's file size limit (ulimit -f)"
+    return f"it was killed by {name}"
 
 
 def run(command: list[str]) -> subprocess.CompletedProcess:

@@ -186,6 +186,8 @@ def _host_port(address: str) -> tuple[str, int]:
     match = re.fullmatch(r"\[?(.*?)\]?:([0-9]+)", where)
     if match is None:
         raise ClusterError(f"cannot read HOST:PORT in {address!r}")
+    if not 1 <= int(match[2]) <= 65535:  # the socket layer would take it modulo 65536
+        raise ClusterError(f"the port must be from 1 to 65535, got {match[2]} in {address!r}")
     return match[1], int(match[2])
 
 

@@ -24,6 +24,7 @@ import json
 import os
 import re
 import reprlib
+import struct
 import subprocess
 import tempfile
 from dataclasses import dataclass
@@ -70,7 +71,7 @@ def _ffmpeg(*args: str) -> subprocess.CompletedProcess:
 
 
 def _failure(proc: subprocess.CompletedProcess) -> str:
-    return (proc.stderr.strip().splitlines() or [f"ffmpeg exit status {proc.returncode}"])[-1]
+    return (proc.stderr.strip().splitlines() or [f"ffmpeg: {child_process.exit_text(proc.returncode)}"])[-1]
 
 
 def _unescape(text: str) -> dict[str, str]:
@@ -153,10 +154,31 @@ def _check_metadata(path: Path, meta: dict) -> Clip:
         raise JoinError(f"{path.name}: its chunk metadata holds no frame range it could render ({err})") from None
 
 
+def cut_short(path: Path) -> bool:
+    """Whether the MP4's top-level boxes run past the end of the file: a copy or download that
+    stopped part way (ffmpeg may still open one whose cut fell in its index, and find no tags)."""
+    size = path.stat().st_size
+    with open(path, "rb") as f:
+        at = 0
+        while at + 8 <= size:
+            f.seek(at)
+            length, kind = struct.unpack(">I4s", f.read(8))
+            if length == 1:  # a 64-bit size follows the type
+                length = struct.unpack(">Q", f.read(8))[0]
+            elif length == 0:  # to the end of the file
+                return False
+            if length < 8 or not kind.isascii():
+                return False  # not boxes at all: ffmpeg says what it is
+            at += length
+        return at > size
+
+
 def probe(path: str | Path) -> Chunk:
     path = Path(path)
     if not path.is_file():
         raise JoinError(f"{path} not found" if not path.exists() else f"{path} is not a file")
+    if cut_short(path):
+        raise JoinError(f"{path.name} is cut short: it ends part way through its last MP4 box (an unfinished copy?)")
     meta = metadata(path)
     if meta is None:
         raise JoinError(f"{path.name} is not a wgpu-lattice chunk: its comment tag holds no chunk metadata")

@@ -24,6 +24,7 @@ import functools
 import json
 import os
 import re
+import signal
 import subprocess
 import tempfile
 from dataclasses import asdict, dataclass
@@ -34,7 +35,8 @@ import imageio_ffmpeg
 import numpy as np
 
 from ..errors import ExportError
-from ..scene.limits import CRF, CRF_RANGE, GOP
+from ..scene.limits import CRF, CRF_RANGE, GOP, GOP_MOST
+from .child_process import exit_text
 
 FFMPEG_ENV = "IMAGEIO_FFMPEG_EXE"  # imageio-ffmpeg's choice of binary, where the user makes one
 VERSION_TIMEOUT = 30.0  # seconds for `ffmpeg -version`
@@ -102,8 +104,8 @@ class Encoder:
     gop: int = GOP  # frames per GOP, closed: each starts with an IDR frame no later frame looks past
 
     def __post_init__(self):
-        if self.gop < 1:
-            raise ExportError(f"gop must be at least 1 frame, got {self.gop}")
+        if not 1 <= self.gop <= GOP_MOST:
+            raise ExportError(f"gop must be from 1 to {GOP_MOST} frames (x264's limit), got {self.gop}")
         check_crf(self.crf)
 
     def arguments(self) -> list[str]:
@@ -228,5 +230,7 @@ class Mp4Writer:
         full = next((line for line in lines if "no space left on device" in line.lower()), None)
         if full is not None:
             return OSError(errno.ENOSPC, f"ffmpeg: {full}")
-        first = lines[0] if lines else f"it stopped with exit status {self.process.returncode}"
+        if self.process.returncode == -signal.SIGXFSZ:
+            return OSError(errno.EFBIG, f"ffmpeg: {exit_text(self.process.returncode)}")
+        first = lines[0] if lines else exit_text(self.process.returncode)
         return OSError(f"ffmpeg: {first}")

@@ -42,7 +42,8 @@ class Clip:
                 raise ValueError(f"{name} must be at least {low}, got {value}")
             set_(self, name, value)
         if not time_ok(self.time_of(self.last)):
-            raise ValueError(f"frame {self.last} would be at time {self.time_of(self.last):g}: must be {TIME_RULE}")
+            # repr, not :g, whose six digits would show 1e12 + 1/30 as 1e+12, inside the limit
+            raise ValueError(f"frame {self.last} would be at time {self.time_of(self.last)!r}: must be {TIME_RULE}")
 
     @property
     def last(self) -> int:

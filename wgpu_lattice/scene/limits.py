@@ -13,6 +13,7 @@ TIME_LIMIT = 1e12  # |scene time| in seconds; camera.py reduces phases in float6
 ACCUMULATE_LIMIT = 4096  # jittered frames averaged into one picture (a scene's accumulate, render --accumulate)
 FPS_RANGE = (0.01, 1000.0)  # frames per second of an export
 GOP = 60  # frames per closed GOP of an MP4 (2 s at 30 fps); chunks that join are whole GOPs
+GOP_MOST = 2**31 - 1  # x264's keyint is a C int: ffmpeg refuses more, and only once the first frame is in
 CRF = 10  # an MP4's x264 constant rate factor; imageio's ffmpeg writer at quality 8 of 10: int((1 - 0.8) * 51)
 CRF_RANGE = (0, 51)  # x264's, 8-bit: 0 closest to the frames (the largest file), 51 the smallest file
 
