@@ -2,8 +2,8 @@
 
 Every mistake a user can make (a LatticeError, or a malformed argument caught by argparse) ends
 with exit status 2 and a message saying what was given; any other exception is a bug and shows
-its traceback. SIGINT, SIGTERM, SIGHUP and SIGQUIT end a command at its next safe point
-(signals.py) with one line saying what was kept, and exit status 130, 143, 129 or 131.
+its traceback. SIGINT, SIGTERM, SIGHUP, SIGQUIT (and the others signals.py lists) end a command at
+its next safe point with one line saying what was kept, and exit status 130, 143, 129 or 131.
 
 Only the standard library and signals.py are imported before main() installs the signal handlers:
 everything else (numpy, wgpu, the renderer) loads inside it.
@@ -760,8 +760,14 @@ def _stream_status(status: int) -> int:
 def main(argv=None) -> int:
     program = argv is None  # the process itself, which ends when main() returns
     with signals.handled():
-        with streams.guarded():
-            status = _command(argv, program)
+        try:
+            with streams.guarded():
+                status = _command(argv, program)
+        except SystemExit as exit_:  # argparse's --help, --version and usage errors
+            code = exit_.code if isinstance(exit_.code, int) else 2 if exit_.code else 0
+            if streams.failure() is None:
+                raise
+            status = code
         return _stream_status(status)
 
 

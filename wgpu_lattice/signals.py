@@ -1,5 +1,5 @@
-"""SIGINT, SIGTERM, SIGHUP and SIGQUIT while a command runs: noted when they arrive, acted on at a
-safe point.
+"""SIGINT, SIGTERM, SIGHUP, SIGQUIT and the other signals whose default ends the process (SIGNALS)
+while a command runs: noted when they arrive, acted on at a safe point.
 
 A Python signal handler that raises does so wherever the main thread happens to be: inside a
 finaliser (wgpu's GPUObjectBase.__del__, where the exception is printed as "ignored" and lost, and
@@ -15,14 +15,17 @@ like the first, since raised where it lands it may be lost in a finaliser, print
 ignored"; and never once `Interrupted` has been raised, while the clean-up runs: raised there, it
 would cut the clean-up short and leave the temporary files it was removing.
 
-SIGHUP (a closed terminal or ssh session) and SIGQUIT (Ctrl-\\) are handled as SIGINT and SIGTERM
-are: their default would end the process where it stands, temporary files and all.
+SIGHUP (a closed terminal or ssh session), SIGQUIT (Ctrl-\\), SIGUSR1, SIGUSR2, SIGALRM and
+SIGXCPU (a CPU-time limit, ulimit -t) are handled as SIGINT and SIGTERM are: their default would
+end the process where it stands, temporary files and all. (SIGPIPE and SIGXFSZ Python ignores,
+so that a write fails instead, streams.py and atomic.py say how; SIGTSTP stops the process and
+SIGCONT lets it go on, as they should; SIGKILL and SIGSTOP cannot be caught.)
 
 The command line installs the handler first thing (early(), as the package loads), before even
 its own light imports (argparse, dataclasses, re: some 50 ms on a busy machine), let alone its
 heavy ones (numpy, wgpu), and
 turns `Interrupted` into one line and exit status 128 + the signal's number: 130 for SIGINT, 143
-for SIGTERM, 129 for SIGHUP, 131 for SIGQUIT.
+for SIGTERM, 129 for SIGHUP, 131 for SIGQUIT (138, 140, 142 and 152 for the others).
 """
 
 from __future__ import annotations
@@ -33,7 +36,8 @@ import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 
-SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP", "SIGQUIT") if hasattr(signal, name))
+NAMES = ("SIGINT", "SIGTERM", "SIGHUP", "SIGQUIT", "SIGUSR1", "SIGUSR2", "SIGALRM", "SIGXCPU")
+SIGNALS = tuple(getattr(signal, name) for name in NAMES if hasattr(signal, name))
 
 
 class Interrupted(KeyboardInterrupt):

@@ -88,3 +88,13 @@ def test_a_failed_write_is_noted_and_the_rest_goes_nowhere(tmp_path, monkeypatch
     finally:
         full.close()
     assert name == "standard output" and streams.exit_status(err) == 2
+
+
+def test_help_to_a_full_stdout_is_the_same_one_line(tmp_path):
+    """argparse's --help ends with SystemExit(0), past the command's own error paths."""
+    out = run(["render", "--help"], tmp_path, ">/dev/full")
+    assert out.returncode == 2
+    assert (
+        out.stderr.decode()
+        == f"wgpu-lattice: error: cannot write to standard output (No space left on device): {LOST}\n"
+    )

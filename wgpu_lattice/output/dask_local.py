@@ -80,7 +80,7 @@ def stop_workers(cluster) -> None:
                 os.kill(pid, signal.SIGKILL)
 
 
-TERMINAL_SIGNALS = tuple(s for s in signals.SIGNALS if s != signal.SIGTERM)  # sent to the process group
+TERMINAL_SIGNALS = (signal.SIGINT, signal.SIGHUP, signal.SIGQUIT)  # a terminal's, sent to its process group
 
 
 @contextlib.contextmanager

@@ -1,6 +1,8 @@
-"""SIGHUP (a closed terminal or ssh session), SIGQUIT (Ctrl-\\) and a second signal during the
-clean-up end a command as SIGINT and SIGTERM do: one line, exit status 128 + the signal's number,
-no temporary file left, the earlier file kept (issue 35, defect 6)."""
+"""SIGHUP (a closed terminal or ssh session), SIGQUIT (Ctrl-\\), the other signals whose default
+ends a process (SIGUSR1, SIGALRM, SIGXCPU: the issue's own battery) and a second signal during
+the clean-up end a command as SIGINT and SIGTERM do: one line, exit status 128 + the signal's
+number, no temporary file left, the earlier file kept (issue 35, defect 6); Ctrl-Z and `fg`
+pause a command and let it finish."""
 
 from __future__ import annotations
 
@@ -40,7 +42,14 @@ def ended(proc, folder):
 
 @pytest.mark.parametrize(
     ("sig", "to_group", "status"),
-    [(signal.SIGHUP, True, 129), (signal.SIGQUIT, True, 131), (signal.SIGHUP, False, 129)],
+    [
+        (signal.SIGHUP, True, 129),
+        (signal.SIGQUIT, True, 131),
+        (signal.SIGHUP, False, 129),
+        (signal.SIGUSR1, False, 138),
+        (signal.SIGALRM, False, 142),
+        (signal.SIGXCPU, False, 152),
+    ],
 )
 def test_a_hangup_or_quit_while_writing_is_one_line_and_leaves_nothing(tmp_path, sig, to_group, status):
     proc = started(tmp_path)
@@ -50,6 +59,16 @@ def test_a_hangup_or_quit_while_writing_is_one_line_and_leaves_nothing(tmp_path,
     assert err.startswith(f"wgpu-lattice: interrupted by {sig.name}: "), err
     assert err.endswith("the earlier clip.mp4 is kept\n") and err.count("\n") == 1, err
     assert left == ["clip.mp4"] and (tmp_path / "clip.mp4").read_bytes() == EARLIER
+
+
+def test_a_stopped_and_continued_command_finishes_whole(tmp_path):
+    proc = started(tmp_path, "--frames", "24")
+    os.killpg(proc.pid, signal.SIGTSTP)  # Ctrl-Z
+    time.sleep(0.2)
+    os.killpg(proc.pid, signal.SIGCONT)  # fg
+    rc, err, left = ended(proc, tmp_path)
+    assert rc == 0, err
+    assert left == ["clip.mp4"] and (tmp_path / "clip.mp4").read_bytes() != EARLIER
 
 
 @pytest.mark.parametrize("second", [signal.SIGTERM, signal.SIGHUP])
