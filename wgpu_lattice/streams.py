@@ -37,10 +37,15 @@ def _closed(fd: int) -> bool:
 
 
 def _to_null(fd: int) -> None:
+    """/dev/null on `fd`, inherited by child processes (os.open's own descriptors are not: a
+    closed stderr opened so was closed again in every child, and pyGLFW's probe of its library,
+    a child Python, found none)."""
     null = os.open(os.devnull, os.O_RDWR)
     if null != fd:
         os.dup2(null, fd)
         os.close(null)
+    else:
+        os.set_inheritable(fd, True)
 
 
 def reopen_closed() -> None:

@@ -98,3 +98,19 @@ def test_help_to_a_full_stdout_is_the_same_one_line(tmp_path):
         out.stderr.decode()
         == f"wgpu-lattice: error: cannot write to standard output (No space left on device): {LOST}\n"
     )
+
+
+CHILD_STDERR = """
+import os, subprocess
+from wgpu_lattice import streams
+streams.reopen_closed()
+print(subprocess.run(["readlink", "/proc/self/fd/2"], stdout=subprocess.PIPE, text=True).stdout)
+"""
+
+
+def test_a_stderr_opened_again_reaches_child_processes(tmp_path):
+    """A child (pyGLFW's probe of its library, ffmpeg) gets the /dev/null a closed stderr is opened
+    on, not a closed descriptor 2: `run 2>&-` said 'glfw is not installed'."""
+    command = f"exec '{sys.executable}' -c '{CHILD_STDERR}' 2>&-"
+    out = subprocess.run(["sh", "-c", command], capture_output=True, text=True)
+    assert out.stdout.strip() == "/dev/null", out
