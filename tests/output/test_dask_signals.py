@@ -60,6 +60,8 @@ def staging(folder: Path) -> bool:
         (signal.SIGINT, "rendering"),
         (signal.SIGHUP, "rendering"),
         (signal.SIGQUIT, "rendering"),
+        (signal.SIGTERM, "rendering"),  # to the client alone, as `kill` sends it; so the next
+        (signal.SIGUSR1, "rendering"),
     ],
 )
 def test_a_terminal_signal_is_the_clients_one_line(tmp_path, sig, when):
@@ -68,7 +70,7 @@ def test_a_terminal_signal_is_the_clients_one_line(tmp_path, sig, when):
         wait_until(proc, lambda: len(children(proc.pid)) >= 2)  # the resource tracker and a worker
     else:
         wait_until(proc, lambda: staging(tmp_path))
-    os.killpg(proc.pid, sig)
+    (os.kill if sig in (signal.SIGTERM, signal.SIGUSR1) else os.killpg)(proc.pid, sig)
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 128 + sig, err
     assert err == f"wgpu-lattice: interrupted by {sig.name}: cancelled the chunks on Dask, nothing written\n"

@@ -24,7 +24,6 @@ import contextlib
 import logging
 import os
 import signal
-import sys
 import threading
 from collections.abc import Iterator
 
@@ -45,15 +44,19 @@ def _check_folder() -> None:
 
 
 def _quiet_tracker() -> None:
+    """multiprocessing's resource tracker started with /dev/null on its descriptor 2, which a child
+    always inherits from this process's (the stderr it is passed is only kept open)."""
     from multiprocessing import resource_tracker
 
-    saved = sys.stderr
-    with open(os.devnull, "w") as null:
-        sys.stderr = null
-        try:
-            resource_tracker.ensure_running()
-        finally:
-            sys.stderr = saved
+    saved = os.dup(2)
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, 2)
+        resource_tracker.ensure_running()
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(null)
 
 
 @contextlib.contextmanager
