@@ -10,6 +10,7 @@ import subprocess
 import sys
 import time
 
+import imageio_ffmpeg
 import pytest
 
 from wgpu_lattice import Renderer, signals
@@ -17,8 +18,13 @@ from wgpu_lattice.output import child_process
 from wgpu_lattice.output.export import export
 
 EARLIER = b"the earlier join"
-# an ffmpeg that says it has started (its PID in $MARK) and then takes as long as a large join
-SLOW_FFMPEG = '#!/bin/sh\necho $$ > "$MARK.tmp" && mv "$MARK.tmp" "$MARK"\nexec sleep 60\n'
+# an ffmpeg that answers -version as the real one does, and otherwise says it has started (its PID
+# in $MARK) and then takes as long as a large join
+SLOW_FFMPEG = """#!/bin/sh
+if [ "$1" = "-version" ]; then exec "$REAL_FFMPEG" "$@"; fi
+echo $$ > "$MARK.tmp" && mv "$MARK.tmp" "$MARK"
+exec sleep 60
+"""
 
 
 @pytest.fixture(scope="module")
@@ -45,7 +51,8 @@ def test_a_signal_stops_join_and_its_ffmpeg(tmp_path, chunks, sig, to_group, sta
     slow.chmod(0o755)
     mark, out = tmp_path / "started", tmp_path / "joined.mp4"
     out.write_bytes(EARLIER)
-    env = {**os.environ, "IMAGEIO_FFMPEG_EXE": str(slow), "MARK": str(mark)}
+    real = imageio_ffmpeg.get_ffmpeg_exe()
+    env = {**os.environ, "IMAGEIO_FFMPEG_EXE": str(slow), "MARK": str(mark), "REAL_FFMPEG": real}
     proc = subprocess.Popen(
         [sys.executable, "-m", "wgpu_lattice", "join", *map(str, chunks), "-o", str(out)], env=env,
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
