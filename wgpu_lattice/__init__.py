@@ -25,7 +25,8 @@ from __future__ import annotations
 
 import sys
 
-if sys.argv[:1] == ["-m"] or sys.argv[0].endswith("wgpu-lattice"):  # `python -m wgpu_lattice`, the script
+# `python -m wgpu_lattice ARGS` (sys.argv is ["-m", ARGS] while its package loads) or the script
+if sys.argv[0].endswith("wgpu-lattice") or (sys.argv[:1] == ["-m"] and sys.orig_argv[-len(sys.argv)] == __name__):
     from . import signals  # the command line's handlers before anything else loads (signals.early)
 
     signals.early()
