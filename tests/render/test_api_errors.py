@@ -89,3 +89,74 @@ def test_reading_a_frame_a_resize_dropped_says_so():
         r.read()  # the latest frame is that one
     r.render(0.1)
     assert r.read().shape == (20, 40, 4)
+
+
+@pytest.fixture(scope="module")
+def small():
+    return Renderer("lattice", (16, 9))
+
+
+@pytest.mark.parametrize(
+    "kwargs, named",
+    [
+        ({"flight": float("inf")}, "Pose flight"),
+        ({"flight": float("nan")}, "Pose flight"),
+        ({"flight": 1e300}, "Pose flight"),
+        ({"flight": "1"}, "Pose flight"),
+        ({"yaw": float("nan")}, "Pose yaw"),
+        ({"pitch": "up"}, "Pose pitch"),
+        ({"pitch": True}, "Pose pitch"),
+    ],
+)
+def test_a_pose_that_is_not_finite_numbers_is_refused(kwargs, named):
+    from wgpu_lattice.scene.camera import Pose
+
+    with pytest.raises(ValueError, match=f"^{named} must be"):
+        Pose(**kwargs)
+
+
+@pytest.mark.parametrize(
+    "kwargs, named",
+    [
+        ({"pose": 5}, "pose"),
+        ({"jitter": (float("nan"), 0.0)}, "jitter"),
+        ({"jitter": 5}, "jitter"),
+        ({"jitter": (0.0, 5.0)}, "jitter"),
+        ({"jitter": (0.1, 0.2, 0.3)}, "jitter"),
+        ({"accumulate": -1}, "accumulate"),
+        ({"accumulate": 10**12}, "accumulate"),
+        ({"accumulate": 1.5}, "accumulate"),
+        ({"accumulate": True}, "accumulate"),
+        ({"passes": 5}, "passes"),
+        ({"passes": "march"}, "passes"),
+    ],
+)
+def test_render_refuses_arguments_it_cannot_use_naming_them(small, kwargs, named):
+    before = small.frame_count
+    with pytest.raises(ValueError, match=f"^{named} must be"):
+        small.render(0.0, **kwargs)
+    assert small.frame_count == before  # nothing was rendered
+
+
+@pytest.mark.parametrize("frame", ["a", 1.5, True])
+def test_read_refuses_a_frame_that_is_no_frame_number(small, frame):
+    with pytest.raises(ValueError, match="^frame must be None or a frame number"):
+        small.read(frame)
+
+
+@pytest.mark.parametrize(
+    "call, says",
+    [
+        (lambda: wgpu_lattice.Scene.from_dict({1: 2}), "a scene's keys are names"),
+        (lambda: wgpu_lattice.Scene.from_dict(5), "a scene is a dict"),
+        (lambda: wgpu_lattice.Scene.from_dict({}, name=5), "a scene's name is text"),
+        (lambda: wgpu_lattice.load_scene("lattice").with_quality(5), "a quality preset is a name"),
+        (lambda: Renderer("a\x00.toml", (16, 9)), "a name or path holds no NUL character"),
+        (lambda: Renderer(5, (16, 9)), "a scene is a built-in scene's name, a .toml path or a Scene"),
+    ],
+)
+def test_scenes_that_are_no_scene_are_a_scene_error(call, says):
+    from wgpu_lattice.scene.rules import SceneError
+
+    with pytest.raises(SceneError, match=says):
+        call()

@@ -21,16 +21,19 @@ starting to accumulate compiles only the accumulate pass, once a process.
 from __future__ import annotations
 
 import math
+import numbers
 
 import wgpu
 
 from ..scene import quality as quality_model
+from ..scene.limits import ACCUMULATE_LIMIT
 from ..scene.model import Scene
 from . import constants, shaders
 from .frame_pass import FramePass
 
 GROUP = 8  # accumulate.wgsl's GROUP: workgroups of 8x8 pixels
 GRID_SIDE = 4  # the first frames: the reference's 4x4 rotated grid (antialias.wgsl grid_offset)
+JITTER_LIMIT = 1.0  # a sample moved further is another pixel's
 R2 = 1.32471795724474602596  # the plastic number: R2's two steps are 1/R2 and 1/R2^2 (Roberts 2018)
 
 
@@ -58,6 +61,28 @@ def _grid_order(n: int = GRID_SIDE) -> list[tuple[int, int]]:
 
 
 GRID_ORDER = _grid_order()
+
+
+def check_frame(k) -> int:
+    """render's `accumulate` k as an int: frames 0 to ACCUMULATE_LIMIT - 1 of an accumulation;
+    else a ValueError naming it."""
+    if isinstance(k, bool) or not isinstance(k, numbers.Integral) or not 0 <= k < ACCUMULATE_LIMIT:
+        raise ValueError(f"accumulate must be None or an integer frame from 0 to {ACCUMULATE_LIMIT - 1}, got {k!r}")
+    return int(k)
+
+
+def check_jitter(offset) -> tuple[float, float]:
+    """render's `jitter` as (dx, dy): two finite numbers of pixels within +-JITTER_LIMIT; else a
+    ValueError naming it."""
+    rule = f"jitter must be (dx, dy), two finite numbers of pixels within +-{JITTER_LIMIT:g}"
+    try:
+        dx, dy = offset
+    except (TypeError, ValueError):
+        raise ValueError(f"{rule}, got {offset!r}") from None
+    for v in (dx, dy):
+        if isinstance(v, bool) or not isinstance(v, numbers.Real) or not abs(v) <= JITTER_LIMIT:
+            raise ValueError(f"{rule}, got {offset!r}")
+    return float(dx), float(dy)
 
 
 def jitter(k: int) -> tuple[float, float]:

@@ -46,6 +46,8 @@ class Frames:
     def select(self, names=None) -> list[FramePass]:
         """The passes a frame dispatches: all, or those named in `names` (a ValueError for a name
         that is none of them), in their order."""
+        if names is not None and (isinstance(names, str) or not isinstance(names, (list, tuple, set, frozenset))):
+            raise ValueError(f"passes must be None or a list of pass names ({', '.join(self.names)}), got {names!r}")
         unknown = [name for name in names or () if name not in self.names]
         if unknown:
             raise ValueError(f"unknown pass {unknown[0]!r}: this Renderer's passes are {', '.join(self.names)}")

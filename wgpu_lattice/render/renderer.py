@@ -24,6 +24,7 @@ constants); the textures and buffers are made once per size (resize).
 from __future__ import annotations
 
 import functools
+import numbers
 import operator
 import threading
 
@@ -36,6 +37,7 @@ from ..scene import camera
 from ..scene.model import Scene, load
 from . import frames as frame_passes
 from . import gpu, limits, uniforms
+from .accumulate import check_frame, check_jitter
 from .accumulate import jitter as jitter_at
 from .frame_pass import FramePass
 from .layouts import FRAME
@@ -298,12 +300,16 @@ class Renderer:
         `jitter` (dx, dy) alone moves a frame's samples by that much of a traced pixel.
         """
         n = self.frame_count
+        accumulate = None if accumulate is None else check_frame(accumulate)
+        if jitter is None:
+            jitter = (0.0, 0.0) if accumulate is None else jitter_at(accumulate)
+        jitter = check_jitter(jitter)
+        if pose is not None and not isinstance(pose, camera.Pose):
+            raise ValueError(f"pose must be None or a camera.Pose, got {pose!r}")
+        view = camera.view_at(self.scene, time, pose)
         frames = self.own_frames if accumulate is None else self._accumulating()
         dispatched = frames.select(passes)
         self.dispatched = [p.name for p in dispatched]
-        if jitter is None:
-            jitter = (0.0, 0.0) if accumulate is None else jitter_at(accumulate)
-        view = camera.view_at(self.scene, time, pose)
         frame = uniforms.frame_uniforms(
             view, frames.march_size, frames.tracing, self.size, jitter=jitter, accumulated=accumulate or 0
         )
@@ -328,7 +334,12 @@ class Renderer:
         self.readback.wait()
 
     def _latest(self, frame: int | None) -> int:
-        return self.frame_count - 1 if frame is None else frame
+        """A frame's number: the latest where None; a ValueError where it is not an integer."""
+        if frame is None:
+            return self.frame_count - 1
+        if isinstance(frame, bool) or not isinstance(frame, numbers.Integral):
+            raise ValueError(f"frame must be None or a frame number render() returned, got {frame!r}")
+        return int(frame)
 
     @one_thread_at_a_time
     def read(self, frame: int | None = None) -> np.ndarray:

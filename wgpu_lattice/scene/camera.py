@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .fields import TWIST_FREQ
-from .limits import check_time
+from .limits import TIME_LIMIT, check_time
 from .model import DRIFT_Z
 
 TAU = 2.0 * math.pi
@@ -42,6 +42,29 @@ def z_phase(z_cell):
 
 
 AXES = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))  # right, up, forward of the flight path
+FLIGHT_LIMIT = 16.0 * TIME_LIMIT  # |flight time|: the window's fastest flight speed over the whole time range
+
+
+def check_angle(value, name: str) -> float:
+    """`value` as a float, or a ValueError naming `name` where it is not a finite number."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{name} must be a finite number of radians, got {value!r}")
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be a finite number of radians, got {value!r}")
+    return float(value)
+
+
+def check_flight(value) -> float | None:
+    """`value` as a float (None as it is), or a ValueError naming the flight where it is not a
+    finite number within +-FLIGHT_LIMIT seconds."""
+    if value is None:
+        return None
+    rule = f"Pose flight must be None or a finite number of seconds within +-{FLIGHT_LIMIT:g}"
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"{rule}, got {value!r}")
+    if not (math.isfinite(value) and abs(value) <= FLIGHT_LIMIT):
+        raise ValueError(f"{rule}, got {value!r}")
+    return float(value)
 
 
 @dataclass(frozen=True)
@@ -54,6 +77,12 @@ class Pose:
     flight: float | None = None
     yaw: float = 0.0
     pitch: float = 0.0
+
+    def __post_init__(self):
+        """Checked: a flight, yaw or pitch that is not a finite number is a ValueError naming it."""
+        object.__setattr__(self, "flight", check_flight(self.flight))
+        object.__setattr__(self, "yaw", check_angle(self.yaw, "Pose yaw"))
+        object.__setattr__(self, "pitch", check_angle(self.pitch, "Pose pitch"))
 
     def as_dict(self) -> dict:
         """The pose as a scene file's [pose] table holds it (model.POSE): no flight where it is None."""

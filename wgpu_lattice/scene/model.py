@@ -224,7 +224,13 @@ class Scene:
 def from_dict(data: dict, name: str, base: Path | None = None) -> Scene:
     """Validate a parsed TOML table and fill in the defaults; a field file it names is found in
     `base` (the scene file's folder; the working folder where None)."""
+    if not isinstance(name, str):
+        raise SceneError(f"a scene's name is text (a str), not {name!r}")
+    if not isinstance(data, dict):
+        raise SceneError(f"{name}: a scene is a dict of a scene file's tables, not {type(data).__name__}")
     for key in data:
+        if not isinstance(key, str):
+            raise SceneError(f"{name}: a scene's keys are names (str), not {key!r}")
         if key not in SCHEMA and key not in TOP_LEVEL and key != "pose":
             raise SceneError(f"{name}: unknown key {key!r}{closest(key, [*TOP_LEVEL, *SCHEMA, 'pose'])}")
     description = check("description", data.get("description", ""), str)
@@ -403,7 +409,11 @@ def load(scene: Scene | str | Path) -> Scene:
     with the path that would load it ("./name")."""
     if isinstance(scene, Scene):
         return scene
+    if not isinstance(scene, (str, os.PathLike)):
+        raise SceneError(f"a scene is a built-in scene's name, a .toml path or a Scene, not {scene!r}")
     text_name = os.fspath(scene) if isinstance(scene, os.PathLike) else str(scene)
+    if "\0" in str(text_name):
+        raise SceneError(f"scene {text_name!r}: a name or path holds no NUL character")
     if not text_name.strip():
         raise SceneError(
             f"the scene name is empty: give a built-in scene ({', '.join(builtin_names())}) or a .toml file"

@@ -125,6 +125,8 @@ NORMAL_FLOOR = 2e-4  # and the smallest step of the normals' differences
 
 
 def check_preset(name: str) -> str:
+    if not isinstance(name, str):
+        raise SceneError(f"a quality preset is a name ({', '.join(PRESETS)}), not {name!r}")
     if name not in PRESETS:
         raise SceneError(f"unknown quality preset {name!r}{closest(name, PRESETS)}")
     return name
