@@ -116,3 +116,28 @@ def test_dragging_the_window_height_turns_by_the_field_of_view(play):
     play.look(-90 * 7, 0, 90, 60)  # yaw wraps into (-pi, pi]
     assert -math.pi <= play.yaw <= math.pi
     assert play.pose().yaw == play.yaw and play.pose().pitch == play.pitch
+
+
+def test_time_stays_within_the_range_the_renderer_takes(play, clock):
+    """Set, stepped, run or recorded past +-1e12 s, time is held at the end of the range, and the
+    flight with it (camera.FLIGHT_LIMIT), so every frame is one the renderer draws."""
+    from wgpu_lattice.scene.camera import FLIGHT_LIMIT
+
+    assert play.set_time(5e15) == 1e12 and play.time == 1e12
+    play.step(1, big=True)
+    clock.now += 100.0
+    assert play.time == 1e12
+    play.fixed_step(30.0)
+    for _ in range(10):
+        play.advance()
+    assert play.time == 1e12
+    play.fixed_step(None)
+    assert play.set_time(-math.inf) == -1e12
+    for _ in range(12):  # the flight runs ahead of time at 16x, then back and forth
+        play.change_speed(8)
+        play.set_time(1e12)
+        play.change_speed(-8)
+        play.set_time(-1e12)
+    assert abs(play.pose().flight) == FLIGHT_LIMIT
+    with pytest.raises(ValueError, match="^T must be a number of seconds, got nan"):
+        play.set_time(math.nan)

@@ -19,6 +19,7 @@ from pathlib import Path
 from ..output import check_file
 from ..scene import model as scene_mod
 from ..scene import quality as quality_mod
+from ..scene.limits import TIME_LIMIT, TimeError
 from ..scene.rules import Choice, Number, SceneError
 from .keys import KEYS
 
@@ -58,6 +59,20 @@ def status_lines(window) -> list[str]:
     lines = [f"{scene.name} | {quality}", fps, pass_times(title), when + speed]
     check = check_line(window.scenes.source, scene)
     return lines + ([check] if check else [])
+
+
+def set_time(window, t: float) -> None:
+    """The time typed or scrubbed into the T field; one past the scene times the renderer takes
+    (limits.TIME_LIMIT) is set at the end of the range, and one that is not a number is refused,
+    each with a line saying so."""
+    try:
+        now = window.playback.set_time(t)
+    except TimeError as err:
+        window.report(f"{err}: T stays at {window.playback.time:g} s", error=True)
+        return
+    if now != t:
+        window.report(f"T = {t:g} s is beyond +-{TIME_LIMIT:g} s: set to {now:g} s", error=True)
+    window.changed()
 
 
 def check_line(source, scene) -> str | None:
@@ -190,8 +205,7 @@ class Overlay:
         play = window.playback
         changed, t = imgui.drag_float("T (s)", play.time, 0.02, format="%.3f")
         if changed:  # drag to scrub, double-click (or Ctrl+click) to type a time
-            play.set_time(t)
-            window.changed()
+            set_time(window, t)
         if window.error is not None:
             for line in window.error.lines():
                 imgui.text_colored(RED, line)

@@ -3,6 +3,8 @@
 Pure Python, no window: the window calls these methods from its key and mouse handlers and asks
 `time` and `pose()` for each frame.
 
+- Time stays within the scene times the renderer takes (limits.TIME_LIMIT): it is held at the
+  end of that range as a video stops at its last frame, and a time set past it is set at the end.
 - Time runs with the wall clock while playing and stands still while paused. While recording,
   it runs on a fixed step instead (`fixed_step`): frame k of a recording is at T0 + k / fps
   whatever the wall clock did.
@@ -18,9 +20,11 @@ Pure Python, no window: the window calls these methods from its key and mouse ha
 from __future__ import annotations
 
 import math
+import numbers
 import time as clock
 
-from ..scene.camera import Pose
+from ..scene.camera import FLIGHT_LIMIT, Pose
+from ..scene.limits import TIME_LIMIT, TimeError
 
 PAUSED_STEP = 1.0 / 60.0  # seconds per Left/Right while paused: one frame at 60 fps
 PLAYING_STEP = 1.0  # seconds per Left/Right while playing
@@ -46,12 +50,16 @@ class Playback:
         if self.paused:
             return self._anchor
         if self.fixed_fps is not None:
-            return self._anchor + self._frames / self.fixed_fps
-        return self._anchor + (self.clock() - self._since)
+            return held(self._anchor + self._frames / self.fixed_fps)
+        return held(self._anchor + (self.clock() - self._since))
 
-    def set_time(self, t: float) -> None:
-        """Jump to scene time t; the camera's flight follows at the current speed."""
-        self._anchor, self._since, self._frames = float(t), self.clock(), 0
+    def set_time(self, t: float) -> float:
+        """Jump to scene time t (held within +-TIME_LIMIT); the camera's flight follows at the
+        current speed. Returns the time set; a t that is not a number is a TimeError."""
+        if isinstance(t, bool) or not isinstance(t, numbers.Real) or math.isnan(t):
+            raise TimeError(f"T must be a number of seconds, got {t!r}")
+        self._anchor, self._since, self._frames = held(float(t)), self.clock(), 0
+        return self._anchor
 
     def _hold(self) -> None:
         """Re-anchor at the current time (before the way time runs changes)."""
@@ -119,5 +127,10 @@ class Playback:
     def pose(self) -> Pose:
         """The camera pose for this frame: None for the flight while it is the scene time itself."""
         t = self.time
-        flight = self.flight(t)
+        flight = min(max(self.flight(t), -FLIGHT_LIMIT), FLIGHT_LIMIT)
         return Pose(flight=None if flight == t else flight, yaw=self.yaw, pitch=self.pitch)
+
+
+def held(t: float) -> float:
+    """A scene time within the renderer's range, +-TIME_LIMIT (infinities held at its ends)."""
+    return min(max(t, -TIME_LIMIT), TIME_LIMIT)
