@@ -1,7 +1,9 @@
 """Frame ranges and joining: chunks rendered with --first/--frames join, by stream copy, into the
 file a whole export would be; chunks that do not belong together are refused with one line."""
 
+import os
 import subprocess
+import sys
 
 import imageio.v3 as iio
 import imageio_ffmpeg
@@ -165,3 +167,41 @@ def test_join_output_errors(chunks, tmp_path, capsys, args, message):
     code = main(["join", *(a.format(tmp=tmp_path, a=chunks["a"]) for a in args)])
     err = capsys.readouterr().err
     assert code == 2 and message in err and err.count("\n") == 1, err
+
+
+# another program's comment tag on a chunk's video, as the bytes ffmpeg is given
+FOREIGN = {
+    "latin-1": b"caf\xe9 au lait",
+    "nested-arrays": b"[" * 100_000,
+    "nested-tables": b'{"format": ' * 5_000 + b"1" + b"}" * 5_000,
+    "huge-number": b'{"format": ' + b"9" * 5_000 + b"}",
+}
+
+
+@pytest.mark.parametrize("comment", FOREIGN.values(), ids=FOREIGN.keys())
+def test_a_chunk_with_another_programs_comment_is_refused_with_one_line(chunks, tmp_path, capsys, comment):
+    foreign = tmp_path / "foreign.mp4"
+    ffmpeg = imageio_ffmpeg.get_ffmpeg_exe()
+    args = [ffmpeg, "-v", "error", "-i", str(chunks["b"]), "-c", "copy", "-metadata", b"comment=" + comment]
+    subprocess.run([*args, str(foreign)], check=True)
+    code = main(["join", str(chunks["a"]), str(foreign), "-o", str(tmp_path / "out.mp4")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1, err
+    assert err == (
+        "wgpu-lattice: error: foreign.mp4 is not a wgpu-lattice chunk: its comment tag holds no chunk metadata\n"
+    )
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["foreign.mp4"]
+
+
+def test_a_chunk_whose_name_is_not_utf8_is_named_in_one_line(chunks, tmp_path):
+    """A name in another encoding, of a file that is no video: ffmpeg's own message holds it. Run
+    as a user runs it, where stderr shows what is not UTF-8 in the name as escapes."""
+    folder = bytes(tmp_path) + b"/"
+    with open(folder + b"caf\xe9.mp4", "wb") as f:
+        f.write(b"not a video")
+    args = ["join", str(chunks["a"]), folder + b"caf\xe9.mp4", "-o", str(tmp_path / "out.mp4")]
+    proc = subprocess.run([sys.executable, "-m", "wgpu_lattice", *args], capture_output=True, timeout=120)
+    err = proc.stderr.decode()
+    assert proc.returncode == 2 and err.count("\n") == 1, err
+    assert err.startswith("wgpu-lattice: error: caf\\udce9.mp4 does not open as a video: ")
+    assert os.listdir(folder) == [b"caf\xe9.mp4"]

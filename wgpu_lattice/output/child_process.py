@@ -34,10 +34,11 @@ def exit_text(returncode: int) -> str:
 
 def run(command: list[str]) -> subprocess.CompletedProcess:
     """`command` with its output and errors captured as text and no input, as subprocess.run()
-    with capture_output=True and text=True; signals.Interrupted once one is noted."""
+    with capture_output=True and text=True; signals.Interrupted once one is noted. What is not
+    UTF-8 in them (another program's tags, a file name) is read as replacement characters."""
     proc = subprocess.Popen(
-        command, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        start_new_session=True,
+        command, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, encoding="utf-8",
+        errors="replace", start_new_session=True,
     )  # fmt: skip
     try:
         while True:

@@ -96,13 +96,14 @@ def _unescape(text: str) -> dict[str, str]:
 
 
 def metadata(path: str | Path) -> dict | None:
-    """The chunk metadata an MP4 carries, or None when it has none."""
+    """The chunk metadata an MP4 carries, or None when it has none (its comment tag is another
+    program's: not JSON, not UTF-8, or nested deeper than Python's JSON reader goes)."""
     proc = _ffmpeg("-i", ffmpeg_path(path), "-f", "ffmetadata", "-")
     if proc.returncode != 0:
         raise JoinError(f"{Path(path).name} does not open as a video: {_failure(proc)}")
     try:
         meta = json.loads(_unescape(proc.stdout).get("comment", ""))
-    except ValueError:
+    except (ValueError, RecursionError):
         return None
     return meta if isinstance(meta, dict) and meta.get("format") == CHUNK_FORMAT else None
 
