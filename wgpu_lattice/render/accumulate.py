@@ -33,6 +33,7 @@ from .frame_pass import FramePass
 
 GROUP = 8  # accumulate.wgsl's GROUP: workgroups of 8x8 pixels
 GRID_SIDE = 4  # the first frames: the reference's 4x4 rotated grid (antialias.wgsl grid_offset)
+MEAN_BYTES = 16  # the running mean's float32 RGBA, a pixel
 JITTER_LIMIT = 1.0  # a sample moved further is another pixel's
 R2 = 1.32471795724474602596  # the plastic number: R2's two steps are 1/R2 and 1/R2^2 (Roberts 2018)
 
@@ -116,7 +117,7 @@ class AccumulatePass(FramePass):
     def __init__(self, device, scene: Scene, uniforms, samples, shown, encode_srgb: bool):
         self.size = tuple(samples.size[:2])
         pixels = self.size[0] * self.size[1]
-        self.mean = device.create_buffer(label="accumulation", size=16 * pixels, usage=wgpu.BufferUsage.STORAGE)
+        self.mean = device.create_buffer(label="accumulation", size=MEAN_BYTES * pixels, usage=wgpu.BufferUsage.STORAGE)
         self.constants = {**constants.display(scene), "GROUP": GROUP, "ENCODE_SRGB": encode_srgb}
         self.pipeline = shaders.compute_pipeline(self.chain, self.constants, shown.format)
         resources = {

@@ -20,9 +20,9 @@ import wgpu
 
 from ..scene.model import Scene
 from . import gpu, limits
-from .accumulate import AccumulatePass, sample_tracing
+from .accumulate import MEAN_BYTES, AccumulatePass, sample_tracing
 from .frame_pass import FramePass
-from .march_pass import MarchPass
+from .march_pass import MarchPass, buffer_bytes
 from .plan import HDR_FORMAT, FramePlan
 from .post_pass import PostPass
 from .refine_pass import RefinePass
@@ -101,6 +101,16 @@ def build(device, scene: Scene, plan: FramePlan, march_size, uniforms, output, s
         passes.append(PostPass(device, scene, target, output, sampler, plan.scaled, plan.linear))
     assert [p.name for p in passes] == list(plan.passes), (passes, plan.passes)
     return Frames(passes, march_size, scene.tracing(march_size[1]), target)
+
+
+def storage_bytes(scene: Scene, plan: FramePlan, size, march_size, accumulating: bool = False) -> dict[str, int]:
+    """The bytes of each storage buffer the frame's passes make (build) at `size` (the march
+    pass's at `march_size`), or with `accumulating` an accumulating frame's (accumulating): the
+    sizes a storage binding must hold."""
+    if not accumulating:
+        return buffer_bytes(scene, plan, march_size)
+    mean = {"accumulation": MEAN_BYTES * size[0] * size[1]}
+    return {**buffer_bytes(scene, plan.accumulating(), size), **mean}
 
 
 def accumulating(device, scene: Scene, plan: FramePlan, uniforms, output, sampler) -> Frames:

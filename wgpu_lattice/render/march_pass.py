@@ -67,6 +67,24 @@ def empty_refine_list() -> np.ndarray:
     return header
 
 
+def buffer_bytes(scene: Scene, plan: FramePlan, size: tuple[int, int]) -> dict[str, int]:
+    """The bytes of each storage buffer a march pass of `plan` over an image of `size` makes
+    (MarchPass._buffers): the statistics (a record for each workgroup of either pass), the cone
+    stops (with the cone pass, one for each block of the tiles), what each traced pixel saw (with
+    fill) and the refine list (its header, then a pixel for each pixel, where it refines)."""
+    pixels = size[0] * size[1]
+    traced = size if not plan.fill else tuple(-(-n // 2) for n in size)  # traced_grid()
+    groups = shaders.covering(traced, GROUP)
+    refine_groups = -(-pixels // shaders.wgsl_const("pixel", "REFINE_GROUP")) if plan.refines else 0
+    blocks = groups[0] * groups[1] * GROUP * GROUP // shaders.wgsl_const("tiles", "BLOCK")
+    return {
+        "stats": WORKGROUP_STATS.itemsize * (groups[0] * groups[1] + refine_groups),
+        "cones": CONE_STOP.itemsize * (blocks if constants.march(scene)["CONE"] else 1),
+        "traced": TRACED.itemsize * (traced[0] * traced[1] if plan.fill else 1),
+        "refine list": REFINE_LIST_HEADER.itemsize + REFINE_LIST_PIXEL.itemsize * (pixels if plan.refines else 1),
+    }
+
+
 class MarchPass(FramePass):
     """Tracing and shading `target` (the march pass's image: the output itself, the full-size HDR
     image, or the small one at a render scale) with the frame uniforms in `uniforms`.
@@ -98,7 +116,7 @@ class MarchPass(FramePass):
         self.groups = shaders.covering(self.traced, GROUP)
         self.band_list = bands(self.groups, estimated_evals(scene), budget)
         self.bands = len(self.band_list)
-        self._buffers(self.size[0] * self.size[1])
+        self._buffers(plan)
         self.counts = self.stats
         self.resources = {
             "frame": {"buffer": uniforms},
@@ -129,25 +147,17 @@ class MarchPass(FramePass):
     def loops(self) -> int:
         return limits.loop_iterations(self.scene)["march"]
 
-    def _buffers(self, pixels: int) -> None:
-        """The statistics (a record for each workgroup of either pass), the cone stops (with the
-        cone pass, one for each block of the tiles), the refine list (its header, then a pixel for
-        each traced pixel) and, with fill, what each traced pixel saw (the dispatch the refine pass
-        reads is its own: refine_pass.py)."""
-        refine_groups = -(-pixels // self.refine_group) if self.refines else 0
-        records = self.groups[0] * self.groups[1] + refine_groups
+    def _buffers(self, plan: FramePlan) -> None:
+        """The storage buffers of buffer_bytes (the dispatch the refine pass reads is its own:
+        refine_pass.py)."""
+        sizes = buffer_bytes(self.scene, plan, self.size)
         storage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST
-        self.stats = self.device.create_buffer(label="stats", size=WORKGROUP_STATS.itemsize * records, usage=storage)
-        blocks = self.groups[0] * self.groups[1] * GROUP * GROUP // shaders.wgsl_const("tiles", "BLOCK")
-        size = CONE_STOP.itemsize * (blocks if self.cone else 1)
-        self.cones = self.device.create_buffer(label="cones", size=size, usage=wgpu.BufferUsage.STORAGE)
-        listed = pixels if self.refines else 1
-        cells = self.traced[0] * self.traced[1] if self.fill else 1
+        self.stats = self.device.create_buffer(label="stats", size=sizes["stats"], usage=storage)
+        self.cones = self.device.create_buffer(label="cones", size=sizes["cones"], usage=wgpu.BufferUsage.STORAGE)
         self.traced_buffer = self.device.create_buffer(
-            label="traced", size=TRACED.itemsize * cells, usage=wgpu.BufferUsage.STORAGE
+            label="traced", size=sizes["traced"], usage=wgpu.BufferUsage.STORAGE
         )
-        size = REFINE_LIST_HEADER.itemsize + REFINE_LIST_PIXEL.itemsize * listed
-        self.refine_list = self.device.create_buffer(label="refine list", size=size, usage=storage)
+        self.refine_list = self.device.create_buffer(label="refine list", size=sizes["refine list"], usage=storage)
 
     def prepare(self, encoder) -> None:
         """Before a frame's march pass, with refinement: an empty list and no counts from before

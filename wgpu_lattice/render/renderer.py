@@ -55,6 +55,7 @@ __all__ = [
     "describe_evals",
     "check_size",
     "check_fits",
+    "check_storage",
 ]
 
 StepStats = MarchStats  # the name it had: what one frame's march counted
@@ -94,6 +95,28 @@ def check_fits(size, device=None, pixels: str = "display") -> tuple[int, int]:
             f"more than this adapter's {most >> 20} MiB"
         )
     return width, height
+
+
+def check_storage(scene, size, device=None, pixels: str = "display", accumulating: bool = False) -> None:
+    """A SizeError where a buffer a Renderer of `scene` makes at `size` (frames.storage_bytes; with
+    `accumulating`, those of an accumulating frame too) is larger than the adapter binds as
+    storage; nothing where every one fits. `size` is one check_fits passed."""
+    most = (device or gpu.device()).limits["max-storage-buffer-binding-size"]
+    q = scene.quality
+    own = march_size(size, q["render_scale"], q["min_height"])
+    sizes = frame_passes.storage_bytes(scene, FramePlan.of(scene, size, pixels), size, own, accumulating)
+    name = max(sizes, key=sizes.get)
+    if sizes[name] > most:
+        what = "an accumulation" if accumulating else "a frame"
+        raise SizeError(
+            f"size {size[0]}x{size[1]} needs a {_bytes(sizes[name])} {name} buffer for {what} of "
+            f"{scene.name}, more than the {_bytes(most)} this adapter binds"
+        )
+
+
+def _bytes(n: int) -> str:
+    """A buffer's size in MiB (KiB under one), rounded up."""
+    return f"{-(-n >> 20)} MiB" if n >= 1 << 20 else f"{-(-n >> 10)} KiB"
 
 
 def notebook_png(renderer: Renderer) -> bytes | None:
@@ -218,6 +241,7 @@ class Renderer:
         if (width, height) == self.size:
             return
         check_fits((width, height), self.device, self.pixels)
+        check_storage(self.scene, (width, height), self.device, self.pixels)
         self.size = (width, height)
         self._accumulating_frames = None  # made by the first accumulating frame at this size
         q = self.scene.quality
@@ -241,9 +265,19 @@ class Renderer:
         """The timestamp_writes of a pass, for passes encoded here and by the window."""
         return self.timer.writes(name) if self.timer is not None else None
 
+    def accumulates(self) -> bool:
+        """Whether this Renderer can accumulate at its size (render(accumulate=k)): the buffers of
+        an accumulating frame fit what the adapter binds (check_storage)."""
+        try:
+            check_storage(self.scene, self.size, self.device, self.pixels, accumulating=True)
+        except SizeError:
+            return False
+        return True
+
     def _accumulating(self) -> frame_passes.Frames:
         """The accumulating frames' passes at this size, made the first time they are asked for."""
         if self._accumulating_frames is None:
+            check_storage(self.scene, self.size, self.device, self.pixels, accumulating=True)
             self._accumulating_frames = frame_passes.accumulating(
                 self.device, self.scene, self.plan, self.uniforms, self.output, self.sampler
             )

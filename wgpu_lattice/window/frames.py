@@ -17,7 +17,7 @@ from .. import signals
 from ..render.renderer import SizeError
 from ..scene.camera import Pose
 from .backend import close_gone, window_gone
-from .states import PAUSED, State
+from .states import ACCUMULATE_CAP, PAUSED, State
 
 
 class Frame(NamedTuple):
@@ -55,6 +55,7 @@ class FrameLoop:
         self.gpu_ms = None  # the last timed frame's GPU time, where the timestamps are trusted
         self.blit_writes = None  # the blit's timestamp_writes, for the Renderer built
         self.drawing: State | None = None  # the state the last frame was drawn in (None: none drawn)
+        self.accumulates = True  # whether the Renderer can accumulate at its size (fit_accumulation)
         self.draws = {
             State.COMPILING: self.compiling,
             State.PLAYING: self.fresh,
@@ -69,6 +70,7 @@ class FrameLoop:
         """A new Renderer: no previous frame to read times from, its blit's timestamps."""
         self.previous = self.last_draw = None
         self.blit_writes = renderer.timestamp_writes("blit")
+        self.fit_accumulation()
 
     def draw(self) -> None:
         """The canvas's draw callback: one frame, as its state draws it. An interrupt raised in it
@@ -123,7 +125,21 @@ class FrameLoop:
             self.window.close(SizeError(f"the window at {err}"))
             return False
         self.window.captures.fit(size)
+        self.fit_accumulation()
         return True
+
+    def fit_accumulation(self) -> None:
+        """Where the adapter cannot hold an accumulation at the window's size, a paused window's
+        picture is its one frame (converged after it), said once; else ACCUMULATE_CAP frames."""
+        renderer = self.window.renderer
+        accumulates = renderer.accumulates()
+        if not accumulates and self.accumulates:
+            self.window.report(
+                f"at {renderer.size[0]}x{renderer.size[1]} this adapter cannot hold an accumulation: "
+                "a paused picture is one frame"
+            )
+        self.accumulates = accumulates
+        self.states.cap = ACCUMULATE_CAP if accumulates else 1
 
     # --- the states' frames -------------------------------------------------------------------
 
@@ -160,11 +176,13 @@ class FrameLoop:
         picture holds."""
         renderer = self.window.renderer
         shown = renderer.scene
-        if frame.held:
+        if frame.held and self.accumulates:
             shown = dataclasses.replace(shown, accumulate=self.states.samples)
         self.window.captures.take(renderer.read(n), frame.time, shown, frame.pose)
 
     def accumulating(self, frame: Frame):
+        if not self.accumulates:  # the picture is this one frame (fit_accumulation)
+            return self.fresh(frame)
         return self.fresh(frame, accumulate=self.states.accumulated)
 
     def converged(self, frame: Frame):

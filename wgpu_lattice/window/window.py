@@ -28,7 +28,7 @@ from ..errors import ExportError
 from ..output import atomic
 from ..render import gpu
 from ..render.limits import check_loops
-from ..render.renderer import check_fits
+from ..render.renderer import SizeError, check_fits, check_storage
 from ..scene.model import load
 from ..scene.writer import to_toml
 from . import backend as backends
@@ -269,6 +269,23 @@ def budget_fps(max_fps: float | None, backend=None) -> float:
     return (backends.refresh_rate(backend) if backend is not None else None) or FALLBACK_HZ
 
 
+def check_sizes(scene, size, shot_size=None) -> None:
+    """A SizeError, before the window opens, where the adapter cannot render `scene` in a window
+    of `size` or save it at `shot_size` (S): its frames (renderer.check_fits, check_storage), and
+    for a shot the accumulation a shot of a paused window renders. (A paused window that cannot
+    hold one shows its frame: FrameLoop.fit_accumulation.)"""
+    check_fits(size)
+    check_storage(scene, size)
+    if shot_size is None:
+        return
+    try:
+        check_fits(shot_size)
+        check_storage(scene, shot_size)
+        check_storage(scene, shot_size, accumulating=True)
+    except SizeError as err:
+        raise SizeError(f"--shot-size: {err}") from None
+
+
 def run(
     scene,
     size,
@@ -292,8 +309,9 @@ def run(
     where the window grows past it, when it closes."""
     # a broken scene, loops or a size the adapter cannot run are the user's error before any window
     first = load(scene)
-    check_loops(first.with_quality(quality) if quality else first, gpu.adapter().info)
-    check_fits(size)
+    first = first.with_quality(quality) if quality else first
+    check_loops(first, gpu.adapter().info)
+    check_sizes(first, size, shot_size)
     module = choose_backend(backend)
     window = LatticeWindow(
         scene, size, backend=module, quality=quality, max_fps=max_fps, frames=frames, watch=watch,

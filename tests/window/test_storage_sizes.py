@@ -1,0 +1,109 @@
+"""Sizes under the adapter's texture limit whose buffers are over what it binds as storage
+(renderer.check_storage): one line before anything is built, in the Python API, `render` and
+`run` (the window and --shot-size at start), a window resized past it closing with the reason, and
+a paused window that cannot hold an accumulation showing its one frame. The small sizes run under
+a binding limit made small (the device's limits, as wgpu reports them), the large ones under the
+adapter's own."""
+
+from __future__ import annotations
+
+import pytest
+
+from wgpu_lattice.cli import main
+from wgpu_lattice.render import gpu
+from wgpu_lattice.render.renderer import Renderer, SizeError
+from wgpu_lattice.window.states import State
+
+SIZE = (64, 36)  # its accumulation is 36 KiB, a frame's largest storage buffer (cones) 3 KiB
+SMALL_LIMIT = 32 << 10  # a frame at 256x144 (medium) needs 36 KiB of cone stops
+
+
+@pytest.fixture
+def small_limit(monkeypatch):
+    monkeypatch.setitem(gpu.device().limits, "max-storage-buffer-binding-size", SMALL_LIMIT)
+
+
+def test_a_renderer_refuses_a_size_whose_buffers_it_cannot_bind(small_limit):
+    with pytest.raises(SizeError, match=r"^size 256x144 needs a 36 KiB cones buffer for a frame of lattice, more than"):
+        Renderer("lattice", (256, 144))
+    r = Renderer("lattice", SIZE)
+    with pytest.raises(SizeError, match=r"^size 256x144 needs"):
+        r.resize((256, 144))
+    assert r.size == SIZE  # nothing changed: it renders on at its size
+    r.render(0.0)
+    assert not r.accumulates()
+    with pytest.raises(SizeError, match=r"^size 64x36 needs a 36 KiB accumulation buffer for an accumulation"):
+        r.render(0.0, accumulate=0)
+
+
+@pytest.fixture
+def window(tmp_path, monkeypatch):
+    from rendercanvas.offscreen import RenderCanvas
+
+    from wgpu_lattice.window.window import LatticeWindow
+
+    monkeypatch.chdir(tmp_path)
+    reported = []
+    w = LatticeWindow(
+        "lattice", (32, 18), canvas=RenderCanvas(size=(32, 18)), quality="low",
+        report=lambda line, error=False: reported.append((line, error)),
+    )  # fmt: skip
+    w.reported = reported
+    yield w
+    w.finish()
+
+
+def test_a_window_resized_past_the_binding_limit_closes_with_the_reason(window, small_limit, monkeypatch):
+    window.canvas.draw()
+    monkeypatch.setattr(window.canvas, "get_physical_size", lambda: (512, 288))
+    window.canvas.draw()
+    assert window.states.state is State.CLOSING
+    assert isinstance(window.fatal, SizeError)
+    assert str(window.fatal).startswith("the window at size 512x288 needs a 288 KiB traced buffer for a frame")
+
+
+def test_a_paused_window_that_cannot_accumulate_shows_its_frame(window, small_limit, monkeypatch):
+    window.canvas.draw()
+    monkeypatch.setattr(window.canvas, "get_physical_size", lambda: SIZE)
+    window.on_key({"key": " ", "modifiers": ()})
+    window.canvas.draw()
+    assert window.loop.drawing is State.ACCUMULATING and window.states.state is State.CONVERGED
+    assert window.reported[-1] == (
+        "at 64x36 this adapter cannot hold an accumulation: a paused picture is one frame",
+        False,
+    )
+    window.canvas.draw()
+    assert window.loop.drawing is State.CONVERGED and window.fatal is None
+    window.on_key({"key": "s", "modifiers": ()})  # S saves the frame shown
+    window.canvas.draw()
+    line, error = window.reported[-1]
+    assert not error and line.startswith("saved ") and "64x36" in line
+
+
+@pytest.mark.parametrize(
+    "argv, says",
+    [
+        (["run", "--size", "16384x16384"], "error: size 16384x16384 needs a 2048 MiB traced buffer"),
+        (["run", "--shot-size", "12000x12000"], "error: --shot-size: size 12000x12000 needs a 1099 MiB traced buffer"),
+        (["run", "--shot-size", "16385x10"], "error: --shot-size: size 16385x10 is outside 1.."),
+    ],
+)
+def test_run_refuses_sizes_over_the_binding_limit_before_any_window(capsys, monkeypatch, argv, says):
+    if gpu.device().limits["max-storage-buffer-binding-size"] >= 4 << 30:
+        pytest.skip("this adapter binds buffers of any size these need")
+    monkeypatch.setenv("DISPLAY", ":12345")  # a display that is not there: the size is refused first
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and says in err, err
+
+
+def test_render_refuses_a_size_over_the_binding_limit_with_one_line(capsys, tmp_path):
+    if gpu.device().limits["max-storage-buffer-binding-size"] >= 4 << 30:
+        pytest.skip("this adapter binds buffers of any size this needs")
+    assert main(["render", "--size", "16384x16384", "-q", "-o", str(tmp_path / "big.png")]) == 2
+    err = capsys.readouterr().err
+    assert err == (
+        "wgpu-lattice: error: size 16384x16384 needs a 2048 MiB traced buffer for a frame of lattice, more than "
+        f"the {gpu.device().limits['max-storage-buffer-binding-size'] >> 20} MiB this adapter binds\n"
+    )
+    assert list(tmp_path.iterdir()) == []
