@@ -13,12 +13,18 @@ the exporter's H.264 writer (export.mp4_writer) at its own fixed frame rate and 
 metadata a rendered MP4 does (export.chunk_metadata: the scene with the view of its first frame,
 size, clip, encoder). All are written by the outputs' one policy (output/atomic.py): whole or not
 at all.
+
+A write that fails (a full disk) ends the recording with one line and leaves nothing; a window
+that dies without finishing (the GPU library aborts when the X server goes away) leaves its
+temporary files, which the next window in that folder removes (clean_stale).
 """
 
 from __future__ import annotations
 
 import contextlib
 import dataclasses
+import os
+import re
 from pathlib import Path
 
 import imageio_ffmpeg
@@ -35,6 +41,41 @@ from ..scene.clip import Clip
 from ..scene.writer import to_toml
 
 RECORD_FPS = 30.0  # a recording's frame rate unless the window is given another
+# A capture's temporary files (atomic.temporary_name, and a recording's .untagged.mp4 beside its own)
+TEMPORARY = re.compile(r"\..*\.(\d+)-[0-9a-f]{8}\.part\.(png|toml|mp4)(\.untagged\.mp4)?")
+
+
+def alive(pid: int) -> bool:
+    """Whether a process `pid` runs (one of another user's too)."""
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except (ProcessLookupError, OverflowError):
+        return False
+    except PermissionError:  # another user's
+        return True
+    return True
+
+
+def clean_stale(folder: str | Path | None = None) -> list[str]:
+    """Remove the temporary files of captures in `folder` (default: the working folder) that a
+    window which died meanwhile left (an abort of the GPU library when the X server went away,
+    a SIGKILL): those named for a process that no longer runs. Returns their names."""
+    folder = Path.cwd() if folder is None else Path(folder)
+    removed = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for entry in entries:
+        found = TEMPORARY.fullmatch(entry.name)
+        if found is None or alive(int(found.group(1))) or not entry.is_file(follow_symlinks=False):
+            continue
+        with contextlib.suppress(OSError):
+            os.unlink(entry.path)
+            removed.append(entry.name)
+    return removed
 
 
 def capture_path(
@@ -122,6 +163,15 @@ class Recording:
         with contextlib.suppress(type(err)):
             self._placing.__exit__(type(err), err, None)
 
+    def abandon(self, err: BaseException) -> ExportError:
+        """A write that failed with `err` (a full disk, ffmpeg gone): the encoder stopped, the
+        temporary files removed; returns the line that says so (atomic.write_error)."""
+        with contextlib.suppress(OSError):
+            self.writer.close(abort=True)
+        failed = atomic.write_error(self.path, err)
+        self._discard(failed)
+        return failed
+
     def fits(self, size: tuple[int, int]) -> bool:
         return (int(size[0]), int(size[1])) == self.size
 
@@ -131,13 +181,20 @@ class Recording:
             raise ValueError(f"frame of {width}x{height} in a {self.size[0]}x{self.size[1]} recording")
         if self.frames == 0 and scene is not None:
             self.scene = view_scene(scene, time, pose or Pose())
-        self.writer.append_data(np.ascontiguousarray(image[: height - height % 2, : width - width % 2, :3]))
+        try:
+            self.writer.append_data(np.ascontiguousarray(image[: height - height % 2, : width - width % 2, :3]))
+        except OSError as err:
+            raise self.abandon(err) from None
         self.frames += 1
         self.times = (time if self.times is None else self.times[0], time)
 
     def close(self) -> str:
-        """Finish the file; returns a line for the user saying what was written."""
-        self.writer.close()
+        """Finish the file; returns a line for the user saying what was written. A file that
+        cannot be finished (a full disk) is an ExportError, with nothing left behind."""
+        try:
+            self.writer.close()
+        except OSError as err:
+            raise self.abandon(err) from None
         if self.frames == 0:
             self._discard(ExportError("no frame"))
             return f"recording ended with no frame: {self.path.name} not written"
@@ -171,6 +228,9 @@ class Captures:
         self.shot_size = shot_size  # S's PNG size; None: the window's
         self.save_next = False
         self.recording: Recording | None = None
+        stale = clean_stale()
+        if stale:
+            self.report(f"removed {len(stale)} temporary file(s) a window that did not finish left here: {stale[0]}")
 
     def wanted(self) -> bool:
         """Whether the frame about to be drawn is captured (read back and given to take)."""
@@ -188,7 +248,13 @@ class Captures:
             self.save_next = False
             self.save(image, time, scene, pose)
         if self._recording_now():
-            self.recording.add(image, time, scene, pose)
+            try:
+                self.recording.add(image, time, scene, pose)
+            except LatticeError as err:  # nothing of it left: the recording ends here
+                self.recording = None
+                self.playback.fixed_step(None)
+                self.report(f"recording stopped: {err}", error=True)
+                return
             self.playback.advance()
 
     def save(self, image: np.ndarray, time: float, scene, pose: Pose) -> None:
