@@ -160,3 +160,27 @@ def test_scenes_that_are_no_scene_are_a_scene_error(call, says):
 
     with pytest.raises(SceneError, match=says):
         call()
+
+
+@pytest.mark.parametrize(
+    "call, named",
+    [
+        (lambda r: list(r.frames(5)), "times"),
+        (lambda r: r.render(True), "time"),
+        (lambda r: r.render(0.0, after=5), "after"),
+        (lambda r: Renderer("lattice", (16, 9), extra_passes=5), "extra_passes"),
+        (lambda r: Renderer("lattice", (16, 9), extra_passes="blit"), "extra_passes"),
+        (lambda r: wgpu_lattice.sdf([["a", "b", "c"]]), "points"),
+    ],
+    ids=["frames-5", "time-True", "after-5", "extra-passes-5", "extra-passes-str", "points-str"],
+)
+def test_other_arguments_it_cannot_use_are_named(small, call, named):
+    with pytest.raises(ValueError, match=f"^{named} must be"):
+        call(small)
+
+
+@pytest.mark.parametrize("max_fps", [-1, float("nan"), 0.5, "fast"])
+def test_show_refuses_a_frame_cap_it_cannot_pace_naming_it(max_fps):
+    pytest.importorskip("rendercanvas.jupyter")
+    with pytest.raises(ValueError, match="^max_fps must be"):
+        wgpu_lattice.show("lattice", size=(16, 9), max_fps=max_fps)

@@ -42,7 +42,10 @@ POSITION_BOUNDS = np.array([PROBE_XY_LIMIT, PROBE_XY_LIMIT, PROBE_Z_LIMIT])
 def _as_points(name: str, a, n: int | None = None, bounds: np.ndarray | None = None) -> np.ndarray:
     """(N, 3) float64 rows, finite, and within `bounds` per axis where given (positions: see the
     module docstring); else a ValueError naming `name` and the first row that is not."""
-    arr = np.asarray(a, dtype=np.float64)
+    try:
+        arr = np.asarray(a, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be (N, 3) numbers, got {type(a).__name__} holding others") from None
     if arr.ndim == 1 and arr.shape[0] == 3:
         arr = arr[None, :]
     if arr.ndim != 2 or arr.shape[1] != 3:

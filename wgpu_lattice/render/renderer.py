@@ -27,6 +27,7 @@ import functools
 import numbers
 import operator
 import threading
+from collections.abc import Iterable
 
 import numpy as np
 import wgpu
@@ -144,6 +145,11 @@ def png_bytes(image: np.ndarray) -> bytes:
     return buffer.getvalue()
 
 
+def _items(value) -> tuple:
+    """`value`'s items where it is a tuple or a list, else (value,)."""
+    return tuple(value) if isinstance(value, (tuple, list)) else (value,)
+
+
 class RendererBusy(LatticeError, RuntimeError):
     """A Renderer called from one thread while another thread is inside one of its calls."""
 
@@ -211,6 +217,8 @@ class Renderer:
         pixels: str = "display",
     ):
         self._in_use, self._user = threading.RLock(), None  # one_thread_at_a_time
+        if isinstance(extra_passes, str) or not all(isinstance(name, str) for name in _items(extra_passes)):
+            raise ValueError(f"extra_passes must be a tuple of pass names, got {extra_passes!r}")
         self.pixels = check_pixels(pixels)
         self.scene = load(scene)
         self.device = gpu.device()
@@ -340,6 +348,8 @@ class Renderer:
         jitter = check_jitter(jitter)
         if pose is not None and not isinstance(pose, camera.Pose):
             raise ValueError(f"pose must be None or a camera.Pose, got {pose!r}")
+        if after is not None and not callable(after):
+            raise ValueError(f"after must be None or a function of the encoder, got {after!r}")
         view = camera.view_at(self.scene, time, pose)
         frames = self.own_frames if accumulate is None else self._accumulating()
         dispatched = frames.select(passes)
@@ -415,6 +425,8 @@ class Renderer:
     def frames(self, times):
         """Render the picture at each time (picture()) and yield the images, keeping the next
         frame in flight while one is read back."""
+        if isinstance(times, (str, bytes)) or not isinstance(times, Iterable):
+            raise ValueError(f"times must be an iterable of scene times, got {times!r}")
         pending = None
         for t in times:
             n = self.picture(t)

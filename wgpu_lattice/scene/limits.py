@@ -42,6 +42,8 @@ def check_time(value, name: str = "time") -> float:
     """`value` as a float, or a TimeError (a ValueError) naming `name` where it is not a scene
     time (time_ok)."""
     try:
+        if isinstance(value, bool):  # True is no time
+            raise TypeError
         t = float(value)
     except (TypeError, ValueError):
         raise TimeError(f"{name} must be {TIME_RULE}, got {value!r}") from None

@@ -110,10 +110,14 @@ def show(scene="lattice", size=(640, 360), *, quality: str | None = None, max_fp
             f"wgpu_lattice.show() needs jupyter_rfb ({err.name or err}): pip install 'wgpu-lattice[notebook]'"
         ) from None
     from ..render.renderer import check_size
-    from .backend import pacing
+    from .backend import WindowError, check_max_fps, pacing
     from .window import LatticeWindow
 
     size = check_size(size)
+    try:
+        max_fps = check_max_fps(max_fps)
+    except WindowError as err:  # an argument, not the display
+        raise ValueError(str(err)) from None
     canvas = canvas_class()(size=size, title="wgpu-lattice", **pacing(max_fps))
     canvas.lattice_window = LatticeWindow(
         scene, size, canvas=canvas, quality=quality, max_fps=max_fps, overlay=overlay, adapt=False
