@@ -252,6 +252,8 @@ def test_the_settings_panel_saves_the_edited_scene_as_a_file_that_renders_it(win
     again = load(path)
     assert again.geometry == window.renderer.scene.geometry and again.quality == window.renderer.scene.quality
     assert "could not write" in window.save_scene(str(tmp_path / "no such folder" / "x.toml"))
+    assert window.save_scene("a\x00.toml").startswith("could not write a\x00.toml: ")  # a name Path refuses
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["untwisted.toml"]
 
 
 def test_a_window_of_its_own_says_compiling_before_its_first_picture(tmp_path, monkeypatch):

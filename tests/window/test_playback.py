@@ -141,3 +141,14 @@ def test_time_stays_within_the_range_the_renderer_takes(play, clock):
     assert abs(play.pose().flight) == FLIGHT_LIMIT
     with pytest.raises(ValueError, match="^T must be a number of seconds, got nan"):
         play.set_time(math.nan)
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_a_wheel_or_drag_that_is_not_finite_changes_nothing(play, bad):
+    """Whatever a backend sends, the view stays one the renderer draws (camera.Pose refuses NaN)."""
+    play.look(bad, 3.0, 100.0, 60.0)
+    play.look(3.0, bad, 100.0, 60.0)
+    assert play.scroll(bad) == 1.0
+    assert (play.yaw, play.pitch, play.speed) == (0.0, 0.0, 1.0)
+    play.pose()
+    assert play.scroll(-1e300) == SPEEDS[-1] and play.scroll(1e300) == SPEEDS[0]

@@ -107,8 +107,11 @@ class Playback:
 
     def scroll(self, dy: float) -> float:
         """The mouse wheel: each SCROLL_NOTCH of `dy` (rendercanvas' units, negative away from
-        the user) one step up through SPEEDS, towards the user one down. Returns the speed."""
-        self._scrolled += -dy
+        the user) one step up through SPEEDS, towards the user one down (a `dy` that is not a
+        finite number is none). Returns the speed."""
+        if not math.isfinite(dy):
+            return self.speed
+        self._scrolled = min(max(self._scrolled - dy, -len(SPEEDS) * SCROLL_NOTCH), len(SPEEDS) * SCROLL_NOTCH)
         steps = int(self._scrolled / SCROLL_NOTCH)
         self._scrolled -= steps * SCROLL_NOTCH
         return self.change_speed(steps) if steps else self.speed
@@ -119,7 +122,10 @@ class Playback:
         return self.speed * t + self._flight_shift
 
     def look(self, dx: float, dy: float, height: float, fov_degrees: float) -> None:
-        """Turn by a drag of (dx, dy) pixels (y down) in a window `height` pixels tall."""
+        """Turn by a drag of (dx, dy) pixels (y down) in a window `height` pixels tall (a drag that
+        is not finite numbers turns nothing)."""
+        if not all(math.isfinite(v) for v in (dx, dy, height, fov_degrees)):
+            return
         per_pixel = math.radians(fov_degrees) / max(height, 1.0)
         self.yaw = math.remainder(self.yaw + dx * per_pixel, 2.0 * math.pi)
         self.pitch = min(max(self.pitch - dy * per_pixel, -PITCH_LIMIT), PITCH_LIMIT)

@@ -222,7 +222,7 @@ class LatticeWindow:
         returns what happened, for the overlay."""
         try:
             atomic.write_text(path, to_toml(self.renderer.scene))
-        except (OSError, ExportError) as err:
+        except (OSError, ExportError, ValueError) as err:  # ValueError: a name Path cannot take (a NUL)
             return f"could not write {path}: {getattr(err, 'strerror', None) or err}"
         self.report(f"saved the scene as {path}")
         return f"saved {path}"
