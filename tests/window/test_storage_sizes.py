@@ -11,7 +11,7 @@ import pytest
 
 from wgpu_lattice.cli import main
 from wgpu_lattice.render import gpu
-from wgpu_lattice.render.renderer import Renderer, SizeError
+from wgpu_lattice.render.renderer import Renderer, SizeError, accumulates
 from wgpu_lattice.window.states import State
 
 SIZE = (64, 36)  # its accumulation is 36 KiB, a frame's largest storage buffer (cones) 3 KiB
@@ -31,7 +31,7 @@ def test_a_renderer_refuses_a_size_whose_buffers_it_cannot_bind(small_limit):
         r.resize((256, 144))
     assert r.size == SIZE  # nothing changed: it renders on at its size
     r.render(0.0)
-    assert not r.accumulates()
+    assert not accumulates(r)
     with pytest.raises(SizeError, match=r"^size 64x36 needs a 36 KiB accumulation buffer for an accumulation"):
         r.render(0.0, accumulate=0)
 

@@ -150,6 +150,39 @@ def _items(value) -> tuple:
     return tuple(value) if isinstance(value, (tuple, list)) else (value,)
 
 
+def frame_arguments(accumulate, jitter, pose, after) -> tuple[int | None, tuple[float, float]]:
+    """render()'s `accumulate` and `jitter` as it uses them (the jitter of accumulating frame k by
+    default), each checked with `pose` and `after`: a ValueError naming what it cannot use."""
+    accumulate = None if accumulate is None else check_frame(accumulate)
+    if jitter is None:
+        jitter = (0.0, 0.0) if accumulate is None else jitter_at(accumulate)
+    if pose is not None and not isinstance(pose, camera.Pose):
+        raise ValueError(f"pose must be None or a camera.Pose, got {pose!r}")
+    if after is not None and not callable(after):
+        raise ValueError(f"after must be None or a function of the encoder, got {after!r}")
+    return accumulate, check_jitter(jitter)
+
+
+def frame_number(frame, latest: int) -> int:
+    """A frame's number as read() and the others take it: `latest` where None; a ValueError where
+    it is not an integer."""
+    if frame is None:
+        return latest
+    if isinstance(frame, bool) or not isinstance(frame, numbers.Integral):
+        raise ValueError(f"frame must be None or a frame number render() returned, got {frame!r}")
+    return int(frame)
+
+
+def accumulates(renderer: Renderer) -> bool:
+    """Whether `renderer` can accumulate at its size (render(accumulate=k)): the buffers of an
+    accumulating frame fit what the adapter binds (check_storage)."""
+    try:
+        check_storage(renderer.scene, renderer.size, renderer.device, renderer.pixels, accumulating=True)
+    except SizeError:
+        return False
+    return True
+
+
 class RendererBusy(LatticeError, RuntimeError):
     """A Renderer called from one thread while another thread is inside one of its calls."""
 
@@ -273,15 +306,6 @@ class Renderer:
         """The timestamp_writes of a pass, for passes encoded here and by the window."""
         return self.timer.writes(name) if self.timer is not None else None
 
-    def accumulates(self) -> bool:
-        """Whether this Renderer can accumulate at its size (render(accumulate=k)): the buffers of
-        an accumulating frame fit what the adapter binds (check_storage)."""
-        try:
-            check_storage(self.scene, self.size, self.device, self.pixels, accumulating=True)
-        except SizeError:
-            return False
-        return True
-
     def _accumulating(self) -> frame_passes.Frames:
         """The accumulating frames' passes at this size, made the first time they are asked for."""
         if self._accumulating_frames is None:
@@ -342,14 +366,7 @@ class Renderer:
         `jitter` (dx, dy) alone moves a frame's samples by that much of a traced pixel.
         """
         n = self.frame_count
-        accumulate = None if accumulate is None else check_frame(accumulate)
-        if jitter is None:
-            jitter = (0.0, 0.0) if accumulate is None else jitter_at(accumulate)
-        jitter = check_jitter(jitter)
-        if pose is not None and not isinstance(pose, camera.Pose):
-            raise ValueError(f"pose must be None or a camera.Pose, got {pose!r}")
-        if after is not None and not callable(after):
-            raise ValueError(f"after must be None or a function of the encoder, got {after!r}")
+        accumulate, jitter = frame_arguments(accumulate, jitter, pose, after)
         view = camera.view_at(self.scene, time, pose)
         frames = self.own_frames if accumulate is None else self._accumulating()
         dispatched = frames.select(passes)
@@ -377,24 +394,16 @@ class Renderer:
         """Block until the GPU has finished all work submitted so far."""
         self.readback.wait()
 
-    def _latest(self, frame: int | None) -> int:
-        """A frame's number: the latest where None; a ValueError where it is not an integer."""
-        if frame is None:
-            return self.frame_count - 1
-        if isinstance(frame, bool) or not isinstance(frame, numbers.Integral):
-            raise ValueError(f"frame must be None or a frame number render() returned, got {frame!r}")
-        return int(frame)
-
     @one_thread_at_a_time
     def read(self, frame: int | None = None) -> np.ndarray:
         """The image of a rendered frame (default: the latest) as (H, W, 4) uint8, sRGB (or `pixels`)."""
-        return self.readback.image(self._latest(frame))
+        return self.readback.image(frame_number(frame, self.frame_count - 1))
 
     @one_thread_at_a_time
     def stats(self, frame: int | None = None) -> MarchStats:
         """What the march pass counted in a rendered frame: steps per ray, rays, NaN/Inf pixels,
         refined pixels and map() evaluations."""
-        return self.readback.march_stats(self._latest(frame))
+        return self.readback.march_stats(frame_number(frame, self.frame_count - 1))
 
     def timings(self, frame: int | None = None) -> dict[str, float] | None:
         """GPU milliseconds per pass of a rendered frame, or None without timestamp queries."""
@@ -405,7 +414,7 @@ class Renderer:
     def pass_spans(self, frame: int | None = None) -> dict[str, tuple[int, int]] | None:
         """(begin, end) GPU nanoseconds per pass of a rendered frame (those this size runs, and any
         extra), or None without timestamps."""
-        spans = self.readback.spans(self._latest(frame))
+        spans = self.readback.spans(frame_number(frame, self.frame_count - 1))
         if spans is None:
             return None
         return {name: span for name, span in spans.items() if name in self.passes or name not in self._may_run}

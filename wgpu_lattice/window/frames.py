@@ -15,6 +15,7 @@ from typing import NamedTuple
 
 from .. import signals
 from ..render.renderer import SizeError
+from ..render.renderer import accumulates as can_accumulate
 from ..scene.camera import Pose
 from .backend import close_gone, window_gone
 from .states import ACCUMULATE_CAP, PAUSED, State
@@ -132,7 +133,7 @@ class FrameLoop:
         """Where the adapter cannot hold an accumulation at the window's size, a paused window's
         picture is its one frame (converged after it), said once; else ACCUMULATE_CAP frames."""
         renderer = self.window.renderer
-        accumulates = renderer.accumulates()
+        accumulates = can_accumulate(renderer)
         if not accumulates and self.accumulates:
             self.window.report(
                 f"at {renderer.size[0]}x{renderer.size[1]} this adapter cannot hold an accumulation: "
