@@ -1,6 +1,7 @@
 """The overlay and the keys people expect, in a real window under Xvfb (tests/xwindow.py): `run`
 says what it opened, the overlay is on screen where it is drawn (O hides it), [ and ] step the
-quality both ways, an unknown key hints at H, and Q quits with status 0. One window for all."""
+quality both ways, an unknown key hints at H, a time typed into T past the range is set at its end
+with one line, and Q quits with status 0 after it. One window for all."""
 
 import numpy as np
 import pytest
@@ -55,6 +56,22 @@ def test_brackets_step_the_quality_both_ways(window):
 def test_an_unknown_key_hints_at_h(window):
     window.key("x")
     window.wait_line(r"^wgpu-lattice: no key 'x' here: H for help$")
+
+
+T_FIELD = (120, 112)  # the middle of the status panel's T field at this size, paused
+
+
+def test_a_time_typed_past_the_range_is_set_at_its_end_and_keys_still_work(window):
+    """Double-click the T field, type 1e20 and Enter: one line, the time at the end of the range,
+    and the field lets the keys go (Q, next, quits)."""
+    if "paused" not in window.title():
+        window.toggle("space", r"paused at T = ")
+    window._x("mousemove", "--window", window.wid, *map(str, T_FIELD), "click", "--repeat", "2", "--delay", "80", "1")
+    window.key("ctrl+a")
+    window._x("windowfocus", "--sync", window.wid, "type", "--delay", "60", "1e20")
+    window.key("Return")
+    window.wait_line(r"^wgpu-lattice: error: T = 1e\+20 s is beyond \+-1e\+12 s: set to 1e\+12 s$", stream="err")
+    window.wait_title(r"^wgpu-lattice: lattice \| .*T = 1000000000000\.0")  # no typed key went to the keys
 
 
 def test_q_quits_with_status_0(window):
