@@ -194,11 +194,12 @@ def test_a_chunk_with_another_programs_comment_is_refused_with_one_line(chunks, 
 
 
 def test_a_chunk_whose_name_is_not_utf8_is_named_in_one_line(chunks, tmp_path):
-    """A name in another encoding, of a file that is no video: ffmpeg's own message holds it. Run
-    as a user runs it, where stderr shows what is not UTF-8 in the name as escapes."""
+    """A name in another encoding, of a file of whole MP4 boxes that is no video: ffmpeg's own
+    message holds the name. Run as a user runs it, where stderr shows what is not UTF-8 in the
+    name as escapes."""
     folder = bytes(tmp_path) + b"/"
     with open(folder + b"caf\xe9.mp4", "wb") as f:
-        f.write(b"not a video")
+        f.write(b"\x00\x00\x00\x10free" + b"\x00" * 8)  # one whole box, and no video in it
     args = ["join", str(chunks["a"]), folder + b"caf\xe9.mp4", "-o", str(tmp_path / "out.mp4")]
     proc = subprocess.run([sys.executable, "-m", "wgpu_lattice", *args], capture_output=True, timeout=120)
     err = proc.stderr.decode()
