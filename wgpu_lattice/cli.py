@@ -171,9 +171,10 @@ def _is_stdout(path) -> bool:
 
 def _fits_any_adapter(size) -> bool:
     """Whether every WebGPU adapter can render `size`: within the limits WebGPU guarantees, a
-    texture of 8192 each way and a buffer of 256 MiB (for 16 bytes a pixel, the most a format
-    reads back); a larger one is checked against this adapter before `render` says it renders."""
-    return max(size) <= 8192 and size[0] * size[1] * 16 <= 256 << 20
+    texture of 8192 each way and a storage binding of 128 MiB (for 16 bytes a pixel, the most a
+    format reads back or an accumulation's mean holds; a buffer may be 256 MiB); a larger one is
+    checked against this adapter before `render` says it renders."""
+    return max(size) <= 8192 and size[0] * size[1] * 16 <= 128 << 20
 
 
 def cmd_render(args) -> int:
@@ -194,10 +195,12 @@ def cmd_render(args) -> int:
     _check_outputs({"-o": args.output}, args.scene)
     say = functools.partial(print, file=sys.stderr if _is_stdout(target.path) else sys.stdout)
     on_dask = args.workers is not None or args.cluster is not None
-    if not on_dask and not _fits_any_adapter(args.size):
-        from .render.renderer import check_fits
+    if args.cluster is None and not _fits_any_adapter(args.size):  # a cluster's adapters are its own
+        from .render.renderer import check_fits, check_storage
 
-        check_fits(args.size, pixels=target.format.pixels)  # refused before it says it is rendering
+        # refused before it says it is rendering, here or on this machine's workers
+        check_fits(args.size, pixels=target.format.pixels)
+        check_storage(scene, args.size, pixels=target.format.pixels, accumulating=scene.accumulate is not None)
     # said at once, before the GPU's libraries load (where every adapter can render the size): the
     # rest takes a second or more
     on = f" on Dask ({args.cluster or f'{args.workers} local workers'})" if on_dask else ""

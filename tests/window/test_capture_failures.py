@@ -139,3 +139,20 @@ def test_a_window_whose_x_server_dies_while_recording_leaves_nothing_for_long(tm
     assert left and all(name.startswith(".lattice-T") for name in left)  # what the next window finds
     assert sorted(clean_stale(tmp_path)) == sorted(left)
     assert os.listdir(tmp_path) == []
+
+
+def test_a_recording_named_with_a_colon_is_counted_and_kept(tmp_path, monkeypatch):
+    """ffmpeg takes 'take-12:30.mp4' for a URL of protocol 'take-12': the frame count reads it by a
+    path it cannot (mp4.ffmpeg_path)."""
+    import imageio.v3 as iio
+    import numpy as np
+
+    from wgpu_lattice.window.capture import Recording
+
+    monkeypatch.chdir(tmp_path)
+    rec = Recording(Path("take-12:30.mp4"), 24.0, (32, 18))
+    for k in range(3):
+        rec.add(np.full((18, 32, 4), 40 * k, np.uint8), k / 24.0)
+    rec.close()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["take-12:30.mp4"]
+    assert len(iio.imread(tmp_path / "take-12:30.mp4", index=None)) == 3

@@ -97,13 +97,21 @@ def test_run_refuses_sizes_over_the_binding_limit_before_any_window(capsys, monk
     assert err.count("\n") == 1 and says in err, err
 
 
-def test_render_refuses_a_size_over_the_binding_limit_with_one_line(capsys, tmp_path):
+@pytest.mark.parametrize(
+    "how, frame",
+    [([], "traced buffer for a frame"), (["--workers", "2"], "traced buffer for a frame"),
+     (["--accumulate", "2"], "accumulation buffer for an accumulation")],
+    ids=["here", "local-workers", "accumulate"],
+)  # fmt: skip
+def test_render_refuses_a_size_over_the_binding_limit_with_one_line(capsys, tmp_path, how, frame):
+    """Before it says it renders, and before a local cluster starts (its workers share this adapter)."""
     if gpu.device().limits["max-storage-buffer-binding-size"] >= 4 << 30:
         pytest.skip("this adapter binds buffers of any size this needs")
-    assert main(["render", "--size", "16384x16384", "-q", "-o", str(tmp_path / "big.png")]) == 2
-    err = capsys.readouterr().err
-    assert err == (
-        "wgpu-lattice: error: size 16384x16384 needs a 2048 MiB traced buffer for a frame of lattice, more than "
+    assert main(["render", "--size", "16384x16384", "-q", "-o", str(tmp_path / "big.png"), *how]) == 2
+    out, err = capsys.readouterr()
+    mib = 4096 if "accumulation" in frame else 2048  # 16 or 8 bytes a pixel
+    assert out == "" and err == (
+        f"wgpu-lattice: error: size 16384x16384 needs a {mib} MiB {frame} of lattice, more than "
         f"the {gpu.device().limits['max-storage-buffer-binding-size'] >> 20} MiB this adapter binds\n"
     )
     assert list(tmp_path.iterdir()) == []

@@ -35,7 +35,7 @@ from PIL.PngImagePlugin import PngInfo
 from ..errors import LatticeError
 from ..output import atomic
 from ..output.export import ExportError, check_writable, chunk_metadata, mp4_writer
-from ..output.mp4 import retag
+from ..output.mp4 import ffmpeg_path, retag
 from ..scene.camera import Pose
 from ..scene.clip import Clip
 from ..scene.writer import to_toml
@@ -205,7 +205,7 @@ class Recording:
                 retag(self.untagged, self.tmp, chunk_metadata(self.scene, (width, height), clip, self.writer.encoder))
             else:
                 self.untagged.replace(self.tmp)
-            found = imageio_ffmpeg.count_frames_and_secs(str(self.tmp))[0]
+            found = imageio_ffmpeg.count_frames_and_secs(ffmpeg_path(self.tmp))[0]  # never a URL
         except (RuntimeError, OSError, ValueError):
             found = None
         if found != self.frames:
