@@ -1,7 +1,7 @@
 """A FIFO with no reader: the finished file waits for one, and the first SIGTERM or SIGINT ends the
 wait (exit status 143 or 130) with one line that says nothing reached the FIFO, which stays a FIFO;
 no temporary file is left. The signal is sent to this process the moment the wait begins (the
-first time it sleeps), through the command line's own handlers."""
+first time it waits, atomic._wait), through the command line's own handlers."""
 
 from __future__ import annotations
 
@@ -25,12 +25,12 @@ def signal_at_the_wait(monkeypatch):
     sent = []
 
     def use(signum: int) -> list:
-        def sleep(seconds):
+        def wait():
             if not sent:
                 sent.append(signum)
                 os.kill(os.getpid(), signum)
 
-        monkeypatch.setattr(atomic.time, "sleep", sleep)
+        monkeypatch.setattr(atomic, "_wait", wait)  # the stream's own wait, not time.sleep for all
         return sent
 
     return use

@@ -295,6 +295,11 @@ def _flush(tmp: Path) -> None:
         os.close(fd)
 
 
+def _wait() -> None:
+    """One wait of a stream for its reader (a test puts its signal here)."""
+    time.sleep(WAIT_S)
+
+
 def _open_stream(path: Path) -> int:
     """A descriptor on a character device or FIFO, opened without O_CREAT (a target gone meanwhile
     is an error, not a new regular file) and without blocking: a FIFO with no reader yet is tried
@@ -306,7 +311,7 @@ def _open_stream(path: Path) -> int:
         except OSError as err:
             if err.errno != errno.ENXIO:  # ENXIO: a FIFO that no process has open for reading
                 raise
-        time.sleep(WAIT_S)
+        _wait()
 
 
 def _write_all(fd: int, data: bytes) -> None:
