@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from PIL import Image
 
+from tests.window.offscreen import offscreen_window
 from wgpu_lattice.cli import main
 from wgpu_lattice.output.join import FIELDS, metadata, packets
 
@@ -21,17 +22,8 @@ WINDOW = (64, 36)
 def window(tmp_path, monkeypatch):
     """A LatticeWindow on an offscreen canvas in a folder of its own, S at 96x54; `reported` holds
     what it said."""
-    from rendercanvas.offscreen import RenderCanvas
-
-    from wgpu_lattice.window.window import LatticeWindow
-
     monkeypatch.chdir(tmp_path)
-    reported = []
-    w = LatticeWindow(
-        "lattice", WINDOW, canvas=RenderCanvas(size=WINDOW), record_fps=24, shot_size=(96, 54),
-        report=lambda line, error=False: reported.append((line, error)),
-    )  # fmt: skip
-    w.reported = reported
+    w = offscreen_window("lattice", WINDOW, record_fps=24, shot_size=(96, 54))
     w.canvas.draw()
     yield w
     w.finish()

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 
+from tests.window.offscreen import offscreen_window
 from tests.xwindow import Window, start_xvfb
 from wgpu_lattice.window.capture import clean_stale
 
@@ -39,18 +40,10 @@ def full_disk():
         mount.rmdir()
 
 
-def offscreen_window(folder: Path, size, monkeypatch):
-    from rendercanvas.offscreen import RenderCanvas
-
-    from wgpu_lattice.window.window import LatticeWindow
-
+def window_in(folder: Path, size, monkeypatch):
+    """A drawn offscreen window at `size` in `folder`."""
     monkeypatch.chdir(folder)
-    reported = []
-    w = LatticeWindow(
-        "lattice", size, canvas=RenderCanvas(size=size), quality="seed",
-        report=lambda line, error=False: reported.append((line, error)),
-    )  # fmt: skip
-    w.reported = reported
+    w = offscreen_window("lattice", size, quality="seed")
     w.canvas.draw()
     return w
 
@@ -65,7 +58,7 @@ def errors(w) -> list[str]:
 
 def test_a_recording_that_fills_the_disk_stops_with_one_line(full_disk, monkeypatch):
     folder, fill = full_disk
-    w = offscreen_window(folder, (320, 180), monkeypatch)
+    w = window_in(folder, (320, 180), monkeypatch)
     fill(4096)
     key(w, "l")
     for _ in range(200):  # the encoded frames soon fill the room left, and ffmpeg stops
@@ -87,7 +80,7 @@ def test_a_recording_that_fills_the_disk_stops_with_one_line(full_disk, monkeypa
 
 def test_a_recording_the_disk_cannot_finish_is_one_line_at_l(full_disk, monkeypatch):
     folder, fill = full_disk
-    w = offscreen_window(folder, (64, 36), monkeypatch)
+    w = window_in(folder, (64, 36), monkeypatch)
     fill(8192)
     key(w, "l")
     for _ in range(10):  # small frames: ffmpeg holds them until the file is finished
@@ -116,7 +109,7 @@ def test_the_next_window_removes_what_a_dead_one_left(tmp_path, monkeypatch):
     kept = [f".lattice-T3.000.{mine}-0123abcd.part.mp4", ".notes.part.mp4", f"lattice-T1.000.{dead}-0123abcd.part.mp4"]
     for name in left + kept:
         (tmp_path / name).write_bytes(b"x")
-    w = offscreen_window(tmp_path, (32, 18), monkeypatch)
+    w = window_in(tmp_path, (32, 18), monkeypatch)
     w.finish()
     assert sorted(os.listdir(tmp_path)) == sorted(kept)
     [(line, error)] = [r for r in w.reported if "temporary" in r[0]]

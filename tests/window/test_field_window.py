@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tests.window.offscreen import offscreen_window
 from wgpu_lattice.cli import main
 from wgpu_lattice.render import shaders
 
@@ -24,20 +25,12 @@ def draw(w, frames: int = 1) -> np.ndarray:
 def field_window(tmp_path, monkeypatch):
     """A LatticeWindow (offscreen) on a copy of examples/gyroid with its bound understated, its
     quality left to the governor."""
-    from rendercanvas.offscreen import RenderCanvas
-
-    from wgpu_lattice.window.window import LatticeWindow
-
     monkeypatch.chdir(tmp_path)
     shutil.copy(EXAMPLES / "gyroid.wgsl", tmp_path / "gyroid.wgsl")
     text = (EXAMPLES / "gyroid.toml").read_text().replace("lipschitz = 1.75", "lipschitz = 1.0")
     (tmp_path / "gyroid.toml").write_text(text)
-    reported = []
-    w = LatticeWindow(
-        str(tmp_path / "gyroid.toml"), (64, 36), canvas=RenderCanvas(size=(64, 36)), record_fps=24,
-        report=lambda line, error=False: reported.append((line, error)),
-    )  # fmt: skip
-    w.reported, w.folder = reported, tmp_path
+    w = offscreen_window(str(tmp_path / "gyroid.toml"), (64, 36), record_fps=24)
+    w.folder = tmp_path
     draw(w, 2)  # "compiling", then the pipelines
     yield w
     w.finish()

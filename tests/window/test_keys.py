@@ -11,6 +11,7 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
+from tests.window.offscreen import offscreen_window
 from wgpu_lattice.window.keys import KEYS, KeyTable, Press
 
 
@@ -71,17 +72,8 @@ def window(tmp_path, monkeypatch):
     """A LatticeWindow on an offscreen canvas, in a folder of its own; `reported` holds what it said.
     Its quality is pinned at medium (the governor's own tests are in test_governor.py and
     test_converge.py), so the keys' effects are known."""
-    from rendercanvas.offscreen import RenderCanvas
-
-    from wgpu_lattice.window.window import LatticeWindow
-
     monkeypatch.chdir(tmp_path)
-    reported = []
-    w = LatticeWindow(
-        "lattice", (64, 36), canvas=RenderCanvas(size=(64, 36)), record_fps=24, quality="medium",
-        report=lambda line, error=False: reported.append((line, error)),
-    )  # fmt: skip
-    w.reported = reported
+    w = offscreen_window("lattice", (64, 36), record_fps=24, quality="medium")
     draw(w, 2)  # the first frame says "compiling", the second builds
     yield w
     w.finish()

@@ -8,22 +8,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from tests.window.offscreen import offscreen_window
 from wgpu_lattice.scene.limits import TIME_LIMIT
 
 
 @pytest.fixture
 def window(tmp_path, monkeypatch):
-    from rendercanvas.offscreen import RenderCanvas
-
-    from wgpu_lattice.window.window import LatticeWindow
-
     monkeypatch.chdir(tmp_path)
-    reported = []
-    w = LatticeWindow(
-        "lattice", (48, 27), canvas=RenderCanvas(size=(48, 27)), quality="seed",
-        report=lambda line, error=False: reported.append((line, error)),
-    )  # fmt: skip
-    w.reported = reported
+    w = offscreen_window("lattice", (48, 27), quality="seed")
     w.canvas.draw()
     yield w
     w.finish()

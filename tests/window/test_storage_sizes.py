@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import pytest
 
+from tests.window.offscreen import offscreen_window
 from wgpu_lattice.cli import main
 from wgpu_lattice.render import gpu
 from wgpu_lattice.render.renderer import Renderer, SizeError, accumulates
@@ -38,17 +39,8 @@ def test_a_renderer_refuses_a_size_whose_buffers_it_cannot_bind(small_limit):
 
 @pytest.fixture
 def window(tmp_path, monkeypatch):
-    from rendercanvas.offscreen import RenderCanvas
-
-    from wgpu_lattice.window.window import LatticeWindow
-
     monkeypatch.chdir(tmp_path)
-    reported = []
-    w = LatticeWindow(
-        "lattice", (32, 18), canvas=RenderCanvas(size=(32, 18)), quality="low",
-        report=lambda line, error=False: reported.append((line, error)),
-    )  # fmt: skip
-    w.reported = reported
+    w = offscreen_window("lattice", (32, 18), quality="low")
     yield w
     w.finish()
 
