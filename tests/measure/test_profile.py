@@ -251,3 +251,17 @@ def test_compile_time_is_a_figure_of_its_own():
     assert stages == ["open device", "Renderer (pipelines)", "first frame"]
     first_frame = next(e for e in trace if e.get("cat") == "frame")
     assert all(e["ts"] + e["dur"] <= first_frame["ts"] + 1e-3 for e in trace if e.get("cat") == "setup")
+
+
+def test_the_json_holds_every_isolated_try_and_the_check_can_be_applied_again(profile_files):
+    data, _ = profile_files
+    tries, repeats = data["isolated_tries_ms"], 3  # timing.REPEATS tries of each, per isolated frame
+    assert set(tries) == {"empty frame", *data["isolated_wall_ms"]}
+    count = len(tries["empty frame"])
+    assert count % repeats == 0 and all(len(v) == count for v in tries.values())
+    for name, s in data["isolated_wall_ms"].items():  # each isolated frame's figure, from its tries
+        figures = [
+            max(min(tries[name][k : k + repeats]) - min(tries["empty frame"][k : k + repeats]), 0.0)
+            for k in range(0, count, repeats)
+        ]
+        assert min(figures) == pytest.approx(s["min_ms"]) and max(figures) == pytest.approx(s["max_ms"])

@@ -170,3 +170,14 @@ def test_an_untrusted_pass_is_marked_in_the_table_the_json_and_the_trace():
             assert e["args"]["trusted"] is False and e["args"]["untrusted"] == "both timestamps are 0"
         else:
             assert e["args"]["trusted"] is ("refine" not in data["untrusted"])
+
+
+def test_an_isolated_time_clamped_to_zero_vouches_for_nothing():
+    """A pass alone that took no longer than the empty frame reads 0 ms: stamps a tenth of the
+    truth (or a hundredth) were let through by it; now they are not believed."""
+    stamped = {"march": 0.9, "post": 0.0015}
+    isolated = {"march": 0.95, "post": 0.0}
+    assert rejections(stamped, isolated) == {
+        "post": "the wall clock cannot confirm its timestamps: alone it took no longer than an empty frame"
+    }
+    assert trusted(stamped, isolated) == (isolated, "isolated-wall-clock")

@@ -76,6 +76,7 @@ class Profile:
     renderer: Renderer
     frames: list[FrameRecord] = field(default_factory=list)
     isolated: dict[str, list[float]] = field(default_factory=dict)  # wall ms, one pass per submit
+    isolated_tries: dict[str, list[float]] = field(default_factory=dict)  # every try, the empty frame's too
     repeats: int = REPEATS  # tries per isolated pass, the least kept
     warmup: int = 0  # frames rendered before the measured ones
     setup: SetUp | None = None  # what the start cost (run_profile measures it)
@@ -162,6 +163,9 @@ class Profile:
                 for k in (self.frames[0].evals if self.frames else {})
             },
             "isolated_wall_ms": isolated,
+            # every try behind it (timing.time_isolated): each pass alone and the empty frame, ms,
+            # so that a reader can apply the check again
+            "isolated_tries_ms": self.isolated_tries,
             "timestamps_trustworthy": source == "timestamp-query" and self.inconsistent_frames() == 0,
         }
         return data
@@ -278,7 +282,7 @@ def run_profile(
         bar.update()
     for k in range(isolated_frames):
         signals.check()
-        for name, ms in time_isolated(renderer, start_time + k / fps, repeats).items():
+        for name, ms in time_isolated(renderer, start_time + k / fps, repeats, prof.isolated_tries).items():
             prof.isolated.setdefault(name, []).append(ms)
         bar.update()
     bar.close()

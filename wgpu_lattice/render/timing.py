@@ -114,21 +114,29 @@ def _wall_ms(fn) -> float:
     return (clock.perf_counter_ns() - t0) / 1e6
 
 
-def time_isolated(renderer, time: float, repeats: int = REPEATS) -> dict[str, float]:
+EMPTY = "empty frame"  # time_isolated's tries of the frame with no pass in it
+
+
+def time_isolated(renderer, time: float, repeats: int = REPEATS, tries: dict | None = None) -> dict[str, float]:
     """Wall milliseconds of each of a Renderer's passes submitted on its own and waited for, less
     the cost of the same frame with no pass in it (encoding, submit, wait): the wall-clock check
     on the timestamps, and per-pass figures where they fail it. The least of `repeats` tries,
-    since a busy machine only ever adds to a wall-clock time."""
+    since a busy machine only ever adds to a wall-clock time; 0 where the pass alone took no
+    longer than the empty frame, which confirms nothing (rejections). Every try is added to
+    `tries` where given (EMPTY's and each pass's ms), so a report can hold them."""
 
-    def frame_ms(passes) -> float:
-        return min(
+    def frame_ms(name, passes) -> float:
+        got = [
             _wall_ms(lambda: (renderer.render(time, readback=False, passes=passes), renderer.wait()))
             for _ in range(repeats)
-        )
+        ]
+        if tries is not None:
+            tries.setdefault(name, []).extend(got)
+        return min(got)
 
     renderer.wait()
-    overhead = frame_ms([])
-    return {name: max(frame_ms([name]) - overhead, 0.0) for name in renderer.passes}
+    overhead = frame_ms(EMPTY, [])
+    return {name: max(frame_ms(name, [name]) - overhead, 0.0) for name in renderer.passes}
 
 
 def span_faults(spans: dict[str, tuple[int, int]], wall_ms: float | None = None) -> dict[str, str]:
@@ -170,8 +178,9 @@ def rejections(
     """The passes whose timestamps are not believed, each with the reason: given each pass's
     timestamp figure (a median of durations_ms), its isolated wall time (time_isolated) and,
     where the caller has them, `frames`, each frame's raw spans and its wall time in ms
-    (span_faults). A figure of 0 is an empty span however it was read; a figure far below the
-    isolated wall time (UNDER, NOISE_MS) misses the work. Pass by pass, since one right pass
+    (span_faults). A figure of 0 is an empty span however it was read; an isolated time of 0 (the
+    pass alone no longer than an empty frame) confirms nothing, so cannot vouch for any figure; a
+    figure far below the isolated wall time (UNDER, NOISE_MS) misses the work. Pass by pass, since one right pass
     (lavapipe's post pass) must not vouch for a wrong one (its march pass); then, where every pass
     passes, "all passes" holds the passes' sum to the same rule. Keys of `stamped_ms` without an
     isolated time (the window's "frame") are not passes and are left alone."""
@@ -186,6 +195,8 @@ def rejections(
             continue
         if s <= 0:
             reasons[n] = "its timestamps span 0 ms"
+        elif w <= 0:  # an empty frame took as long: the wall clock cannot tell its figure from none
+            reasons[n] = "the wall clock cannot confirm its timestamps: alone it took no longer than an empty frame"
         elif _under(s, w):
             reasons[n] = f"its timestamps span {s:.3f} ms, under {UNDER:.0%} of the {w:.3f} ms it takes alone"
     if not reasons and len(names) > 1:
