@@ -59,7 +59,9 @@ fn store(pixel: vec2u, colour: vec3f) {
     textureStore(output, pixel, vec4f(c, 1.0));
 }
 
-// The pixels the refine pass takes, and its indirect dispatch: one workgroup per REFINE_GROUP.
+// The pixels the refine pass takes, and its indirect dispatch: one workgroup per REFINE_GROUP,
+// up to REFINE_GROUPS (the adapter's most workgroups a dimension, past which a dispatch is
+// dropped), each then taking every REFINE_GROUPS-th group of the list (refine_pass.wgsl).
 // The Renderer resets dispatch to (0, 1, 1) and count to 0 before each frame. The march pass
 // lists them rather than refining them itself, which would hold each SIMD group of pixels up
 // for its slowest.
@@ -70,10 +72,11 @@ struct RefineList {
 }
 @group(0) @binding(3) var<storage, read_write> refine: RefineList;
 const REFINE_GROUP = 64u;
+override REFINE_GROUPS: u32;
 
 fn enlist(pixel: vec2u) {
     let i = atomicAdd(&refine.count, 1u);
-    if (i % REFINE_GROUP == 0u) {
+    if (i % REFINE_GROUP == 0u && i / REFINE_GROUP < REFINE_GROUPS) {
         atomicAdd(&refine.dispatch[0], 1u);
     }
     refine.pixels[i] = pixel.y * u32(frame.march_size.x) + pixel.x;

@@ -5,14 +5,18 @@
 // The refine pass: the listed pixels, each the mean of the rotated grid, its evaluations all
 // anti-aliasing's. Its workgroups' counts fill the stats from the end backwards, after the march
 // pass's (the Renderer clears them each frame, since fewer workgroups may run than last time).
+// A list longer than REFINE_GROUPS workgroups is taken in turns: workgroup g takes groups g,
+// g + n, g + 2n ... of it (n the workgroups dispatched).
 @compute @workgroup_size(REFINE_GROUP)
 fn refine_main(@builtin(global_invocation_id) gid: vec3u,
                @builtin(local_invocation_index) local: u32,
-               @builtin(workgroup_id) group: vec3u) {
+               @builtin(workgroup_id) group: vec3u,
+               @builtin(num_workgroups) groups: vec3u) {
     origin = Origin(frame.z_cell, frame.z_phase);
     begin_stats(local);
-    if (gid.x < atomicLoad(&refine.count)) {
-        let i = refine.pixels[gid.x];
+    let count = atomicLoad(&refine.count);
+    for (var k = gid.x; k < count; k += groups.x * REFINE_GROUP) {
+        let i = refine.pixels[k];
         let width = u32(frame.march_size.x);
         let pixel = vec2u(i % width, i / width);
         var px: Pixel;

@@ -60,6 +60,14 @@ def bands(groups: tuple[int, int], evals_per_pixel: float, budget: float) -> lis
     return [((0, first), (columns, min(step, rows - first))) for first in range(0, rows, step)]
 
 
+def refine_groups(device) -> int:
+    """The most workgroups the refine pass's indirect dispatch may ask for: the adapter's most a
+    dimension (65,535 where WebGPU's defaults hold; a dispatch past it is dropped, and a 4K frame
+    may list 8.3 million pixels, 129,600 workgroups). A longer list is taken in turns
+    (refine_pass.wgsl)."""
+    return int(device.limits["max-compute-workgroups-per-dimension"])
+
+
 def empty_refine_list() -> np.ndarray:
     """A refine list's header with no pixels: dispatching (0, 1, 1) workgroups, count 0."""
     header = np.zeros((), dtype=REFINE_LIST_HEADER)
@@ -102,7 +110,8 @@ class MarchPass(FramePass):
         self.device, self.scene, self.refines, self.fill = device, scene, plan.refines, plan.fill
         self.chain = shaders.of_scene("march", scene)  # its WGSL, with the scene's field
         self.uniforms_buffer = uniforms
-        values = {**constants.march(scene), **constants.display(scene), "GROUP": GROUP, "FILL": plan.fill}
+        values = {**constants.march(scene), **constants.display(scene), "GROUP": GROUP, "FILL": plan.fill,
+                  "REFINE_GROUPS": refine_groups(device)}  # fmt: skip
         self.cone = values["CONE"]  # the cone pass runs first
         values["ENCODE_SRGB"] = plan.march_writes_output and not plan.linear
         self.constants, self.format = values, plan.march_format
