@@ -54,7 +54,19 @@ OUT=${OUT:-$root/benchmarks/results/bench-gpu.json}
 case "$OUT" in /*) ;; *) OUT="$PWD/$OUT" ;; esac   # the bench runs from another folder
 [ -d "$OUT" ] && OUT="$OUT/bench-gpu.json"
 PYTHON=${PYTHON:-python3}
-command -v "$PYTHON" >/dev/null || die "no $PYTHON: install Python 3.10 or later, or name one with PYTHON="
+command -v "$PYTHON" >/dev/null || die "no $PYTHON: install Python 3.11 or later, or name one with PYTHON="
+# wgpu 0.32 needs Python 3.11 (pyproject.toml's requires-python): checked first, with the way out
+# (an installed 3.11 or later by name, else how to get one), not after the install has failed.
+if ! "$PYTHON" -c 'import sys; sys.exit(sys.version_info < (3, 11))' 2>/dev/null; then
+    have=$("$PYTHON" -c 'import sys; print("%d.%d" % sys.version_info[:2])' 2>/dev/null || echo "unknown")
+    newer=""
+    for v in 3.13 3.12 3.11; do command -v "python$v" >/dev/null && { newer="python$v"; break; }; done
+    if [ -n "$newer" ]; then
+        die "$PYTHON is Python $have; wgpu-lattice needs 3.11 or later (wgpu 0.32 does): run again with PYTHON=$newer"
+    fi
+    die "$PYTHON is Python $have; wgpu-lattice needs 3.11 or later (wgpu 0.32 does): install one (Ubuntu 22.04:" \
+        "apt-get install python3.11 python3.11-venv; or uv python install 3.11) and run again with PYTHON=python3.11"
+fi
 start=$SECONDS
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
