@@ -126,7 +126,7 @@ def overrides(chain: str) -> set[str]:
 def test_every_constant_python_sets_is_an_override_of_its_shader():
     march = scene.load("lattice")
     display = set(constants.display(march))
-    assert set(constants.march(march)) | display | {"GROUP", "ENCODE_SRGB"} <= overrides("march")
+    assert set(constants.march(march)) | display | {"GROUP", "ENCODE_SRGB", "REFINE_GROUPS"} <= overrides("march")
     assert display | {"GROUP", "ENCODE_SRGB"} == overrides("upscale")
     assert set(constants.post(march)) | display | {"GROUP", "SCALED", "ENCODE_SRGB"} <= overrides("post")
     assert set(constants.field(march)) | set(constants.tracer(march)) | {"GROUP"} <= overrides("probe")
@@ -135,7 +135,8 @@ def test_every_constant_python_sets_is_an_override_of_its_shader():
 def test_every_override_is_set_by_python():
     """An override Python never sets is a constant in disguise."""
     s = scene.load("lattice")
-    by_renderer = {"GROUP", "ENCODE_SRGB", "FILL", *constants.display(s)}  # FILL: the frame plan's
+    # FILL: the frame plan's; REFINE_GROUPS: the adapter's (march_pass.refine_groups)
+    by_renderer = {"GROUP", "ENCODE_SRGB", "FILL", "REFINE_GROUPS", *constants.display(s)}
     assert overrides("march") - set(constants.march(s)) == by_renderer
     assert overrides("post") - set(constants.post(s)) == {"GROUP", "SCALED", "ENCODE_SRGB", *constants.display(s)}
 

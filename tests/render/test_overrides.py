@@ -25,12 +25,12 @@ def _post(s):
 
 # Each pipeline Python builds: its chain and entry point, what the Scene sets on it, and what the
 # pass plan sets (renderer.py, probes.py, window.py: workgroup sizes and what the pass writes or
-# reads, which depend on the pass rather than on the scene).
+# reads, which depend on the pass rather than on the scene; REFINE_GROUPS, the adapter's limit).
 PIPELINES = [
-    ("march", "main", _march, {"GROUP", "ENCODE_SRGB", "FILL"}),
-    ("march", "refine_main", _march, {"GROUP", "ENCODE_SRGB", "FILL"}),
-    ("march", "cone_main", _march, {"GROUP", "ENCODE_SRGB", "FILL"}),
-    ("march", "fill_main", _march, {"GROUP", "ENCODE_SRGB", "FILL"}),
+    ("march", "main", _march, {"GROUP", "ENCODE_SRGB", "FILL", "REFINE_GROUPS"}),
+    ("march", "refine_main", _march, {"GROUP", "ENCODE_SRGB", "FILL", "REFINE_GROUPS"}),
+    ("march", "cone_main", _march, {"GROUP", "ENCODE_SRGB", "FILL", "REFINE_GROUPS"}),
+    ("march", "fill_main", _march, {"GROUP", "ENCODE_SRGB", "FILL", "REFINE_GROUPS"}),
     ("upscale", "main", constants.display, {"GROUP", "ENCODE_SRGB"}),
     ("accumulate", "main", constants.display, {"GROUP", "ENCODE_SRGB"}),
     *[("post", entry, _post, {"GROUP", "SCALED"}) for entry in ("bright_down", "down", "up", "up_top")],
