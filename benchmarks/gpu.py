@@ -27,24 +27,22 @@ frames a row waits for) is skipped with a note: `reference` at 4K on a slow GPU.
 
 It records the adapter (wgpu's adapter info), the versions of wgpu, wgpu-native, Python and the
 project, the package's path (the wheel's, when gpu.sh runs it), the commit (`--commit`: the bench
-runs outside the checkout), the timestamp period, and what `nvidia-smi` says of the GPU (its
-clocks also sampled during each row's frames) where it exists.
+runs outside the checkout), the timestamp period, the CPU and its load, what `nvidia-smi` says of
+the GPU, and per row (gpu_machine.py) its clocks and clock-limit reasons sampled during the
+frames in flight and the profiler's, the machine's load over them, the submissions a frame and
+the bands per pass. FIGURES says what each figure includes. The JSON is written as the run
+starts and after each row (`complete` false until the last), so a run stopped keeps its rows.
 """
 
 from __future__ import annotations
 
-import csv
-import ctypes
 import datetime
-import glob
 import importlib
 import importlib.metadata
 import math
 import os
 import platform
-import shutil
 import statistics
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -60,9 +58,11 @@ from wgpu_lattice.scene.quality import DEFAULT
 
 try:  # python -m benchmarks.gpu, or the checkout on sys.path
     from benchmarks import common
+    from benchmarks import gpu_machine as machine
     from benchmarks.bench import frames_at, image_figures
 except ImportError:  # python benchmarks/gpu.py from anywhere (gpu.sh): its folder is on sys.path
     import common
+    import gpu_machine as machine
     from bench import frames_at, image_figures
 
 HERE = Path(__file__).resolve().parent
@@ -78,104 +78,6 @@ MIN_BATCH = 10  # frames a round at least
 WAITED_FRAMES = 160
 
 SOFTWARE_NAMES = ("llvmpipe", "lavapipe", "softpipe", "swiftshader", "microsoft basic render")
-ICD_DIRS = ("/etc/vulkan/icd.d", "/usr/share/vulkan/icd.d", "/usr/local/share/vulkan/icd.d")
-# Where NVIDIA's container toolkit puts the driver's files when it mounts them elsewhere.
-NVIDIA_ICD_ELSEWHERE = ("/usr/local/nvidia/share/vulkan/icd.d", "/usr/local/nvidia/icd.d")
-GPU_FIELDS = (
-    "index", "name", "driver_version", "memory.total", "memory.used", "pstate", "clocks.sm", "clocks.mem",
-    "clocks.max.sm", "clocks.max.mem", "power.draw", "power.limit", "temperature.gpu", "mig.mode.current",
-    "compute_cap", "pci.bus_id",
-)  # fmt: skip
-SAMPLED_FIELDS = ("index", "clocks.sm", "clocks.mem", "utilization.gpu", "power.draw", "temperature.gpu")
-
-
-# --- the machine --------------------------------------------------------------------------
-
-
-def nvidia_smi(*args: str) -> tuple[bool, str]:
-    """(whether it answered, its output or why not)."""
-    exe = shutil.which("nvidia-smi")
-    if exe is None:
-        return False, "not found"
-    try:
-        proc = subprocess.run([exe, *args], capture_output=True, text=True, timeout=30)
-    except (OSError, subprocess.TimeoutExpired) as e:
-        return False, f"failed ({e})"
-    if proc.returncode != 0:
-        said = (proc.stdout + proc.stderr).strip().splitlines()
-        return False, f"exit status {proc.returncode}" + (f": {said[0]}" if said else "")
-    return True, proc.stdout.strip()
-
-
-def smi_value(text: str) -> str | None:
-    text = text.strip()
-    return None if text in ("", "[N/A]", "N/A", "[Not Supported]", "Not Supported") else text
-
-
-def query_gpus(fields=GPU_FIELDS) -> list[dict] | None:
-    """nvidia-smi's figures of each GPU, None without nvidia-smi; a field the driver does not know
-    is None (each is asked alone when the whole query fails)."""
-    ok, out = nvidia_smi(f"--query-gpu={','.join(fields)}", "--format=csv,noheader,nounits")
-    if ok:
-        return [dict(zip(fields, map(smi_value, row), strict=False)) for row in csv.reader(out.splitlines())]
-    if out == "not found":
-        return None
-    columns = {}
-    for field in fields:
-        ok, out = nvidia_smi(f"--query-gpu={field}", "--format=csv,noheader,nounits")
-        columns[field] = [smi_value(line) for line in out.splitlines()] if ok else []
-    count = max(map(len, columns.values()), default=0)
-    return [{f: (v[i] if i < len(v) else None) for f, v in columns.items()} for i in range(count)]
-
-
-class ClockSampler:
-    """nvidia-smi's clocks, load and power every 100 ms while the block runs (nothing without it)."""
-
-    def __enter__(self):
-        exe = shutil.which("nvidia-smi")
-        self.proc = None
-        if exe is not None:
-            cmd = [exe, f"--query-gpu={','.join(SAMPLED_FIELDS)}", "--format=csv,noheader,nounits", "-lms", "100"]
-            self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
-        return self
-
-    def __exit__(self, *exc):
-        self.samples = None
-        if self.proc is None:
-            return
-        self.proc.terminate()
-        try:
-            out, _ = self.proc.communicate(timeout=10)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            out, _ = self.proc.communicate()
-        self.samples = [
-            dict(zip(SAMPLED_FIELDS, map(smi_value, row), strict=False)) for row in csv.reader(out.splitlines())
-        ]
-
-    def summary(self) -> dict | None:
-        """Per GPU index: the number of samples and, per field, the median and the largest."""
-        if self.samples is None:
-            return None
-        out: dict[str, dict] = {}
-        for s in self.samples:
-            out.setdefault(s.get("index") or "0", []).append(s)
-        result = {}
-        for index, rows in out.items():
-            fields = {}
-            for f in SAMPLED_FIELDS[1:]:
-                values = [float(r[f]) for r in rows if r.get(f) is not None and _is_number(r[f])]
-                fields[f] = {"median": statistics.median(values), "max": max(values)} if values else None
-            result[index] = {"samples": len(rows), **fields}
-        return result
-
-
-def _is_number(text: str) -> bool:
-    try:
-        float(text)
-    except ValueError:
-        return False
-    return True
 
 
 def timestamp_period() -> dict:
@@ -236,62 +138,6 @@ def adapter_record(a) -> dict:
     return {**gpu.describe(), "software": is_software(info), "summary": a.summary, "info": info}
 
 
-# --- why no GPU ---------------------------------------------------------------------------
-
-
-def nvidia_icds() -> list[str]:
-    dirs = list(ICD_DIRS)
-    for base in os.environ.get("XDG_DATA_DIRS", "").split(":"):
-        if base:
-            dirs.append(os.path.join(base, "vulkan", "icd.d"))
-    files = [f for d in dirs for f in glob.glob(os.path.join(d, "*nvidia*.json"))]
-    for var in ("VK_DRIVER_FILES", "VK_ICD_FILENAMES"):
-        files += [f for f in os.environ.get(var, "").split(":") if "nvidia" in f.lower() and os.path.exists(f)]
-    return sorted(set(files))
-
-
-def vulkan_loader() -> bool:
-    try:
-        ctypes.CDLL("libvulkan.so.1")
-    except OSError:
-        return False
-    return True
-
-
-def likely_causes(gpus: list[dict] | None) -> str:
-    """The usual reasons Vulkan sees no NVIDIA GPU, each with what was seen of it here."""
-    causes = []
-    loader = vulkan_loader()
-    causes.append("no libvulkan1, the Vulkan loader" + ("" if loader else " (libvulkan.so.1 does not load here)"))
-    icds = nvidia_icds()
-    if icds:
-        icd = f" (found: {', '.join(icds)})"
-    else:
-        elsewhere = [f for d in NVIDIA_ICD_ELSEWHERE for f in glob.glob(os.path.join(d, "*nvidia*.json"))]
-        icd = f" (none in {', '.join(ICD_DIRS)}" + (
-            f"; one is at {elsewhere[0]}: VK_DRIVER_FILES={elsewhere[0]})" if elsewhere else ")"
-        )
-    causes.append("no NVIDIA Vulkan ICD json (nvidia_icd.json)" + icd)
-    caps = os.environ.get("NVIDIA_DRIVER_CAPABILITIES")
-    seen = f" (NVIDIA_DRIVER_CAPABILITIES={caps} here)" if caps is not None else ""
-    causes.append("a container started without the graphics driver capability (it needs graphics or all)" + seen)
-    mig = [g.get("mig.mode.current") for g in gpus or []]
-    causes.append(
-        "a MIG slice, on which Vulkan does not run" + (f" (MIG mode {', '.join(map(str, mig))})" if mig else "")
-    )
-    return "; ".join(causes)
-
-
-def why_no_gpu(adapters: list[str]) -> str:
-    """What was seen of the GPU and its driver, and the likely causes, in one line."""
-    ok, listed = nvidia_smi("-L")
-    listed = "; ".join(listed.splitlines()) if ok else listed
-    return (
-        f"Vulkan found no GPU. nvidia-smi -L: {listed}. wgpu's adapters: {'; '.join(adapters) or 'none'}. "
-        f"Likely causes: {likely_causes(query_gpus() if ok else None)}."
-    )
-
-
 # --- one row ------------------------------------------------------------------------------
 
 
@@ -308,17 +154,20 @@ def batch(renderer, count: int, start: float) -> tuple[float, float]:
     return t2 - t0, t1 - t0
 
 
-def in_flight(renderer, start: float, warmup_s: float, batch_s: float, rounds: int) -> dict:
-    """Frames per second with frames in flight (see the module docstring)."""
+def in_flight(renderer, start: float, args, reason: str | None) -> dict:
+    """Frames per second with frames in flight (see the module docstring), with the clocks, the
+    CPU's load and the submissions a frame while the rounds ran."""
     count, spent, warm = 2, 0.0, 0
-    while spent < warmup_s or warm < WARMUP_FRAMES:
+    while spent < args.warmup_s or warm < WARMUP_FRAMES:
         elapsed, _ = batch(renderer, count, start)
         spent, warm = spent + elapsed, warm + count
         per_frame = elapsed / count
-        count = max(1, min(count * 2, math.ceil((warmup_s - spent) / per_frame) if spent < warmup_s else count))
-    frames = max(MIN_BATCH, math.ceil(batch_s / per_frame))
-    with ClockSampler() as clocks:
-        got = [batch(renderer, frames, start) for _ in range(rounds)]
+        left = math.ceil((args.warmup_s - spent) / per_frame) if spent < args.warmup_s else count
+        count = max(1, min(count * 2, left))
+    frames = max(MIN_BATCH, math.ceil(args.batch_s / per_frame))
+    submits = renderer.submits
+    with machine.ClockSampler(reason) as clocks:
+        got = [batch(renderer, frames, start) for _ in range(args.rounds)]
     ms = [1000 * elapsed / frames for elapsed, _ in got]
     submit = [1000 * submitted / frames for _, submitted in got]
     median = common.median_of_least(ms)
@@ -330,7 +179,10 @@ def in_flight(renderer, start: float, warmup_s: float, batch_s: float, rounds: i
         "frames_per_round": frames,
         "warmup_frames": warm,
         "warmup_s": spent,
+        "submits_per_frame": (renderer.submits - submits) / (frames * args.rounds),
+        "bands": {p.name: p.bands for p in renderer.own_frames.select()},
         "clocks_during": clocks.summary(),
+        "cpu_during": clocks.cpu_during,
     }
 
 
@@ -344,7 +196,7 @@ def one_frame_ms(renderer, t: float) -> float:
     return ms
 
 
-def measure_row(scene, size, args, reference) -> dict:
+def measure_row(scene, size, args, reference, reason: str | None) -> dict:
     renderer = wgpu_lattice.Renderer(scene, size)
     first_ms = one_frame_ms(renderer, args.times[0])
     planned_s = first_ms / 1000 * WAITED_FRAMES
@@ -353,12 +205,14 @@ def measure_row(scene, size, args, reference) -> dict:
             "skipped": f"a frame took {first_ms:.0f} ms: the row would take about {planned_s:.0f} s, "
             f"over --row-budget-s {args.row_budget_s:g}"
         }
-    row = {"first_frame_ms": first_ms, **in_flight(renderer, args.times[0], args.warmup_s, args.batch_s, args.rounds)}
+    row = {"first_frame_ms": first_ms, **in_flight(renderer, args.times[0], args, reason)}
     del renderer
-    prof = run_profile(
-        scene, size, frames=args.profile_frames, warmup=PROFILE_WARMUP, start_time=args.times[0],
-        progress=False, isolated_frames=ISOLATED_FRAMES,
-    )  # fmt: skip
+    with machine.ClockSampler(reason) as clocks:
+        prof = run_profile(
+            scene, size, frames=args.profile_frames, warmup=PROFILE_WARMUP, start_time=args.times[0],
+            progress=False, isolated_frames=ISOLATED_FRAMES,
+        )  # fmt: skip
+    row.update(clocks_during_profile=clocks.summary(), cpu_during_profile=clocks.cpu_during)
     data = prof.to_json()
     passes = {name: s["median_ms"] for name, s in data["passes"].items()}
     row.update(
@@ -404,8 +258,24 @@ def cone_rows(rows) -> list[dict]:
     return out
 
 
+def row_notes(rows) -> list[str]:
+    """A line for each row measured below full clocks, or while the machine was busy."""
+    lines = []
+    for r in rows:
+        if "skipped" in r:
+            continue
+        where = f"{r['size'][0]}x{r['size'][1]} {r['label']}"
+        slow = sorted(set(machine.slowed(r["clocks_during"])) | set(machine.slowed(r["clocks_during_profile"])))
+        if slow:
+            lines.append(f"note: {where} was measured while the GPU's clocks were held down: {', '.join(slow)}")
+        cpu = r["cpu_during"]
+        if cpu["load_1min_after"] > (m := os.cpu_count() or 1) * 0.75:
+            lines.append(f"note: {where}: the machine's load reached {cpu['load_1min_after']:.2f} on {m} CPUs")
+    return lines
+
+
 def table(report: dict) -> str:
-    a, v, smi = report["adapter"], report["versions"], report["nvidia_smi"]
+    a, v, smi, m = report["adapter"], report["versions"], report["nvidia_smi"], report["machine"]
     period = report["timestamp_period"]
     lines = [
         f"adapter   {a['name']} ({a['backend']}, {a['type']}); driver: {a['info'].get('description') or '-'}"
@@ -414,6 +284,9 @@ def table(report: dict) -> str:
         f"Python {v['python']}, wgpu-lattice {v['wgpu_lattice']} from {v['wgpu_lattice_path']}",
         f"commit    {report['commit'] or 'unknown'}{' (uncommitted changes)' if report['dirty'] else ''}",
         f"timestamp period {period['ns']} ns a tick ({period['source']})",
+        f"cpu       {m.get('cpu_model', '-')}, {m['cpus']} CPUs, load "
+        + ", ".join(f"{x:.2f}" for x in m["load_average"])
+        + " at the start",
     ]
     if smi["gpus"]:
         for g in smi["gpus"]:
@@ -428,7 +301,7 @@ def table(report: dict) -> str:
     lines.append("")
     lines.append(
         f"{'size':<11}{'row':<18}{'fps':>9}{'ms/frame':>10}{'submit':>8}{'x seed':>8}{'GPU ms':>9}  {'timing':<20}"
-        f"{'steps':>6}{'evals/px':>9}{'FLIP':>8}  passes (ms)"
+        f"{'steps':>6}{'evals/px':>9}{'FLIP':>8}{'submits':>8}  passes (ms)"
     )
     for r in report["rows"]:
         size = f"{r['size'][0]}x{r['size'][1]}"
@@ -441,11 +314,14 @@ def table(report: dict) -> str:
         evals = r["evals_per_pixel"]["total"]
         lines.append(
             f"{size:<11}{r['label']:<18}{r['fps']:9.1f}{r['ms_per_frame']:10.3f}{r['cpu_submit_ms']:8.3f}{ratio}"
-            f"{r['gpu_ms']:9.3f}  {r['timing']:<20}{r['steps']:6.1f}{evals:9.1f}{flip}  {passes}"
+            f"{r['gpu_ms']:9.3f}  {r['timing']:<20}{r['steps']:6.1f}{evals:9.1f}{flip}"
+            f"{r['submits_per_frame']:8.2f}  {passes}"
         )
+    lines += row_notes(report["rows"])
     lines.append(
-        "(fps and ms/frame: frames in flight, back to back; submit: the CPU's ms a frame to encode and submit them; "
-        "GPU ms: the passes' sum, from the timing column's source)"
+        "(fps and ms/frame: frames in flight, back to back, without readback; submit: the CPU's ms a frame to encode "
+        "and submit them; GPU ms: the passes' sum, from the timing column's source, each frame waited for; submits: "
+        "queue submissions a frame; the JSON's `figures` says what each includes)"
     )
     for c in report["cone"]:
         lines.append(
@@ -482,40 +358,48 @@ def parser():
     return p
 
 
-def main(argv=None) -> int:
-    args = parser().parse_args(argv)
-    started = time.perf_counter()
-    try:
-        chosen = gpu.adapter()
-    except LatticeError as e:
-        print(f"gpu.py: {e}. {why_no_gpu([])}", file=sys.stderr)
-        return REFUSED
-    adapter = adapter_record(chosen)
-    if adapter["software"] and not args.allow_software:
-        listed = [x.summary for x in wgpu.gpu.enumerate_adapters_sync()]
-        print(
-            f"gpu.py: refusing to benchmark {adapter['summary']}, a software adapter: {why_no_gpu(listed)} "
-            "Give --allow-software to measure it anyway.",
-            file=sys.stderr,
-        )
-        return REFUSED
-    gpus = query_gpus()
-    ok, listed = nvidia_smi("-L")
+# What each figure of a row includes (the JSON's "figures", the table's last lines).
+FIGURES = {
+    "ms_per_frame": "frames in flight: from the first submit of a round to the end of its last frame, over its "
+    "frames; the passes and their submissions, no readback (render(readback=False)), nothing waited for between",
+    "cpu_submit_ms": "the CPU's time a frame to encode and submit those frames (close to ms_per_frame: CPU-bound)",
+    "passes_ms": "the profiler's median a pass, each frame waited for, from the row's `timing` source; "
+    "no readback, no submit overhead between frames",
+    "gpu_ms": "the sum of passes_ms",
+    "first_frame_ms": "the second frame's wall time, waited for (the first compiles and allocates)",
+    "submits_per_frame": "queue submissions a frame: one, and one more a band but the last (`bands`, per pass)",
+    "clocks_during": "nvidia-smi every 100 ms during the in-flight rounds (clocks_during_profile: the profiler's "
+    "frames); clock_reasons counts the samples that had each clock-limit reason",
+    "cpu_during": "the machine's 1-minute load before and after, and this process's CPU seconds over the wall's",
+}
+
+
+def header(args, adapter: dict) -> dict:
+    """The report before its rows: the adapter, the machine, the versions, the settings."""
+    gpus = machine.query_gpus()
+    ok, listed = machine.nvidia_smi("-L")
     flip_note = "--no-flip was given" if args.no_flip else flip_missing()
-    report = {
+    reason = machine.reason_field() if gpus else None
+    return {
         "started": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+        "complete": False,  # until the last row is in: a run stopped by gpu.sh's TIMEOUT keeps its rows
         "adapter": adapter,
         "adapters": [x.summary for x in wgpu.gpu.enumerate_adapters_sync()],
-        "machine": common.machine(),
+        "machine": {**common.machine(), "cpu_model": machine.cpu_model()},
         "software": adapter["software"],
         "allow_software": args.allow_software,
         # a GPU through OpenGL (EGL) where Vulkan found none
-        "why_not_vulkan": f"likely causes: {likely_causes(gpus)}" if adapter["backend"] == "OpenGL" else None,
+        "why_not_vulkan": f"causes seen: {machine.likely_causes(gpus)}" if adapter["backend"] == "OpenGL" else None,
         "versions": versions(),
         "commit": args.commit,
         "dirty": None if args.dirty is None else args.dirty == "yes",
         "timestamp_period": timestamp_period(),
-        "nvidia_smi": {"gpus": gpus, "list": listed if ok else None, "note": None if ok else listed},
+        "nvidia_smi": {
+            "gpus": gpus,
+            "list": listed if ok else None,
+            "note": None if ok else listed,
+            "clock_reasons_field": reason,
+        },  # fmt: skip
         "flip": {"available": flip_note is None, "note": flip_note},
         "scene": args.scene,
         "settings": {
@@ -530,29 +414,59 @@ def main(argv=None) -> int:
             "profile_warmup": PROFILE_WARMUP,
             "row_budget_s": args.row_budget_s,
         },  # fmt: skip
+        "figures": FIGURES,
         "rows": [],
     }
-    print(f"adapter: {adapter['summary']}; scene {args.scene}, T = {args.times}", file=sys.stderr)
+
+
+def refusal(args) -> str | None:
+    """Why this adapter is not benchmarked (none found, or software without --allow-software)."""
+    try:
+        chosen = gpu.adapter()
+    except LatticeError as e:
+        return f"gpu.py: {e}. {machine.why_no_gpu([])}"
+    if is_software(dict(chosen.info)) and not args.allow_software:
+        listed = [x.summary for x in wgpu.gpu.enumerate_adapters_sync()]
+        return (
+            f"gpu.py: refusing to benchmark {chosen.summary}, a software adapter: {machine.why_no_gpu(listed)} "
+            "Give --allow-software to measure it anyway."
+        )
+    return None
+
+
+def main(argv=None) -> int:
+    args = parser().parse_args(argv)
+    started = time.perf_counter()
+    refused = refusal(args)
+    if refused:
+        print(refused, file=sys.stderr)
+        return REFUSED
+    report = header(args, adapter_record(gpu.adapter()))
+    reason = report["nvidia_smi"]["clock_reasons_field"]
+    common.write_json(args.out, report, say=False)  # the header at once, the rows as they come
+    print(f"adapter: {report['adapter']['summary']}; scene {args.scene}, T = {args.times}", file=sys.stderr)
     base = wgpu_lattice.load_scene(args.scene)
     for size in args.sizes:
         reference = None
-        if flip_note is None:
+        if report["flip"]["available"]:
             reference = frames_at(base.with_quality("reference"), size, args.times)
         rows = []
         for label, preset, knobs, scene in configs(base, args.presets):
             print(f"  {size[0]}x{size[1]} {label}", file=sys.stderr)
             row = {"size": list(size), "label": label, "preset": preset, "knobs": knobs}
-            row.update(measure_row(scene, size, args, None if preset == "reference" else reference))
+            row.update(measure_row(scene, size, args, None if preset == "reference" else reference, reason))
             if "skipped" not in row:
                 row.setdefault("flip", None)
             rows.append(row)
+            report["rows"].append(row)
+            common.write_json(args.out, report, say=False)  # each row kept as it is measured
         seed = next((r for r in rows if r["label"] == "seed" and "skipped" not in r), None)
         for r in rows:
             if "skipped" not in r:
                 r["vs_seed"] = seed["ms_per_frame"] / r["ms_per_frame"] if seed else None
-        report["rows"] += rows
     report["cone"] = cone_rows(report["rows"])
     report["elapsed_s"] = time.perf_counter() - started
+    report["complete"] = True
     print(table(report))
     common.write_json(args.out, report)
     return 0

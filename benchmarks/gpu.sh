@@ -15,7 +15,8 @@
 # reference"), OUT (the JSON, or a folder to write bench-gpu.json in; default
 # benchmarks/results/bench-gpu.json), WHEELHOUSE (install from this folder of wheels alone),
 # PYTHON (default python3), VENV (make or reuse the virtual environment there and keep it: reruns
-# skip the installing), COMMIT (the commit to record where the checkout has no .git; default
+# skip the installing), TIMEOUT (seconds the benchmark may run, default 1800: past it, it is
+# stopped, exit 124, and OUT keeps the rows measured so far, its "complete" false), COMMIT (the commit to record where the checkout has no .git; default
 # `git rev-parse HEAD`).
 #
 # The virtual environment: `python -m venv`; where that fails (Debian and Ubuntu without
@@ -54,6 +55,8 @@ OUT=${OUT:-$root/benchmarks/results/bench-gpu.json}
 case "$OUT" in /*) ;; *) OUT="$PWD/$OUT" ;; esac   # the bench runs from another folder
 [ -d "$OUT" ] && OUT="$OUT/bench-gpu.json"
 PYTHON=${PYTHON:-python3}
+TIMEOUT=${TIMEOUT:-1800}
+case "$TIMEOUT" in '' | *[!0-9]* | 0) die "TIMEOUT=$TIMEOUT is not a whole number of seconds above 0" ;; esac
 command -v "$PYTHON" >/dev/null || die "no $PYTHON: install Python 3.11 or later, or name one with PYTHON="
 # wgpu 0.32 needs Python 3.11 (pyproject.toml's requires-python): checked first, with the way out
 # (an installed 3.11 or later by name, else how to get one), not after the install has failed.
@@ -208,10 +211,19 @@ if [ -z "${VK_DRIVER_FILES:-}${VK_ICD_FILENAMES:-}" ] \
         fi
     done
 fi
+limit=()
+if command -v timeout >/dev/null; then
+    limit=(timeout --kill-after=15 "$TIMEOUT")
+else
+    echo "gpu.sh: no timeout command here (coreutils): the benchmark runs without TIMEOUT" >&2
+fi
 status=0
 # shellcheck disable=SC2086  # word splitting of the sizes and presets
-(cd "$work" && "$py" "$root/benchmarks/gpu.py" --sizes $SIZES --presets $PRESETS --out "$OUT" \
+(cd "$work" && ${limit[@]+"${limit[@]}"} "$py" "$root/benchmarks/gpu.py" --sizes $SIZES --presets $PRESETS --out "$OUT" \
     ${commit:+--commit "$commit"} ${dirty[@]+"${dirty[@]}"} ${allow[@]+"${allow[@]}"} \
     ${bench_args[@]+"${bench_args[@]}"}) || status=$?
+if [ "$status" -eq 124 ] || [ "$status" -eq 137 ]; then
+    echo "gpu.sh: the benchmark ran past TIMEOUT=$TIMEOUT s and was stopped; $OUT keeps the rows it finished" >&2
+fi
 echo "gpu.sh: $((SECONDS - start)) s in all" >&2
 exit $status

@@ -266,7 +266,7 @@ class Renderer:
         self.uniforms = self.device.create_buffer(
             label="frame", size=FRAME.itemsize, usage=wgpu.BufferUsage.UNIFORM | wgpu.BufferUsage.COPY_DST
         )
-        self.frame_count = 0
+        self.frame_count = self.submits = 0  # frames; queue submissions (one a frame, one a band but the last)
         self.dispatched: list[str] = []  # the passes the last frame dispatched
         self.readback = Readback(self.device, self.timer)
         self.size = None
@@ -334,6 +334,7 @@ class Renderer:
     def _submit(self, encoder) -> None:
         self.readback.before_submit()
         self.device.queue.submit([encoder.finish()])
+        self.submits += 1
 
     @one_thread_at_a_time
     def render(
