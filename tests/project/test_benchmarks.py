@@ -16,6 +16,7 @@ import pytest
 
 from tests.project.test_packaging import clean_env, fail_or_skip_offline
 from wgpu_lattice.render.layouts import EVAL_SLOTS
+from wgpu_lattice.render.stats_total import TOTALS_BYTES
 
 pytestmark = pytest.mark.benchmarks
 
@@ -67,6 +68,15 @@ def test_shader_ab_times_a_copy_of_the_sources_against_them(tmp_path):
     assert [r["variant"] for r in rows] == ["-", str(copy), f"{copy}:seed"] and rows[0]["ratio"] == 1.0
     assert rows[0]["mean_steps"] == rows[1]["mean_steps"] != rows[2]["mean_steps"]  # same sources, other preset
     assert "steps" in table
+
+
+def test_stats_readback_reads_the_same_statistics_both_ways(tmp_path):
+    out = tmp_path / "stats.json"
+    table = run("stats_readback.py", "--sizes", "64x36", "--rounds", "1", "--out", str(out))
+    rows = json.loads(out.read_text())["rows"]
+    assert [r["variant"] for r in rows] == ["records", "totals"] and all(r["same_stats"] for r in rows)
+    assert rows[1]["bytes"] == TOTALS_BYTES < rows[0]["bytes"] and all(r["wall_ms"] > 0 for r in rows)
+    assert "totals" in table
 
 
 # Python as Debian and Ubuntu ship it without python3-venv: `-m venv` fails unless --without-pip.

@@ -39,6 +39,7 @@ PIPELINES = [
     ("probe", "march_main", lambda s: {**constants.field(s), **constants.tracer(s)}, {"GROUP"}),
     ("blit", "vs_main", lambda s: {}, set()),
     ("blit", "fs_main", lambda s: {}, {"DECODE_SRGB"}),
+    ("stats_total", "main", lambda s: {}, {"RECORD_WORDS", "MAX_WORD"}),
 ]
 
 

@@ -62,8 +62,15 @@ class Frames:
 
     @property
     def counts(self):
-        """The statistics buffer read back with a frame, or None."""
+        """The statistics buffer read back with a frame (their totals), or None."""
         return self.march.counts if self.counted else None
+
+    def counted_into(self, encoder):
+        """`counts` for a frame that reads them back, the records summed into them first where the
+        adapter sums them (limits.totals_on_gpu); None where this kind of frame keeps none."""
+        if self.counts is not None and self.march.total is not None:
+            self.march.total.encode(encoder)
+        return self.counts
 
     def cost(self) -> float:
         """Estimated map() evaluations of one frame, erring high."""

@@ -46,6 +46,14 @@ def submit_evals(info: dict) -> float:
     return SOFTWARE_SUBMIT_EVALS if info.get("adapter_type") == "CPU" else SUBMIT_EVALS
 
 
+def totals_on_gpu(info: dict) -> bool:
+    """Whether the adapter of `info` sums the march statistics' records before they are read back
+    (stats_total.py): a GPU does, so that a 4K frame sends 80 bytes over the bus, not 5.8 MB of
+    records; the CPU (lavapipe) does not: there the copy is a memcpy, and numpy sums the records
+    in a fraction of the summing pass's time (benchmarks/stats_readback.py)."""
+    return info.get("adapter_type") != "CPU"
+
+
 class LoopLimitError(LatticeError, ValueError):
     """A scene whose shader loops would run past what this adapter runs in one invocation."""
 

@@ -28,10 +28,11 @@ import wgpu
 
 from ..scene import effects, fields
 from ..scene.model import Scene
-from . import constants, limits, shaders
+from . import constants, gpu, limits, shaders
 from .frame_pass import FramePass
 from .layouts import CONE_STOP, FRAME, REFINE_LIST_HEADER, REFINE_LIST_PIXEL, TRACED, WORKGROUP_STATS
 from .plan import FramePlan
+from .stats_total import StatsTotal
 
 GROUP = 8  # tiles.wgsl's GROUP: workgroups of 8x8 pixels
 TRACE_TYPICAL = 48  # trace steps of a typical ray, for the estimate (a ray stops by max_steps)
@@ -126,7 +127,9 @@ class MarchPass(FramePass):
         self.band_list = bands(self.groups, estimated_evals(scene), budget)
         self.bands = len(self.band_list)
         self._buffers(plan)
-        self.counts = self.stats
+        # What a frame's readback copies: the records' totals where the adapter sums them, else the records
+        self.total = StatsTotal(device, self.stats) if limits.totals_on_gpu(gpu.adapter().info) else None
+        self.counts = self.stats if self.total is None else self.total.buffer
         self.resources = {
             "frame": {"buffer": uniforms},
             "output": target.create_view(),

@@ -24,6 +24,7 @@ import numpy as np
 import wgpu
 
 from .stats import MarchStats
+from .stats_total import totals
 
 RING = 2  # frames with readback in flight: the k-th such frame uses buffer k % RING
 ALIGN = 256  # where each part of a readback buffer starts
@@ -76,10 +77,15 @@ class Readback:
         self.in_use: list[_Copied | None] = [None] * RING  # the frame each buffer holds, until read
         self.fence = None  # what wait() maps
 
-    def resize(self, size: tuple[int, int], stats_bytes: int, pixels: int, texture_format: str = "rgba8unorm") -> None:
+    def resize(
+        self, size: tuple[int, int], stats_bytes: int, pixels: int, texture_format: str = "rgba8unorm",
+        summed: bool = False,
+    ) -> None:  # fmt: skip
         """Buffers for images of `size` and `texture_format` and statistics of `stats_bytes` (for
-        `pixels` traced pixels); the frames still in the old ones cannot be read any more."""
+        `pixels` traced pixels: their totals where `summed`, else the workgroups' records); the
+        frames still in the old ones cannot be read any more."""
         width, height = size
+        self.summed = summed
         self.size, self.pixels, self.stride = size, pixels, row_bytes(width, texture_format)
         self.texel = texel_type(texture_format)
         # the parts of each buffer: the image, the statistics, the pass times
@@ -184,7 +190,8 @@ class Readback:
             out["image"] = image.reshape(height, width, 4)
         if copied.stats:
             part = data[self.stats_at - start : self.stats_at - start + self.stats_bytes]
-            out["stats"] = MarchStats.from_workgroups(part, self.pixels)
+            summed = MarchStats.from_totals(totals(part), self.pixels) if self.summed else None
+            out["stats"] = summed if summed is not None else MarchStats.from_workgroups(part, self.pixels)
         if self.timer is not None:
             out["spans"] = self.timer.spans(data[self.spans_at - start : self.spans_at - start + self.spans_bytes])
         return out

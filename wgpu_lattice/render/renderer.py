@@ -297,8 +297,8 @@ class Renderer:
         self.tracing = self.own_frames.tracing
         self.march_target = self.own_frames.target
         self.march, self.post = self.own_frames.march, self.own_frames.get("post")
-        pixels = self.march_size[0] * self.march_size[1]
-        self.readback.resize(self.size, self.march.counts.size, pixels, self.plan.output_format)
+        pixels, summed = self.march_size[0] * self.march_size[1], self.march.total is not None  # totals_on_gpu
+        self.readback.resize(self.size, self.march.counts.size, pixels, self.plan.output_format, summed)
 
     # --- per frame ----------------------------------------------------------------------
 
@@ -382,8 +382,8 @@ class Renderer:
         if after is not None:
             after(encoder)
         if readback:
-            counted = stats and frames.counts is not None
-            self.readback.encode(encoder, n, self.output, frames.counts, image, counted)
+            counts = frames.counted_into(encoder) if stats else None
+            self.readback.encode(encoder, n, self.output, counts, image, counts is not None)
         self._submit(encoder)
         if readback:
             self.readback.submitted(n)

@@ -40,6 +40,7 @@ MODULES = {
     "post": ("post",),
     "probe": ("probe",),
     "blit": ("blit",),
+    "stats_total": ("stats_total",),
 }
 NEEDS = re.compile(r"^//\s*needs:(.*)$")  # the header line naming the files a file uses
 # A needs line's name for the scene's distance field: wgsl/field_NAME.wgsl, NAME the scene's

@@ -1,5 +1,5 @@
-"""What the march pass counts: its per-workgroup statistics (layouts.WORKGROUP_STATS) summed into
-one MarchStats per frame."""
+"""What the march pass counts: its per-workgroup statistics (layouts.WORKGROUP_STATS), summed on the
+GPU into one record of totals (stats_total.py), as one MarchStats per frame."""
 
 from __future__ import annotations
 
@@ -44,6 +44,23 @@ class MarchStats:
             refined=total("refined"),
             pixels=pixels,
             evals={name: int(groups["evals"][:, slot].sum(dtype=np.uint64)) for slot, name in enumerate(EVALS)},
+        )
+
+    @classmethod
+    def from_totals(cls, words: np.ndarray, pixels: int) -> MarchStats:
+        """The frame's statistics from the totals of its records' words (stats_total.totals): each
+        word's sum, but steps_max's largest."""
+        word = {name: WORKGROUP_STATS.fields[name][1] // 4 for name in WORKGROUP_STATS.names}
+        rays = int(words[word["rays"]])
+        evals = word["evals"]
+        return cls(
+            mean=int(words[word["steps_sum"]]) / rays if rays else 0.0,
+            max=int(words[word["steps_max"]]),
+            rays=rays,
+            non_finite=int(words[word["non_finite"]]),
+            refined=int(words[word["refined"]]),
+            pixels=pixels,
+            evals={name: int(words[evals + slot]) for slot, name in enumerate(EVALS)},
         )
 
     def evals_per_pixel(self) -> dict[str, float]:
