@@ -19,12 +19,20 @@ const FILL_SEAM = 0.25;    // and a face is there between them where the field i
 // between two traced pixels on one face (a sliver of another face, seen through the joint of two
 // bars): where both face one way, the field is probed where the untraced pixel's ray meets the plane.
 @compute @workgroup_size(GROUP, GROUP)
-fn fill_main(@builtin(global_invocation_id) gid: vec3u) {
-    let grid = traced_grid();
-    let cell = gid.xy;
-    if (!FILL || any(cell >= grid)) {
+fn fill_main(@builtin(global_invocation_id) gid: vec3u, @builtin(local_invocation_index) local: u32) {
+    if (!FILL) {
         return;
     }
+    begin_list(local);
+    if (all(gid.xy < traced_grid())) {
+        fill_cell(gid.xy);
+    }
+    end_list(local);
+}
+
+// The three untraced pixels of traced pixel `cell` (the fill pass's invocation).
+fn fill_cell(cell: vec2u) {
+    let grid = traced_grid();
     origin = Origin(frame.z_cell, frame.z_phase);
     let pixel = 2u * cell;
     let more = pixel + 1u < vec2u(frame.march_size);   // an untraced pixel right of it, below it

@@ -13,6 +13,7 @@ fn main(@builtin(local_invocation_index) local: u32,
     origin = Origin(frame.z_cell, frame.z_phase);
     let tile = group.xy + frame.band_origin;   // in the whole image's grid of workgroups
     begin_stats(local);
+    begin_list(local);
     let start = block_start(tile, local);
     let cell = tile * GROUP + tile_pixel(local);   // of the traced grid: a pixel, or one of 2 x 2
     if (all(cell < traced_grid())) {
@@ -27,6 +28,7 @@ fn main(@builtin(local_invocation_index) local: u32,
             traced[cell.y * traced_grid().x + cell.x] = px.trace;
         }
     }
+    end_list(local);
     let grid = tile_grid();
     if (all(tile < grid)) {   // a dispatch past the image writes no record (the refine pass's follow)
         end_stats(local, tile.y * grid.x + tile.x);

@@ -74,12 +74,44 @@ struct RefineList {
 const REFINE_GROUP = 64u;
 override REFINE_GROUPS: u32;
 
-fn enlist(pixel: vec2u) {
-    let i = atomicAdd(&refine.count, 1u);
-    if (i % REFINE_GROUP == 0u && i / REFINE_GROUP < REFINE_GROUPS) {
-        atomicAdd(&refine.dispatch[0], 1u);
+// A workgroup lists its pixels in its own memory first, then adds them to the list together, at
+// one place it takes with a single atomicAdd: so neighbouring pixels stay together in the list
+// and a refine workgroup takes pixels of one tile, whose rays cost alike, rather than the order
+// in which invocations across the image happened to list them (which left most of each SIMD
+// group idle behind its slowest ray). LISTED_MOST: the most a workgroup lists, 3 a pixel of an
+// 8 x 8 tile in the fill pass (tests/render/test_refine_dispatch.py checks GROUP against it).
+const LISTED_MOST = 256u;
+var<workgroup> listed: array<u32, LISTED_MOST>;
+var<workgroup> listed_count: atomic<u32>;
+var<workgroup> listed_at: u32;   // where the workgroup's pixels start in the list
+
+// Before a workgroup lists any pixel, in uniform control flow (its barrier follows).
+fn begin_list(local: u32) {
+    if (local == 0u) {
+        atomicStore(&listed_count, 0u);
     }
-    refine.pixels[i] = pixel.y * u32(frame.march_size.x) + pixel.x;
+    workgroupBarrier();
+}
+
+fn enlist(pixel: vec2u) {
+    listed[atomicAdd(&listed_count, 1u)] = pixel.y * u32(frame.march_size.x) + pixel.x;
+}
+
+// After every invocation of the workgroup has listed its pixels, in uniform control flow: one
+// invocation takes room for them in the list and grows the dispatch to cover it, then each copies
+// one. The dispatch's count is the list's groups, at most REFINE_GROUPS, whichever workgroup
+// adds last: atomicMax of each one's end.
+fn end_list(local: u32) {
+    workgroupBarrier();
+    let n = atomicLoad(&listed_count);
+    if (local == 0u && n > 0u) {
+        listed_at = atomicAdd(&refine.count, n);
+        atomicMax(&refine.dispatch[0], min((listed_at + n + REFINE_GROUP - 1u) / REFINE_GROUP, REFINE_GROUPS));
+    }
+    workgroupBarrier();
+    for (var k = local; k < n; k += GROUP * GROUP) {
+        refine.pixels[listed_at + k] = listed[k];
+    }
 }
 
 // What the march pass found at a traced pixel, for the fill pass: its colour (linear, before the

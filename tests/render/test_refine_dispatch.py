@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import wgpu_lattice
-from wgpu_lattice.render import march_pass
+from wgpu_lattice.render import march_pass, shaders
 from wgpu_lattice.scene.model import load
 
 SIZE = (320, 180)  # the fill runs from 180 rows up
@@ -49,3 +49,8 @@ def test_a_4k_frame_that_lists_every_gap_is_refined_whole():
     image, stats = r.read(), r.stats()
     assert stats.refined > 64 * march_pass.refine_groups(wgpu_lattice.render.gpu.device())
     assert (image[..., :3].max(axis=2) < 8).mean() < 0.01
+
+
+def test_a_workgroup_has_room_for_every_pixel_it_may_list():
+    """The fill pass lists up to three pixels an invocation into its workgroup's own list first."""
+    assert shaders.wgsl_const("pixel", "LISTED_MOST") >= 3 * march_pass.GROUP**2
