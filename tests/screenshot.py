@@ -1,7 +1,8 @@
 """Compare a rendered frame with its reference PNG; on failure write the frame and a diff image.
 
-References are only meaningful on lavapipe, where they were made; regenerate them on purpose with
-`pytest --regen-reference` and look at them before committing.
+References are only meaningful on Mesa's llvmpipe, where they were made (through Vulkan, as
+lavapipe; through OpenGL the same LLVM code gives the same pictures within 1/255); regenerate them
+on purpose with `pytest --regen-reference` and look at them before committing.
 """
 
 from pathlib import Path
@@ -20,8 +21,10 @@ MAX_BAD_FRACTION = 0.002
 
 
 def is_lavapipe() -> bool:
+    """Whether the adapter is llvmpipe, the CPU rasteriser the references were made with, through
+    either of its backends (Vulkan, OpenGL: the CI's GL tier)."""
     info = gpu.describe()
-    return info["software"] and "llvmpipe" in info["name"] and info["backend"] == "Vulkan"
+    return info["software"] and "llvmpipe" in info["name"]
 
 
 def check(name: str, image: np.ndarray, regen: bool) -> None:

@@ -34,10 +34,13 @@ def test_the_totals_read_back_are_the_records_summed(name, summing):
     assert r.march.counts is r.march.total.buffer and r.stats() == records_of(r)
 
 
-def test_a_cpu_adapter_reads_the_records_and_says_the_same():
-    assert gpu.adapter().info["adapter_type"] == "CPU"  # lavapipe
+def test_the_adapters_own_choice_says_the_same():
+    """lavapipe, a CPU adapter, reads the records; a GPU the totals: either gives the same."""
     r = Renderer("lattice", size=(96, 54))
-    assert r.march.total is None and r.march.counts is r.march.stats
+    if gpu.adapter().info["adapter_type"] == "CPU":
+        assert r.march.total is None and r.march.counts is r.march.stats
+    else:
+        assert r.march.counts is r.march.total.buffer
     r.render(37.5)
     with_totals = StatsTotal(r.device, r.march.stats)
     encoder = r.device.create_command_encoder()
