@@ -5,6 +5,10 @@ Frame numbers count from the animation's start, not the clip's: the clip of fram
 first eight frames of the same animation are the frames of one clip of twelve, which is how ranges
 rendered apart (chunks, --first) join. A Clip checks its numbers when made and raises a ValueError
 naming the one out of range; every frame's time is a scene time the renderer accepts (limits.py).
+
+A range of scene times start .. end (the window's loop range, `render --loop`) is the clip of the
+frames before end (Clip.over): end is not one of them, since where the range loops seamlessly the
+frame at end is the one at start again.
 """
 
 from __future__ import annotations
@@ -15,6 +19,16 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from .limits import FPS_RANGE, TIME_RULE, check_time, time_ok
+
+FRAME_SLACK = 1e-6  # of a frame: a range (end - start) * fps this near a whole number is that number
+
+
+def range_frames(start: float, end: float, fps: float) -> int:
+    """How many frames at `fps` the range start .. end holds: those at start + k / fps before
+    end (at least one)."""
+    span = (end - start) * fps
+    whole = round(span)
+    return max(1, whole if abs(span - whole) < FRAME_SLACK else math.ceil(span))
 
 
 @dataclass(frozen=True)
@@ -44,6 +58,14 @@ class Clip:
         if not time_ok(self.time_of(self.last)):
             # repr, not :g, whose six digits would show 1e12 + 1/30 as 1e+12, inside the limit
             raise ValueError(f"frame {self.last} would be at time {self.time_of(self.last)!r}: must be {TIME_RULE}")
+
+    @classmethod
+    def over(cls, start: float, end: float, fps: float = 30.0) -> Clip:
+        """The clip of the range start .. end: its frames at `fps` before end (range_frames); a
+        range that does not end after it starts is a ValueError."""
+        if not end > start:
+            raise ValueError(f"a range ends after it starts, got {start!r} .. {end!r}")
+        return cls(start, fps, 0, range_frames(start, end, float(fps)))
 
     @property
     def last(self) -> int:
