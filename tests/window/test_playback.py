@@ -152,3 +152,51 @@ def test_a_wheel_or_drag_that_is_not_finite_changes_nothing(play, bad):
     assert (play.yaw, play.pitch, play.speed) == (0.0, 0.0, 1.0)
     play.pose()
     assert play.scroll(-1e300) == SPEEDS[-1] and play.scroll(1e300) == SPEEDS[0]
+
+
+def test_the_loop_range_is_played_round(play, clock):
+    clock.now += 2.0
+    assert play.mark_in() == "loop in at T = 2.000 s"
+    clock.now += 1.5
+    assert play.mark_out() == "loop range T = 2.000 .. 3.500 s"
+    assert play.loop == (2.0, 3.5)
+    clock.now += 0.25  # past out: on from in, as far as it went past
+    assert play.time == pytest.approx(2.25)
+    clock.now += 1.5 * 7  # seven rounds later, the same place
+    assert play.time == pytest.approx(2.25)
+    assert play.flight() == play.time  # the camera comes round with it
+    play.fixed_step(10.0)  # a recording's fixed step comes round the same way
+    for _ in range(13):
+        play.advance()
+    assert play.time == pytest.approx(2.05)
+    play.fixed_step(None)
+    play.clear_loop()
+    clock.now += 5.0
+    assert play.loop is None and play.time == pytest.approx(7.05)
+
+
+def test_an_out_point_before_the_in_point_is_refused_and_an_in_point_keeps_the_out(play, clock):
+    clock.now += 3.0
+    play.mark_in()
+    play.set_time(1.0)
+    assert play.mark_out() == "loop out not set: T = 1.000 s is not after the in point, T = 3.000 s"
+    assert play.loop is None and play.loop_in == 3.0
+    play.set_time(4.0)
+    play.mark_out()
+    play.set_time(5.0)  # past out: 3 + (5 - 3) mod 1
+    assert play.time == pytest.approx(3.0)
+    play.toggle_pause()
+    play.set_time(3.5)
+    assert play.mark_in() == "loop range T = 3.500 .. 4.000 s"
+    play.set_time(0.5)  # before in: played on into the range
+    assert play.mark_in() == "loop range T = 0.500 .. 4.000 s"
+    assert play.loop == (0.5, 4.0)
+    with pytest.raises(ValueError, match="a loop range ends after it starts"):
+        play.set_loop(2.0, 2.0)
+
+
+def test_without_an_in_point_the_out_point_makes_a_range_from_the_start(play):
+    play.toggle_pause()
+    play.set_time(2.5)
+    assert play.mark_out() == "loop range T = 0.000 .. 2.500 s"
+    assert play.loop == (0.0, 2.5)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from ..scene.model import in_figure_order
 from ..scene.quality import PRESETS
 from .backend import toggle_fullscreen
+from .timeline import seamless
 
 
 @dataclass(frozen=True)
@@ -101,6 +102,32 @@ def scene(window, press: Press) -> None:
         window.switch(source=scenes[int(press.name) - 1][1])
 
 
+def loop_in(window, _press: Press) -> None:
+    window.report(window.playback.mark_in())
+
+
+def loop_out(window, _press: Press) -> None:
+    window.report(window.playback.mark_out())
+
+
+def loop_seamless(window, _press: Press) -> None:
+    """The loop range from the in point (or the time now) over the scene's seamless period, or
+    the line that says why there is none."""
+    play = window.playback
+    found = seamless(window.renderer.scene, play.speed)
+    if not found.period:
+        window.report(found.line)
+        return
+    start = play.time if play.loop_in is None else play.loop_in
+    play.set_loop(start, start + found.period)
+    window.report(f"loop range T = {start:.3f} .. {start + found.period:.3f} s: {found.line}")
+
+
+def loop_clear(window, _press: Press) -> None:
+    window.playback.clear_loop()
+    window.report("loop range cleared")
+
+
 def quality(window, press: Press) -> None:
     """One preset up (]) or down ([), stopping at either end rather than wrapping round."""
     names = list(PRESETS)
@@ -146,6 +173,10 @@ KEYS = KeyTable(
     ),
     Key("R", ("r",), "reset time, flight speed and view to the start", reset),
     Key("Up / Down", ("ArrowUp", "ArrowDown"), "flight speed x2 / x0.5 (1/16x to 16x)", speed),
+    Key("I", ("i",), "loop range: in point at the time now; the window plays round it, L records it", loop_in),
+    Key("K", ("k",), "loop range: out point at the time now", loop_out),
+    Key("J", ("j",), "loop range of the scene's seamless period from the in point (or why none)", loop_seamless),
+    Key("Backspace", ("Backspace",), "clear the loop range", loop_clear),
     Key(
         "1 - 9",
         tuple("123456789"),

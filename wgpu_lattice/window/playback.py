@@ -15,6 +15,10 @@ Pure Python, no window: the window calls these methods from its key and mouse ha
 - The mouse wheel steps the flight speed as Up/Down do, one step per notch (scroll).
 - Look-around turns the camera by a yaw and a pitch about the flight direction; dragging across
   the window's height turns it by one field of view.
+- A loop range (I sets its in point at the time now, K its out point, J the seamless one,
+  Backspace clears it) is played round: a time that reaches out goes on from in, as far past in
+  as it went past out (out itself is the frame at in again: clip.range_frames). A time before
+  in plays on into the range.
 """
 
 from __future__ import annotations
@@ -40,6 +44,8 @@ class Playback:
         self.start = float(start)
         self.paused = False
         self.fixed_fps: float | None = None
+        self.loop_in: float | None = None  # the loop range's in and out points, scene times
+        self.loop_out: float | None = None
         self.reset()
 
     # --- time -------------------------------------------------------------------------
@@ -48,10 +54,10 @@ class Playback:
     def time(self) -> float:
         """The scene time of the frame to draw now, seconds."""
         if self.paused:
-            return self._anchor
+            return self.looped(self._anchor)
         if self.fixed_fps is not None:
-            return held(self._anchor + self._frames / self.fixed_fps)
-        return held(self._anchor + (self.clock() - self._since))
+            return self.looped(held(self._anchor + self._frames / self.fixed_fps))
+        return self.looped(held(self._anchor + (self.clock() - self._since)))
 
     def set_time(self, t: float) -> float:
         """Jump to scene time t (held within +-TIME_LIMIT); the camera's flight follows at the
@@ -93,6 +99,50 @@ class Playback:
         self._scrolled = 0.0  # wheel movement not yet a whole notch
         self._flight_shift = 0.0  # flight time = speed * time + shift
         self.yaw = self.pitch = 0.0
+
+    # --- the loop range -------------------------------------------------------------------
+
+    @property
+    def loop(self) -> tuple[float, float] | None:
+        """The loop range (in, out), where both points are set; else None."""
+        if self.loop_in is None or self.loop_out is None:
+            return None
+        return self.loop_in, self.loop_out
+
+    def looped(self, t: float) -> float:
+        """Time t within the loop range: past its out point, on from its in point."""
+        loop = self.loop
+        if loop is None or t < loop[1]:
+            return t
+        return loop[0] + math.fmod(t - loop[0], loop[1] - loop[0])
+
+    def mark_in(self) -> str:
+        """The in point at the time now (within a range, always before its out point, which
+        stays); returns what happened, for the user."""
+        self.loop_in = now = self.time
+        if self.loop is not None:
+            return f"loop range T = {now:.3f} .. {self.loop_out:.3f} s"
+        return f"loop in at T = {now:.3f} s"
+
+    def mark_out(self) -> str:
+        """The out point at the time now, where that is after the in point (or there is none:
+        then the in point is the start's); returns what happened, for the user."""
+        now = self.time
+        start = self.start if self.loop_in is None else self.loop_in
+        if now <= start:
+            return f"loop out not set: T = {now:.3f} s is not after the in point, T = {start:.3f} s"
+        self.loop_in, self.loop_out = start, now
+        return f"loop range T = {start:.3f} .. {now:.3f} s"
+
+    def set_loop(self, start: float, end: float) -> None:
+        """The loop range start .. end (end after start, both within the renderer's times)."""
+        start, end = held(float(start)), held(float(end))
+        if not end > start:
+            raise ValueError(f"a loop range ends after it starts, got {start!r} .. {end!r}")
+        self.loop_in, self.loop_out = start, end
+
+    def clear_loop(self) -> None:
+        self.loop_in = self.loop_out = None
 
     # --- flight speed and view ---------------------------------------------------------
 
