@@ -3,7 +3,8 @@ the blit, into the same target, in the same command encoder.
 
 Panels: the status (fps and frame time, the GPU pass times where timing.trusted believes them,
 scene, quality and render scale, time and pause, a time to type or scrub, a failed reload's file,
-line and source line, a "compiling" notice and an unknown key's hint), the keys (H: the one key
+line and source line, a "compiling" notice and an unknown key's hint), the timeline (timeline_panel.py:
+the scrub bar, the loop range, the seamless loop), the keys (H: the one key
 table, keys.KEYS) and the scene's settings (its geometry, camera, effects and quality knobs, made
 from the scene schema, each edit rebuilding the renderer as a switch does).
 
@@ -22,6 +23,8 @@ from ..scene import quality as quality_mod
 from ..scene.limits import TIME_LIMIT, TimeError
 from ..scene.rules import Choice, Number, SceneError
 from .keys import KEYS
+from .timeline_panel import HEIGHT as TIMELINE
+from .timeline_panel import timeline_panel
 
 HINT_S = 3.0  # how long the "H for help" hint stays after an unknown key
 SECTIONS = ("geometry", "camera", "effects")  # the scene tables the settings panel edits, then the knobs
@@ -176,6 +179,8 @@ class Overlay:
             self.compiling_panel()
         if self.visible and window.renderer is not None:
             self.status_panel(window)
+            w, h = self.canvas.get_logical_size()
+            self.lines["timeline"] = timeline_panel(self.imgui, window, (8, h - 8 - TIMELINE, w - 16, TIMELINE))
             if self.help:
                 self.help_panel(window)
             if self.settings:
