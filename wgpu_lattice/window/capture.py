@@ -1,5 +1,6 @@
 """Captures from the window: the view on screen as a PNG and a scene file (S), and a recording to
-MP4 (L).
+MP4 (L): of the loop range where one is set (playback.py), from its in point to its out point
+and then stopped, else from the time now until L again.
 
 Captures is the window's part that makes them; the functions and Recording below write the files.
 They go into the working folder, named for the scene and the scene time of their (first) frame,
@@ -37,7 +38,7 @@ from ..output import atomic
 from ..output.export import ExportError, check_writable, chunk_metadata, mp4_writer
 from ..output.mp4 import ffmpeg_path, retag
 from ..scene.camera import Pose
-from ..scene.clip import Clip
+from ..scene.clip import Clip, range_frames
 from ..scene.writer import to_toml
 
 RECORD_FPS = 30.0  # a recording's frame rate unless the window is given another
@@ -146,6 +147,7 @@ class Recording:
     def __init__(self, path: Path, fps: float, size: tuple[int, int]):
         self.path, self.fps, self.size = path, fps, (int(size[0]), int(size[1]))
         self.frames = 0
+        self.wanted: int | None = None  # the frames of the loop range it records (then it stops)
         self.times: tuple[float, float] | None = None  # the first frame's and the last one's
         self.scene = None  # with the first frame's view, once it is added
         self._placing = contextlib.ExitStack()  # puts the finished file in place (atomic.replacing)
@@ -256,6 +258,8 @@ class Captures:
                 self.report(f"recording stopped: {err}", error=True)
                 return
             self.playback.advance()
+            if self.recording.frames == self.recording.wanted:
+                self.stop("the loop range's frames")
 
     def save(self, image: np.ndarray, time: float, scene, pose: Pose) -> None:
         try:
@@ -272,7 +276,10 @@ class Captures:
         if self.recording is not None:
             self.stop()
             return
-        self.playback.fixed_step(self.fps)  # the first frame is at the time now
+        self.playback.fixed_step(self.fps)  # the first frame is at the time now, or at the loop's in
+        loop = self.playback.loop
+        if loop is not None:
+            self.playback.set_time(loop[0])
         try:
             path = capture_path(scene_name, self.playback.time, ".mp4")
             self.recording = Recording(path, self.fps, size)
@@ -280,7 +287,14 @@ class Captures:
             self.playback.fixed_step(None)
             self.report(str(err), error=True)
             return
-        self.report(f"recording {path} at {self.fps:g} fps (L stops)")
+        if loop is None:
+            self.report(f"recording {path} at {self.fps:g} fps (L stops)")
+            return
+        self.recording.wanted = range_frames(*loop, self.fps)
+        self.report(
+            f"recording {path}: the loop range T = {loop[0]:.3f} .. {loop[1]:.3f} s, "
+            f"{self.recording.wanted} frames at {self.fps:g} fps (L stops sooner)"
+        )
 
     def fit(self, size: tuple[int, int]) -> None:
         """The window is `size` now: a recording of another size stops (a video keeps one size)."""
