@@ -177,6 +177,35 @@ def _fits_any_adapter(size) -> bool:
     return max(size) <= 8192 and size[0] * size[1] * 16 <= 128 << 20
 
 
+def _range_clip(args, scene, time: float):
+    """The clip of `render --loop START END` (the frames before END, as the window's L records
+    its loop range) or `--seamless` (one seamless period of the scene from `time`, or the line
+    that says why it has none); None without either."""
+    from .output.export import ExportError
+    from .scene.clip import Clip
+
+    if args.loop is None and not args.seamless:
+        return None
+    given = [name for name, value in (("--frames", args.frames), ("--first", args.first or None)) if value]
+    if args.loop is not None and args.time is not None:
+        given.insert(0, "--time")
+    if given:
+        raise ExportError(f"{'--loop' if args.loop is not None else '--seamless'} sets the frames: give no {given[0]}")
+    if args.loop is not None:
+        start, end = args.loop
+    else:
+        from .window.timeline import seamless
+
+        found = seamless(scene)
+        if not found.period:
+            raise ExportError(f"--seamless: {found.line}")
+        start, end = time, time + found.period
+    try:
+        return Clip.over(start, end, args.fps)
+    except ValueError as err:
+        raise ExportError(f"--loop: {err}") from None
+
+
 def cmd_render(args) -> int:
     from .output.export import as_clip, check_target
     from .output.formats import default_frames, named
@@ -190,7 +219,7 @@ def cmd_render(args) -> int:
     if args.accumulate is not None:
         scene = dataclasses.replace(scene, accumulate=args.accumulate)
     time = args.time if args.time is not None else (scene.time if scene.time is not None else 0.0)
-    clip = as_clip(time=time, fps=args.fps, first=args.first, frames=frames)
+    clip = _range_clip(args, scene, time) or as_clip(time=time, fps=args.fps, first=args.first, frames=frames)
     target = check_target(args.output, clip, args.size, fmt)
     _check_outputs({"-o": args.output}, args.scene)
     say = functools.partial(print, file=sys.stderr if _is_stdout(target.path) else sys.stdout)
@@ -505,6 +534,14 @@ def _add_render(sub) -> None:
     r.add_argument("--frames", type=at_least(1), help="number of frames (default 1 for an image, 90 for a video)")
     r.add_argument("--first", type=at_least(0), default=0, help="first frame number: render frames FIRST..FIRST+N-1")
     r.add_argument("--fps", type=fps, default=30.0, help="frames per second; frame k is at TIME + k/FPS")
+    r.add_argument(
+        "--loop", type=scene_time, nargs=2, metavar=("START", "END"),
+        help="the frames of the range START .. END, END not one (the window's loop range, as L records it)",
+    )  # fmt: skip
+    r.add_argument(
+        "--seamless", action="store_true",
+        help="one period of the scene's seamless loop from TIME (or says why it has none), END not one",
+    )  # fmt: skip
     r.add_argument("--gop", type=gop, default=GOP, help=f"MP4 frames per closed GOP (default {GOP})")
     r.add_argument(
         "--crf", type=crf, default=CRF, metavar="N",
