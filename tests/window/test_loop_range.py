@@ -66,20 +66,17 @@ def near(video_frame: np.ndarray, picture: np.ndarray, tolerance: float = 4.0) -
 
 
 def test_i_k_and_backspace_set_and_clear_the_range_the_timeline_shows(window):
-    assert (
-        window.overlay.lines["timeline"][0]
-        == "no loop range: I sets the in point, K the out point, J the seamless range"
-    )
+    assert window.overlay.lines["timeline"][0] == "no loop: I sets in, K out, J the seamless loop"
     key(window, " ")  # paused: the times are the ones set
     window.playback.set_time(1.0)
     key(window, "i")
-    assert window.overlay.lines["timeline"][0] == "loop in at T = 1.000 s: K sets the out point"
+    assert window.overlay.lines["timeline"][0] == "loop in at T = 1.000 s: K sets out"
     window.playback.set_time(1.5)
     key(window, "k")
-    assert window.overlay.lines["timeline"][0] == "loop T = 1.000 .. 1.500 s: 12 frames at 24 fps (Backspace clears)"
+    assert window.overlay.lines["timeline"][0] == "loop T = 1.000 .. 1.500 s: 12 frames at 24 fps"
     assert [line for line, _ in window.reported[-2:]] == ["loop in at T = 1.000 s", "loop range T = 1.000 .. 1.500 s"]
     key(window, "Backspace")
-    assert window.playback.loop is None and window.overlay.lines["timeline"][0].startswith("no loop range")
+    assert window.playback.loop is None and window.overlay.lines["timeline"][0].startswith("no loop:")
 
 
 def test_the_window_plays_round_the_range(window):
@@ -145,7 +142,7 @@ def test_j_sets_the_seamless_range_whose_ends_are_the_same_pixels(tmp_path, monk
         key(w, "j")
         assert w.playback.loop == pytest.approx((0.5, 0.5 + 8.0 * math.pi), rel=1e-15)
         assert w.overlay.lines["timeline"][1] == "seamless loop every 25.133 s (J)"
-        assert w.overlay.lines["timeline"][0] == "loop T = 0.500 .. 25.633 s: 604 frames at 24 fps (Backspace clears)"
+        assert w.overlay.lines["timeline"][0] == "loop T = 0.500 .. 25.633 s: 604 frames at 24 fps"
     finally:
         w.finish()
     renderer = Renderer(still_lattice().with_quality("medium"), WINDOW)
@@ -156,7 +153,7 @@ def test_j_sets_the_seamless_range_whose_ends_are_the_same_pixels(tmp_path, monk
 
 def test_j_on_a_scene_without_a_seamless_loop_says_why(window):
     key(window, "j")
-    why = "no seamless loop: the cells vary in size at random along z (variation 0.03): a flight never repeats"
+    why = "no seamless loop: the cells vary in size (variation 0.03): a flight never repeats"
     assert window.playback.loop is None
     assert window.reported[-1] == (why, False)
     assert window.overlay.lines["timeline"][1] == why
@@ -170,8 +167,8 @@ def test_render_seamless_renders_one_period_or_says_why_not(tmp_path, capsys):
     assert len(frames_of(tmp_path / "s.mp4")) == 26  # 2 + k s before 2 + 8 pi
     assert main([*args, "-o", str(tmp_path / "none.mp4")]) == 2
     assert capsys.readouterr().err.splitlines()[-1] == (
-        "wgpu-lattice: error: --seamless: no seamless loop: the cells vary in size at random along z "
-        "(variation 0.03): a flight never repeats"
+        "wgpu-lattice: error: --seamless: no seamless loop: the cells vary in size (variation 0.03): a flight "
+        "never repeats"
     )
     assert not (tmp_path / "none.mp4").exists()
     assert main(["render", "--loop", "2", "1", "-o", str(tmp_path / "x.mp4")]) == 2

@@ -78,7 +78,7 @@ def test_a_flight_through_cells_that_do_not_vary_repeats_after_whole_cells_and_a
         (
             {},
             1.0,
-            "no seamless loop: the cells vary in size at random along z (variation 0.03): a flight never repeats",
+            "no seamless loop: the cells vary in size (variation 0.03): a flight never repeats",
         ),
         (
             {"geometry": {"variation": 0.0, "twist_spin": 0.0}, "effects": {"colour": False}},

@@ -23,8 +23,7 @@ from ..scene import quality as quality_mod
 from ..scene.limits import TIME_LIMIT, TimeError
 from ..scene.rules import Choice, Number, SceneError
 from .keys import KEYS
-from .timeline_panel import HEIGHT as TIMELINE
-from .timeline_panel import timeline_panel
+from .timeline_panel import place, timeline_panel
 
 HINT_S = 3.0  # how long the "H for help" hint stays after an unknown key
 SECTIONS = ("geometry", "camera", "effects")  # the scene tables the settings panel edits, then the knobs
@@ -178,9 +177,9 @@ class Overlay:
         if self.compiling is not None:
             self.compiling_panel()
         if self.visible and window.renderer is not None:
+            # the timeline first, behind the others where a small window makes them meet
+            self.lines["timeline"] = timeline_panel(self.imgui, window, place(*self.canvas.get_logical_size()))
             self.status_panel(window)
-            w, h = self.canvas.get_logical_size()
-            self.lines["timeline"] = timeline_panel(self.imgui, window, (8, h - 8 - TIMELINE, w - 16, TIMELINE))
             if self.help:
                 self.help_panel(window)
             if self.settings:

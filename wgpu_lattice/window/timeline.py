@@ -120,10 +120,7 @@ def lattice_cycles(geometry: dict, v: float) -> list[Cycle]:
     cycles = []
     if v != 0:
         if varies:
-            raise NoLoop(
-                f"the cells vary in size at random along z (variation {geometry['variation']:g}): "
-                "a flight never repeats"
-            )
+            raise NoLoop(f"the cells vary in size (variation {geometry['variation']:g}): a flight never repeats")
         cycles.append(cycle("the flight through a cell", Fraction(1), 0, v))
         if geometry["twist"] != 0:
             cycles.append(cycle("the twist along z", Fraction(2), 1, TWIST_FREQ * v))

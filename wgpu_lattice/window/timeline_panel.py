@@ -13,9 +13,17 @@ import math
 from ..scene.clip import range_frames
 from .timeline import seamless
 
-HEIGHT = 76  # logical pixels: the bar and two lines
+MARGIN = 8  # logical pixels from the window's edges
 MARK = (1.0, 0.8, 0.3, 1.0)  # the in and out points' colour
-FLAGS = ("no_decoration", "no_move", "no_saved_settings", "no_focus_on_appearing", "no_nav")
+FLAGS = (
+    "no_decoration",
+    "no_move",
+    "no_saved_settings",
+    "no_focus_on_appearing",
+    "no_nav",
+    "always_auto_resize",
+    "no_bring_to_front_on_focus",
+)
 
 
 def span(play) -> tuple[float, float]:
@@ -33,10 +41,10 @@ def range_line(play, fps: float) -> str:
     loop = play.loop
     if loop is not None:
         frames = range_frames(*loop, fps)
-        return f"loop T = {loop[0]:.3f} .. {loop[1]:.3f} s: {frames} frames at {fps:g} fps (Backspace clears)"
+        return f"loop T = {loop[0]:.3f} .. {loop[1]:.3f} s: {frames} frames at {fps:g} fps"
     if play.loop_in is not None:
-        return f"loop in at T = {play.loop_in:.3f} s: K sets the out point"
-    return "no loop range: I sets the in point, K the out point, J the seamless range"
+        return f"loop in at T = {play.loop_in:.3f} s: K sets out"
+    return "no loop: I sets in, K out, J the seamless loop"
 
 
 _SEAMLESS: list = [None, None, None]  # the last scene and flight speed asked about, and the answer
@@ -50,12 +58,22 @@ def seamless_line(scene, speed: float) -> str:
     return _SEAMLESS[2]
 
 
+def place(width: float, height: float) -> tuple[float, float, float, float]:
+    """The rectangle (x, y, width, height) the panel takes in a window of `width` x `height`
+    logical pixels: along the bottom from the left, three fifths of the width (at least 240
+    pixels, never wider than the window), up to half the height."""
+    w = min(width - 2 * MARGIN, max(240.0, 0.6 * width))
+    h = max(height / 2 - MARGIN, 1.0)
+    return MARGIN, height - MARGIN - h, max(w, 1.0), h
+
+
 def timeline_panel(imgui, window, rect) -> list[str]:
     """Draw the timeline of `window` (a LatticeWindow) into rect = (x, y, width, height), logical
-    pixels; returns its lines as shown."""
+    pixels, at its bottom, as tall as its lines need (its text wrapped to the width) and no
+    taller than it; returns its lines as shown."""
     x, y, width, height = rect
-    imgui.set_next_window_pos((x, y), imgui.Cond_.always)
-    imgui.set_next_window_size((width, height), imgui.Cond_.always)
+    imgui.set_next_window_pos((x, y + height), imgui.Cond_.always, (0.0, 1.0))
+    imgui.set_next_window_size_constraints((width, 0.0), (width, height))
     imgui.set_next_window_bg_alpha(0.6)
     flags = 0
     for name in FLAGS:
@@ -65,7 +83,7 @@ def timeline_panel(imgui, window, rect) -> list[str]:
     scrub_bar(imgui, window, span(play))
     lines = [range_line(play, window.captures.fps), seamless_line(window.renderer.scene, play.speed)]
     for line in lines:
-        imgui.text(line)
+        imgui.text_wrapped(line)
     imgui.end()
     return lines
 
