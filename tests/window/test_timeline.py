@@ -128,6 +128,7 @@ def test_a_field_file_that_reads_its_time_has_no_known_period(tmp_path):
         "still": "// t is not read\nfn sdf(p: vec3f, t: f32) -> f32 { return length(p) - 1.0; }",
         "painted": "fn sdf(p: vec3f, time: f32) -> f32 { return length(p) - 1.0; }\n"
         "fn colour(p: vec3f, time: f32) -> vec3f { return vec3f(sin(time)); }",
+        "sneaky": "fn sdf(p: vec3f, t: f32) -> f32 { return length(p) - 1.0 + 0.1 * sin(frame.time); }",
     }
     for name, text in files.items():
         (tmp_path / f"{name}.wgsl").write_text(text + "\n")
@@ -136,7 +137,7 @@ def test_a_field_file_that_reads_its_time_has_no_known_period(tmp_path):
         tables = {"camera": {"speed": 0.0}, "effects": {"colour": False}, **tables}
         return seamless(scene(geometry={"wgsl": str(tmp_path / f"{name}.wgsl")}, **tables))
 
-    for name in ("moving", "painted"):
+    for name in ("moving", "painted", "sneaky"):
         assert (found(name).period, found(name).line) == (
             None,
             f"no seamless loop: the field file {name}.wgsl moves with time: its period is unknown",

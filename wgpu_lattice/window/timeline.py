@@ -88,15 +88,16 @@ def cycle(what: str, angle: Fraction, angle_power: int, rate: float) -> Cycle:
 
 def uses_time(path: str | Path) -> bool:
     """Whether a field file's sdf(p, time), or its colour(p, time), reads its time (its name
-    appears in the function's body, comments aside); a file that cannot be read is taken to."""
+    appears in the function's body, comments aside), or reads the frame's (frame.time); a file
+    that cannot be read is taken to."""
     try:
         text = Path(path).read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError):
         return True
     text = re.sub(r"//[^\n]*|/\*.*?\*/", "", text, flags=re.S)
     signature = r"fn\s+{}\s*\(\s*\w+\s*:\s*vec3f\s*,\s*(\w+)\s*:\s*f32\s*\)[^{{]*\{{"
-    if re.search(signature.format("sdf"), text) is None:
-        return True
+    if re.search(signature.format("sdf"), text) is None or re.search(r"\bframe\s*\.\s*time\b", text):
+        return True  # no sdf to read, or the frame's time read directly
     for name in ("sdf", "colour"):
         found = re.search(signature.format(name), text)
         if found is not None and re.search(rf"\b{re.escape(found.group(1))}\b", body(text, found.end())):
