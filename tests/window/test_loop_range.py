@@ -18,6 +18,7 @@ from tests.window.offscreen import offscreen_window
 from wgpu_lattice import Renderer
 from wgpu_lattice.cli import main
 from wgpu_lattice.scene.model import Scene, load
+from wgpu_lattice.window.timeline import seamless
 
 WINDOW = (64, 36)
 FPS = 24.0
@@ -149,6 +150,19 @@ def test_j_sets_the_seamless_range_whose_ends_are_the_same_pixels(tmp_path, monk
     at_in, at_out, between = (renderer.read(renderer.picture(0.5 + d)) for d in (0.0, 8.0 * math.pi, 4.0 * math.pi))
     assert same_pixels(at_out, at_in)
     assert not same_pixels(between, at_in)
+
+
+def test_a_flight_s_seamless_period_s_frames_are_the_same_pixels():
+    """Four cells flown and a quarter turn of the spin: the same picture (far out too)."""
+    tables = {"geometry": {"twist": 0.0, "variation": 0.0, "twist_spin": math.pi / 8}, "effects": {"colour": False}}
+    flight = Scene.from_dict(tables, name="flight").with_quality("medium")
+    period = seamless(flight).period
+    assert period == pytest.approx(4.0, rel=1e-12)
+    renderer = Renderer(flight, WINDOW)
+    for start in (0.5, 1000.3):
+        at_in, at_out, between = (renderer.read(renderer.picture(start + d)) for d in (0.0, period, period / 2))
+        assert same_pixels(at_out, at_in)
+        assert not same_pixels(between, at_in)
 
 
 def test_j_on_a_scene_without_a_seamless_loop_says_why(window):
