@@ -191,3 +191,42 @@ def test_render_seamless_renders_one_period_or_says_why_not(tmp_path, capsys):
         "wgpu-lattice: error: --loop: a range ends after it starts, got 2.0 .. 1.0",
         "wgpu-lattice: error: --loop sets the frames: give no --frames",
     ]
+
+
+def test_the_scrub_bar_sets_the_time_and_marks_the_range(tmp_path, monkeypatch):
+    """A click three quarters along the bar over the range 1 .. 3 s (which spans 0.8 .. 3.2 s) sets
+    the time there, and turns no view; the in and out points are amber ticks on it."""
+    from wgpu_lattice.window import timeline_panel
+
+    monkeypatch.chdir(tmp_path)
+    w = offscreen_window("lattice", (480, 270), quality="low")
+    try:
+        w.canvas.draw()
+        key(w, " ")
+        w.playback.set_loop(1.0, 3.0)
+        w.playback.set_time(2.0)
+        w.canvas.draw()
+        image = np.asarray(w.canvas.draw())
+        left, top, right, bottom = timeline_panel.BAR["rect"]
+        row = int((top + bottom) / 2)
+        for t in (1.0, 3.0):
+            x = left + (t - 0.8) / 2.4 * (right - left)
+            ticks = image[row, int(x) - 2 : int(x) + 3, :3].astype(int)
+            assert any(r > 200 and 150 < g < 230 and b < 120 for r, g, b in ticks), (t, ticks)
+        x, y = left + 0.75 * (right - left), row
+
+        def pointer(kind: str, buttons=(1,)) -> None:
+            w.canvas.submit_event(
+                {"event_type": kind, "x": x, "y": y, "button": 1, "buttons": buttons, "modifiers": (), "ntouches": 0}
+            )
+            w.canvas._process_events()  # rendercanvas hands events on as its loop would
+            w.canvas.draw()
+
+        pointer("pointer_move", ())
+        pointer("pointer_down")
+        pointer("pointer_up", ())
+        assert w.playback.time == pytest.approx(0.8 + 0.75 * 2.4, abs=0.06)
+        assert (w.playback.yaw, w.playback.pitch) == (0.0, 0.0)
+        assert shown_time(w) == pytest.approx(w.playback.time, abs=5e-4)
+    finally:
+        w.finish()

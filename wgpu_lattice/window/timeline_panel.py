@@ -47,6 +47,7 @@ def range_line(play, fps: float) -> str:
     return "no loop: I sets in, K out, J the seamless loop"
 
 
+BAR: dict = {}  # where the scrub bar was last drawn: "rect", (left, top, right, bottom), logical pixels
 _SEAMLESS: list = [None, None, None]  # the last scene and flight speed asked about, and the answer
 
 
@@ -99,6 +100,7 @@ def scrub_bar(imgui, window, times: tuple[float, float]) -> None:
         window.changed()
     left, top = imgui.get_item_rect_min()
     right, bottom = imgui.get_item_rect_max()
+    BAR["rect"] = (left, top, right, bottom)
     draw = imgui.get_window_draw_list()
     colour = imgui.color_convert_float4_to_u32(MARK)
     for point in (play.loop_in, play.loop_out):
