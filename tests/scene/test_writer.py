@@ -59,6 +59,30 @@ def test_a_view_reads_back_as_its_pose_and_time(tmp_path):
     assert to_toml(scene) == (tmp_path / "view.toml").read_text(encoding="utf-8")
 
 
+def test_a_free_camera_view_reads_back_and_stays_there_as_time_runs(tmp_path):
+    pose = Pose(yaw=0.4, pitch=-0.1, position=(0.25, -0.5, 1e6 + 0.1))
+    scene = load(written(tmp_path, load("lattice"), "free", pose=pose, time=2.0))
+    assert "\nx = 0.25\ny = -0.5\nz = 1000000.1\n" in (tmp_path / "free.toml").read_text(encoding="utf-8")
+    assert camera.Pose.from_dict(scene.pose) == pose and camera.scene_pose(scene, 9.0) == pose
+    later = camera.view_at(scene, 9.0)
+    assert (later.z_cell, later.eye) == (1_000_000, (0.25, -0.5, 1e6 + 0.1 - 1_000_000))
+    assert later.twist == camera.view_at(load("lattice"), 9.0).twist  # time runs: the twist spins on
+
+
+@pytest.mark.parametrize(
+    "pose, message",
+    [
+        ({"position": (1001.0, 0.0, 0.0)}, r"x and y within \+-1000"),
+        ({"position": (0.0, 0.0, float("nan"))}, "Pose position must be"),
+        ({"position": (0.0, 1.0)}, "Pose position must be"),
+        ({"flight": 1.0, "position": (0.0, 0.0, 1.0)}, "a flight .* or a position, not both"),
+    ],
+)
+def test_a_pose_that_no_file_could_hold_is_refused(pose, message):
+    with pytest.raises(ValueError, match=message):
+        Pose(**pose)
+
+
 def _png(path) -> np.ndarray:
     return np.asarray(Image.open(path))
 
@@ -94,6 +118,10 @@ def test_a_view_file_renders_the_frame_of_its_pose(tmp_path, capsys):
         ("time = 1.0\n[pose]\nroll = 0.1\n", "unknown key pose.'roll'"),
         ("time = nan\n", "time = nan: out of range"),
         ("time = 1.0\npose = 3\n", "pose = 3: expected a table [pose]"),
+        ("[pose]\nx = 1.0\n", "pose.x is the free camera's place: give pose.z too"),
+        ("time = 1.0\n[pose]\nflight = 1.0\nz = 3.0\n", "pose.flight and pose.z are two places for the camera"),
+        ("[pose]\nz = 1.0\nx = 5000.0\n", "pose.x = 5000.0: out of range"),
+        ("[pose]\nz = 1e13\n", "pose.z = 10000000000000.0: out of range"),
     ],
 )
 def test_a_bad_view_is_one_line(tmp_path, text, message):

@@ -5,7 +5,8 @@ The camera flies along +z up the tower's axis, looking along it:
     position(T) = (0, 0, z0 + speed * T),   forward = +z, right = +x, up = +y
 
 with z0 and speed from the scene's [camera] table. The window can take the camera off that path
-(a Pose): along it faster or slower, and turned by a yaw and a pitch about the flight direction.
+(a Pose): along it faster or slower, and turned by a yaw and a pitch about the flight direction;
+or anywhere, as its free camera does (a Pose with a position: x, y and z in float64).
 
 Float32 cannot hold z = 1e6 to better than 0.06 or T = 1e6 s to better than 0.06 s, so nothing
 large reaches the shader: the origin is moved to the integer cell z_cell = floor(z), the shader
@@ -21,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .fields import TWIST_FREQ
-from .limits import TIME_LIMIT, check_time
+from .limits import POSE_XY_LIMIT, POSE_Z_LIMIT, TIME_LIMIT, check_time
 from .model import DRIFT_Z
 
 TAU = 2.0 * math.pi
@@ -67,32 +68,61 @@ def check_flight(value) -> float | None:
     return float(value)
 
 
+def check_position(value) -> tuple[float, float, float] | None:
+    """`value` as a tuple of three floats (None as it is), or a ValueError where it is not three
+    finite numbers with x and y within +-POSE_XY_LIMIT and z within +-POSE_Z_LIMIT."""
+    if value is None:
+        return None
+    rule = (
+        f"Pose position must be None or (x, y, z): finite numbers, x and y within +-{POSE_XY_LIMIT:g}, "
+        f"z within +-{POSE_Z_LIMIT:g}"
+    )
+    if not isinstance(value, (tuple, list)) or len(value) != 3:
+        raise ValueError(f"{rule}, got {value!r}")
+    numeric = (int, float, np.integer, np.floating)
+    if any(isinstance(v, bool) or not isinstance(v, numeric) or not math.isfinite(v) for v in value):
+        raise ValueError(f"{rule}, got {value!r}")
+    x, y, z = (float(v) for v in value)
+    if max(abs(x), abs(y)) > POSE_XY_LIMIT or abs(z) > POSE_Z_LIMIT:
+        raise ValueError(f"{rule}, got {value!r}")
+    return (x, y, z)
+
+
 @dataclass(frozen=True)
 class Pose:
     """Where the window's user has taken the camera: `flight`, the time along the scene's camera
     path it has reached (None: the scene time itself; it differs once the flight speed changed),
     and `yaw` (positive: to the right) and `pitch` (positive: up) about the flight direction, in
-    radians. The default pose is the scene's own camera."""
+    radians; or, for the free camera, `position`: (x, y, z) anywhere (float64; no flight then,
+    and the camera stays there as time runs). The default pose is the scene's own camera."""
 
     flight: float | None = None
     yaw: float = 0.0
     pitch: float = 0.0
+    position: tuple[float, float, float] | None = None
 
     def __post_init__(self):
-        """Checked: a flight, yaw or pitch that is not a finite number is a ValueError naming it."""
+        """Checked: a flight, yaw, pitch or position that is not finite numbers is a ValueError
+        naming it, and so is a flight with a position."""
         object.__setattr__(self, "flight", check_flight(self.flight))
         object.__setattr__(self, "yaw", check_angle(self.yaw, "Pose yaw"))
         object.__setattr__(self, "pitch", check_angle(self.pitch, "Pose pitch"))
+        object.__setattr__(self, "position", check_position(self.position))
+        if self.flight is not None and self.position is not None:
+            raise ValueError("a Pose has a flight (a place on the camera path) or a position, not both")
 
     def as_dict(self) -> dict:
-        """The pose as a scene file's [pose] table holds it (model.POSE): no flight where it is None."""
+        """The pose as a scene file's [pose] table holds it (model.POSE): no flight where it is
+        None; x, y and z where it has a position."""
         flight = {} if self.flight is None else {"flight": float(self.flight)}
-        return {**flight, "yaw": float(self.yaw), "pitch": float(self.pitch)}
+        place = {} if self.position is None else dict(zip("xyz", self.position, strict=True))
+        return {**flight, **place, "yaw": float(self.yaw), "pitch": float(self.pitch)}
 
     @classmethod
     def from_dict(cls, values: dict) -> Pose:
         """The pose that as_dict() gave `values`."""
-        return cls(values.get("flight"), values.get("yaw", 0.0), values.get("pitch", 0.0))
+        position = tuple(values[k] for k in "xyz") if "z" in values else None
+        return cls(values.get("flight"), values.get("yaw", 0.0), values.get("pitch", 0.0), position)
 
 
 def scene_pose(scene, time: float) -> Pose:
@@ -106,6 +136,20 @@ def scene_pose(scene, time: float) -> Pose:
     if pose.flight is not None and time != scene.time:
         pose = Pose(pose.flight + (time - scene.time), pose.yaw, pose.pitch)
     return pose
+
+
+def path_position(scene, flight: float) -> tuple[float, float, float]:
+    """The camera's place on the scene's camera path at flight time `flight`, in float64."""
+    cam = scene.camera
+    return (0.0, 0.0, float(cam["z"]) + float(cam["speed"]) * float(flight))
+
+
+def camera_position(scene, time: float, pose: Pose) -> tuple[float, float, float]:
+    """Where the camera is at scene time `time` from `pose`: the pose's own position (the free
+    camera), else its place on the path at the pose's flight time (or at `time`)."""
+    if pose.position is not None:
+        return pose.position
+    return path_position(scene, time if pose.flight is None else pose.flight)
 
 
 def look_axes(yaw: float, pitch: float) -> tuple:
@@ -124,7 +168,7 @@ class View:
     """One frame's camera and time, ready for the shader."""
 
     z_cell: int  # the origin cell, an integer z
-    eye: tuple  # camera position relative to (0, 0, z_cell)
+    eye: tuple  # camera position relative to (0, 0, z_cell): x and y as they are, z - z_cell
     tan_half_fov: float
     twist: float
     pulse: float
@@ -136,18 +180,17 @@ class View:
 
 def view_at(scene, time: float, pose: Pose | None = None) -> View:
     """The view of a Scene at scene time `time` (seconds): its [camera] path, its twist spin
-    (rad/s) and the z of its SDF-slice plane; a Pose moves the camera along the path and turns it
-    (without one, the scene file's own view, scene_pose). A time that is not finite, or beyond
-    limits.TIME_LIMIT, is a ValueError naming it."""
+    (rad/s) and the z of its SDF-slice plane; a Pose moves the camera along the path and turns it,
+    or puts it anywhere (a position; without one, the scene file's own view, scene_pose). A time
+    that is not finite, or beyond limits.TIME_LIMIT, is a ValueError naming it."""
     time = check_time(time)
     pose = scene_pose(scene, time) if pose is None else pose
-    cam = scene.camera
-    flight = float(time) if pose.flight is None else float(pose.flight)
-    z = float(cam["z"]) + float(cam["speed"]) * flight
+    x, y, z = camera_position(scene, time, pose)
     z_cell = math.floor(z)
+    cam = scene.camera
     return View(
         z_cell=z_cell,
-        eye=(0.0, 0.0, z - z_cell),
+        eye=(x, y, z - z_cell),
         tan_half_fov=math.tan(math.radians(cam["fov"]) / 2.0),
         twist=float(phase(scene.geometry["twist_spin"] * time)),
         pulse=float(phase(PULSE_FREQ * time)),

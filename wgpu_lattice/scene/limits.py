@@ -26,6 +26,13 @@ CRF_RANGE = (0, 51)  # x264's, 8-bit: 0 closest to the frames (the largest file)
 PROBE_Z_LIMIT = 1e12
 PROBE_XY_LIMIT = 1e4
 
+# A free camera's place (camera.Pose.position): z split as the probes' is, so exact as far out as
+# the camera path goes; x and y within 1e3 of the axis, where float32 holds them to 6e-5 (a few
+# hundredths of a pixel's footprint one unit away in a 540-row window) and the probes'
+# measurement above puts the field within 0.0005 of the float64 reference.
+POSE_Z_LIMIT = PROBE_Z_LIMIT
+POSE_XY_LIMIT = 1e3
+
 TIME_RULE = f"a finite number of seconds within +-{TIME_LIMIT:g}"
 
 

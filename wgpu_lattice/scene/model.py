@@ -7,7 +7,8 @@ naming the key, what was given and what is allowed. A loaded Scene's tables are 
 
 A scene file may also hold a view (writer.py writes one for the window's S): a top-level `time`
 (the scene time it was taken at; `render`'s default --time), a [pose] table (camera.Pose:
-`flight`, the camera's place on its path at that time, and `yaw` and `pitch` in radians) and
+`flight`, the camera's place on its path at that time, or `x`, `y` and `z`, the free camera's
+place, and `yaw` and `pitch` in radians) and
 `accumulate`, the jittered frames averaged into each picture (what a paused window had added up:
 Renderer.frames renders that many a picture). A scene with a pose is rendered from it unless a
 pose is given (camera.view_at).
@@ -29,7 +30,7 @@ from . import effects as effects_model
 from . import field_text
 from . import fields as fields_model
 from . import quality as quality_model
-from .limits import ACCUMULATE_LIMIT, TIME_LIMIT
+from .limits import ACCUMULATE_LIMIT, POSE_XY_LIMIT, POSE_Z_LIMIT, TIME_LIMIT
 from .rules import Choice, Number, SceneError, check, closest, shown
 
 # Fixed by the seed, shared with the camera (which reduces its phase in float64) and the shader.
@@ -80,9 +81,13 @@ TOP_LEVEL = {
     "time": (Number(-TIME_LIMIT, TIME_LIMIT), None),
     "accumulate": (Number(1, ACCUMULATE_LIMIT, integer=True), None),
 }
-# The view a file may hold (camera.Pose): flight time along the camera path at `time`, yaw and pitch in radians.
+# The view a file may hold (camera.Pose): flight time along the camera path at `time`, or the free
+# camera's place (x, y, z), and yaw and pitch in radians.
 POSE = {
     "flight": Number(-TIME_LIMIT, TIME_LIMIT),
+    "x": Number(-POSE_XY_LIMIT, POSE_XY_LIMIT),
+    "y": Number(-POSE_XY_LIMIT, POSE_XY_LIMIT),
+    "z": Number(-POSE_Z_LIMIT, POSE_Z_LIMIT),
     "yaw": Number(-2.0 * math.pi, 2.0 * math.pi),
     "pitch": Number(-math.pi / 2.0, math.pi / 2.0),
 }
@@ -325,10 +330,17 @@ def _pose(given, time: float | None, name: str) -> dict:
             raise SceneError(f"{name}: unknown key pose.{key!r}{closest(key, POSE)}")
     if "flight" in given and time is None:
         raise SceneError(f"{name}: pose.flight is the camera's place at the view's time: give a top-level time too")
-    pose = {key: check(f"pose.{key}", given.get(key, 0.0), rule) for key, rule in POSE.items() if key != "flight"}
+    place = [key for key in "xyz" if key in given]
+    if place and "z" not in given:
+        raise SceneError(f"{name}: pose.{place[0]} is the free camera's place: give pose.z too (x and y default to 0)")
+    if place and "flight" in given:
+        raise SceneError(f"{name}: pose.flight and pose.z are two places for the camera: give one")
+    turn = {key: check(f"pose.{key}", given.get(key, 0.0), POSE[key]) for key in ("yaw", "pitch")}
     if "flight" in given:
-        pose = {"flight": check("pose.flight", given["flight"], POSE["flight"]), **pose}
-    return pose
+        return {"flight": check("pose.flight", given["flight"], POSE["flight"]), **turn}
+    if place:
+        return {**{key: check(f"pose.{key}", given.get(key, 0.0), POSE[key]) for key in "xyz"}, **turn}
+    return turn
 
 
 def builtin_dir():
