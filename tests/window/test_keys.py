@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from tests.window.offscreen import offscreen_window
-from wgpu_lattice.window.keys import KEYS, KeyTable, Press
+from wgpu_lattice.window.keys import FREE_KEYS, KEYS, LISTED, KeyTable, Press, help_text
 
 
 def event(name: str, shift: bool = False) -> dict:
@@ -26,14 +26,17 @@ def help_lines(text: str) -> list[tuple[str, str]]:
     return [re.fullmatch(r"  (\S.*?) {2,}(\S.*)", line).groups() for line in text.splitlines()]
 
 
-@pytest.mark.parametrize("key", [key for key in KEYS if key.names], ids=lambda key: key.label)
-def test_every_key_in_the_table_reaches_its_action(key):
+@pytest.mark.parametrize(
+    "keys, key",
+    [pytest.param(keys, key, id=key.label) for keys in (KEYS, FREE_KEYS) for key in keys if key.names],
+)
+def test_every_key_in_the_table_reaches_its_action(keys, key):
     calls = []
 
     def noting(entry):
         return lambda window, press: calls.append((window, entry.label, press))
 
-    table = KeyTable(*(dataclasses.replace(entry, action=noting(entry)) for entry in KEYS))
+    table = KeyTable(*(dataclasses.replace(entry, action=noting(entry)) for entry in keys))
     window = object()
     for name in key.names:
         for shift in (False, True):
@@ -129,8 +132,8 @@ def test_each_key_does_what_its_line_says(window):
         assert window.reported[-1] == ("fullscreen is not available with this backend", False)
     press(window, "h")
     line, error = window.reported[-1]
-    assert not error and line == "keys:\n" + KEYS.help(record_fps="24")
-    assert [label for label, _ in help_lines(line.split("\n", 1)[1])] == [key.label for key in KEYS]
+    assert not error and line == "keys:\n" + help_text(record_fps="24")
+    assert [label for label, _ in help_lines(line.split("\n", 1)[1])] == [key.label for key in LISTED]
     press(window, "Escape")
     assert window.canvas.get_closed()
 
@@ -159,7 +162,7 @@ def test_the_overlay_shows_the_state_help_and_hint_and_o_hides_it(window):
     assert status[2] == "GPU times: checking..." or status[2].startswith(("GPU march ", "GPU times untrusted"))
     press(window, "h")  # the keys panel: every key of the table, as the table says it
     draw(window)
-    assert window.overlay.lines["help"] == [f"{k.label}: {k.what.format(record_fps='24')}" for k in KEYS]
+    assert window.overlay.lines["help"] == [f"{k.label}: {k.what.format(record_fps='24')}" for k in LISTED]
     press(window, "h")
     draw(window)
     assert "help" not in window.overlay.lines

@@ -17,7 +17,7 @@ import pytest
 from tests.xwindow import Window
 from wgpu_lattice import Renderer, load_scene
 from wgpu_lattice.cli import main
-from wgpu_lattice.window.keys import KEYS
+from wgpu_lattice.window.keys import KEYS, LISTED
 from wgpu_lattice.window.window import ACCUMULATE_CAP
 
 SIZE = "160x90"
@@ -208,7 +208,7 @@ def test_a_bracket_raises_the_quality_and_a_number_key_changes_the_scene(window)
 def test_h_prints_the_keys(window):
     window.key("h")
     window.wait_line(r"^wgpu-lattice: keys:$")
-    for key in KEYS:
+    for key in LISTED:
         what = key.what.format(record_fps="30")  # the window records at 30 fps by default
         window.wait_line(rf"^\s+{re.escape(key.label)}\s+{re.escape(what)}$")
 

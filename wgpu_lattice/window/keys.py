@@ -1,9 +1,12 @@
-"""The window's keys: one table (KEYS) that the window dispatches key presses through and H prints.
+"""The window's keys: one table (KEYS) that the window dispatches key presses through and H prints,
+and the free camera's own (FREE_KEYS), which comes first while the free camera is on (C).
 
 Each entry names its key(s) as the help and the README show them, the key names rendercanvas
 sends for them, what it does, and its action: a function of the window and the press. An entry
 with no key names is a pointer gesture (drag), handled by the window's pointer handler and listed
-here so that H prints it with the keys.
+here so that H prints it with the keys. A key name is in a table once (a second is refused); the
+free camera's table takes over some of KEYS' names (S, the arrows) while it is on: dispatch
+picks the table.
 """
 
 from __future__ import annotations
@@ -14,19 +17,21 @@ from dataclasses import dataclass
 from ..scene.model import in_figure_order
 from ..scene.quality import PRESETS
 from .backend import toggle_fullscreen
+from .free_camera import FreeCamera
 
 
 @dataclass(frozen=True)
 class Press:
-    """A key press: the key's name (a letter in lower case) and whether Shift was held."""
+    """A key press: the key's name (a letter in lower case) and whether Shift or Control was held."""
 
     name: str
     shift: bool = False
+    ctrl: bool = False
 
     @classmethod
     def of(cls, event: dict) -> Press:
-        key = event.get("key", "")
-        return cls(key.lower() if len(key) == 1 else key, "Shift" in event.get("modifiers", ()))
+        key, held = event.get("key", ""), event.get("modifiers", ())
+        return cls(key.lower() if len(key) == 1 else key, "Shift" in held, "Control" in held)
 
 
 @dataclass(frozen=True)
@@ -117,6 +122,38 @@ def record(window, _press: Press) -> None:
     window.captures.toggle_recording(window.renderer.scene.name, window.renderer.size)
 
 
+def free_camera(window, _press: Press) -> None:
+    """The free camera on, where the camera is now and looking as it looks; or off, back on the
+    flight path."""
+    play = window.playback
+    if play.free is not None:
+        play.free = None
+        window.report("free camera off: back on the flight path")
+        return
+    scene = window.renderer.scene
+    speed = scene.camera["speed"] * play.speed
+    play.free = FreeCamera.from_view(scene, play.time, play.pose(), speed, play.clock)
+    window.report("free camera on: W A S D / arrows fly, PageUp / PageDown rise and sink, P saves, C leaves")
+
+
+def home(window, _press: Press) -> None:
+    """Back on the flight path, looking along it (the free camera off)."""
+    play = window.playback
+    play.free = None
+    play.yaw = play.pitch = 0.0
+
+
+def fly(window, press: Press) -> None:
+    """The free camera: a move held until its key is let go (release); Ctrl+S saves."""
+    if press.name == "s" and press.ctrl:
+        save(window, press)
+        return
+    free = window.playback.free
+    if press.shift:
+        free.hold("Shift", True)
+    free.hold(press.name, True)
+
+
 def fullscreen(window, _press: Press) -> None:
     if not toggle_fullscreen(window.canvas):
         window.report("fullscreen is not available with this backend")
@@ -125,7 +162,7 @@ def fullscreen(window, _press: Press) -> None:
 def show_help(window, _press: Press) -> None:
     """The keys panel on or off (the overlay shown with it); the keys printed as it opens."""
     if window.toggle_help():
-        window.report("keys:\n" + KEYS.help(record_fps=f"{window.captures.fps:g}"))
+        window.report("keys:\n" + help_text(record_fps=f"{window.captures.fps:g}"))
 
 
 def overlay(window, _press: Press) -> None:
@@ -154,14 +191,57 @@ KEYS = KeyTable(
     ),
     Key("[ / ]", ("[", "]"), "quality preset down / up (" + ", ".join(PRESETS) + ")", quality),
     Key("S", ("s",), "save the view as a PNG (at --shot-size) and its scene file, in the working folder", save),
+    Key("P / Ctrl+S", ("p",), "save, as S (in the free camera, where S flies back)", save),
+    Key("C", ("c",), "the free camera on / off: fly it with the keys below, off is back on the flight", free_camera),
+    Key("Home", ("Home",), "back on the flight path, looking along it (the free camera off)", home),
     Key("L", ("l",), "start / stop recording an MP4 in the working folder, at {record_fps} fps", record),
     Key("F / F11", ("f", "F11"), "fullscreen on / off (glfw, Qt)", fullscreen),
     Key("H", ("h",), "this list of keys on / off (also printed)", show_help),
     Key("O / F1", ("o", "F1"), "the overlay on / off (never in S or L captures)", overlay),
     Key("Esc / Q / Ctrl+Q", ("Escape", "q"), "quit", quit_window, redraw=False),
-    Key("scroll", (), "flight speed, as Up / Down"),
-    Key("drag", (), "look around: yaw and pitch about the flight direction"),
+    Key("scroll", (), "flight speed, as Up / Down (the free camera's speed while it is on)"),
+    Key("drag", (), "look around: yaw and pitch about the flight direction (the free camera's look)"),
 )
+
+# While the free camera is on (C), these keys come first; the others are KEYS'.
+FREE_KEYS = KeyTable(
+    Key(
+        "free: W A S D / arrows",
+        ("w", "a", "s", "d", "ArrowUp", "ArrowLeft", "ArrowDown", "ArrowRight"),
+        "fly forward, left, back, right while held (Shift: 8x); P or Ctrl+S saves",
+        fly,
+    ),
+    Key("free: PageUp / PageDown, E / Z", ("PageUp", "PageDown", "e", "z"), "rise / sink while held", fly),
+)
+LISTED = (*KEYS, *FREE_KEYS)  # what H lists: the keys, then the free camera's
+
+
+def dispatch(window, event: dict) -> bool:
+    """A key_down event through FREE_KEYS while the free camera is on (Shift held then makes it
+    fly faster), else or where that table lacks the key through KEYS; returns whether the window
+    should draw again."""
+    free = window.playback.free
+    if free is not None:
+        press = Press.of(event)
+        if press.name == "Shift":
+            return free.hold("Shift", True)
+        if press.name in FREE_KEYS.by_name:
+            return FREE_KEYS.dispatch(window, event)
+    return KEYS.dispatch(window, event)
+
+
+def release(window, event: dict) -> bool:
+    """A key_up event: a free camera's move (or Shift) let go; returns whether it was one."""
+    free = window.playback.free
+    return free is not None and free.hold(Press.of(event).name, False)
+
+
+def help_text(**settings) -> str:
+    """What H prints: LISTED as lines of text, a key and what it does on each; `settings` fill in
+    the braces of the descriptions."""
+    width = max(len(key.label) for key in LISTED)
+    return "\n".join(f"  {key.label:<{width}}  {key.what.format(**settings)}" for key in LISTED)
+
 
 # Keys that say nothing on their own: no hint for them (rendercanvas' names).
 MODIFIERS = frozenset({"Shift", "Control", "Alt", "Meta", "CapsLock", "NumLock", "ScrollLock", ""})

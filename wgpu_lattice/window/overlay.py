@@ -21,7 +21,7 @@ from ..scene import model as scene_mod
 from ..scene import quality as quality_mod
 from ..scene.limits import TIME_LIMIT, TimeError
 from ..scene.rules import Choice, Number, SceneError
-from .keys import KEYS
+from .keys import LISTED
 
 HINT_S = 3.0  # how long the "H for help" hint stays after an unknown key
 SECTIONS = ("geometry", "camera", "effects")  # the scene tables the settings panel edits, then the knobs
@@ -57,6 +57,8 @@ def status_lines(window) -> list[str]:
     when = f"T = {play.time:.3f} s, paused" if play.paused else f"T = {play.time:.1f} s"
     speed = f", flight speed {play.speed:g}x" if play.speed != 1.0 else ""
     lines = [f"{scene.name} | {quality}", fps, pass_times(title), when + speed]
+    if play.free is not None:  # the free camera (C): where it is, and how to leave it
+        lines.append(play.free.describe())
     check = check_line(window.scenes.source, scene)
     return lines + ([check] if check else [])
 
@@ -231,7 +233,7 @@ class Overlay:
         opened, self.help = imgui.begin("keys", self.help, imgui.WindowFlags_.always_auto_resize)
         lines = []
         if imgui.begin_table("keys", 2):
-            for key in KEYS:
+            for key in LISTED:
                 what = key.what.format(record_fps=f"{window.captures.fps:g}")
                 imgui.table_next_row()
                 imgui.table_next_column()

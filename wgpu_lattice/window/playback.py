@@ -15,6 +15,8 @@ Pure Python, no window: the window calls these methods from its key and mouse ha
 - The mouse wheel steps the flight speed as Up/Down do, one step per notch (scroll).
 - Look-around turns the camera by a yaw and a pitch about the flight direction; dragging across
   the window's height turns it by one field of view.
+- The free camera (`free`, free_camera.FreeCamera, while C has it on) takes the camera off the
+  path: pose() is then its pose, and the drag and the wheel turn it and set its speed.
 """
 
 from __future__ import annotations
@@ -93,6 +95,7 @@ class Playback:
         self._scrolled = 0.0  # wheel movement not yet a whole notch
         self._flight_shift = 0.0  # flight time = speed * time + shift
         self.yaw = self.pitch = 0.0
+        self.free = None  # the free camera (free_camera.FreeCamera) while it is on
 
     # --- flight speed and view ---------------------------------------------------------
 
@@ -108,7 +111,9 @@ class Playback:
     def scroll(self, dy: float) -> float:
         """The mouse wheel: each SCROLL_NOTCH of `dy` (rendercanvas' units, negative away from
         the user) one step up through SPEEDS, towards the user one down (a `dy` that is not a
-        finite number is none). Returns the speed."""
+        finite number is none). Returns the speed (the free camera's, while it is on)."""
+        if self.free is not None:
+            return self.free.scroll(dy)
         if not math.isfinite(dy):
             return self.speed
         self._scrolled = min(max(self._scrolled - dy, -len(SPEEDS) * SCROLL_NOTCH), len(SPEEDS) * SCROLL_NOTCH)
@@ -123,7 +128,9 @@ class Playback:
 
     def look(self, dx: float, dy: float, height: float, fov_degrees: float) -> None:
         """Turn by a drag of (dx, dy) pixels (y down) in a window `height` pixels tall (a drag that
-        is not finite numbers turns nothing)."""
+        is not finite numbers turns nothing); the free camera, while it is on."""
+        if self.free is not None:
+            return self.free.look(dx, dy, height, fov_degrees)
         if not all(math.isfinite(v) for v in (dx, dy, height, fov_degrees)):
             return
         per_pixel = math.radians(fov_degrees) / max(height, 1.0)
@@ -131,7 +138,10 @@ class Playback:
         self.pitch = min(max(self.pitch - dy * per_pixel, -PITCH_LIMIT), PITCH_LIMIT)
 
     def pose(self) -> Pose:
-        """The camera pose for this frame: None for the flight while it is the scene time itself."""
+        """The camera pose for this frame: None for the flight while it is the scene time itself;
+        the free camera's, while it is on."""
+        if self.free is not None:
+            return self.free.pose()
         t = self.time
         flight = min(max(self.flight(t), -FLIGHT_LIMIT), FLIGHT_LIMIT)
         return Pose(flight=None if flight == t else flight, yaw=self.yaw, pitch=self.pitch)

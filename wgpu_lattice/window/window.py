@@ -32,11 +32,11 @@ from ..render.renderer import SizeError, check_fits, check_storage
 from ..scene.model import load
 from ..scene.writer import to_toml
 from . import backend as backends
+from . import keys
 from .backend import FALLBACK_HZ, choose_backend, open_canvas, pacing
 from .capture import RECORD_FPS, Captures
 from .frames import FrameLoop
 from .governor import Governor
-from .keys import KEYS
 from .overlay import Overlay
 from .playback import Playback
 from .reload import Watcher, scene_file
@@ -112,6 +112,7 @@ class LatticeWindow:
         self.drag = None  # where the pointer was, while the left button is down
         self.watcher = Watcher(scene_file(scene), self.canvas.request_draw) if watch else None
         self.canvas.add_event_handler(self.on_key, "key_down")
+        self.canvas.add_event_handler(self.on_key_up, "key_up")
         self.canvas.add_event_handler(self.on_pointer, "pointer_down", "pointer_move", "pointer_up")
         self.canvas.add_event_handler(self.on_wheel, "wheel")
         self.canvas.add_event_handler(lambda _event: self.states.close(), "close")
@@ -182,7 +183,11 @@ class LatticeWindow:
     def on_key(self, event) -> None:
         if self.renderer is None or (self.overlay is not None and self.overlay.typing()):
             return  # nothing to act on yet, or the keys are typing into the overlay
-        if KEYS.dispatch(self, event):
+        if keys.dispatch(self, event):
+            self.changed()
+
+    def on_key_up(self, event) -> None:
+        if keys.release(self, event):  # a free camera's move let go
             self.changed()
 
     def unknown_key(self, name: str) -> None:
