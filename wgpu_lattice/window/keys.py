@@ -101,9 +101,13 @@ def speed(window, press: Press) -> None:
 
 
 def scene(window, press: Press) -> None:
+    """A built-in scene, with its settings edits where it had some; with Shift, its file's."""
     scenes = in_figure_order()
     if int(press.name) <= len(scenes):
-        window.switch(source=scenes[int(press.name) - 1][1])
+        name = scenes[int(press.name) - 1][1]
+        if press.shift:
+            window.scenes.forget(name)
+        window.switch(source=name)
 
 
 def quality(window, press: Press) -> None:
@@ -186,7 +190,8 @@ KEYS = KeyTable(
     Key(
         "1 - 9",
         tuple("123456789"),
-        "the built-in scenes in the seed's figure order (1 lattice, 2 sdf-slice, ...)",
+        "the built-in scenes in the seed's figure order (1 lattice, 2 sdf-slice, ...), each with the settings "
+        "edits it had (Shift: its file's)",
         scene,
     ),
     Key("[ / ]", ("[", "]"), "quality preset down / up (" + ", ".join(PRESETS) + ")", quality),

@@ -7,6 +7,10 @@ one too, in a window of its own) is built at the frame after one that shows "com
 (switch: the window's FrameStates moves to COMPILING), so the window never sits black or frozen
 without saying why. The scene file is read when a scene is chosen (at the start, 1 - 9) and when
 --watch sees it saved; a quality key, the governor and the panel build from the scene as read.
+
+The settings panel's edits are kept per scene (edits.py): a switch to another scene and back
+restores them (Shift and the number key: the file's scene, the edits dropped), and a reload
+after the file was saved drops them (the saved file wins).
 """
 
 from __future__ import annotations
@@ -16,6 +20,7 @@ import json
 from ..render.renderer import Renderer, SizeError
 from ..scene.model import load
 from .blit import Blit
+from .edits import Edits, described, snapped
 from .governor import Governor
 from .reload import RELOAD_ERRORS, failure, scene_file
 
@@ -33,6 +38,7 @@ class Scenes:
     def __init__(self, window, source, quality: str | None, governor: Governor | None):
         self.window, self.source, self.quality, self.governor = window, source, quality, governor
         self.live = None  # the scene as the settings panel edited it, over the file's
+        self.edits = Edits()  # every scene's edits, this one's among them: what a switch back restores
         self.read = None  # the scene file of `source` as last read (the governor's moves read no file)
         self.renderer = self.blit = None
         self.error = None  # why the last build failed; the last good pipeline keeps running
@@ -42,7 +48,7 @@ class Scenes:
     def load(self, source=None, quality=None):
         """The scene of `source` (None: the one shown, as the settings panel left it) at `quality`."""
         if source is not None:
-            scene = load(source)
+            scene = self.edits.get(source) or load(source)
         elif self.live is not None:
             scene = self.live
         else:
@@ -77,12 +83,43 @@ class Scenes:
             self.failed(err, source)
             return False
         self.seen.add(scene_key(new))
-        self.live = new if scene is not None or (given is None and self.live is not None) else None
+        left = self.live if given is not None and self.edits.key(given) != self.edits.key(self.source) else None
+        if scene is not None or (given is None and self.live is not None):
+            self.live = new
+        elif given is not None:
+            self.live = self.edits.get(given)  # its edits, where it had some
         if given is not None:
             self.read = None  # read again from the new source when next needed
         self.source, self.quality, self.error = source, quality or self.quality, None
+        if self.live is not None:
+            self.edits.keep(source, self.live)
         self.window.rebuilt()
+        self.say_kept(left, self.live if given is not None and scene is None else None)
         return True
+
+    def say_kept(self, left, restored) -> None:
+        """After a switch: the edits of the scene left (`left`, where it had some) are kept, and
+        the scene shown now has its own back (`restored`)."""
+        if left is not None:
+            self.window.report(f"kept the settings edits of {left.name}: its number key brings them back")
+        if restored is not None:
+            self.window.report(f"{restored.name} with its settings edits (Shift and its number key: its file's)")
+
+    def prepared(self, edit):
+        """A settings panel's edit of the scene shown: its floats as meant (edits.snapped), its
+        description saying what it changed from which scene's file."""
+        if self.renderer is None:
+            return edit
+        base = self.read if self.read is not None else load(self.source)
+        ignore = tuple(self.governor.knobs()) if self.governor is not None else ()
+        return described(snapped(edit, self.renderer.scene), base, ignore)
+
+    def forget(self, source) -> None:
+        """Drop the edits of `source` (Shift and a number key): its file's scene is what a switch
+        to it builds."""
+        self.edits.drop(source)
+        if self.edits.key(source) == self.edits.key(self.source):
+            self.live = None
 
     def failed(self, err, source) -> None:
         """A build that failed: the error kept for the overlay and the title, and reported."""
@@ -99,6 +136,7 @@ class Scenes:
         if quality:  # a preset chosen pins the quality: no more adapting
             self.governor = None
         try:
+            scene = self.prepared(scene) if scene is not None else None
             new = scene if scene is not None else self.load(source, quality)
         except RELOAD_ERRORS as err:
             self.failed(err, self.source if source is None else source)
@@ -146,5 +184,6 @@ class Scenes:
         if any(p.suffix == ".wgsl" for p in changed):
             self.seen.clear()  # the shader caches were cleared: everything compiles again
         names = ", ".join(sorted(p.name for p in changed))
+        self.edits.drop(self.source)
         self.live = self.read = None
         self.switch(then=lambda ok: ok and self.window.report(f"reloaded after {names} changed"))
