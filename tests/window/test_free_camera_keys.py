@@ -66,7 +66,7 @@ def test_c_then_wasd_fly_the_camera_and_the_overlay_says_where(window):
     assert window.playback.free.position() == frozen  # let go: it stays
     line = window.overlay.lines["status"][4]
     x, y, z = frozen
-    assert line == f"free camera at ({x:.2f}, {y:.2f}, {z:.2f}), 1 units/s: C or Home back to the flight"
+    assert line == f"free camera at ({x:.2f}, {y:.2f}, {z:.2f}), 1 unit/s: P saves, C or Home leaves"
     assert np.abs(draw(window)[..., :3].astype(int) - first[..., :3]).max() > 40
     down(window, "c")
     assert window.playback.free is None and window.reported[-1][0] == "free camera off: back on the flight path"

@@ -130,6 +130,7 @@ class FreeCamera:
         return Pose(yaw=self.yaw, pitch=self.pitch, position=self.position())
 
     def describe(self) -> str:
-        """A line for the overlay: where it is, its speed, and the keys that leave it."""
+        """A line for the overlay: where it is, its speed, the key that saves and those that leave it."""
         x, y, z = self.position()
-        return f"free camera at ({x:.2f}, {y:.2f}, {z:.2f}), {self.speed:g} units/s: C or Home back to the flight"
+        units = "unit" if self.speed == 1.0 else "units"
+        return f"free camera at ({x:.2f}, {y:.2f}, {z:.2f}), {self.speed:g} {units}/s: P saves, C or Home leaves"
