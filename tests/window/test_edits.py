@@ -59,6 +59,7 @@ def test_an_edited_float_is_the_shortest_that_float32_reads_back_the_same():
     assert shortest(WIDGET_03, WIDGET_03) == WIDGET_03  # not edited: as it was, to the bit
     assert shortest(0.1, 0.5) == 0.1  # float64's own (no float32 holds it): as it is
     assert shortest(3, 2) == 3 and shortest(True, False) is True
+    assert shortest(1e300, 0.0) == 1e300 and shortest(float("nan"), 0.0) != 0.0  # no float32 holds them
 
 
 def test_a_switch_to_another_scene_and_back_keeps_the_edits(window):

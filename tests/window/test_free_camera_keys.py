@@ -123,6 +123,9 @@ def test_home_returns_to_the_flight_path_looking_along_it(window):
     down(window, "Home")
     assert window.playback.free is None and window.playback.pose() == Pose()
     assert np.array_equal(draw(window, 2), on_path)  # the same time, the path's camera: the same frame
+    down(window, "c")
+    down(window, "r")  # R resets everything, the free camera too
+    assert window.playback.free is None and window.playback.time == 0.0
 
 
 def test_the_free_keys_come_first_only_while_it_is_on_and_h_lists_them(window):

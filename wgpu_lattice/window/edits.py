@@ -21,6 +21,7 @@ import numpy as np
 from ..scene.writer import toml_value
 from .reload import scene_file
 
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 TABLES = ("geometry", "camera", "view", "marcher", "effects")  # and the quality's preset and knobs
 
 
@@ -28,10 +29,10 @@ def shortest(value, before):
     """`value` as the user meant it: an edited float that float32 holds exactly, as the shortest
     decimal float32 reads back the same (0.30000001192092896 -> 0.3); anything else, or a value
     equal to `before` (not edited), as it is."""
-    if not isinstance(value, float) or isinstance(value, bool) or value == before:
+    if not isinstance(value, float) or value == before or not abs(value) <= FLOAT32_MAX:
         return value
     single = np.float32(value)
-    if not np.isfinite(single) or float(single) != value:
+    if float(single) != value:
         return value
     return float(str(single))  # numpy prints a float32 as its shortest round-trip decimal
 

@@ -185,7 +185,7 @@ KEYS = KeyTable(
         "step time: 1/60 s paused, 1 s playing (Shift: 10x); or type or drag T in the overlay",
         step,
     ),
-    Key("R", ("r",), "reset time, flight speed and view to the start", reset),
+    Key("R", ("r",), "reset time, flight speed and view to the start (the free camera off)", reset),
     Key("Up / Down", ("ArrowUp", "ArrowDown"), "flight speed x2 / x0.5 (1/16x to 16x)", speed),
     Key(
         "1 - 9",
