@@ -13,6 +13,7 @@ from wgpu_lattice.render import uniforms
 from wgpu_lattice.scene import camera
 from wgpu_lattice.scene.model import load
 from wgpu_lattice.window.free_camera import FAST, SPEEDS, FreeCamera
+from wgpu_lattice.window.playback import Playback
 
 
 class Clock:
@@ -140,3 +141,24 @@ def test_frames_a_million_units_out_move_as_steadily_as_near_ones(lattice):
     assert hard_cases.luminance(far) == pytest.approx(hard_cases.luminance(near), rel=0.10)
     assert near_change > 0.2
     assert 0.5 < far_change / near_change < 2.0
+
+
+def test_while_recording_it_flies_on_the_recording_s_fixed_step():
+    """A recording runs time on 1/fps a frame however slowly the window draws: the free camera
+    flies on the same step (its place in frame k of the video is k/fps of flight), and by the wall
+    clock again, without a jump, once the recording stops."""
+    tick = Clock()
+    play = Playback(clock_fn=tick)
+    free = FreeCamera((0.0, 0.0, 0.0), speed=1.0, clock_fn=play.motion_clock)
+    free.hold("w", True)
+    tick.now += 0.5
+    assert free.position() == (0.0, 0.0, 0.5)
+    play.fixed_step(30.0)  # L starts
+    for _ in range(30):  # 30 frames, each 1/3 s of wall clock: a slow window
+        tick.now += 1.0 / 3.0
+        play.advance()
+    assert free.position() == pytest.approx((0.0, 0.0, 1.5))  # 1 s of video, not 10 s of wall clock
+    play.fixed_step(None)  # L stops
+    assert free.position() == pytest.approx((0.0, 0.0, 1.5))
+    tick.now += 0.25
+    assert free.position() == pytest.approx((0.0, 0.0, 1.75))

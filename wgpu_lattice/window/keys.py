@@ -136,7 +136,7 @@ def free_camera(window, _press: Press) -> None:
         return
     scene = window.renderer.scene
     speed = scene.camera["speed"] * play.speed
-    play.free = FreeCamera.from_view(scene, play.time, play.pose(), speed, play.clock)
+    play.free = FreeCamera.from_view(scene, play.time, play.pose(), speed, play.motion_clock)
     window.report("free camera on: W A S D / arrows fly, PageUp / PageDown rise and sink, P saves, C leaves")
 
 

@@ -42,6 +42,7 @@ class Playback:
         self.start = float(start)
         self.paused = False
         self.fixed_fps: float | None = None
+        self._motion, self._motion_frames = (self.clock(), 0.0), 0  # motion_clock's anchor
         self.reset()
 
     # --- time -------------------------------------------------------------------------
@@ -70,6 +71,7 @@ class Playback:
     def toggle_pause(self) -> bool:
         """Pause or resume; returns whether it is now paused."""
         self._hold()
+        self._hold_motion()
         self.paused = not self.paused
         return self.paused
 
@@ -81,12 +83,27 @@ class Playback:
     def fixed_step(self, fps: float | None) -> None:
         """Run time on a fixed step of 1/fps per frame (advance()), or on the wall clock (None)."""
         self._hold()
+        self._hold_motion()
         self.fixed_fps = fps
 
     def advance(self) -> None:
         """On a fixed step, move on to the next frame's time (a no-op while paused)."""
         if self.fixed_fps is not None and not self.paused:
             self._frames += 1
+            self._motion_frames += 1
+
+    def motion_clock(self) -> float:
+        """The seconds the free camera flies by: the wall clock's, but 1/fps a frame while time
+        runs on a fixed step (a recording), so that a flight recorded moves in the video at the
+        speed it flies, however slowly the window draws."""
+        wall, then = self._motion
+        if self.fixed_fps is not None and not self.paused:
+            return then + self._motion_frames / self.fixed_fps
+        return then + (self.clock() - wall)
+
+    def _hold_motion(self) -> None:
+        """Re-anchor motion_clock at its reading now (before the way time runs changes)."""
+        self._motion, self._motion_frames = (self.clock(), self.motion_clock()), 0
 
     def reset(self) -> None:
         """Back to the start: time, flight speed and view (the pause stays as it is)."""
