@@ -65,3 +65,13 @@ def test_a_time_that_is_no_number_is_refused_with_one_line(window, monkeypatch):
     assert errors == [f"T must be a number of seconds, got nan: T stays at {t:g} s"]
     window.on_key({"event_type": "key_down", "key": "q", "modifiers": ()})
     assert window.canvas.get_closed()
+
+
+def test_a_time_typed_is_the_shortest_decimal_and_s_writes_it(window, monkeypatch, tmp_path):
+    window.toggle_pause()
+    typed(window, monkeypatch, float(np.float32(2.04)))  # the float32 field's 2.0399999618530273
+    assert window.playback.time == 2.04
+    window.on_key({"event_type": "key_down", "key": "s", "modifiers": ()})
+    window.canvas.draw()
+    assert [p.name for p in tmp_path.glob("*.toml")] == ["lattice-T2.040.toml"]
+    assert "\ntime = 2.04\n" in (tmp_path / "lattice-T2.040.toml").read_text(encoding="utf-8")

@@ -21,6 +21,7 @@ from ..scene import model as scene_mod
 from ..scene import quality as quality_mod
 from ..scene.limits import TIME_LIMIT, TimeError
 from ..scene.rules import Choice, Number, SceneError
+from .edits import shortest
 from .keys import LISTED
 
 HINT_S = 3.0  # how long the "H for help" hint stays after an unknown key
@@ -66,7 +67,9 @@ def status_lines(window) -> list[str]:
 def set_time(window, t: float) -> None:
     """The time typed or scrubbed into the T field; one past the scene times the renderer takes
     (limits.TIME_LIMIT) is set at the end of the range, and one that is not a number is refused,
-    each with a line saying so."""
+    each with a line saying so. The field is float32: a time that float32 holds exactly is taken
+    as its shortest decimal (2.04, not 2.0399999618530273; edits.shortest)."""
+    t = shortest(t, window.playback.time)
     try:
         now = window.playback.set_time(t)
     except TimeError as err:
