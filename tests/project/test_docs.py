@@ -73,12 +73,18 @@ def test_cli_reference_does_not_depend_on_the_terminal(make_cli, monkeypatch):
 # --- the keys ----------------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("page", ["README.md", "docs/window.md"])
-def test_keys_table_is_exactly_the_window_key_table(page):
-    text = (ROOT / page).read_text(encoding="utf-8")
+def test_keys_table_is_exactly_the_window_key_table():
+    text = (ROOT / "docs/window.md").read_text(encoding="utf-8")
     table = section(text, "Keys").split("| key | what it does |", 1)[1].split("\n\n", 1)[0]
     labels = re.findall(r"^\| `([^`]+)` \|", table, re.M)
     assert labels == [key.label for key in KEYS]
+
+
+def test_the_readme_names_the_first_keys_and_links_the_table():
+    keys = section(README.read_text(encoding="utf-8"), "Keys")
+    assert "(docs/window.md#keys)" in keys
+    for label in ("Space", "S ", "L ", "H ", "Esc"):
+        assert label in keys, label
 
 
 # --- links, the picture, the length -----------------------------------------------------------

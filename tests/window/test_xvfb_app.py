@@ -7,7 +7,6 @@ import re
 import subprocess
 import sys
 import time
-from pathlib import Path
 
 import imageio.v3 as iio
 import imageio_ffmpeg
@@ -17,7 +16,7 @@ import pytest
 from tests.xwindow import Window
 from wgpu_lattice import Renderer, load_scene
 from wgpu_lattice.cli import main
-from wgpu_lattice.window.keys import KEYS
+from wgpu_lattice.window.keys import LISTED
 from wgpu_lattice.window.window import ACCUMULATE_CAP
 
 SIZE = "160x90"
@@ -208,7 +207,7 @@ def test_a_bracket_raises_the_quality_and_a_number_key_changes_the_scene(window)
 def test_h_prints_the_keys(window):
     window.key("h")
     window.wait_line(r"^wgpu-lattice: keys:$")
-    for key in KEYS:
+    for key in LISTED:
         what = key.what.format(record_fps="30")  # the window records at 30 fps by default
         window.wait_line(rf"^\s+{re.escape(key.label)}\s+{re.escape(what)}$")
 
@@ -237,12 +236,6 @@ def test_a_window_destroyed_by_another_client_while_recording_ends_cleanly(displ
     done = done[0]
     assert imageio_ffmpeg.count_frames_and_secs(done.group(1))[0] == int(done.group(2))
     assert "panicked" not in "\n".join(w.err)
-
-
-def test_readme_lists_every_key():
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
-    for key in KEYS:
-        assert f"| `{key.label}` |" in readme, f"README.md's run section does not list {key.label}"
 
 
 def test_qt_backend(display, tmp_path):

@@ -22,7 +22,8 @@ from ..scene import model as scene_mod
 from ..scene import quality as quality_mod
 from ..scene.limits import TIME_LIMIT, TimeError
 from ..scene.rules import Choice, Number, SceneError
-from .keys import KEYS
+from .edits import shortest
+from .keys import LISTED
 from .timeline_panel import place, timeline_panel
 
 HINT_S = 3.0  # how long the "H for help" hint stays after an unknown key
@@ -59,6 +60,8 @@ def status_lines(window) -> list[str]:
     when = f"T = {play.time:.3f} s, paused" if play.paused else f"T = {play.time:.1f} s"
     speed = f", flight speed {play.speed:g}x" if play.speed != 1.0 else ""
     lines = [f"{scene.name} | {quality}", fps, pass_times(title), when + speed]
+    if play.free is not None:  # the free camera (C): where it is, and how to leave it
+        lines.append(play.free.describe())
     check = check_line(window.scenes.source, scene)
     return lines + ([check] if check else [])
 
@@ -66,7 +69,9 @@ def status_lines(window) -> list[str]:
 def set_time(window, t: float) -> None:
     """The time typed or scrubbed into the T field; one past the scene times the renderer takes
     (limits.TIME_LIMIT) is set at the end of the range, and one that is not a number is refused,
-    each with a line saying so."""
+    each with a line saying so. The field is float32: a time that float32 holds exactly is taken
+    as its shortest decimal (2.04, not 2.0399999618530273; edits.shortest)."""
+    t = shortest(t, window.playback.time)
     try:
         now = window.playback.set_time(t)
     except TimeError as err:
@@ -235,7 +240,7 @@ class Overlay:
         opened, self.help = imgui.begin("keys", self.help, imgui.WindowFlags_.always_auto_resize)
         lines = []
         if imgui.begin_table("keys", 2):
-            for key in KEYS:
+            for key in LISTED:
                 what = key.what.format(record_fps=f"{window.captures.fps:g}")
                 imgui.table_next_row()
                 imgui.table_next_column()

@@ -19,6 +19,8 @@ Pure Python, no window: the window calls these methods from its key and mouse ha
   Backspace clears it) is played round: a time that reaches out goes on from in, as far past in
   as it went past out (out itself is the frame at in again: clip.range_frames). A time before
   in plays on into the range.
+- The free camera (`free`, free_camera.FreeCamera, while C has it on) takes the camera off the
+  path: pose() is then its pose, and the drag and the wheel turn it and set its speed.
 """
 
 from __future__ import annotations
@@ -46,6 +48,7 @@ class Playback:
         self.fixed_fps: float | None = None
         self.loop_in: float | None = None  # the loop range's in and out points, scene times
         self.loop_out: float | None = None
+        self._motion, self._motion_frames = (self.clock(), 0.0), 0  # motion_clock's anchor
         self.reset()
 
     # --- time -------------------------------------------------------------------------
@@ -74,6 +77,7 @@ class Playback:
     def toggle_pause(self) -> bool:
         """Pause or resume; returns whether it is now paused."""
         self._hold()
+        self._hold_motion()
         self.paused = not self.paused
         return self.paused
 
@@ -85,12 +89,27 @@ class Playback:
     def fixed_step(self, fps: float | None) -> None:
         """Run time on a fixed step of 1/fps per frame (advance()), or on the wall clock (None)."""
         self._hold()
+        self._hold_motion()
         self.fixed_fps = fps
 
     def advance(self) -> None:
         """On a fixed step, move on to the next frame's time (a no-op while paused)."""
         if self.fixed_fps is not None and not self.paused:
             self._frames += 1
+            self._motion_frames += 1
+
+    def motion_clock(self) -> float:
+        """The seconds the free camera flies by: the wall clock's, but 1/fps a frame while time
+        runs on a fixed step (a recording), so that a flight recorded moves in the video at the
+        speed it flies, however slowly the window draws."""
+        wall, then = self._motion
+        if self.fixed_fps is not None and not self.paused:
+            return then + self._motion_frames / self.fixed_fps
+        return then + (self.clock() - wall)
+
+    def _hold_motion(self) -> None:
+        """Re-anchor motion_clock at its reading now (before the way time runs changes)."""
+        self._motion, self._motion_frames = (self.clock(), self.motion_clock()), 0
 
     def reset(self) -> None:
         """Back to the start: time, flight speed and view (the pause stays as it is)."""
@@ -99,6 +118,7 @@ class Playback:
         self._scrolled = 0.0  # wheel movement not yet a whole notch
         self._flight_shift = 0.0  # flight time = speed * time + shift
         self.yaw = self.pitch = 0.0
+        self.free = None  # the free camera (free_camera.FreeCamera) while it is on
 
     # --- the loop range -------------------------------------------------------------------
 
@@ -158,7 +178,9 @@ class Playback:
     def scroll(self, dy: float) -> float:
         """The mouse wheel: each SCROLL_NOTCH of `dy` (rendercanvas' units, negative away from
         the user) one step up through SPEEDS, towards the user one down (a `dy` that is not a
-        finite number is none). Returns the speed."""
+        finite number is none). Returns the speed (the free camera's, while it is on)."""
+        if self.free is not None:
+            return self.free.scroll(dy)
         if not math.isfinite(dy):
             return self.speed
         self._scrolled = min(max(self._scrolled - dy, -len(SPEEDS) * SCROLL_NOTCH), len(SPEEDS) * SCROLL_NOTCH)
@@ -173,7 +195,9 @@ class Playback:
 
     def look(self, dx: float, dy: float, height: float, fov_degrees: float) -> None:
         """Turn by a drag of (dx, dy) pixels (y down) in a window `height` pixels tall (a drag that
-        is not finite numbers turns nothing)."""
+        is not finite numbers turns nothing); the free camera, while it is on."""
+        if self.free is not None:
+            return self.free.look(dx, dy, height, fov_degrees)
         if not all(math.isfinite(v) for v in (dx, dy, height, fov_degrees)):
             return
         per_pixel = math.radians(fov_degrees) / max(height, 1.0)
@@ -181,7 +205,10 @@ class Playback:
         self.pitch = min(max(self.pitch - dy * per_pixel, -PITCH_LIMIT), PITCH_LIMIT)
 
     def pose(self) -> Pose:
-        """The camera pose for this frame: None for the flight while it is the scene time itself."""
+        """The camera pose for this frame: None for the flight while it is the scene time itself;
+        the free camera's, while it is on."""
+        if self.free is not None:
+            return self.free.pose()
         t = self.time
         flight = min(max(self.flight(t), -FLIGHT_LIMIT), FLIGHT_LIMIT)
         return Pose(flight=None if flight == t else flight, yaw=self.yaw, pitch=self.pitch)
