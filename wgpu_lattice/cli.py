@@ -768,7 +768,8 @@ def _command(argv, program: bool) -> int:
         print(f"wgpu-lattice: interrupted by {err.name}: {said}", file=sys.stderr)
         return err.exit_status
     except LatticeError as err:
-        print(f"wgpu-lattice: error: {_one_line(str(err))}", file=sys.stderr)
+        first, *excerpt = err.lines()  # an error at a place in a file: its source line and caret
+        print(f"wgpu-lattice: error: {_one_line(first)}", *map(_one_line, excerpt), sep="\n", file=sys.stderr)
         return 2
     except Exception as err:
         if not _gpu_error(err):

@@ -80,10 +80,10 @@ def test_the_worker_renders_its_own_copy_and_names_the_client_s_file(tmp_path, m
     assert copy.parent == (worker_cache / "wgpu-lattice" / "fields").resolve() and copy.read_text() == sent.field.text
     with pytest.raises(ShaderError) as error:
         dask_worker.render_chunk(sent, Clip(1.0, 30.0, 0, 1))
-    assert str(error.value).startswith('mine.wgsl:3:1: expected `;`, found "}"'), error.value
+    assert str(error.value).startswith('mine.wgsl:2:27: expected `;`, found "}"\n  2 | return'), error.value
 
 
-def test_a_wrong_sdf_is_one_line_before_any_cluster_starts(tmp_path, monkeypatch, capsys):
+def test_a_wrong_sdf_is_one_error_before_any_cluster_starts(tmp_path, monkeypatch, capsys):
     (tmp_path / "mine.wgsl").write_text("// a ball\n\nfn sdf(p: vec3f) -> f32 { return length(p) - 1.0; }\n")
     (tmp_path / "mine.toml").write_text('[geometry]\nwgsl = "mine.wgsl"\n')
     monkeypatch.chdir(tmp_path)
@@ -91,7 +91,7 @@ def test_a_wrong_sdf_is_one_line_before_any_cluster_starts(tmp_path, monkeypatch
     args = ["render", "--scene", "mine.toml", "--size", "16x9", "--frames", "4", "--workers", "1", "-q"]
     assert main([*args, "-o", "f_%02d.png"]) == 2
     err = capsys.readouterr().err
-    assert err.startswith("wgpu-lattice: error: mine.wgsl:3:1: the field's distance is ") and err.count("\n") == 1
+    assert err.startswith("wgpu-lattice: error: mine.wgsl:3:1: the field's distance is ") and err.count("\n") == 3
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mine.toml", "mine.wgsl"]
 
 

@@ -77,21 +77,24 @@ def test_the_python_api_takes_a_field_file_by_its_path():
         (
             "// a sphere\n\nfn sdf(p: vec3f) -> f32 { return length(p) - 1.0; }\n",
             "mine.wgsl:3:1: the field's distance is fn sdf(p: vec3f, time: f32) -> f32 (the point, the scene time; "
-            "the distance): fn sdf(p: vec3f) -> f32 { return length(p) - 1.0; }",
+            "the distance)\n  3 | fn sdf(p: vec3f) -> f32 { return length(p) - 1.0; }\n    | ^\n",
         ),
         (
             "fn sdf(p: vec3f, time: f32) -> f32 {\n    return length(p) - 1.0\n}\n",
-            'mine.wgsl:3:1: expected `;`, found "}": }',
+            'mine.wgsl:2:27: expected `;`, found "}"\n  2 | return length(p) - 1.0\n    |                       ^\n',
         ),
     ],
     ids=["no-sdf", "misnamed", "signature", "wgsl-error"],
 )
-def test_a_broken_field_file_is_one_line_naming_its_place(tmp_path, monkeypatch, capsys, body, expected):
+def test_a_broken_field_file_is_one_error_naming_its_place(tmp_path, monkeypatch, capsys, body, expected):
+    """One line, or where the error has a line of the file, that line and a caret under the place
+    (the `;` left out at the end of line 2, not naga's 3:1 at the `}`)."""
     monkeypatch.chdir(tmp_path)
     scene = field_file(tmp_path, body)
     assert main(["render", "--scene", str(scene), "--size", "16x9", "-o", "x.png", "-q"]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and err.startswith("wgpu-lattice: error: "), err
+    assert err.count("\n") == max(1, expected.count("\n")), err
+    assert err.startswith("wgpu-lattice: error: "), err
     assert expected in err, err
 
 

@@ -109,12 +109,12 @@ def test_a_parameter_named_as_a_geometry_key_is_refused(tmp_path):
         load(str(toml))
 
 
-def test_a_colour_of_the_wrong_signature_is_one_line(tmp_path, monkeypatch, capsys):
+def test_a_colour_of_the_wrong_signature_names_its_line(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     toml = scene_file(tmp_path, BALL + "\nfn colour(p: vec3f) -> vec3f { return p; }\n")
     assert main(["render", "--scene", str(toml), "--size", "16x9", "-o", "x.png", "-q"]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1, err
+    assert err.count("\n") == 3 and err.endswith("\n  7 | fn colour(p: vec3f) -> vec3f { return p; }\n    | ^\n"), err
     assert "ball.wgsl:7:1: the surface's colour is fn colour(p: vec3f, time: f32) -> vec3f" in err, err
 
 
@@ -129,12 +129,13 @@ def test_a_colour_of_the_wrong_signature_is_one_line(tmp_path, monkeypatch, caps
     ],
     ids=["builtin", "shaders-own"],
 )
-def test_a_name_that_would_hide_the_shaders_own_is_one_line(tmp_path, monkeypatch, capsys, line, expected):
+def test_a_name_that_would_hide_the_shaders_own_names_its_line(tmp_path, monkeypatch, capsys, line, expected):
     monkeypatch.chdir(tmp_path)
     toml = scene_file(tmp_path, line + "\n" + BALL)
     assert main(["render", "--scene", str(toml), "--size", "16x9", "-o", "x.png", "-q"]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and expected in err, err
+    assert err.split("\n")[1:] == [f"  1 | {line}", f"    | {' ' * (int(expected.split(':')[2]) - 1)}^", ""], err
+    assert expected in err, err
 
 
 def test_a_function_s_own_names_may_be_any(tmp_path):

@@ -100,7 +100,7 @@ def test_the_fields_page_example_runs():
             "// a ball\n\nfn sdf(p: vec3f) -> f32 { return length(p) - 1.0; }\n",
             "<wgsl string>:3:1: the field's distance is fn sdf(p: vec3f, time: f32) -> f32",
         ),
-        (SPHERE.replace("1.0;", "1.0"), '<wgsl string>:3:1: expected `;`, found "}": }'),
+        (SPHERE.replace("1.0;", "1.0"), '<wgsl string>:2:50: expected `;`, found "}"\n  2 | return length('),
     ],
     ids=["no-sdf", "signature", "wgsl-error"],
 )

@@ -28,7 +28,12 @@ def test_a_syntax_error_names_the_source_file_and_line(wgsl_copy):
         shaders.module("march")
     err = caught.value
     assert (err.file, err.line, err.column) == ("sdf.wgsl", line, 12)
-    assert str(err) == f'sdf.wgsl:{line}:12: expected identifier, found "{{"'
+    pad = " " * len(str(line))
+    assert str(err).split("\n") == [
+        f'sdf.wgsl:{line}:12: expected identifier, found "{{"',
+        f"  {line} | fn broken( {{",
+        f"  {pad} | {' ' * 11}^",
+    ]
 
 
 def test_a_validation_error_keeps_naga_s_reason(wgsl_copy):
@@ -41,11 +46,14 @@ def test_a_validation_error_keeps_naga_s_reason(wgsl_copy):
     assert "'broken' is invalid" in err.message and "does not match the declared return type" in err.message
 
 
-def test_render_with_broken_shaders_is_one_line_and_status_2(wgsl_copy, tmp_path, capsys):
-    (wgsl_copy / "common.wgsl").write_text((wgsl_copy / "common.wgsl").read_text() + "\nlet = 1;\n")
+def test_render_with_broken_shaders_shows_the_line_and_status_2(wgsl_copy, tmp_path, capsys):
+    text = (wgsl_copy / "common.wgsl").read_text() + "\nlet = 1;\n"
+    (wgsl_copy / "common.wgsl").write_text(text)
     assert main(["render", "--size", "32x18", "-o", str(tmp_path / "f.png")]) == 2
-    err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and err[0].startswith("wgpu-lattice: error: common.wgsl:"), err
+    err = capsys.readouterr().err.rstrip("\n").split("\n")
+    line = text.count("\n")  # the last line: naga's "expected global item ..., found `let`" is there
+    assert err[0].startswith(f"wgpu-lattice: error: common.wgsl:{line}:"), err
+    assert err[1:] == [f"  {line} | let = 1;", f"  {' ' * len(str(line))} | ^"], err
 
 
 def test_a_missing_shader_folder_is_a_clear_error(tmp_path, monkeypatch):
@@ -74,4 +82,5 @@ def test_a_wgsl_file_that_is_not_utf8_names_the_file_and_the_byte(wgsl_copy, tmp
     assert f"not UTF-8 text: byte {at + 6} is b'\\xe9'" in str(caught.value)
     assert main(["render", "--size", "32x18", "-o", str(tmp_path / "f.png")]) == 2
     err = capsys.readouterr().err
-    assert err.startswith(f"wgpu-lattice: error: sdf.wgsl:{line}:7: not UTF-8 text") and err.count("\n") == 1
+    assert err.startswith(f"wgpu-lattice: error: sdf.wgsl:{line}:7: not UTF-8 text") and err.count("\n") == 3
+    assert err.split("\n")[1:3] == [f"  {line} | // caf\ufffd", f"  {' ' * len(str(line))} | {' ' * 6}^"]

@@ -29,7 +29,9 @@ def test_a_deeply_nested_scene_is_one_line(tmp_path, capsys, text):
     path.write_text(text)
     assert main(["render", "--scene", str(path), "-o", str(tmp_path / "x.png")]) == 2
     err = capsys.readouterr().err
-    assert err.count("\n") == 1 and err.startswith("wgpu-lattice: error: ") and len(err) < 200, err[:500]
+    lines = err.splitlines()  # the error, and where the file parses its line cut short, with a caret
+    assert len(lines) in (1, 3) and err.startswith("wgpu-lattice: error: "), err[:500]
+    assert all(len(line) < 200 for line in lines), err[:500]
 
 
 def test_a_huge_value_is_shown_short(tmp_path):
@@ -37,7 +39,9 @@ def test_a_huge_value_is_shown_short(tmp_path):
     path.write_text('[geometry]\ntwist = "' + "y" * 100_000 + '"')
     with pytest.raises(SceneError) as err:
         load(path)
-    assert "geometry.twist = 'yyy" in str(err.value) and len(str(err.value)) < 200
+    first, source, caret = err.value.lines()
+    assert "geometry.twist = 'yyy" in first and source.startswith('  2 | twist = "yyy') and caret.endswith("^")
+    assert all(len(line) < 200 for line in err.value.lines())
 
 
 def test_a_device_is_refused_at_once():

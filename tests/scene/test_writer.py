@@ -129,7 +129,8 @@ def test_a_bad_view_is_one_line(tmp_path, text, message):
     path.write_text(text, encoding="utf-8")
     with pytest.raises(SceneError) as err:
         load(path)
-    assert message in str(err.value) and "\n" not in str(err.value)
+    first, source, caret = err.value.lines()  # at its line of the file, shown with a caret
+    assert first.startswith(f"{path}:") and message in first and source.strip() and caret.endswith("^")
 
 
 def test_a_flight_without_a_time_is_refused_when_written():

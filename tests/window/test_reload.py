@@ -12,8 +12,9 @@ import pytest
 
 from tests.xwindow import Window
 from wgpu_lattice.render import shaders
+from wgpu_lattice.render.shader_error import broken_line
 from wgpu_lattice.scene.model import Scene, SceneError, builtin_dir, load
-from wgpu_lattice.window.reload import broken_line, failure, scene_file
+from wgpu_lattice.window.reload import failure, scene_file
 
 LATTICE = (builtin_dir() / "lattice.toml").read_text()
 
@@ -96,8 +97,8 @@ def test_scene_file_is_the_file_a_scene_comes_from(tmp_path):
 
 
 def test_a_missing_semicolon_is_reported_on_its_own_line(wgsl_copy):
-    """naga reports a missing `;` at the next token, lines further on; the reload's error names
-    the line that lacks it, with that line's source."""
+    """naga reports a missing `;` at the next token, lines further on; the error (render's as
+    the reload's) names the line that lacks it, with that line's source and a caret after it."""
     lines = (wgsl_copy / "common.wgsl").read_text().split("\n")
     # the first `const ...;` followed by a blank or comment line: the next token is 2+ lines on
     n = next(
@@ -108,11 +109,14 @@ def test_a_missing_semicolon_is_reported_on_its_own_line(wgsl_copy):
     (wgsl_copy / "common.wgsl").write_text("\n".join(lines[:n] + [broken] + lines[n + 1 :]))
     with pytest.raises(shaders.ShaderError) as caught:
         shaders.module("post")
-    assert caught.value.line > n + 1  # naga's place: past the broken line
+    column = len(broken.split("//")[0].rstrip()) + 1
+    assert (caught.value.line, caught.value.column) == (n + 1, column)  # not naga's place, past it
     got = failure(caught.value)
     assert (got.file, got.line, got.source) == ("common.wgsl", n + 1, broken)
-    assert str(got).startswith(f"common.wgsl:{n + 1}:{len(broken.split('//')[0].rstrip()) + 1}: expected")
-    assert got.lines() == [f"reload failed: {got}", f"  {n + 1} | {broken.strip()}"]
+    assert str(got).startswith(f"common.wgsl:{n + 1}:{column}: expected")
+    caret = " " * (len(str(n + 1)) + 3) + "| " + " " * (column - 1) + "^"
+    assert got.lines() == [f"reload failed: {got}", f"  {n + 1} | {broken.strip()}", caret]
+    assert str(caught.value).split("\n") == [str(got), f"  {n + 1} | {broken.strip()}", caret]
 
 
 def test_an_error_with_a_token_before_it_on_its_line_keeps_its_place():

@@ -25,7 +25,7 @@ import wgpu
 
 from ..errors import LatticeError
 from . import constants, field_file, gpu
-from .shader_error import ShaderError
+from .shader_error import ShaderError, at_source
 
 SHADERS_ENV = "WGPU_LATTICE_SHADERS"
 PACKAGE = __package__.partition(".")[0]  # wgpu_lattice
@@ -94,7 +94,8 @@ def source(name: str) -> str:
         line = data.count(b"\n", 0, err.start) + 1
         column = err.start - (data.rfind(b"\n", 0, err.start) + 1) + 1
         message = f"not UTF-8 text: byte {err.start} is {data[err.start : err.start + 1]!r} (WGSL files are UTF-8)"
-        raise ShaderError(path.name, line, column, message) from None
+        shown_line = data.split(b"\n")[line - 1].decode("utf-8", "replace")
+        raise ShaderError(path.name, line, column, message, shown_line) from None
 
 
 @functools.cache
@@ -244,7 +245,7 @@ _NOTE = re.compile(r"^\s*= (.+)$", re.MULTILINE)
 
 def shader_error(chain: str, err: Exception) -> ShaderError:
     """naga's report of a module composed from `chain` (wgpu raises it as a GPUValidationError),
-    with its line mapped back to the source file."""
+    with its line mapped back to the source file and moved to the broken line (at_source)."""
     text = str(err)
     message = _MESSAGE.search(text)
     message = message.group(1).strip() if message else text.strip().splitlines()[-1].strip()
@@ -255,8 +256,7 @@ def shader_error(chain: str, err: Exception) -> ShaderError:
     if place is None:
         return ShaderError(f"{MODULES[chain.partition(':')[0]][-1]}.wgsl ({chain} module)", None, None, message)
     part, line = _part_at(chain, int(place.group(1)))
-    text = field_file.source_line(source(part), line) if field_file.is_part(part) else ""
-    return ShaderError(shown(part), line, int(place.group(2)), message, text)
+    return at_source(shown(part), source(part), line, int(place.group(2)), message)
 
 
 _BINDING = re.compile(r"@group\(0\)\s*@binding\((\d+)\)\s*var(?:<[^>]*>)?\s+(\w+)")

@@ -27,11 +27,12 @@ from importlib import resources
 from pathlib import Path
 
 from . import effects as effects_model
-from . import field_text
+from . import field_text, places
 from . import fields as fields_model
 from . import quality as quality_model
+from . import settings as scene_settings
 from .limits import ACCUMULATE_LIMIT, POSE_XY_LIMIT, POSE_Z_LIMIT, TIME_LIMIT
-from .rules import Choice, Number, SceneError, check, closest, shown
+from .rules import Choice, Number, SceneError, check, closest, key_error, shown
 
 # Fixed by the seed, shared with the camera (which reduces its phase in float64) and the shader.
 DRIFT_Z = 0.045  # the colour's z weight: colour phase = dot(p, (0.11, 0.07, 0.045)) + 0.1 T
@@ -237,7 +238,7 @@ def from_dict(data: dict, name: str, base: Path | None = None) -> Scene:
         if not isinstance(key, str):
             raise SceneError(f"{name}: a scene's keys are names (str), not {key!r}")
         if key not in SCHEMA and key not in TOP_LEVEL and key != "pose":
-            raise SceneError(f"{name}: unknown key {key!r}{closest(key, [*TOP_LEVEL, *SCHEMA, 'pose'])}")
+            raise key_error(name, key, f"unknown key {key!r}{closest(key, [*TOP_LEVEL, *SCHEMA, 'pose'])}")
     description = check("description", data.get("description", ""), str)
     time = check("time", data["time"], TOP_LEVEL["time"][0]) if "time" in data else None
     pose = _pose(data["pose"], time, name) if "pose" in data else None
@@ -246,15 +247,15 @@ def from_dict(data: dict, name: str, base: Path | None = None) -> Scene:
     for section, keys in SCHEMA.items():
         given = data.get(section, {})
         if not isinstance(given, dict):
-            raise SceneError(f"{section} = {shown(given)}: expected a table [{section}]")
+            raise SceneError(f"{section} = {shown(given)}: expected a table [{section}]", key=section)
         if section == "geometry":
             keys = {**keys, **_own_params(given, name, base)}
         allowed = list(keys) + (list(quality_model.KNOBS) if section == "quality" else [])
         for key in given:
             if f"{section}.{key}" in MOVED:
-                raise SceneError(f"{name}: {section}.{key} is now {MOVED[f'{section}.{key}']}")
+                raise key_error(name, f"{section}.{key}", f"{section}.{key} is now {MOVED[f'{section}.{key}']}")
             if key not in allowed:
-                raise SceneError(f"{name}: unknown key {section}.{key!r}{closest(key, allowed)}")
+                raise key_error(name, f"{section}.{key}", f"unknown key {section}.{key!r}{closest(key, allowed)}")
         values = {
             key: check(f"{section}.{key}", given.get(key, default), rule) for key, (rule, default) in keys.items()
         }
@@ -324,17 +325,19 @@ def _own_params(given: dict, name: str, base: Path | None) -> dict:
 def _pose(given, time: float | None, name: str) -> dict:
     """The [pose] table, checked: yaw and pitch default to 0; a flight needs the time it was at."""
     if not isinstance(given, dict):
-        raise SceneError(f"pose = {shown(given)}: expected a table [pose]")
+        raise SceneError(f"pose = {shown(given)}: expected a table [pose]", key="pose")
     for key in given:
         if key not in POSE:
-            raise SceneError(f"{name}: unknown key pose.{key!r}{closest(key, POSE)}")
+            raise key_error(name, f"pose.{key}", f"unknown key pose.{key!r}{closest(key, POSE)}")
     if "flight" in given and time is None:
-        raise SceneError(f"{name}: pose.flight is the camera's place at the view's time: give a top-level time too")
+        why = "pose.flight is the camera's place at the view's time: give a top-level time too"
+        raise key_error(name, "pose.flight", why)
     place = [key for key in "xyz" if key in given]
     if place and "z" not in given:
-        raise SceneError(f"{name}: pose.{place[0]} is the free camera's place: give pose.z too (x and y default to 0)")
+        why = f"pose.{place[0]} is the free camera's place: give pose.z too (x and y default to 0)"
+        raise key_error(name, f"pose.{place[0]}", why)
     if place and "flight" in given:
-        raise SceneError(f"{name}: pose.flight and pose.z are two places for the camera: give one")
+        raise key_error(name, "pose.z", "pose.flight and pose.z are two places for the camera: give one")
     turn = {key: check(f"pose.{key}", given.get(key, 0.0), POSE[key]) for key in ("yaw", "pitch")}
     if "flight" in given:
         return {"flight": check("pose.flight", given["flight"], POSE["flight"]), **turn}
@@ -412,17 +415,20 @@ def source_file(scene: str | Path) -> Path:
     return Path(scene) if is_path(scene) else Path(str(builtin_dir() / f"{scene}.toml"))
 
 
-def load(scene: Scene | str | Path) -> Scene:
+def load(scene: Scene | str | Path, settings=()) -> Scene:
     """A built-in scene by name, or a scene file by path; a Scene is returned as it is.
 
     A bare name ("lattice") is a built-in scene, even where a file or folder of that name lies in
     the working folder; a path is a file: a Path, or text with a slash or ending in .toml
     ("./lattice", "my.toml"). A bare name that is no built-in scene but is a file here is refused
-    with the path that would load it ("./name")."""
+    with the path that would load it ("./name"). `settings` (scene/settings.py: the command line's
+    --set; a Settled brings its own) are set over the file's values and checked with them. An
+    error in the file names its file:line:column and shows the line (errors.located)."""
     if isinstance(scene, Scene):
         return scene
     if not isinstance(scene, (str, os.PathLike)):
         raise SceneError(f"a scene is a built-in scene's name, a .toml path or a Scene, not {scene!r}")
+    settings = (*getattr(scene, "settings", ()), *settings)
     text_name = os.fspath(scene) if isinstance(scene, os.PathLike) else str(scene)
     if "\0" in str(text_name):
         raise SceneError(f"scene {text_name!r}: a name or path holds no NUL character")
@@ -432,18 +438,37 @@ def load(scene: Scene | str | Path) -> Scene:
         )
     if is_path(scene if isinstance(scene, os.PathLike) else text_name):
         path = Path(text_name)
-        text, name, base = _read(path), path.stem, path.parent
+        text, name, base, file = _read(path), path.stem, path.parent, text_name
     else:
         entry = builtin_dir() / f"{text_name}.toml"
         if not entry.is_file():
             names = builtin_names()
             local = f"; for the file {text_name} here, give ./{text_name}" if os.path.lexists(text_name) else ""
             raise SceneError(f"unknown scene {text_name!r}{closest(text_name, names)}{local}")
-        text, name, base = entry.read_text(encoding="utf-8"), text_name, None
+        text, name, base, file = entry.read_text(encoding="utf-8"), text_name, None, str(entry)
+    data = _parsed(text, name, file)
     try:
-        data = tomllib.loads(text)
+        return from_dict(scene_settings.merged(data, settings), name, base)
+    except SceneError as err:
+        raise _placed(err, file, text, settings) from None
+
+
+def _parsed(text: str, name: str, file: str) -> dict:
+    """A scene file's text as TOML's tables; a syntax error at its place in `file`."""
+    try:
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as err:
-        raise SceneError(f"{name}: TOML syntax error: {err}") from None
+        message, place = places.syntax_place(file, text, str(err))
+        raise SceneError(f"{'' if place else f'{name}: '}TOML syntax error: {message}", place) from None
     except RecursionError:
         raise SceneError(f"{name}: arrays or tables nested too deeply for the TOML parser") from None
-    return from_dict(data, name, base)
+
+
+def _placed(err: SceneError, file: str, text: str, settings) -> SceneError:
+    """A SceneError about a key, named at the --set that gave it or at its place in the file."""
+    if (by_setting := scene_settings.placed(err, settings)) is not None:
+        return by_setting
+    place = places.key_place(file, text, err.key, err.value) if err.key else None
+    if place is None:
+        return err
+    return SceneError(err.detail, place, key=err.key, value=err.value, detail=err.detail)

@@ -143,7 +143,9 @@ def check_knob(name: str, value):
     check_knob_name(name)
     value = check(f"quality.{name}", value, KNOBS[name])
     if name == "samples" and math.isqrt(value) ** 2 != value:
-        raise SceneError(f"quality.samples = {value}: expected a square number (1, 4, 9, 16, 25, 36, 49, 64)")
+        raise SceneError(
+            f"quality.samples = {value}: expected a square number (1, 4, 9, 16, 25, 36, 49, 64)", key="quality.samples"
+        )
     return value
 
 
@@ -152,7 +154,8 @@ def check_together(quality: dict) -> None:
     if quality.get("normals") == "analytic" and quality.get("specular_aa", 0.0) > 0.0:
         raise SceneError(
             f"quality.specular_aa = {quality['specular_aa']:g} needs the curvature that finite differences"
-            " find: with quality.normals = 'analytic' set it to 0, or choose normals 'central'"
+            " find: with quality.normals = 'analytic' set it to 0, or choose normals 'central'",
+            key="quality.specular_aa",
         )
 
 

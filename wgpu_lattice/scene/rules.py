@@ -11,7 +11,20 @@ from ..errors import LatticeError
 
 
 class SceneError(LatticeError, ValueError):
-    """A scene that cannot be loaded; the message is meant for the user as it is."""
+    """A scene that cannot be loaded; the message is meant for the user as it is. One about a
+    key holds it (`key`: "geometry.twist", "pose.yaw", a top-level "time" or a table "geometry"),
+    whether it is the key's value that is wrong (`value`) or the key itself, and what is wrong
+    (`detail`: the message less the scene's name before it), so that load can say where in the
+    file the key is (scene/places.py) and a --set where it was given (scene/settings.py)."""
+
+    def __init__(self, message: str = "", place=None, *, key: str | None = None, value: bool = True, detail=None):
+        super().__init__(message, place)
+        self.key, self.value, self.detail = key, value, message if detail is None else detail
+
+
+def key_error(scene: str, key: str, detail: str) -> SceneError:
+    """A SceneError about the key `key` itself (unknown, moved) of the scene `scene`."""
+    return SceneError(f"{scene}: {detail}", key=key, value=False, detail=detail)
 
 
 @dataclass(frozen=True)
@@ -47,22 +60,22 @@ def check(name: str, value, rule):
     to int, a Number to float); else a SceneError naming `name`, the value and what is allowed."""
     if rule is bool:
         if not isinstance(value, bool):
-            raise SceneError(f"{name} = {shown(value)}: expected true or false")
+            raise SceneError(f"{name} = {shown(value)}: expected true or false", key=name)
         return value
     if rule is str:
         if not isinstance(value, str):
-            raise SceneError(f"{name} = {shown(value)}: expected a string")
+            raise SceneError(f"{name} = {shown(value)}: expected a string", key=name)
         return value
     if isinstance(rule, Choice):
         if value not in rule.options:
-            raise SceneError(f"{name} = {shown(value)}: expected one of {', '.join(map(repr, rule.options))}")
+            raise SceneError(f"{name} = {shown(value)}: expected one of {', '.join(map(repr, rule.options))}", key=name)
         return value
     if isinstance(rule, Number):
         ok_type = isinstance(value, int) if rule.integer else isinstance(value, (int, float))
         if isinstance(value, bool) or not ok_type:
             kind = "an integer" if rule.integer else "a number"
-            raise SceneError(f"{name} = {shown(value)}: expected {kind} in [{rule.low:g}, {rule.high:g}]")
+            raise SceneError(f"{name} = {shown(value)}: expected {kind} in [{rule.low:g}, {rule.high:g}]", key=name)
         if not (rule.low <= value <= rule.high):
-            raise SceneError(f"{name} = {shown(value)}: out of range, allowed [{rule.low:g}, {rule.high:g}]")
+            raise SceneError(f"{name} = {shown(value)}: out of range, allowed [{rule.low:g}, {rule.high:g}]", key=name)
         return int(value) if rule.integer else float(value)
     raise AssertionError(rule)  # pragma: no cover

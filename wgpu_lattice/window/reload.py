@@ -32,67 +32,36 @@ def scene_file(source) -> Path | None:
 
 @dataclass(frozen=True)
 class Failure:
-    """Why a reload failed: one line (str()), and for a WGSL error the file, line and that
-    line's source (lines() gives both, for the overlay)."""
+    """Why a reload failed: one line (str()), and for an error at a place in a file (a WGSL
+    error, a TOML or scene value error) the file, line and that line's source; lines() gives the
+    line and the source with its caret (errors.located), for the overlay and `run`."""
 
     text: str
     file: str | None = None
     line: int | None = None
     source: str | None = None
+    excerpt: tuple[str, ...] = ()
 
     def __str__(self) -> str:
         return self.text
 
     def lines(self) -> list[str]:
-        shown = [f"reload failed: {self.text}"]
-        if self.source is not None:
-            shown.append(f"  {self.line} | {self.source.strip()}")
-        return shown
+        return [f"reload failed: {self.text}", *self.excerpt]
 
 
 def failure(err: Exception, scene: Path | None = None) -> Failure:
-    """A reload that failed: a LatticeError's message (a ShaderError names the file, line and
-    column, moved to the broken line by broken_line; a SceneError gets the name of the scene file,
-    where there is one), or what wgpu said (gpu.error_text)."""
+    """A reload that failed: a LatticeError's lines (a ShaderError names the file, line and
+    column of the broken line, render/shader_error.py; a SceneError the scene file's, or at least
+    its name, where there is one), or what wgpu said (gpu.error_text)."""
+    if isinstance(err, LatticeError) and err.place is not None:
+        place, lines = err.place, err.lines()
+        return Failure(lines[0], place.file, place.line, place.source or None, tuple(lines[1:]))
     if isinstance(err, scene_mod.SceneError) and scene is not None:
         message = str(err).removeprefix(f"{scene.stem}: ")
         return Failure(f"{scene.name}: {message}", scene.name)
-    if isinstance(err, shaders.ShaderError) and err.line is not None:
-        return shader_failure(err)
     if isinstance(err, LatticeError):
         return Failure(str(err))
     return Failure(gpu.error_text(err))
-
-
-def broken_line(text: str, line: int, column: int, message: str) -> tuple[int, int]:
-    """The (line, column) to report for naga's error at (line, column) of source `text`. naga
-    reports where it found the token it did not expect, so a missing `;` at the end of line 24
-    is reported at the next token, 26:1. Where the message is an "expected ..." and nothing but
-    blanks and comments lies between the token before and the reported place, the broken line is
-    that token's: the place just after it."""
-    lines = text.split("\n")
-    if not message.startswith("expected") or not 1 <= line <= len(lines):
-        return line, column
-    if lines[line - 1][: column - 1].split("//")[0].strip():
-        return line, column  # a token before it on the same line: the place is right
-    for n in range(line - 1, 0, -1):
-        code = lines[n - 1].split("//")[0].rstrip()
-        if code.strip():
-            return n, len(code) + 1
-    return line, column
-
-
-def shader_failure(err) -> Failure:
-    """A ShaderError's Failure, at the broken line, with that line of the file on disk (a field
-    file's error names its path, and brings its source line)."""
-    path = Path(err.file) if err.text else shaders.wgsl_dir() / err.file
-    try:
-        text = path.read_text()
-    except (OSError, UnicodeDecodeError):  # the generated codes, or a file gone since
-        return Failure(str(err), err.file, err.line)
-    line, column = broken_line(text, err.line, err.column or 1, err.message)
-    source = text.split("\n")[line - 1]
-    return Failure(f"{err.file}:{line}:{column}: {err.message}", err.file, line, source)
 
 
 RELOAD_ERRORS = (LatticeError, wgpu.GPUError)  # what a reload may raise and the window survives

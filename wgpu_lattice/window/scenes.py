@@ -124,7 +124,7 @@ class Scenes:
     def failed(self, err, source) -> None:
         """A build that failed: the error kept for the overlay and the title, and reported."""
         self.error = failure(err, scene_file(source))
-        shown = f"\n    {self.error.line} | {self.error.source.strip()}" if self.error.source else ""
+        shown = "".join(f"\n  {line}" for line in self.error.lines()[1:])
         if self.renderer is None:  # nothing built yet: no last good pipeline to keep
             raise err
         self.window.report(f"{self.error} (the last good pipeline keeps running){shown}", error="reload failed")
