@@ -125,10 +125,30 @@ def max_fps(text: str) -> float:
         ) from None
 
 
+def setting(text: str):
+    """--set section.key=value (scene/settings.py), its value checked when the scene loads."""
+    from .scene.rules import SceneError
+    from .scene.settings import parse
+
+    try:
+        return parse(text)
+    except SceneError as err:
+        raise argparse.ArgumentTypeError(str(err).removeprefix(f"--set {text}: ")) from None
+
+
+def _scene_source(args):
+    """The scene `args` name, with their --set values over it (a Settled) where there are any."""
+    from .scene.model import source_file
+    from .scene.settings import Settled
+
+    settings = getattr(args, "set", None)
+    return Settled(source_file(args.scene), settings) if settings else args.scene
+
+
 def _scene(args):
     from .scene.model import load
 
-    scene = load(args.scene)
+    scene = load(_scene_source(args))
     if getattr(args, "quality", None):
         scene = scene.with_quality(args.quality)
     return scene
@@ -457,7 +477,7 @@ def cmd_run(args) -> int:
 
     try:
         title = run(
-            args.scene, args.size, quality=args.quality, max_fps=args.max_fps, frames=args.frames,
+            _scene_source(args), args.size, quality=args.quality, max_fps=args.max_fps, frames=args.frames,
             watch=args.watch, record_fps=args.record_fps, shot_size=args.shot_size, backend=args.backend,
             on_loop=_watch_signals, report=_report, overlay=args.overlay,
         )  # fmt: skip
@@ -506,11 +526,26 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
 
 def _scene_args(q, size: tuple[int, int] = DEFAULT_SIZE) -> None:
     """The options every command that renders a scene takes."""
-    q.add_argument("--scene", default="lattice", help="built-in scene name or path to a .toml file")
+    q.add_argument("--scene", default="lattice", help=_scene_help())
     q.add_argument(
         "--size", type=parse_size, default=size, metavar="WxH", help="the image's width and height in pixels"
     )
     _quality_arg(q)
+    _set_arg(q)
+
+
+def _scene_help() -> str:
+    from .scene.model import builtin_names
+
+    return f"a built-in scene ({', '.join(builtin_names())}) or the path of a .toml file"
+
+
+def _set_arg(q) -> None:
+    q.add_argument(
+        "--set", type=setting, action="append", metavar="SECTION.KEY=VALUE",
+        help="a scene file's value, over the scene's own and checked as the file's are (repeat for more): "
+        "geometry.twist=0.5, effects.bloom=false, view.mode=normals (docs/scenes.md lists the keys)",
+    )  # fmt: skip
 
 
 def _quality_arg(q) -> None:
@@ -682,7 +717,7 @@ def _add_check(sub) -> None:
         epilog="Exits 1 when the field fails, with the fix. A scene file's result is also written beside it "
         "(NAME.check.json), where the window's overlay shows it.",
     )
-    c.add_argument("scene", nargs="?", default="lattice", help="built-in scene name or path to a .toml file")
+    c.add_argument("scene", nargs="?", default="lattice", help=_scene_help())
     _quality_arg(c)
     c.add_argument("--time", type=scene_time, nargs="+", default=[0.0, 5.0, 10.0, 20.0], help="scene times checked")
     c.add_argument(
