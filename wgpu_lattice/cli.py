@@ -23,6 +23,7 @@ import time as clock
 
 from . import signals, streams
 from .errors import LatticeError
+from .plural import counted
 from .scene.limits import ACCUMULATE_LIMIT, CRF, CRF_RANGE, FPS_RANGE, GOP, GOP_MOST, TIME_RULE, parse_size, time_ok
 
 DEFAULT_SIZE = (640, 360)
@@ -253,7 +254,7 @@ def cmd_render(args) -> int:
     # said at once, before the GPU's libraries load (where every adapter can render the size): the
     # rest takes a second or more
     on = f" on Dask ({args.cluster or f'{args.workers} local workers'})" if on_dask else ""
-    frames_said = f"{clip.frames} frame{'s' if clip.frames != 1 else ''}"
+    frames_said = counted(clip.frames, "frame")
     say(f"rendering {scene.name} at {args.size[0]}x{args.size[1]}{on}: {frames_said} to {args.output}", flush=True)
     from .output.render_files import render_files
     from .render.renderer import describe_evals
@@ -268,7 +269,7 @@ def cmd_render(args) -> int:
     where = files[0] if len(files) == 1 else f"{files[0]} .. {files[-1].name}"
     span = f" ({clip.span()})" if clip.first else ""
     say(
-        f"wrote {where}: {clip.frames} frame(s){span} of {scene.name} at {args.size[0]}x{args.size[1]} "
+        f"wrote {where}: {counted(clip.frames, 'frame')}{span} of {scene.name} at {args.size[0]}x{args.size[1]} "
         f"in {elapsed:.1f} s ({clip.frames / elapsed:.2f} fps)"
     )
     if steps is None:
@@ -289,7 +290,7 @@ def cmd_join(args) -> int:
 
     out, clip = join_chunks(args.chunks, args.output)
     print(
-        f"wrote {out}: {len(args.chunks)} chunk(s), {clip.span()} ({clip.frames} frames), "
+        f"wrote {out}: {counted(len(args.chunks), 'chunk')}, {clip.span()} ({counted(clip.frames, 'frame')}), "
         "packets copied without re-encoding"
     )
     return 0
@@ -738,10 +739,52 @@ def _add_scenes(sub) -> None:
     s.set_defaults(func=cmd_scenes)
 
 
+def _near(given: str, options) -> str | None:
+    """The option or choice nearest a mistyped one, where one is near enough to be meant."""
+    import difflib
+
+    near = difflib.get_close_matches(given, list(options), n=1, cutoff=0.6)
+    return near[0] if near else None
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse's parser, with a did-you-mean for a mistyped option (`render --sise` -> --size),
+    command (`rendr`) or choice (`--format pgn`), said by the command's own usage."""
+
+    def parse_args(self, args=None, namespace=None):
+        parsed, extras = self.parse_known_args(args, namespace)
+        if extras:
+            command = self._command_parser(parsed)
+            guesses = [_near(arg.partition("=")[0], command._long_options()) for arg in extras if arg.startswith("--")]
+            meant = ", ".join(g for g in dict.fromkeys(guesses) if g)
+            command.error(
+                f"unrecognized arguments: {' '.join(extras)}" + (f" (did you mean {meant}?)" if meant else "")
+            )
+        return parsed
+
+    def _command_parser(self, parsed) -> argparse.ArgumentParser:
+        """The subcommand's parser that `parsed` ran (this one where there is none)."""
+        for action in self._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                return action.choices.get(getattr(parsed, action.dest, None), self)
+        return self
+
+    def _long_options(self) -> list[str]:
+        return [o for action in self._actions for o in action.option_strings if o.startswith("--")]
+
+    def _check_value(self, action, value):
+        if action.choices is not None and value not in action.choices:
+            near = _near(str(value), map(str, action.choices))
+            meant = f"did you mean {near!r}? " if near else ""
+            choices = ", ".join(map(repr, action.choices))
+            raise argparse.ArgumentError(action, f"invalid choice: {value!r} ({meant}choose from {choices})")
+        super()._check_value(action, value)
+
+
 def build_parser() -> argparse.ArgumentParser:
     from ._version import __version__
 
-    p = argparse.ArgumentParser(
+    p = Parser(
         prog="wgpu-lattice",
         description="An infinite lattice of wireframe cube frames, sphere traced on the GPU through wgpu: "
         "in a window (run), to PNG, MP4 or GIF (render), profiled (profile) and measured (accuracy).",
