@@ -55,8 +55,8 @@ def test_workers_render_the_one_process_file(reference, tmp_path, capsys):
     stdout = capsys.readouterr().out
     same_frames(iio.imread(out), reference["mp4"])
     # 6 chunks over 2 processes, but one Renderer per process: no pipeline built per chunk
-    assert "on 2 Dask worker(s): 6 chunk(s) of up to 4 frames" in stdout
-    built = int(stdout.split(" Renderer(s) built")[0].rsplit(" ", 1)[1])
+    assert "on 2 Dask workers: 6 chunks of up to 4 frames" in stdout
+    built = int(stdout.split(" Renderers built")[0].rsplit(" ", 1)[1])
     assert 1 <= built <= 2, stdout
 
 

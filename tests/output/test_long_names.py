@@ -102,7 +102,7 @@ def chunks(tmp_path_factory):
 def test_join_writes_a_legal_long_name(tmp_path, chunks, capsys):
     out = named(tmp_path, 255, ".mp4")
     assert main(["join", *map(str, chunks), "-o", str(out)]) == 0
-    assert f"wrote {out}: 2 chunk(s), frames 0..7 (8 frames)" in capsys.readouterr().out
+    assert f"wrote {out}: 2 chunks, frames 0..7 (8 frames)" in capsys.readouterr().out
     assert [f.name for f in tmp_path.iterdir()] == [out.name]
 
 

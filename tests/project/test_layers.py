@@ -1,6 +1,6 @@
 """The package's layers, guarded: each subpackage imports only the layers below it.
 
-    base (errors, signals, streams, credits, progress, _version)  <  scene  <  render  <  output
+    base (errors, signals, streams, credits, progress, plural, _version)  <  scene  <  render  <  output
         <  window, measure  <  cli
 
 Every import in every module counts, at the top or inside a function; the harness, the tests and
@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parents[2] / "wgpu_lattice"
-BASE = {"errors", "signals", "streams", "credits", "progress", "_version"}
+BASE = {"errors", "signals", "streams", "credits", "progress", "plural", "_version"}
 RANK = {"scene": 1, "render": 2, "output": 3, "window": 4, "measure": 4, "cli": 5, "__main__": 5}
 # the package's own __init__ names the public API lazily: it may point anywhere, and nothing imports it back
 TOP = {"__init__"}

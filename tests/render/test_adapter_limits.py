@@ -43,7 +43,7 @@ def test_raymarch_cost_with_64_samples_is_refused_on_llvmpipe_with_the_reason():
     assert message.startswith(
         f"raymarch-cost: its march pass may run {runs:,} loop iterations in one shader invocation"
     )
-    assert "(64 sample(s) of up to 1500 steps)" in message and "more than the 65,535 llvmpipe runs" in message
+    assert "(64 samples of up to 1500 steps)" in message and "more than the 65,535 llvmpipe runs" in message
 
 
 @on_llvmpipe

@@ -113,7 +113,7 @@ def test_the_next_window_removes_what_a_dead_one_left(tmp_path, monkeypatch):
     w.finish()
     assert sorted(os.listdir(tmp_path)) == sorted(kept)
     [(line, error)] = [r for r in w.reported if "temporary" in r[0]]
-    assert not error and line.startswith("removed 3 temporary file(s) a window that did not finish left here: .lattice")
+    assert not error and line.startswith("removed 3 temporary files a window that did not finish left here: .lattice")
 
 
 @pytest.mark.window

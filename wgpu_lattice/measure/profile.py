@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 
 from .. import signals
 from ..output import atomic
+from ..plural import counted
 from ..progress import bar as progress_bar
 from ..render import gpu, shaders
 from ..render.renderer import Renderer, describe_evals
@@ -376,7 +377,7 @@ def format_table(prof: Profile) -> str:
     bad = prof.inconsistent_frames()
     if bad:
         lines.append(
-            f"warning: in {bad} frame(s) the GPU passes span more than the frame's wall time; "
+            f"warning: in {counted(bad, 'frame')} the GPU passes span more than the frame's wall time; "
             "this adapter's timestamps are not trustworthy"
         )
     return "\n".join(lines)

@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING
 
 from .. import signals
 from ..errors import ExportError
+from ..plural import counted
 from ..scene.clip import Clip
 from ..scene.limits import CRF, GOP
 from . import atomic
@@ -219,7 +220,7 @@ def kept(files: list[Path]) -> str:
         return "kept no frames"
     if len(files) == 1:
         return f"kept 1 frame, {files[0].name}"
-    return f"kept {len(files)} frames, {files[0].name} .. {files[-1].name}"
+    return f"kept {counted(len(files), 'frame')}, {files[0].name} .. {files[-1].name}"
 
 
 class _EncoderThread:

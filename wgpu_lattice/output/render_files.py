@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import ExportError
+from ..plural import counted
 from ..scene.clip import Clip
 from ..scene.limits import CRF, GOP
 from ..scene.model import Scene
@@ -81,8 +82,9 @@ def _on_dask(scene, size, target: Target, gop, crf, workers, address, chunk, sha
     )  # fmt: skip
     s = result.seconds
     how = (
-        f"on {result.workers} Dask worker(s): {result.chunks} chunk(s) of up to {result.chunk} frames, "
-        f"{sum(result.builds.values())} Renderer(s) built; connecting {s['connect']:.1f} s, "
+        f"on {counted(result.workers, 'Dask worker')}: {counted(result.chunks, 'chunk')} of up to "
+        f"{counted(result.chunk, 'frame')}, {counted(sum(result.builds.values()), 'Renderer')} built; "
+        f"connecting {s['connect']:.1f} s, "
         f"collecting chunks {s['collect']:.1f} s, {'joining' if target.format.joins else 'moving'} "
         f"{s['join']:.1f} s"
     )

@@ -17,6 +17,7 @@ refuses it up front.
 from __future__ import annotations
 
 from ..errors import LatticeError
+from ..plural import counted
 from ..scene import effects
 from ..scene.model import Scene
 from .layouts import EVAL_SLOTS
@@ -108,7 +109,7 @@ def check_loops(scene: Scene, info: dict) -> None:
     if counts[worst] <= limit:
         return
     c = _loops(scene)
-    what = f"{c['samples']} sample(s) of up to {c['steps']} steps"
+    what = f"{counted(c['samples'], 'sample')} of up to {c['steps']} steps"
     if c["effects"]:
         what += f" and {c['effects']} steps of its effects"
     if worst == "march" and c["cone"]:

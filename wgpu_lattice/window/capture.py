@@ -37,6 +37,7 @@ from ..errors import LatticeError
 from ..output import atomic
 from ..output.export import ExportError, check_writable, chunk_metadata, mp4_writer
 from ..output.mp4 import ffmpeg_path, retag
+from ..plural import counted
 from ..scene.camera import Pose
 from ..scene.clip import Clip, range_frames
 from ..scene.writer import to_toml
@@ -215,7 +216,7 @@ class Recording:
             raise ExportError(f"writing {self.path} failed: {found} of {self.frames} frames are in it")
         self._placing.close()
         return (
-            f"recorded {self.path}: {self.frames} frames at {self.fps:g} fps, "
+            f"recorded {self.path}: {counted(self.frames, 'frame')} at {self.fps:g} fps, "
             f"T = {self.times[0]!r} .. {self.times[1]!r} s, {width}x{height}"
         )
 
@@ -232,7 +233,9 @@ class Captures:
         self.recording: Recording | None = None
         stale = clean_stale()
         if stale:
-            self.report(f"removed {len(stale)} temporary file(s) a window that did not finish left here: {stale[0]}")
+            self.report(
+                f"removed {counted(len(stale), 'temporary file')} a window that did not finish left here: {stale[0]}"
+            )
 
     def wanted(self) -> bool:
         """Whether the frame about to be drawn is captured (read back and given to take)."""

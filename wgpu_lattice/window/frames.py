@@ -14,6 +14,7 @@ import time as clock
 from typing import NamedTuple
 
 from .. import signals
+from ..plural import counted
 from ..render.renderer import SizeError
 from ..render.renderer import accumulates as can_accumulate
 from ..scene.camera import Pose
@@ -251,7 +252,7 @@ class FrameLoop:
         governor = self.window.governor
         notes = [governor.describe()] if governor is not None else []
         if self.window.renderer is not None and self.states.settled() in (State.ACCUMULATING, State.CONVERGED):
-            notes.append(f"{self.states.samples} samples")
+            notes.append(counted(self.states.samples, "sample"))
         return notes
 
     # --- encoding -----------------------------------------------------------------------------

@@ -1,7 +1,7 @@
 """The window's keys: one table (KEYS) that the window dispatches key presses through and H prints,
 and the free camera's own (FREE_KEYS), which comes first while the free camera is on (C).
 
-Each entry names its key(s) as the help and the README show them, the key names rendercanvas
+Each entry names its key or keys as the help and the README show them, the key names rendercanvas
 sends for them, what it does, and its action: a function of the window and the press. An entry
 with no key names is a pointer gesture (drag), handled by the window's pointer handler and listed
 here so that H prints it with the keys. A key name is in a table once (a second is refused); the

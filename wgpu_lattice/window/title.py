@@ -14,6 +14,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+from ..plural import counted
 from ..render.timing import time_isolated, trusted
 
 # What the title says after pass times that are not this frame's timestamps (timing.trusted).
@@ -108,7 +109,7 @@ class Title:
         if play.speed != 1.0:
             parts.append(f"speed {play.speed:g}x")
         if self.captures.recording is not None:
-            parts.append(f"REC {self.captures.recording.frames} frames")
+            parts.append(f"REC {counted(self.captures.recording.frames, 'frame')}")
         self.state = " | ".join(parts)
         frame = self.times.medians().get("frame")
         return self.state + (f" | {1000.0 / frame:.0f} fps" if frame and not play.paused else "")
