@@ -795,6 +795,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
     for add in (_add_render, _add_join, _add_info, _add_profile, _add_run, _add_accuracy, _add_check, _add_scenes):
         add(sub)
+    for name in GPU_COMMANDS:
+        _adapter_arg(sub.choices[name])
     for parser in (p, *sub.choices.values()):  # every option's default in its help (HelpFormatter)
         parser.formatter_class = HelpFormatter
         # A value such as -1e12, -inf or -5x5 is a value, not an option: argparse's own pattern
@@ -802,6 +804,28 @@ def build_parser() -> argparse.ArgumentParser:
         # for numbers and says "expected one argument" of the rest.
         parser._negative_number_matcher = NEGATIVE_VALUE
     return p
+
+
+GPU_COMMANDS = ("render", "info", "profile", "run", "accuracy", "check")  # those that make a GPU device
+
+
+def _adapter_arg(q) -> None:
+    q.add_argument(
+        "--adapter", metavar="TEXT",
+        help="use the first adapter whose description holds TEXT (any case; `wgpu-lattice info` shows it), "
+        "as WGPU_LATTICE_ADAPTER=TEXT does (default: a discrete GPU, then an integrated one, then the CPU)",
+    )  # fmt: skip
+
+
+def _choose_adapter(args) -> None:
+    """--adapter TEXT: WGPU_LATTICE_ADAPTER for this process and the workers it starts, its error
+    naming the option (render/gpu.py). Set before any device is made: the process keeps its one."""
+    if getattr(args, "adapter", None) is None:
+        return
+    from .render import gpu
+
+    os.environ[gpu.ADAPTER_ENV] = args.adapter
+    gpu.ASKED_BY["name"] = "--adapter"
 
 
 def _gpu_error(err: Exception) -> bool:
@@ -837,6 +861,7 @@ def _command(argv, program: bool) -> int:
             build_parser().print_help()
             return 0
         args = build_parser().parse_args(_file_values(argv))
+        _choose_adapter(args)
         signals.check()  # a signal during the imports
         return args.func(args)
     except signals.Interrupted as err:

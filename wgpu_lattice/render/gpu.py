@@ -3,7 +3,8 @@
 Choice of adapter: a discrete GPU before an integrated one before the CPU, and among adapters
 of one kind Vulkan first; so on a machine without a GPU, Vulkan on the CPU (Mesa lavapipe) before
 OpenGL llvmpipe. WGPU_LATTICE_ADAPTER=text picks the first adapter whose description holds text
-(`wgpu-lattice info` shows them).
+(`wgpu-lattice info` shows them); the command line's --adapter TEXT sets it (ASKED_BY then names
+the option in the error).
 """
 
 from __future__ import annotations
@@ -24,6 +25,8 @@ from ..errors import LatticeError
 from . import ffi_types
 from .limits import loop_limit
 
+ADAPTER_ENV = "WGPU_LATTICE_ADAPTER"
+ASKED_BY = {"name": ADAPTER_ENV}  # what set the text: the variable, or the command line's --adapter
 # Features this project uses when the adapter has them.
 OPTIONAL_FEATURES = ("timestamp-query",)
 
@@ -117,14 +120,13 @@ def adapter():
             if found is None:
                 raise NoAdapterError(NO_ADAPTER + (f" (wgpu said: {said[0]})" if said else ""))
             return found
-    wanted = os.environ.get("WGPU_LATTICE_ADAPTER", "").strip().lower()
+    wanted = os.environ.get(ADAPTER_ENV, "").strip().lower()
     if wanted:
         for a in adapters:
             if wanted in a.summary.lower():
                 return a
-        raise NoAdapterError(
-            f"no adapter matches WGPU_LATTICE_ADAPTER={wanted!r}; there are: " + "; ".join(a.summary for a in adapters)
-        )
+        asked = f"{ADAPTER_ENV}={wanted!r}" if ASKED_BY["name"] == ADAPTER_ENV else f"{ASKED_BY['name']} {wanted!r}"
+        raise NoAdapterError(f"no adapter matches {asked}; there are: " + "; ".join(a.summary for a in adapters))
     return max(adapters, key=_rank)
 
 
