@@ -168,9 +168,11 @@ class _Writer:
     temporary file that becomes the target's path). The format's writer does the writing."""
 
     def __init__(
-        self, target: Target, into: Path | None = None, encoder: Encoder | None = None, metadata: dict | None = None
-    ):
+        self, target: Target, into: Path | None = None, encoder: Encoder | None = None, metadata: dict | None = None,
+        info: Callable[[int], dict] | None = None,
+    ):  # fmt: skip
         self.format, self.target, self.first = target.format, target.path, target.clip.first
+        self.info = info  # an image's text of frame k of the clip (png.view_info)
         self.path = into if into is not None else target.path
         self.series = target.series
         self.video = self.format.writer(self.path, target.clip, encoder, metadata) if self.format.video else None
@@ -181,9 +183,9 @@ class _Writer:
             self.video.write(image[:, :, :3])
         elif self.series:
             with atomic.replacing(numbered(self.target, self.first + self.index)) as tmp:
-                self.format.writer(tmp, image)
+                self.format.writer(tmp, image, self.info and self.info(self.index))
         else:
-            self.format.writer(self.path, image)
+            self.format.writer(self.path, image, self.info and self.info(self.index))
         self.index += 1
 
     def close(self, abort: bool = False) -> None:
@@ -322,10 +324,17 @@ def _pump(
         raise atomic.write_error(writer.target, encoder.failure[0])
 
 
-def _export_series(target: Target, pump: Callable[[_Writer], None]) -> list[Path]:
+def _frame_info(scene, times, k: int) -> dict:
+    """The text of an image of frame k: its scene, time and the scene file of its view."""
+    from .png import view_info
+
+    return view_info(scene, times[k])
+
+
+def _export_series(target: Target, pump: Callable[[_Writer], None], info=None) -> list[Path]:
     """A numbered series: each frame's file whole; the files written so far are kept on failure or
     interrupt, and the message says which."""
-    writer = _Writer(target)
+    writer = _Writer(target, info=info)
     try:
         pump(writer)
     except signals.Interrupted as err:
@@ -337,7 +346,7 @@ def _export_series(target: Target, pump: Callable[[_Writer], None]) -> list[Path
 
 
 def _export_file(
-    target: Target, pump: Callable[[_Writer], None], encoder: Encoder | None, metadata: dict | None
+    target: Target, pump: Callable[[_Writer], None], encoder: Encoder | None, metadata: dict | None, info=None
 ) -> list[Path]:
     """One file (a still or a video), written to a temporary file that replaces the target's path
     once complete; the earlier file there is kept on failure or interrupt."""
@@ -347,7 +356,7 @@ def _export_file(
     try:
         with atomic.replacing(path) as tmp:
             try:
-                writer = _Writer(target, into=tmp, encoder=encoder, metadata=metadata)
+                writer = _Writer(target, into=tmp, encoder=encoder, metadata=metadata, info=info)
             except OSError as err:
                 raise atomic.write_error(path, err) from None
             pump(writer)
@@ -409,7 +418,9 @@ def export(
         encoder = Encoder(gop=gop, crf=crf)
     signals.check()  # before a temporary file exists
     pump = functools.partial(_pump, renderer, clip.times(), progress=progress, on_frame=on_frame)
+    scene = getattr(renderer, "scene", None)  # a stand-in that makes frames has none
+    info = functools.partial(_frame_info, scene, clip.times()) if scene is not None and not fmt.video else None
     if target.series:
-        return _export_series(target, pump)
+        return _export_series(target, pump, info)
     metadata = chunk_metadata(renderer.scene, renderer.size, clip, encoder) if fmt.joins else None
-    return _export_file(target, pump, encoder, metadata)
+    return _export_file(target, pump, encoder, metadata, info)

@@ -58,7 +58,7 @@ class Format:
     what: str  # what it holds, for help and messages
     video: bool  # every frame in one file (else one file a frame: a still or a numbered series)
     chunkable: bool  # may be rendered on Dask in chunks (a video's are joined: joins)
-    writer: Callable  # an image's write(path, image) or a video's open(path, clip, encoder, metadata)
+    writer: Callable  # an image's write(path, image, info) or a video's open(path, clip, encoder, metadata)
     pixels: str = "display"  # the Renderer's output (plan.PIXELS)
     even_size: bool = False  # needs an even width and height
     default_frames: int = 1  # frames rendered where none are asked for
@@ -73,19 +73,19 @@ class Format:
         return "series" if is_numbered(path) else "still"
 
 
-def _write_png(path: Path, image: np.ndarray) -> None:
+def _write_png(path: Path, image: np.ndarray, info: dict | None = None) -> None:
     from .png import write_png
 
-    write_png(path, image)
+    write_png(path, image, info)
 
 
-def _write_png16(path: Path, image: np.ndarray) -> None:
+def _write_png16(path: Path, image: np.ndarray, info: dict | None = None) -> None:
     from .png import write_png16
 
-    write_png16(path, image)
+    write_png16(path, image, info)
 
 
-def _write_exr(path: Path, image: np.ndarray) -> None:
+def _write_exr(path: Path, image: np.ndarray, _info: dict | None = None) -> None:  # an EXR holds no text here
     from .exr import write_exr
 
     write_exr(path, image)

@@ -30,17 +30,15 @@ from pathlib import Path
 
 import imageio_ffmpeg
 import numpy as np
-from PIL import Image
-from PIL.PngImagePlugin import PngInfo
 
 from ..errors import LatticeError
 from ..output import atomic
 from ..output.export import ExportError, check_writable, chunk_metadata, mp4_writer
 from ..output.mp4 import ffmpeg_path, retag
+from ..output.png import png_bytes, view_info
 from ..plural import counted
 from ..scene.camera import Pose
 from ..scene.clip import Clip, range_frames
-from ..scene.writer import to_toml
 
 RECORD_FPS = 30.0  # a recording's frame rate unless the window is given another
 # A capture's temporary files (atomic.temporary_name, and a recording's .untagged.mp4 beside its own)
@@ -118,23 +116,18 @@ def save_view(
     if image is None or (size is not None and (image.shape[1], image.shape[0]) != tuple(size)):
         image = render_shot(scene, time, pose, size)
     path = capture_path(scene.name, time, ".png", folder, also=(".toml",))
-    text = to_toml(scene, pose=pose, time=time)
     view = path.with_suffix(".toml")
-    info = {"scene": scene.name, "time": repr(time), "quality": scene.quality["preset"], "view": view.name}
-    save_png(image, path, {**info, "scene.toml": text})
+    info = {**view_info(scene, time, pose), "view": view.name}  # the text a rendered PNG holds, and the file's name
+    save_png(image, path, info)
     with atomic.replacing(view) as tmp:
-        tmp.write_text(text, encoding="utf-8")
+        tmp.write_text(info["scene.toml"], encoding="utf-8")
     return path, view, image
 
 
 def save_png(image: np.ndarray, path: Path, info: dict[str, str]) -> Path:
-    """Write an (H, W, 4) uint8 frame as a PNG with `info` as its text chunks."""
-    text = PngInfo()
-    text.add_text("Software", "wgpu-lattice")
-    for key, value in info.items():
-        text.add_text(key, value)
+    """Write an (H, W, 4) uint8 frame as a PNG with `info` as its text chunks (output/png.py)."""
     with atomic.replacing(path) as tmp:
-        Image.fromarray(image).save(tmp, format="PNG", pnginfo=text)
+        tmp.write_bytes(png_bytes(image, info))
     return path
 
 
