@@ -324,7 +324,6 @@ def cmd_info(args) -> int:
 
 
 def cmd_scenes(args) -> int:
-    from .scene.model import builtin_names, load
     from .scene.quality import PRESETS, describe
 
     if args.qualities:
@@ -332,16 +331,29 @@ def cmd_scenes(args) -> int:
         for name in PRESETS:
             print(f"{name:<{width}}  {describe(name)}")
         return 0
+    for line in _scene_rows():
+        print(line)
+    return 0
+
+
+def _scene_rows() -> list[str]:
+    """The built-in scenes in the seed's figure order, each after the window's number key for it
+    (1-9, as keys.py maps them; "-" past 9), its description, then its view and effects."""
+    from .scene.model import in_figure_order, load
+
     rows = []
-    for name in builtin_names():
+    for key, (_figure, name) in enumerate(in_figure_order(), 1):
         s = load(name)
         effects = ", ".join(s.march_effects + s.post_effects) or "-"
-        rows.append((name, s.view["mode"], effects, s.description))
-    width = max(len(r[0]) for r in rows)
-    for name, mode, effects, description in rows:
-        print(f"{name:<{width}}  {description}")
-        print(f"{'':<{width}}  view: {mode}; effects: {effects}")
-    return 0
+        rows.append((str(key) if key <= 9 else "-", name, s.view["mode"], effects, s.description))
+    width = max(len(r[1]) for r in rows)
+    lines = [f"key  {'scene':<{width}}  (the window's number keys, in the seed's figure order)"]
+    for key, name, mode, effects, description in rows:
+        lines += [
+            f"{key:<3}  {name:<{width}}  {description}",
+            f"{'':<3}  {'':<{width}}  view: {mode}; effects: {effects}",
+        ]
+    return lines
 
 
 def _write_outputs(outputs) -> None:
@@ -508,8 +520,8 @@ def shown_default(value) -> str:
 
 class HelpFormatter(argparse.RawDescriptionHelpFormatter):
     """Every option's help ends with its default, "(default 30)", unless it says it already or has
-    none (None, or a flag: on or off is what its name says); descriptions and epilogs keep their
-    own line breaks."""
+    none (None, or a flag: on or off is what its name says), wrapped between words only;
+    descriptions and epilogs keep their own line breaks."""
 
     def _get_help_string(self, action) -> str:
         text = action.help or ""
@@ -523,6 +535,12 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
         ):
             return text
         return f"{text} (default {shown_default(default).replace('%', '%%')})"
+
+    def _split_lines(self, text: str, width: int) -> list[str]:
+        """argparse's wrapping, less its breaks at hyphens: lattice-ggx and --shot-size stay whole."""
+        import textwrap
+
+        return textwrap.wrap(self._whitespace_matcher.sub(" ", text).strip(), width, break_on_hyphens=False)
 
 
 def _scene_args(q, size: tuple[int, int] = DEFAULT_SIZE) -> None:
@@ -693,10 +711,7 @@ def _add_accuracy(sub) -> None:
     a.add_argument(
         "--time", type=scene_time, nargs="+", default=[2.0, 30.0], help="scene times compared (default 2 30)"
     )
-    a.add_argument(
-        "--knob", action="append", metavar="NAME[=V,V...]",
-        help="sweep only this knob (repeat for more), optionally through these values; default: every knob",
-    )  # fmt: skip
+    a.add_argument("--knob", action="append", metavar="NAME[=V,V...]", help=_knob_help())
     a.add_argument("--frames", type=at_least(1), default=3, help="frames timed per row (default 3)")
     a.add_argument(
         "--clip", type=at_least(2), metavar="N",
@@ -707,6 +722,15 @@ def _add_accuracy(sub) -> None:
     a.add_argument("--plot", metavar="FILE.png", help="draw error (and flicker, with --clip) against time")
     a.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     a.set_defaults(func=cmd_accuracy)
+
+
+def _knob_help() -> str:
+    from .scene.quality import KNOBS
+
+    return (
+        "sweep only this knob (repeat for more), optionally through these values (default: every knob, each "
+        f"through its own values); the knobs: {', '.join(KNOBS)} (docs/accuracy.md)"
+    )
 
 
 def _add_check(sub) -> None:
@@ -734,7 +758,7 @@ def _add_check(sub) -> None:
 
 def _add_scenes(sub) -> None:
     """`scenes`: the built-in scenes or the quality presets."""
-    s = sub.add_parser("scenes", help="list the built-in scenes")
+    s = sub.add_parser("scenes", help="list the built-in scenes, after the window's number key for each")
     s.add_argument("--qualities", action="store_true", help="list the quality presets and their settings instead")
     s.set_defaults(func=cmd_scenes)
 
