@@ -233,7 +233,7 @@ def check_times(start_time: float, count: int, fps: float = PROFILE_FPS, what: s
     last = start_time + (count - 1) / fps
     if not time_ok(last):
         raise TimeError(
-            f"the {count} frames {what}, 1/{fps:g} s apart from {start_time!r} s, would end at {last!r} s: "
+            f"the {counted(count, 'frame')} {what}, 1/{fps:g} s apart from {start_time!r} s, would end at {last!r} s: "
             f"a scene time must be {TIME_RULE}"
         )
 
@@ -344,7 +344,7 @@ def format_table(prof: Profile) -> str:
     lines = [
         f"adapter  {a['name']} ({a['backend']}, {a['type']}), timestamp period {a['timestamp_period_ns']:g} ns",
         f"scene    {data['scene']} at {data['size'][0]}x{data['size'][1]}, quality {data['quality']}, "
-        f"{data['frames']} frames",
+        f"{counted(data['frames'], 'frame')}",
     ]
     if not prof.timestamps:
         why = (

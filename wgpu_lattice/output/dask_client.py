@@ -43,6 +43,7 @@ from typing import TYPE_CHECKING
 from .. import signals
 from .._version import __version__
 from ..errors import ExportError
+from ..plural import counted
 from ..progress import bar as progress_bar
 from ..scene.clip import Clip
 from ..scene.limits import CRF, GOP
@@ -131,7 +132,8 @@ def _check_chunking(target: Target, chunk: int | None, gop: int) -> None:
         raise ClusterError(f"chunk must be at least 1 frame, got {chunk}")
     if chunk is not None and fmt.joins and chunk % gop:
         raise ClusterError(
-            f"chunks of {chunk} frames are not whole GOPs of {gop} frames: make the chunk a multiple of the GOP"
+            f"chunks of {counted(chunk, 'frame')} are not whole GOPs of {counted(gop, 'frame')}: "
+            "make the chunk a multiple of the GOP"
         )
     if chunk is not None and clip.parts(chunk) > MOST_CHUNKS:
         least = -(-clip.frames // MOST_CHUNKS)
@@ -291,7 +293,7 @@ class _Progress:
 
     def __init__(self, client, topic: str, total: int, workers: int, progress: bool | None):
         self.client, self.topic = client, topic
-        self.bar = progress_bar(total, f"rendering on {workers} workers", "frame", progress)
+        self.bar = progress_bar(total, f"rendering on {counted(workers, 'worker')}", "frame", progress)
         self.done: dict[int, int] = {}  # chunk's first frame -> frames rendered so far
         self.finished: set[int] = set()  # chunks whose result is in: later events are stale
         self.lock = threading.Lock()

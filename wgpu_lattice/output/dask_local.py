@@ -28,6 +28,7 @@ import threading
 from collections.abc import Iterator
 
 from .. import signals
+from ..plural import counted
 from .dask_job import ClusterError
 
 DASK_LOGGERS = ("distributed", "tornado", "asyncio")
@@ -113,7 +114,7 @@ def _started(dask, workers: int):
         signals.check()  # a worker that a Ctrl-C ended as it started: the interrupt
         cause = err.__cause__ or err
         said = (str(cause).strip().splitlines() or [type(cause).__name__])[0]
-        raise ClusterError(f"the local Dask cluster of {workers} workers did not start: {said}") from None
+        raise ClusterError(f"the local Dask cluster of {counted(workers, 'worker')} did not start: {said}") from None
 
 
 @contextlib.contextmanager

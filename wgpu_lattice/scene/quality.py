@@ -54,6 +54,7 @@ from __future__ import annotations
 
 import math
 
+from ..plural import counted
 from . import effects
 from .rules import Choice, Number, SceneError, check, closest
 
@@ -210,7 +211,7 @@ def describe(name: str) -> str:
         f"safe step {'on' if q['safe_step'] else 'off'}, {q['normals']} normals at {q['normal_epsilon']:g}{unit}, "
         f"specular AA {q['specular_aa']:g}, {q['thick_steps']} thickness steps, "
         f"anti-aliasing {q['antialias']}"
-        + (f" ({q['samples']} samples)" if q["antialias"] != "off" else "")
+        + (f" ({counted(q['samples'], 'sample')})" if q["antialias"] != "off" else "")
         + f", scale {q['render_scale']:g}"
         + (f" (at least {q['min_height']} rows)" if q["render_scale"] < 1.0 and q["min_height"] > 1 else "")
         + (
