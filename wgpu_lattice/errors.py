@@ -52,7 +52,7 @@ def excerpt(place: Place | None) -> list[str]:
     number = str(place.line)
     shown = [f"  {number} | {text}"]
     if place.column is not None:
-        shown.append(f"  {' ' * len(number)} | {' ' * min(column, len(text))}^")
+        shown.append(f"  {' ' * len(number)} | {' ' * min(column, len(text) + 1)}^")  # past the end: what is missing
     return shown
 
 

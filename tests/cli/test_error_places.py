@@ -6,6 +6,7 @@ import pytest
 import wgpu_lattice
 from tests.window.offscreen import offscreen_window
 from wgpu_lattice.cli import main
+from wgpu_lattice.errors import Place, excerpt, located
 from wgpu_lattice.render.shader_error import ShaderError
 from wgpu_lattice.scene.model import SceneError
 
@@ -84,3 +85,13 @@ def test_the_window_and_the_python_api_name_the_broken_wgsl_line(tmp_path, monke
         window = offscreen_window(str(scene), (16, 9))
         window.canvas.draw()
     assert caught.value.lines() == WGSL_LINES
+
+
+def test_a_long_or_indented_line_keeps_its_caret_under_the_place():
+    long = "x = " + "1 + " * 100 + "oops"  # the place is past the shown width
+    shown = excerpt(Place("f.wgsl", 7, len(long) - 3, long))
+    assert shown[0].startswith("  7 | ...") and len(shown[0]) < 120
+    assert shown[1].index("^") == shown[0].index("oops")
+    assert excerpt(Place("f.wgsl", 12, 10, "\t    let x = 1")) == ["  12 | let x = 1", "     |     ^"]  # under "x"
+    assert excerpt(Place("f.toml", 2, 9, "speed = ")) == ["  2 | speed =", "    |         ^"]  # past the end
+    assert excerpt(Place("f.toml", None, None, "")) == [] and located("no place", None) == ["no place"]

@@ -121,12 +121,13 @@ def test_user_scene_file_loads_by_path(tmp_path):
         ('[camera]\nfov = "wide"\n', "camera.fov = 'wide': expected a number"),
         ('[view]\nmode = "xray"\n', "view.mode = 'xray': expected one of"),
         ("[quality]\nmax_steps = 2.5\n", "quality.max_steps = 2.5: expected an integer"),
-        ("[camera]\nspeed = \n", "line 2, column"),
+        ("[camera]\nspeed = \n", "bad.toml:2:9: TOML syntax error: Invalid value"),
         ("effects = 3\n", "effects = 3: expected a table"),
     ],
 )
 def test_bad_scene_files_give_clear_errors(tmp_path, capsys, text, message):
-    """The loader names the mistake, and the command says it in one line, exits 2 and writes nothing
+    """The loader names the mistake at its place in the file, and the command says it in a line
+    with the file's line and a caret under it, exits 2 and writes nothing
     (tests/scene/test_hostile_files.py runs `python -m wgpu_lattice` on a bad scene once)."""
     path = tmp_path / "bad.toml"
     path.write_text(text)
@@ -135,7 +136,8 @@ def test_bad_scene_files_give_clear_errors(tmp_path, capsys, text, message):
     assert message in str(err.value)
     assert main(["render", "--scene", str(path), "-o", str(tmp_path / "x.png")]) == 2
     stderr = capsys.readouterr().err
-    assert stderr.startswith("wgpu-lattice: error: ") and stderr.count("\n") == 1, stderr
+    assert stderr.startswith(f"wgpu-lattice: error: {path}:") and stderr.count("\n") == 3, stderr
+    assert stderr.split("\n")[1].startswith(f"  {err.value.place.line} | ") and stderr.endswith("^\n"), stderr
     assert message in stderr and "Traceback" not in stderr
     assert not (tmp_path / "x.png").exists()
 
