@@ -1,9 +1,11 @@
 """Scenes are data: TOML files naming geometry, camera, view, marcher, effects and quality.
 
 The built-in scenes ship in ``wgpu_lattice/scene/scenes/``; a user's file loads by path (see load
-for which is which). Every value is checked against SCHEMA; a mistake is one ``SceneError`` line
-naming the key, what was given and what is allowed. A loaded Scene's tables are read-only
-(Table): a changed scene is made with with_quality, with_knobs or dataclasses.replace.
+for which is which). Every value is checked against SCHEMA; a mistake is a ``SceneError`` naming
+the key, what was given and what is allowed, and in a file the key's line and column, with that
+line (places.py, errors.located); a --set value (settings.py) is checked as the file's are. A
+loaded Scene's tables are read-only (Table): a changed scene is made with with_quality, with_knobs
+or dataclasses.replace.
 
 A scene file may also hold a view (writer.py writes one for the window's S): a top-level `time`
 (the scene time it was taken at; `render`'s default --time), a [pose] table (camera.Pose:
