@@ -148,12 +148,12 @@ def test_a_full_disk_mid_series_keeps_whole_frames_only(renderer, tmp_path, monk
     before it are whole, and the one-line error names the file and says what was kept."""
     original = png_module.write_png
 
-    def fill_on_third(path, image):
+    def fill_on_third(path, image, info=None):
         if "f_002" in str(path):
             with open(path, "wb") as f:
                 f.write(b"\x89PNG\r\n\x1a\n" + b"\0" * 100)  # a cut file, as a full disk leaves one
             raise OSError(errno.ENOSPC, "No space left on device")
-        return original(path, image)
+        return original(path, image, info)
 
     monkeypatch.setattr(png_module, "write_png", fill_on_third)
     with pytest.raises(ExportError) as caught:

@@ -60,7 +60,7 @@ def test_a_broken_field_file_is_shown_with_its_place_and_the_picture_stays(field
     assert w.rebuild() is False
     draw(w)
     status = w.overlay.lines["status"]
-    # naga names the next token; the line is moved back to the broken one (reload.broken_line)
+    # naga names the next token; the line is moved back to the broken one (shader_error.broken_line)
     assert f'reload failed: gyroid.wgsl:{n + 1}:18: expected `;`, found "const"' in status, status
-    assert status[-1] == f"  {n + 1} | {lines[n]}"
+    assert status[-2:] == [f"  {n + 1} | {lines[n]}", f"  {' ' * len(str(n + 1))} | {' ' * 17}^"], status
     assert w.renderer.scene.geometry["lipschitz"] == 1.0 and draw(w).shape == before.shape
