@@ -70,7 +70,7 @@ class LatticeError(Exception):
     place: Place | None = None
 
     def __init__(self, message: str = "", place: Place | None = None):
-        self.place = place
+        self.message, self.place = message, place  # what is wrong, and where
         self._lines = located(message, place)
         super().__init__("\n".join(self._lines))
 

@@ -207,7 +207,8 @@ def test_a_broken_scene_is_reported_as_an_error_and_the_window_keeps_its_own(win
     assert window.rebuild(source=str(tmp_path / "broken.toml")) is False
     line, error = window.reported[-1]
     assert error == "reload failed"
-    assert line.startswith(f"{tmp_path / 'broken.toml'}:2:8: geometry.kind = 'latice': expected one of"), line
+    # named relative to the working folder (the window's, tmp_path) that holds it
+    assert line.startswith("broken.toml:2:8: geometry.kind = 'latice': expected one of"), line
     assert line.endswith('(the last good pipeline keeps running)\n    2 | kind = "latice"\n      |        ^'), line
     assert window.renderer.scene.name == "lattice"
 

@@ -58,8 +58,10 @@ def test_a_bad_scene_file_keeps_the_last_good_picture(watched):
     line = watched.wait_line(
         r"^wgpu-lattice: reload failed: (.*) \(the last good pipeline keeps running\)$", stream="err"
     )
-    assert line.group(1) == "mine.toml: geometry.kind = 'latice': expected one of 'lattice', 'sphere', 'file'"
-    watched.wait_title(r"\| ERROR mine\.toml: geometry\.kind = 'latice'")
+    assert line.group(1) == "mine.toml:4:8: geometry.kind = 'latice': expected one of 'lattice', 'sphere', 'file'"
+    watched.wait_line(r'^    4 \| kind = "latice"$', stream="err")  # the line, and the caret under its value
+    watched.wait_line(r"^      \|        \^$", stream="err")
+    watched.wait_title(r"\| ERROR mine\.toml:4:8: geometry\.kind = 'latice'")
     assert watched.proc.poll() is None
     assert np.array_equal(watched.shot(), good)
     (watched.folder / "mine.toml").write_text(LATTICE)

@@ -10,6 +10,8 @@ good ones and shows the error (failure()).
 
 from __future__ import annotations
 
+import dataclasses
+import os
 import threading
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -17,7 +19,7 @@ from pathlib import Path
 
 import wgpu
 
-from ..errors import LatticeError
+from ..errors import LatticeError, located
 from ..render import gpu, shaders
 from ..scene import model as scene_mod
 
@@ -52,16 +54,27 @@ class Failure:
 def failure(err: Exception, scene: Path | None = None) -> Failure:
     """A reload that failed: a LatticeError's lines (a ShaderError names the file, line and
     column of the broken line, render/shader_error.py; a SceneError the scene file's, or at least
-    its name, where there is one), or what wgpu said (gpu.error_text)."""
+    its name, where there is one; a file inside the working folder relative to it), or what wgpu
+    said (gpu.error_text)."""
     if isinstance(err, LatticeError) and err.place is not None:
-        place, lines = err.place, err.lines()
-        return Failure(lines[0], place.file, place.line, place.source or None, tuple(lines[1:]))
+        place = dataclasses.replace(err.place, file=_here(err.place.file))
+        first, *excerpt = located(err.message, place)
+        return Failure(first, place.file, place.line, place.source or None, tuple(excerpt))
     if isinstance(err, scene_mod.SceneError) and scene is not None:
         message = str(err).removeprefix(f"{scene.stem}: ")
         return Failure(f"{scene.name}: {message}", scene.name)
     if isinstance(err, LatticeError):
         return Failure(str(err))
     return Failure(gpu.error_text(err))
+
+
+def _here(file: str) -> str:
+    """A file as the window names it: relative to the working folder where it is inside (the
+    title and the overlay have little room), else as it was given."""
+    try:
+        return os.fspath(Path(file).relative_to(Path.cwd()))
+    except ValueError:
+        return file
 
 
 RELOAD_ERRORS = (LatticeError, wgpu.GPUError)  # what a reload may raise and the window survives
