@@ -23,6 +23,7 @@ import time as clock
 
 from . import signals, streams
 from .errors import LatticeError
+from .plural import counted
 from .scene.limits import ACCUMULATE_LIMIT, CRF, CRF_RANGE, FPS_RANGE, GOP, GOP_MOST, TIME_RULE, parse_size, time_ok
 
 DEFAULT_SIZE = (640, 360)
@@ -125,10 +126,30 @@ def max_fps(text: str) -> float:
         ) from None
 
 
+def setting(text: str):
+    """--set section.key=value (scene/settings.py), its value checked when the scene loads."""
+    from .scene.rules import SceneError
+    from .scene.settings import parse
+
+    try:
+        return parse(text)
+    except SceneError as err:
+        raise argparse.ArgumentTypeError(str(err).removeprefix(f"--set {text}: ")) from None
+
+
+def _scene_source(args):
+    """The scene `args` name, with their --set values over it (a Settled) where there are any."""
+    from .scene.model import source_file
+    from .scene.settings import Settled
+
+    settings = getattr(args, "set", None)
+    return Settled(source_file(args.scene), settings) if settings else args.scene
+
+
 def _scene(args):
     from .scene.model import load
 
-    scene = load(args.scene)
+    scene = load(_scene_source(args))
     if getattr(args, "quality", None):
         scene = scene.with_quality(args.quality)
     return scene
@@ -233,7 +254,7 @@ def cmd_render(args) -> int:
     # said at once, before the GPU's libraries load (where every adapter can render the size): the
     # rest takes a second or more
     on = f" on Dask ({args.cluster or f'{args.workers} local workers'})" if on_dask else ""
-    frames_said = f"{clip.frames} frame{'s' if clip.frames != 1 else ''}"
+    frames_said = counted(clip.frames, "frame")
     say(f"rendering {scene.name} at {args.size[0]}x{args.size[1]}{on}: {frames_said} to {args.output}", flush=True)
     from .output.render_files import render_files
     from .render.renderer import describe_evals
@@ -248,7 +269,7 @@ def cmd_render(args) -> int:
     where = files[0] if len(files) == 1 else f"{files[0]} .. {files[-1].name}"
     span = f" ({clip.span()})" if clip.first else ""
     say(
-        f"wrote {where}: {clip.frames} frame(s){span} of {scene.name} at {args.size[0]}x{args.size[1]} "
+        f"wrote {where}: {counted(clip.frames, 'frame')}{span} of {scene.name} at {args.size[0]}x{args.size[1]} "
         f"in {elapsed:.1f} s ({clip.frames / elapsed:.2f} fps)"
     )
     if steps is None:
@@ -269,7 +290,7 @@ def cmd_join(args) -> int:
 
     out, clip = join_chunks(args.chunks, args.output)
     print(
-        f"wrote {out}: {len(args.chunks)} chunk(s), {clip.span()} ({clip.frames} frames), "
+        f"wrote {out}: {counted(len(args.chunks), 'chunk')}, {clip.span()} ({counted(clip.frames, 'frame')}), "
         "packets copied without re-encoding"
     )
     return 0
@@ -303,7 +324,6 @@ def cmd_info(args) -> int:
 
 
 def cmd_scenes(args) -> int:
-    from .scene.model import builtin_names, load
     from .scene.quality import PRESETS, describe
 
     if args.qualities:
@@ -311,16 +331,29 @@ def cmd_scenes(args) -> int:
         for name in PRESETS:
             print(f"{name:<{width}}  {describe(name)}")
         return 0
+    for line in _scene_rows():
+        print(line)
+    return 0
+
+
+def _scene_rows() -> list[str]:
+    """The built-in scenes in the seed's figure order, each after the window's number key for it
+    (1-9, as keys.py maps them; "-" past 9), its description, then its view and effects."""
+    from .scene.model import in_figure_order, load
+
     rows = []
-    for name in builtin_names():
+    for key, (_figure, name) in enumerate(in_figure_order(), 1):
         s = load(name)
         effects = ", ".join(s.march_effects + s.post_effects) or "-"
-        rows.append((name, s.view["mode"], effects, s.description))
-    width = max(len(r[0]) for r in rows)
-    for name, mode, effects, description in rows:
-        print(f"{name:<{width}}  {description}")
-        print(f"{'':<{width}}  view: {mode}; effects: {effects}")
-    return 0
+        rows.append((str(key) if key <= 9 else "-", name, s.view["mode"], effects, s.description))
+    width = max(len(r[1]) for r in rows)
+    lines = [f"key  {'scene':<{width}}  (the window's number keys, in the seed's figure order)"]
+    for key, name, mode, effects, description in rows:
+        lines += [
+            f"{key:<3}  {name:<{width}}  {description}",
+            f"{'':<3}  {'':<{width}}  view: {mode}; effects: {effects}",
+        ]
+    return lines
 
 
 def _write_outputs(outputs) -> None:
@@ -457,7 +490,7 @@ def cmd_run(args) -> int:
 
     try:
         title = run(
-            args.scene, args.size, quality=args.quality, max_fps=args.max_fps, frames=args.frames,
+            _scene_source(args), args.size, quality=args.quality, max_fps=args.max_fps, frames=args.frames,
             watch=args.watch, record_fps=args.record_fps, shot_size=args.shot_size, backend=args.backend,
             on_loop=_watch_signals, report=_report, overlay=args.overlay,
         )  # fmt: skip
@@ -487,8 +520,8 @@ def shown_default(value) -> str:
 
 class HelpFormatter(argparse.RawDescriptionHelpFormatter):
     """Every option's help ends with its default, "(default 30)", unless it says it already or has
-    none (None, or a flag: on or off is what its name says); descriptions and epilogs keep their
-    own line breaks."""
+    none (None, or a flag: on or off is what its name says), wrapped between words only;
+    descriptions and epilogs keep their own line breaks."""
 
     def _get_help_string(self, action) -> str:
         text = action.help or ""
@@ -503,14 +536,35 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
             return text
         return f"{text} (default {shown_default(default).replace('%', '%%')})"
 
+    def _split_lines(self, text: str, width: int) -> list[str]:
+        """argparse's wrapping, less its breaks at hyphens: lattice-ggx and --shot-size stay whole."""
+        import textwrap
+
+        return textwrap.wrap(self._whitespace_matcher.sub(" ", text).strip(), width, break_on_hyphens=False)
+
 
 def _scene_args(q, size: tuple[int, int] = DEFAULT_SIZE) -> None:
     """The options every command that renders a scene takes."""
-    q.add_argument("--scene", default="lattice", help="built-in scene name or path to a .toml file")
+    q.add_argument("--scene", default="lattice", help=_scene_help())
     q.add_argument(
         "--size", type=parse_size, default=size, metavar="WxH", help="the image's width and height in pixels"
     )
     _quality_arg(q)
+    _set_arg(q)
+
+
+def _scene_help() -> str:
+    from .scene.model import builtin_names
+
+    return f"a built-in scene ({', '.join(builtin_names())}) or the path of a .toml file"
+
+
+def _set_arg(q) -> None:
+    q.add_argument(
+        "--set", type=setting, action="append", metavar="SECTION.KEY=VALUE",
+        help="a scene file's value, over the scene's own and checked as the file's are (repeat for more): "
+        "geometry.twist=0.5, effects.bloom=false, view.mode=normals (docs/scenes.md lists the keys)",
+    )  # fmt: skip
 
 
 def _quality_arg(q) -> None:
@@ -657,10 +711,7 @@ def _add_accuracy(sub) -> None:
     a.add_argument(
         "--time", type=scene_time, nargs="+", default=[2.0, 30.0], help="scene times compared (default 2 30)"
     )
-    a.add_argument(
-        "--knob", action="append", metavar="NAME[=V,V...]",
-        help="sweep only this knob (repeat for more), optionally through these values; default: every knob",
-    )  # fmt: skip
+    a.add_argument("--knob", action="append", metavar="NAME[=V,V...]", help=_knob_help())
     a.add_argument("--frames", type=at_least(1), default=3, help="frames timed per row (default 3)")
     a.add_argument(
         "--clip", type=at_least(2), metavar="N",
@@ -673,6 +724,15 @@ def _add_accuracy(sub) -> None:
     a.set_defaults(func=cmd_accuracy)
 
 
+def _knob_help() -> str:
+    from .scene.quality import KNOBS
+
+    return (
+        "sweep only this knob (repeat for more), optionally through these values (default: every knob, each "
+        f"through its own values); the knobs: {', '.join(KNOBS)} (docs/accuracy.md)"
+    )
+
+
 def _add_check(sub) -> None:
     """`check`: the field's numerics (measure/field_check.py)."""
     c = sub.add_parser(
@@ -682,7 +742,7 @@ def _add_check(sub) -> None:
         epilog="Exits 1 when the field fails, with the fix. A scene file's result is also written beside it "
         "(NAME.check.json), where the window's overlay shows it.",
     )
-    c.add_argument("scene", nargs="?", default="lattice", help="built-in scene name or path to a .toml file")
+    c.add_argument("scene", nargs="?", default="lattice", help=_scene_help())
     _quality_arg(c)
     c.add_argument("--time", type=scene_time, nargs="+", default=[0.0, 5.0, 10.0, 20.0], help="scene times checked")
     c.add_argument(
@@ -698,15 +758,57 @@ def _add_check(sub) -> None:
 
 def _add_scenes(sub) -> None:
     """`scenes`: the built-in scenes or the quality presets."""
-    s = sub.add_parser("scenes", help="list the built-in scenes")
+    s = sub.add_parser("scenes", help="list the built-in scenes, after the window's number key for each")
     s.add_argument("--qualities", action="store_true", help="list the quality presets and their settings instead")
     s.set_defaults(func=cmd_scenes)
+
+
+def _near(given: str, options) -> str | None:
+    """The option or choice nearest a mistyped one, where one is near enough to be meant."""
+    import difflib
+
+    near = difflib.get_close_matches(given, list(options), n=1, cutoff=0.6)
+    return near[0] if near else None
+
+
+class Parser(argparse.ArgumentParser):
+    """argparse's parser, with a did-you-mean for a mistyped option (`render --sise` -> --size),
+    command (`rendr`) or choice (`--format pgn`), said by the command's own usage."""
+
+    def parse_args(self, args=None, namespace=None):
+        parsed, extras = self.parse_known_args(args, namespace)
+        if extras:
+            command = self._command_parser(parsed)
+            guesses = [_near(arg.partition("=")[0], command._long_options()) for arg in extras if arg.startswith("--")]
+            meant = ", ".join(g for g in dict.fromkeys(guesses) if g)
+            command.error(
+                f"unrecognized arguments: {' '.join(extras)}" + (f" (did you mean {meant}?)" if meant else "")
+            )
+        return parsed
+
+    def _command_parser(self, parsed) -> argparse.ArgumentParser:
+        """The subcommand's parser that `parsed` ran (this one where there is none)."""
+        for action in self._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                return action.choices.get(getattr(parsed, action.dest, None), self)
+        return self
+
+    def _long_options(self) -> list[str]:
+        return [o for action in self._actions for o in action.option_strings if o.startswith("--")]
+
+    def _check_value(self, action, value):
+        if action.choices is not None and value not in action.choices:
+            near = _near(str(value), map(str, action.choices))
+            meant = f"did you mean {near!r}? " if near else ""
+            choices = ", ".join(map(repr, action.choices))
+            raise argparse.ArgumentError(action, f"invalid choice: {value!r} ({meant}choose from {choices})")
+        super()._check_value(action, value)
 
 
 def build_parser() -> argparse.ArgumentParser:
     from ._version import __version__
 
-    p = argparse.ArgumentParser(
+    p = Parser(
         prog="wgpu-lattice",
         description="An infinite lattice of wireframe cube frames, sphere traced on the GPU through wgpu: "
         "in a window (run), to PNG, MP4 or GIF (render), profiled (profile) and measured (accuracy).",
@@ -717,6 +819,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
     for add in (_add_render, _add_join, _add_info, _add_profile, _add_run, _add_accuracy, _add_check, _add_scenes):
         add(sub)
+    for name in GPU_COMMANDS:
+        _adapter_arg(sub.choices[name])
     for parser in (p, *sub.choices.values()):  # every option's default in its help (HelpFormatter)
         parser.formatter_class = HelpFormatter
         # A value such as -1e12, -inf or -5x5 is a value, not an option: argparse's own pattern
@@ -724,6 +828,28 @@ def build_parser() -> argparse.ArgumentParser:
         # for numbers and says "expected one argument" of the rest.
         parser._negative_number_matcher = NEGATIVE_VALUE
     return p
+
+
+GPU_COMMANDS = ("render", "info", "profile", "run", "accuracy", "check")  # those that make a GPU device
+
+
+def _adapter_arg(q) -> None:
+    q.add_argument(
+        "--adapter", metavar="TEXT",
+        help="use the first adapter whose description holds TEXT (any case; `wgpu-lattice info` shows it), "
+        "as WGPU_LATTICE_ADAPTER=TEXT does (default: a discrete GPU, then an integrated one, then the CPU)",
+    )  # fmt: skip
+
+
+def _choose_adapter(args) -> None:
+    """--adapter TEXT: WGPU_LATTICE_ADAPTER for this process and the workers it starts, its error
+    naming the option (render/gpu.py). Set before any device is made: the process keeps its one."""
+    if getattr(args, "adapter", None) is None:
+        return
+    from .render import gpu
+
+    os.environ[gpu.ADAPTER_ENV] = args.adapter
+    gpu.ASKED_BY["name"] = "--adapter"
 
 
 def _gpu_error(err: Exception) -> bool:
@@ -759,6 +885,7 @@ def _command(argv, program: bool) -> int:
             build_parser().print_help()
             return 0
         args = build_parser().parse_args(_file_values(argv))
+        _choose_adapter(args)
         signals.check()  # a signal during the imports
         return args.func(args)
     except signals.Interrupted as err:
@@ -768,7 +895,8 @@ def _command(argv, program: bool) -> int:
         print(f"wgpu-lattice: interrupted by {err.name}: {said}", file=sys.stderr)
         return err.exit_status
     except LatticeError as err:
-        print(f"wgpu-lattice: error: {_one_line(str(err))}", file=sys.stderr)
+        first, *excerpt = err.lines()  # an error at a place in a file: its source line and caret
+        print(f"wgpu-lattice: error: {_one_line(first)}", *map(_one_line, excerpt), sep="\n", file=sys.stderr)
         return 2
     except Exception as err:
         if not _gpu_error(err):

@@ -54,6 +54,7 @@ from __future__ import annotations
 
 import math
 
+from ..plural import counted
 from . import effects
 from .rules import Choice, Number, SceneError, check, closest
 
@@ -143,7 +144,9 @@ def check_knob(name: str, value):
     check_knob_name(name)
     value = check(f"quality.{name}", value, KNOBS[name])
     if name == "samples" and math.isqrt(value) ** 2 != value:
-        raise SceneError(f"quality.samples = {value}: expected a square number (1, 4, 9, 16, 25, 36, 49, 64)")
+        raise SceneError(
+            f"quality.samples = {value}: expected a square number (1, 4, 9, 16, 25, 36, 49, 64)", key="quality.samples"
+        )
     return value
 
 
@@ -152,7 +155,8 @@ def check_together(quality: dict) -> None:
     if quality.get("normals") == "analytic" and quality.get("specular_aa", 0.0) > 0.0:
         raise SceneError(
             f"quality.specular_aa = {quality['specular_aa']:g} needs the curvature that finite differences"
-            " find: with quality.normals = 'analytic' set it to 0, or choose normals 'central'"
+            " find: with quality.normals = 'analytic' set it to 0, or choose normals 'central'",
+            key="quality.specular_aa",
         )
 
 
@@ -207,7 +211,7 @@ def describe(name: str) -> str:
         f"safe step {'on' if q['safe_step'] else 'off'}, {q['normals']} normals at {q['normal_epsilon']:g}{unit}, "
         f"specular AA {q['specular_aa']:g}, {q['thick_steps']} thickness steps, "
         f"anti-aliasing {q['antialias']}"
-        + (f" ({q['samples']} samples)" if q["antialias"] != "off" else "")
+        + (f" ({counted(q['samples'], 'sample')})" if q["antialias"] != "off" else "")
         + f", scale {q['render_scale']:g}"
         + (f" (at least {q['min_height']} rows)" if q["render_scale"] < 1.0 and q["min_height"] > 1 else "")
         + (
