@@ -84,13 +84,15 @@ def created(monkeypatch) -> list[str]:
 
 def variant(strength: float, *, bloom: bool, cone: bool, antialias: str):
     """The default scene with bloom, the cone pass and adaptive anti-aliasing as asked, and a
-    vignette strength no other test uses, so that its pipelines are not in the cache yet."""
+    vignette strength and a twist no other test uses, so that neither its post nor its march
+    pipelines are in the cache yet (whichever tests ran before in this process)."""
     import dataclasses
 
     from wgpu_lattice.scene.model import load
 
     scene = load("lattice").with_knobs(cone=cone, antialias=antialias, samples=4, render_scale=1.0)
-    return dataclasses.replace(scene, effects={**scene.effects, "bloom": bloom, "vignette_strength": strength})
+    effects = {**scene.effects, "bloom": bloom, "vignette_strength": strength}
+    return dataclasses.replace(scene, effects=effects, geometry={**scene.geometry, "twist": strength / 7})
 
 
 def test_a_frame_without_refine_cone_or_bloom_compiles_none_of_their_pipelines(monkeypatch):
