@@ -244,6 +244,8 @@ def cmd_render(args) -> int:
     target = check_target(args.output, clip, args.size, fmt)
     _check_outputs({"-o": args.output}, args.scene)
     say = functools.partial(print, file=sys.stderr if _is_stdout(target.path) else sys.stdout)
+    if args.quiet:  # -q: only errors (and a warning about the pixels)
+        say = _silent
     on_dask = args.workers is not None or args.cluster is not None
     if args.cluster is None and not _fits_any_adapter(args.size):  # a cluster's adapters are its own
         from .render.renderer import check_fits, check_storage
@@ -257,7 +259,6 @@ def cmd_render(args) -> int:
     frames_said = counted(clip.frames, "frame")
     say(f"rendering {scene.name} at {args.size[0]}x{args.size[1]}{on}: {frames_said} to {args.output}", flush=True)
     from .output.render_files import render_files
-    from .render.renderer import describe_evals
 
     start = clock.perf_counter()
     done = render_files(
@@ -272,17 +273,29 @@ def cmd_render(args) -> int:
         f"wrote {where}: {counted(clip.frames, 'frame')}{span} of {scene.name} at {args.size[0]}x{args.size[1]} "
         f"in {elapsed:.1f} s ({clip.frames / elapsed:.2f} fps)"
     )
+    if args.stats:
+        _say_stats(say, scene, steps, done.how)
+    if steps is not None and steps.non_finite:
+        print(f"warning: {steps.non_finite} pixels of the last frame were NaN or infinite", file=sys.stderr)
+    if target.format.note is not None and (note := target.format.note(clip)):
+        say(f"note: {note}")
+    return 0
+
+
+def _silent(*_args, **_kwargs) -> None:
+    """render -q's lines: none."""
+
+
+def _say_stats(say, scene, steps, how: str) -> None:
+    """render --stats (-v): the march statistics of the last frame, and how it was rendered."""
+    from .render.renderer import describe_evals
+
     if steps is None:
         say(f"march statistics: none, for pictures of {scene.accumulate} accumulated frames")
     else:
         say(f"march steps per ray (last frame): mean {steps.mean:.1f}, max {steps.max}")
         say(f"map evaluations per traced pixel (last frame): {describe_evals(steps.evals_per_pixel())}")
-        if steps.non_finite:
-            say(f"warning: {steps.non_finite} pixels of the last frame were NaN or infinite")
-    say(done.how)
-    if target.format.note is not None and (note := target.format.note(clip)):
-        say(f"note: {note}")
-    return 0
+    say(how)
 
 
 def cmd_join(args) -> int:
@@ -616,7 +629,12 @@ def _add_render(sub) -> None:
         help="the output's format, for a name that ends in none: a device or a FIFO (/dev/stdout: the lines "
         "render prints then go to stderr)",
     )  # fmt: skip
-    r.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    talk = r.add_mutually_exclusive_group()
+    talk.add_argument("-q", "--quiet", action="store_true", help="print only errors: no progress bar, no lines")
+    talk.add_argument(
+        "-v", "--stats", action="store_true",
+        help="also print the last frame's march statistics (steps per ray, map evaluations) and the passes run",
+    )  # fmt: skip
     where = r.add_mutually_exclusive_group()
     where.add_argument("--workers", type=workers, metavar="N", help="render on a local Dask cluster of N processes")
     where.add_argument(

@@ -13,7 +13,7 @@ import pytest
 
 from wgpu_lattice import streams
 
-RENDER = ["render", "--size", "64x36", "-q", "-o", "a.png"]
+RENDER = ["render", "--size", "64x36", "-o", "a.png"]  # not -q: it prints lines
 LOST = "the rest of the report is lost"
 
 

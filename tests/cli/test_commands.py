@@ -34,7 +34,7 @@ def test_render_png_through_module_entry_point(tmp_path):
     out = tmp_path / "frame.png"
     proc = run("render", "--size", "48x27", "--time", "1.5", "-o", str(out))
     assert proc.returncode == 0, proc.stderr
-    assert "mean" in proc.stdout
+    assert proc.stdout.startswith(f"rendering lattice at 48x27: 1 frame to {out}\nwrote {out}: ")
     assert iio.imread(out).shape == (27, 48, 4)
 
 

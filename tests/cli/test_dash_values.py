@@ -58,7 +58,7 @@ def test_dash_points_to_dev_stdout(capsys):
 def test_dev_stdout_takes_every_format(fmt, magic):
     proc = subprocess.run(
         [sys.executable, "-m", "wgpu_lattice", "render", "--size", "32x18", "--frames", "2" if fmt != "png" else "1",
-         "-q", "--format", fmt, "-o", "/dev/stdout"],
+         "--format", fmt, "-o", "/dev/stdout"],
         capture_output=True, timeout=120,
     )  # fmt: skip
     assert proc.returncode == 0, proc.stderr

@@ -101,7 +101,6 @@ def test_two_exports_to_one_mp4_leave_one_whole_file(renderer, tmp_path):
                 str(t),
                 "--frames",
                 str(frames),
-                "-q",
                 "-o",
                 str(out),
             ],

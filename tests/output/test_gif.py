@@ -75,14 +75,14 @@ def test_frames_are_the_rendered_ones(renderer, tmp_path):
 @pytest.mark.parametrize("fps, note", [(60, "1 or 2 cs"), (1000, "left out"), (30, "3 or 4 cs")])
 def test_the_command_line_says_how_the_delays_are_rounded(tmp_path, capsys, fps, note):
     out = tmp_path / "loop.gif"
-    assert main(["render", "--size", "32x18", "--frames", "12", "--fps", str(fps), "-q", "-o", str(out)]) == 0
+    assert main(["render", "--size", "32x18", "--frames", "12", "--fps", str(fps), "-o", str(out)]) == 0
     lines = [line for line in capsys.readouterr().out.splitlines() if line.startswith("note: GIF delays")]
     assert len(lines) == 1 and note in lines[0]
     assert ("many viewers show delays under 2 cs as 10 cs" in lines[0]) == (fps > 50)
 
 
 def test_a_gif_at_an_even_rate_has_no_note(tmp_path, capsys):
-    assert main(["render", "--size", "32x18", "--frames", "4", "--fps", "25", "-q", "-o", str(tmp_path / "a.gif")]) == 0
+    assert main(["render", "--size", "32x18", "--frames", "4", "--fps", "25", "-o", str(tmp_path / "a.gif")]) == 0
     assert "note:" not in capsys.readouterr().out
 
 

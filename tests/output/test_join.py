@@ -118,7 +118,7 @@ def test_a_range_renders_the_frames_of_the_whole_export(tmp_path):
 
 
 def test_cli_first_and_join(tmp_path, capsys):
-    common = ["render", "--size", "32x18", "--gop", "2", "--fps", "10", "-q"]
+    common = ["render", "--size", "32x18", "--gop", "2", "--fps", "10"]
     assert main([*common, "--frames", "4", "-o", str(tmp_path / "a.mp4")]) == 0
     assert main([*common, "--first", "4", "--frames", "3", "-o", str(tmp_path / "b.mp4")]) == 0
     assert "(frames 4..6)" in capsys.readouterr().out

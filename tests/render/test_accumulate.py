@@ -102,7 +102,7 @@ def test_render_accumulate_writes_the_converged_picture_and_its_scene_file_says_
     from wgpu_lattice.scene.writer import to_toml
 
     out = tmp_path / "still.png"
-    assert main(["render", "--size", "160x90", "--time", "2", "--accumulate", "16", "-q", "-o", str(out)]) == 0
+    assert main(["render", "--size", "160x90", "--time", "2", "--accumulate", "16", "--stats", "-o", str(out)]) == 0
     assert "none, for pictures of 16 accumulated frames" in capsys.readouterr().out
     import imageio.v3 as iio
 

@@ -91,7 +91,10 @@ def test_cost_view_has_a_legend():
 
 
 def test_render_prints_steps_for_cost_views(tmp_path, capsys):
-    assert main(["render", "--scene", "sphere-trace-cost", "--size", "48x27", "-o", str(tmp_path / "c.png")]) == 0
+    assert (
+        main(["render", "--scene", "sphere-trace-cost", "--size", "48x27", "--stats", "-o", str(tmp_path / "c.png")])
+        == 0
+    )
     assert "mean" in capsys.readouterr().out
 
 

@@ -31,7 +31,7 @@ def shadowed(tmp_path, monkeypatch):
 
 
 def test_a_folder_named_like_the_default_scene_does_not_hide_it(shadowed, capsys):
-    assert main(["render", "--size", "16x8", "--frames", "1", "-q", "-o", "lattice/out.png"]) == 0
+    assert main(["render", "--size", "16x8", "--frames", "1", "-o", "lattice/out.png"]) == 0
     assert (shadowed / "lattice" / "out.png").is_file()
     assert "of lattice at 16x8" in capsys.readouterr().out
 

@@ -298,19 +298,27 @@ def _pump(
 ) -> None:
     """Render at `times` and hand the frames to `writer` on an encoder thread, calling on_frame(k)
     once k frames are handed over; raise the first failure (on this thread) or an interrupt
-    (signals.check, between frames)."""
+    (signals.check, between frames). The bar counts frames, or the samples of pictures that
+    accumulate N (render --accumulate: one picture is N samples)."""
     from ..progress import bar as progress_bar  # tqdm, once frames are to be counted
 
-    bar = progress_bar(len(times), "rendering", "frame", progress)
+    samples = getattr(getattr(renderer, "scene", None), "accumulate", None) or 1
+    if samples > 1:
+        bar = progress_bar(len(times) * samples, "rendering", "sample", progress)
+        frames = renderer.frames(times, on_sample=bar.update)
+    else:
+        bar = progress_bar(len(times), "rendering", "frame", progress)
+        frames = renderer.frames(times)
     encoder = _EncoderThread(writer) if len(times) > 1 else _InPlace(writer)
     try:
         signals.check()
-        for k, image in enumerate(renderer.frames(times), 1):
+        for k, image in enumerate(frames, 1):
             signals.check()
             if encoder.failure:
                 break
             encoder.put(image)
-            bar.update()
+            if samples == 1:
+                bar.update()
             if on_frame is not None:
                 on_frame(k)
     except BaseException:

@@ -420,26 +420,27 @@ class Renderer:
             return None
         return {name: span for name, span in spans.items() if name in self.passes or name not in self._may_run}
 
-    def picture(self, time: float, pose=None) -> int:
+    def picture(self, time: float, pose=None, on_sample=None) -> int:
         """Render the scene's picture at `time` (from `pose`): one frame, or where the scene says
-        `accumulate` N (render --accumulate), N jittered frames averaged (render(accumulate=k));
-        returns the frame number of the last, whose image is read back."""
+        `accumulate` N (render --accumulate), N jittered frames averaged (render(accumulate=k)),
+        on_sample() called after each; returns the frame number of the last, whose image is read back."""
         count = self.scene.accumulate
         if count is None:
             return self.render(time, pose=pose)
-        for k in range(count - 1):
-            self.render(time, pose=pose, accumulate=k, readback=False)
+        for k in range(count):
+            n = self.render(time, pose=pose, accumulate=k, readback=k == count - 1)
+            if on_sample is not None:
+                on_sample()
             signals.check()
-        return self.render(time, pose=pose, accumulate=count - 1)
+        return n
 
-    def frames(self, times):
-        """Render the picture at each time (picture()) and yield the images, keeping the next
-        frame in flight while one is read back."""
+    def frames(self, times, on_sample=None):
+        """The picture at each time (picture(t, on_sample=...)) as images, the next in flight as one is read."""
         if isinstance(times, (str, bytes)) or not isinstance(times, Iterable):
             raise ValueError(f"times must be an iterable of scene times, got {times!r}")
         pending = None
         for t in times:
-            n = self.picture(t)
+            n = self.picture(t, on_sample=on_sample)
             if pending is not None:
                 yield self.read(pending)
             pending = n
