@@ -698,8 +698,8 @@ def _add_run(sub) -> None:
     for action in w._actions:
         if "--quality" in action.option_strings:  # in the window a preset pins the quality
             action.help = (
-                "pin this quality preset (default: none: the window picks the render scale and the "
-                "anti-aliasing that hold its frame budget, from its frame times)"
+                "pin this quality preset, [ ] then step the presets and G adapts again (default: none: the "
+                "window picks the render scale and the anti-aliasing that hold its frame budget, from its frame times)"
             )
     w.add_argument(
         "--max-fps", type=max_fps, metavar="N",

@@ -103,3 +103,16 @@ def test_trusted_gpu_times_decide_the_step_up():
     h = Governor(60)
     drive(h, lambda k, rung: 1000 / 60, 300)
     assert h.rung == START
+
+
+def test_a_floor_keeps_it_from_falling_and_a_ceiling_from_climbing_until_auto():
+    g = Governor(60)
+    assert g.go(START + 2, 0.0, floor=START + 2) and g.describe().startswith(f"{LADDER[START + 2].label()} (")
+    rungs = drive(g, lambda k, rung: 250.0, 200, start=1.0)
+    assert set(rungs) == {START + 2} and not g.cheapest
+    g.auto()
+    rungs = drive(g, lambda k, rung: 250.0, 200, start=100.0)
+    assert rungs[-1] == 0 and g.describe().startswith("auto ")
+    g.go(1, 200.0, ceiling=1)
+    rungs = drive(g, lambda k, rung: 2.0, 2000, start=201.0)
+    assert set(rungs) == {1} and "up to scale" in g.describe()

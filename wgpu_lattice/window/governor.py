@@ -17,6 +17,9 @@ trusted GPU times where it has them, and rebuilds its Renderer with `knobs()` wh
   seconds, doubling each time it fails (to BACKOFF_MAX_S), so a budget that falls between two
   rungs does not make it pump.
 - At the cheapest rung and still over budget it says so once (`report`).
+- It keeps between a `floor` and a `ceiling` (the whole ladder until the quality keys move them:
+  quality_keys.py; `go` takes it to a rung at once), and remembers each rung's typical frame
+  time when it last judged it (`measured`), which the keys read.
 
 A change costs a new Renderer at the window's size (textures, buffers, bind groups): the pipelines
 come from shaders.py's cache, which keys on override constants, and the render scale is none, so
@@ -95,6 +98,8 @@ class Governor:
         self.frame_ms: float | None = None
         self._blocked: dict[int, tuple[float, float]] = {}  # rung -> (until, backoff seconds)
         self._went_up = False  # the last move was up (undoing it soon blocks that rung a while)
+        self.floor, self.ceiling = 0, len(self.ladder) - 1  # the rungs it keeps between
+        self.measured: dict[int, float] = {}  # rung -> its typical frame ms when last judged
         self._restart(None)
 
     @property
@@ -130,7 +135,7 @@ class Governor:
         if len(self._walls) < WINDOW and not slow:
             return False
         wall = typical(self._walls)
-        self.frame_ms = wall
+        self.frame_ms = self.measured[self.rung] = wall
         held = self._held_frames >= HOLD_FRAMES or slow
         if not held or (self._changed_at is not None and now - self._changed_at < HOLD_S):
             return False
@@ -140,8 +145,8 @@ class Governor:
         return self._up(now, cost)
 
     def _down(self, now: float, wall: float) -> bool:
-        if self.rung == 0:
-            if not self.cheapest:
+        if self.rung <= self.floor:
+            if self.rung == 0 and not self.cheapest:
                 self.cheapest = True
                 self.report(
                     f"at its cheapest ({self.setting.label()}) and still {1000.0 / wall:.0f} fps "
@@ -155,7 +160,7 @@ class Governor:
         return self._move(now, -1)
 
     def _up(self, now: float, cost: float) -> bool:
-        if self.rung == len(self.ladder) - 1:
+        if self.rung >= self.ceiling:
             return False
         estimate = cost * self.ladder[self.rung + 1].cost / self.setting.cost
         if estimate > self.budget_ms * UP_FIT or now < self._blocked.get(self.rung + 1, (0.0, 0.0))[0]:
@@ -170,9 +175,55 @@ class Governor:
         self._restart(now)
         return True
 
+    @property
+    def limited(self) -> bool:
+        """Whether a quality key keeps it above a floor or below a ceiling (G: no longer)."""
+        return self.floor > 0 or self.ceiling < len(self.ladder) - 1
+
+    def estimate_ms(self, rung: int) -> float | None:
+        """Rung `rung`'s frame time by the last frame times: its own, where it was judged, else the
+        current rung's times the ratio of traced samples; None where no frame was judged yet."""
+        if rung in self.measured:
+            return self.measured[rung]
+        known = self.frame_ms if self.frame_ms is not None else self.measured.get(self.rung)
+        return None if known is None else known * self.ladder[rung].cost / self.setting.cost
+
+    def go(self, rung: int, now: float, floor: int | None = None, ceiling: int | None = None) -> bool:
+        """To `rung` at once (a quality key), with a new `floor` or `ceiling` where given (the other
+        let go where it would meet or cross it); returns whether the rung changed."""
+        if floor is not None:
+            self.floor = floor
+            self.ceiling = self.ceiling if self.ceiling > floor else len(self.ladder) - 1
+        if ceiling is not None:
+            self.ceiling = ceiling
+            self.floor = self.floor if self.floor < ceiling else 0
+        self.cheapest = False
+        if rung == self.rung:
+            return False
+        self._blocked.pop(rung, None)
+        self._move(now, rung - self.rung)
+        self._went_up = False  # chosen, not tried: leaving it soon blocks nothing
+        return True
+
+    def auto(self) -> None:
+        """The whole ladder again (G): no floor, no ceiling; the rung stays until the times move it."""
+        self.floor, self.ceiling = 0, len(self.ladder) - 1
+
+    def bounds(self) -> str:
+        """The floor and ceiling a quality key set, in words ('' where none)."""
+        if not self.limited:
+            return ""
+        low, high = self.ladder[self.floor].label(), self.ladder[self.ceiling].label()
+        if self.floor == self.ceiling:
+            return f"held at {low}"
+        if self.floor == 0:
+            return f"up to {high}"
+        return f"{low} up" if self.ceiling == len(self.ladder) - 1 else f"{low} to {high}"
+
     def describe(self) -> str:
-        """A short line for the title: e.g. 'auto scale 0.55, 21 ms of 16.7'."""
-        text = f"auto {self.setting.label()}"
+        """A short line for the title: e.g. 'auto scale 0.55, 21/17 ms', or where a quality key
+        set a floor or a ceiling, 'scale 0.7 (scale 0.7 up; G: auto), 40/17 ms'."""
+        text = f"{self.setting.label()} ({self.bounds()}; G: auto)" if self.limited else f"auto {self.setting.label()}"
         if self.frame_ms is not None:
             text += f", {self.frame_ms:.0f}/{self.budget_ms:.0f} ms"
         return text + (" (cheapest)" if self.cheapest else "")

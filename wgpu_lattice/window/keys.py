@@ -15,9 +15,9 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 from ..scene.model import in_figure_order
-from ..scene.quality import PRESETS
 from .backend import toggle_fullscreen
 from .free_camera import FreeCamera
+from .quality_keys import KEY_PRESETS
 from .timeline import seamless
 
 
@@ -138,11 +138,12 @@ def loop_clear(window, _press: Press) -> None:
 
 
 def quality(window, press: Press) -> None:
-    """One preset up (]) or down ([), stopping at either end rather than wrapping round."""
-    names = list(PRESETS)
-    i = names.index(window.coming().quality["preset"]) + (1 if press.name == "]" else -1)
-    if 0 <= i < len(names):
-        window.switch(quality=names[i])
+    """Within the governor, or a pinned window's presets by cost (quality_keys.py)."""
+    window.scenes.keys.step(press.name == "]")
+
+
+def auto(window, _press: Press) -> None:
+    window.scenes.keys.auto()
 
 
 def save(window, _press: Press) -> None:
@@ -225,7 +226,15 @@ KEYS = KeyTable(
         "edits it had (Shift: its file's)",
         scene,
     ),
-    Key("[ / ]", ("[", "]"), "quality preset down / up (" + ", ".join(PRESETS) + ")", quality),
+    Key(
+        "[ / ]",
+        ("[", "]"),
+        "quality down / up: the governor's ceiling / floor a rung down / up (pinned by --quality: the preset, "
+        + ", ".join(KEY_PRESETS)
+        + "); a step under 1 fps asks first",
+        quality,
+    ),
+    Key("G", ("g",), "auto: the governor adapts the quality again, over its whole ladder", auto),
     Key("S", ("s",), "save the view as a PNG (at --shot-size) and its scene file, in the working folder", save),
     Key("P / Ctrl+S", ("p",), "save, as S (in the free camera, where S flies back)", save),
     Key("C", ("c",), "the free camera on / off: fly it with the keys below, off is back on the flight", free_camera),

@@ -11,6 +11,9 @@ without saying why. The scene file is read when a scene is chosen (at the start,
 The settings panel's edits are kept per scene (edits.py): a switch to another scene and back
 restores them (Shift and the number key: the file's scene, the edits dropped), and a reload
 after the file was saved drops them (the saved file wins).
+
+The quality keys' rules (the governor's floor and ceiling, the presets by cost) are
+quality_keys.py's.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from ..scene.model import load
 from .blit import Blit
 from .edits import Edits, described, snapped
 from .governor import Governor
+from .quality_keys import QualityKeys
 from .reload import RELOAD_ERRORS, failure, scene_file
 
 
@@ -33,10 +37,13 @@ def scene_key(scene) -> str:
 class Scenes:
     """What `window` (a LatticeWindow) shows: `source` (a built-in name, a .toml path or a Scene)
     at `quality` (a preset, pinned; None: the scene's own, adapted by `governor` where there is
-    one), as `renderer` and `blit` once built; `error` is why the last build failed."""
+    one), as `renderer` and `blit` once built; `error` is why the last build failed. `keys` are
+    the quality keys ([ ] G); `budget_fps` the budget of a governor G starts in a pinned window."""
 
-    def __init__(self, window, source, quality: str | None, governor: Governor | None):
+    def __init__(self, window, source, quality: str | None, governor: Governor | None, budget_fps: float = 60.0):
         self.window, self.source, self.quality, self.governor = window, source, quality, governor
+        self.budget_fps = budget_fps
+        self.keys = QualityKeys(window)
         self.live = None  # the scene as the settings panel edited it, over the file's
         self.edits = Edits()  # every scene's edits, this one's among them: what a switch back restores
         self.read = None  # the scene file of `source` as last read (the governor's moves read no file)
@@ -74,7 +81,7 @@ class Scenes:
         pause and view carry on either way."""
         given, source = source, self.source if source is None else source
         size = self.renderer.size if self.renderer is not None else self.window.canvas.get_physical_size()
-        if quality:  # a preset chosen ([ or ]) pins the quality: no more adapting
+        if quality:  # a preset chosen pins the quality: no more adapting (G adapts again)
             self.governor = None
         try:
             new = scene if scene is not None else self.load(given, quality)
@@ -133,7 +140,7 @@ class Scenes:
     def switch(self, source=None, quality=None, scene=None, then=None) -> None:
         """rebuild(), at once where this window has built that scene before, else at the frame
         after one that shows "compiling ..."; then(ok) after it."""
-        if quality:  # a preset chosen pins the quality: no more adapting
+        if quality:  # a preset chosen pins the quality: no more adapting (G adapts again)
             self.governor = None
         try:
             scene = self.prepared(scene) if scene is not None else None

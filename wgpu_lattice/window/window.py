@@ -91,8 +91,9 @@ class LatticeWindow:
         adapt: bool = True,
     ):
         self.report = report
-        governor = None if quality or not adapt else Governor(budget_fps(max_fps, backend), report=report)
-        self.scenes = Scenes(self, scene, quality, governor)
+        budget = budget_fps(max_fps, backend)
+        governor = None if quality or not adapt else Governor(budget, report=report)
+        self.scenes = Scenes(self, scene, quality, governor, budget)
         self.scenes.load()  # a broken scene is the caller's error, before any window opens
         self.states = FrameStates()
         given_canvas = canvas is not None
