@@ -713,7 +713,8 @@ def _add_run(sub) -> None:
     w.add_argument("--record-fps", type=fps, default=30.0, help="frame rate of the MP4 that L records (default 30)")
     w.add_argument(
         "--shot-size", type=parse_size, metavar="WxH",
-        help="the size S saves the view at, rendered anew at that size (default: the window's size)",
+        help="the size S saves the view at, rendered anew at that size in turns with the window's frames "
+        "(default: the window's size)",
     )  # fmt: skip
     w.add_argument("--backend", choices=("glfw", "qt"), default="glfw", help="rendercanvas backend (qt: PySide6)")
     w.add_argument(

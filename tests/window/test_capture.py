@@ -47,9 +47,12 @@ def pixels(path) -> np.ndarray:
 
 
 def shot(w) -> tuple:
-    """Press S and draw: the PNG and the scene file it reports."""
+    """Press S and draw until it is saved (a shot of its own size takes turns with the frames):
+    the PNG and the scene file it reports."""
     key(w, "s")
     w.canvas.draw()
+    while w.captures.shots:
+        w.canvas.draw()
     line, error = w.reported[-1]
     found = re.fullmatch(r"saved (\S+\.png): lattice at T = \S+ s, (\d+)x(\d+); its view in (\S+\.toml)", line)
     assert found and not error, line
@@ -88,6 +91,55 @@ def test_s_at_the_window_size_saves_the_frame_on_screen_and_render_gives_it_agai
     assert np.array_equal(pixels(tmp_path / "again.png"), pixels(png))
     png2, _, view2 = shot(window)  # the same time again: names of their own
     assert (png2, view2) != (png, view) and png2.endswith("-2.png") and view2.endswith("-2.toml")
+
+
+def saving(w) -> tuple[int, int] | None:
+    """The overlay's 'saving 96x54 (n/N)': (n, N), or None where it says nothing of a shot."""
+    found = [re.fullmatch(r"saving 96x54 \((\d+)/(\d+)\)", line) for line in w.overlay.lines["status"]]
+    found = [f for f in found if f]
+    return (int(found[0].group(1)), int(found[0].group(2))) if found else None
+
+
+def test_s_at_its_own_size_renders_in_turns_while_the_window_answers_keys(window, tmp_path):
+    moved(window)
+    for _ in range(5):  # paused: the shot holds the accumulation shown
+        window.canvas.draw()
+    window.captures.turn_s = 0.0  # a turn renders one frame of the shot
+    key(window, "s")
+    window.canvas.draw()  # the frame S saves, and the shot's first turn after it
+    window.canvas.draw()
+    done, total = saving(window)
+    assert done == 1 and total > 3 and not any(line.startswith("saved") for line, _ in window.reported)
+    key(window, "ArrowRight")  # a key while it saves: the overlay shows it at the next frame
+    window.canvas.draw()
+    assert f"T = {2.0 + 1 / 60:.3f} s, paused, flight speed 2x" in window.overlay.lines["status"]
+    assert saving(window) == (2, total)
+    for _ in range(total - 3):
+        window.canvas.draw()
+    assert not window.captures.shots
+    window.canvas.draw()
+    assert saving(window) is None
+    found = re.fullmatch(
+        r"saved (\S+\.png): lattice at T = 2\.0 s, 96x54; its view in (\S+\.toml)", window.reported[-1][0]
+    )
+    assert found, window.reported[-1]
+    text = (tmp_path / found.group(2)).read_text(encoding="utf-8")
+    assert re.search(rf"^accumulate = {total}(\s|$)", text, re.M)  # the picture shown when S was pressed
+    render(found.group(2), (96, 54), tmp_path / "again.png")
+    assert np.array_equal(pixels(tmp_path / "again.png"), pixels(tmp_path / found.group(1)))
+
+
+def test_a_shot_still_saving_when_the_window_closes_is_written(window, tmp_path):
+    window.captures.turn_s = 0.0
+    key(window, " ")
+    window.canvas.draw()
+    window.canvas.draw()
+    key(window, "s")
+    window.canvas.draw()
+    assert window.captures.shots
+    window.finish()
+    found = re.fullmatch(r"saved (\S+\.png): lattice at T = \S+ s, 96x54; its view in \S+", window.reported[-1][0])
+    assert found and pixels(tmp_path / found.group(1)).shape == (54, 96, 4)
 
 
 def test_l_records_the_metadata_render_writes_and_render_gives_the_same_packets(window, tmp_path):

@@ -6,8 +6,10 @@ Captures is the window's part that makes them; the functions and Recording below
 They go into the working folder, named for the scene and the scene time of their (first) frame,
 e.g. ``lattice-T12.345.png``, with -2, -3, ... where that name is taken. S writes the frame at a
 size of its own (`shot_size`, `run --shot-size`; by default the window's, where the frame on screen
-is the one saved), rendered by a Renderer of that size from the same scene, quality, time and pose,
-and beside it the scene file of that view (writer.to_toml: ``lattice-T12.345.toml``), so
+is the one saved), rendered by a Renderer of that size from the same scene, quality, time and pose
+in turns with the window's frames (shot.py: the window keeps drawing and answering keys, and the
+overlay says "saving 640x360 (n/64)"; shots still saving when it closes are finished then), and
+beside it the scene file of that view (writer.to_toml: ``lattice-T12.345.toml``), so
 ``render --scene lattice-T12.345.toml --size WxH -o x.png`` renders the same frame; the PNG's text
 chunks hold the scene, the exact time and that scene file too. A recording is written through
 the exporter's H.264 writer (export.mp4_writer) at its own fixed frame rate and carries the
@@ -31,6 +33,7 @@ from pathlib import Path
 import imageio_ffmpeg
 import numpy as np
 
+from .. import signals
 from ..errors import LatticeError
 from ..output import atomic
 from ..output.export import ExportError, check_writable, chunk_metadata, mp4_writer
@@ -39,6 +42,7 @@ from ..output.png import png_bytes, view_info
 from ..plural import counted
 from ..scene.camera import Pose
 from ..scene.clip import Clip, range_frames
+from .shot import TURN_S, Shot
 
 RECORD_FPS = 30.0  # a recording's frame rate unless the window is given another
 # A capture's temporary files (atomic.temporary_name, and a recording's .untagged.mp4 beside its own)
@@ -224,6 +228,8 @@ class Captures:
         self.shot_size = shot_size  # S's PNG size; None: the window's
         self.save_next = False
         self.recording: Recording | None = None
+        self.shots: list[Shot] = []  # S at shot_size, rendered in turns with the window's frames (shot.py)
+        self.turn_s = TURN_S
         stale = clean_stale()
         if stale:
             self.report(
@@ -258,6 +264,49 @@ class Captures:
                 self.stop("the loop range's frames")
 
     def save(self, image: np.ndarray, time: float, scene, pose: Pose) -> None:
+        """S's files: of the frame drawn, or at another shot size a Shot rendered in turns."""
+        if self.shot_size is not None and (image.shape[1], image.shape[0]) != tuple(self.shot_size):
+            self.shots.append(Shot(scene, time, pose, self.shot_size))
+            return
+        self.write(image, time, scene, pose)
+
+    def turn(self) -> bool:
+        """After a window's frame: a turn of the first shot waiting (shot.py), its files written
+        once it is rendered; returns whether a shot still waits (the window draws again for it)."""
+        if not self.shots:
+            return False
+        shot = self.shots[0]
+        try:
+            image = shot.turn(self.turn_s)
+        except LatticeError as err:
+            self.shots.pop(0)
+            self.report(f"{shot.status()} failed: {err}", error=True)
+            return bool(self.shots)
+        if image is not None:
+            self.shots.pop(0)
+            self.write(image, shot.time, shot.scene, shot.pose)
+        return bool(self.shots)
+
+    def status(self) -> list[str]:
+        """The overlay's line for the shots saving: 'saving 640x360 (12/64)', '(+1 waiting)'."""
+        if not self.shots:
+            return []
+        more = f" (+{len(self.shots) - 1} waiting)" if len(self.shots) > 1 else ""
+        return [self.shots[0].status() + more]
+
+    def finish(self) -> None:
+        """The window has closed: a recording ended, the shots waiting rendered and written (an
+        interrupt leaves them unwritten, and says so)."""
+        self.stop()
+        try:
+            while self.shots:
+                signals.check()
+                self.turn()
+        except signals.Interrupted:
+            self.report(f"{self.status()[0]}: not written, interrupted", error=True)
+            self.shots.clear()
+
+    def write(self, image: np.ndarray, time: float, scene, pose: Pose) -> None:
         try:
             path, view, image = save_view(scene, time, pose, self.shot_size, image)
         except LatticeError as err:

@@ -89,7 +89,8 @@ class FrameLoop:
         self.drawing = None if frame is None else self.states.state
         if frame is None or self.draws[self.drawing](frame) is False:
             return  # nothing to draw, interrupted, or closed
-        if self.states.drawn() is State.ACCUMULATING:
+        accumulating = self.states.drawn() is State.ACCUMULATING
+        if self.window.captures.turn() or accumulating:  # a shot's turn (capture.py) between frames
             self.window.canvas.request_draw()  # a paused window draws on request: the next samples
 
     def begin(self) -> Frame | None:

@@ -63,7 +63,13 @@ def status_lines(window) -> list[str]:
     if play.free is not None:  # the free camera (C): where it is, and how to leave it
         lines.append(play.free.describe())
     check = check_line(window.scenes.source, scene)
-    return lines + ([check] if check else [])
+    return lines + ([check] if check else []) + work_lines(window)
+
+
+def work_lines(window) -> list[str]:
+    """Work under way and questions: a shot saving (capture.py), a quality step to confirm
+    (quality_keys.py)."""
+    return window.captures.status() + window.scenes.keys.lines()
 
 
 def set_time(window, t: float) -> None:

@@ -261,8 +261,8 @@ class LatticeWindow:
         self.canvas.request_draw()
 
     def finish(self) -> None:
-        """After the window has closed: end a recording, stop watching."""
-        self.captures.stop()
+        """After the window has closed: end a recording, finish the shots saving, stop watching."""
+        self.captures.finish()
         if self.watcher is not None:
             self.watcher.stop()
 
