@@ -131,3 +131,16 @@ def test_a_pinned_window_steps_the_presets_by_cost_and_asks_before_a_slow_one():
     assert window.switched == [] and window.reported[-1].startswith("high: about 0.5 fps by the last frame times")
     keys.step(True)
     assert window.switched == ["high"]
+
+
+def test_the_question_is_in_the_overlay_until_answered(window):
+    governor = window.governor
+    governor.measured = {governor.rung: 2000.0}  # frames of 2 s: the next rung is slower still
+    press(window, "]")
+    status(window)
+    lines = [line for line in window.overlay.lines["status"] if "again to go there" in line]
+    assert lines and lines[0].startswith(f"{LADDER[START + 1].label()}: about 0.") and window.governor.rung == START
+    press(window, "]")
+    status(window)
+    assert window.governor.rung == START + 1
+    assert not [line for line in window.overlay.lines["status"] if "again to go there" in line]

@@ -136,6 +136,21 @@ def test_s_saves_the_frame_it_shows(window):
     assert differ(image[..., :3], shown) < 0.01  # what the window shows
 
 
+def test_s_at_a_shot_size_keeps_the_window_answering_keys(display, tmp_path):
+    w = Window(display, "--size", SIZE, "--shot-size", "640x360", cwd=tmp_path)
+    try:
+        t = paused(w)
+        w.still()  # converged: the shot holds its 64 frames
+        w.key("s", "Right")
+        w.wait_title(rf"paused at T = {t + 1 / 60:.3f} s")
+        assert not [line for line in w.out if "saved" in line]  # answered while the shot saves
+        saved = w.wait_line(r"^wgpu-lattice: saved (\S+\.png): lattice at T = \S+ s, 640x360; its view in (\S+)$", 300)
+        assert iio.imread(saved.group(1)).shape == (360, 640, 4)
+        assert "accumulate = 64" in (tmp_path / saved.group(2)).read_text(encoding="utf-8")
+    finally:
+        w.close()
+
+
 def test_dragging_looks_around(window):
     paused(window)
     a = window.still()

@@ -1,7 +1,8 @@
 """The overlay and the keys people expect, in a real window under Xvfb (tests/xwindow.py): `run`
 says what it opened, the overlay is on screen where it is drawn (O hides it), [ and ] step the
-quality both ways, an unknown key hints at H, a time typed into T past the range is set at its end
-with one line, and Q quits with status 0 after it. One window for all."""
+pinned quality both ways, G adapts and ] then G returns to auto, an unknown key hints at H, a time
+typed into T past the range is set at its end with one line, and Q quits with status 0 after it.
+One window for all."""
 
 import numpy as np
 import pytest
@@ -45,12 +46,22 @@ def overlaid(a, b) -> float:
 
 
 def test_brackets_step_the_quality_both_ways(window):
-    window.key("bracketleft")
+    window.key("bracketleft")  # pinned at medium: the presets by cost
     window.wait_title(r"^wgpu-lattice: lattice \| low \|", 60)
     window.key("bracketright")
     window.wait_title(r"^wgpu-lattice: lattice \| medium \|", 60)
-    window.key("bracketleft", "bracketleft", "bracketleft")  # seed, then it stays there
-    window.wait_title(r"^wgpu-lattice: lattice \| seed \|", 60)
+    window.key("bracketleft", "bracketleft")  # low, then it stays there: seed, slower, is off the keys
+    window.wait_line(r"^wgpu-lattice: low is the cheapest preset on the keys$")
+    window.wait_title(r"^wgpu-lattice: lattice \| low \|", 60)
+
+
+def test_g_adapts_and_a_bracket_then_g_returns_to_auto(window):
+    window.key("g")  # the pinned window adapts
+    window.wait_title(r"\| auto scale [\d.]+", 60)
+    window.key("bracketright")  # a rung up, and the governor's floor there
+    window.wait_title(r"\| (scale [\d.]+( AA4)?) \(\1 up; G: auto\)", 60)
+    window.key("g")
+    window.wait_title(r"\| auto scale [\d.]+", 60)
 
 
 def test_an_unknown_key_hints_at_h(window):
