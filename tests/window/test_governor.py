@@ -116,3 +116,11 @@ def test_a_floor_keeps_it_from_falling_and_a_ceiling_from_climbing_until_auto():
     g.go(1, 200.0, ceiling=1)
     rungs = drive(g, lambda k, rung: 2.0, 2000, start=201.0)
     assert set(rungs) == {1} and "up to scale" in g.describe()
+
+
+def test_it_keeps_each_rungs_time_until_told_to_forget_them():
+    g = Governor(60)
+    drive(g, lambda k, rung: 250.0, 200)
+    assert g.measured and all(ms == 250.0 for ms in g.measured.values()) and g.estimate_ms(START) == 250.0
+    g.forget_costs()
+    assert g.measured == {} and g.estimate_ms(START) is None

@@ -128,6 +128,8 @@ class FrameLoop:
             self.window.close(SizeError(f"the window at {err}"))
             return False
         self.window.captures.fit(size)
+        if self.window.governor is not None:
+            self.window.governor.forget_costs()
         self.fit_accumulation()
         return True
 

@@ -116,6 +116,11 @@ class Governor:
         self._held_frames, self._changed_at = 0, now
         self.frame_ms = None
 
+    def forget_costs(self) -> None:
+        """Another size or scene: the rungs' measured times no longer hold, nor the frames'."""
+        self.measured.clear()
+        self.restart()
+
     def restart(self) -> None:
         """Forget the frame times (a pause, a resize, a new scene: the next intervals are not the
         rung's cost); the rung stays."""

@@ -97,6 +97,8 @@ class Scenes:
             self.live = self.edits.get(given)  # its edits, where it had some
         if given is not None:
             self.read = None  # read again from the new source when next needed
+            if self.governor is not None:
+                self.governor.forget_costs()
         self.source, self.quality, self.error = source, quality or self.quality, None
         if self.live is not None:
             self.edits.keep(source, self.live)
