@@ -210,7 +210,11 @@ def test_f_toggles_fullscreen_and_the_picture_follows(window):
 
 
 def test_a_bracket_raises_the_quality_and_a_number_key_changes_the_scene(window):
-    window.key("bracketright")
+    window.key("bracketright")  # where the frame times put high under 1 fps it asks first: ] again
+    asked = r"^wgpu-lattice: high: about [\d.]+ fps by the last frame times .*\] again to go there$"
+    window.wait(lambda: "| high |" in window.title() or any(re.match(asked, line) for line in window.out), 60, "high")
+    if "| high |" not in window.title():
+        window.key("bracketright")
     window.wait_title(r"^wgpu-lattice: lattice \| high \|")
     paused(window)
     lattice = window.still()
