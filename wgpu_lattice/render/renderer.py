@@ -420,7 +420,7 @@ class Renderer:
             return None
         return {name: span for name, span in spans.items() if name in self.passes or name not in self._may_run}
 
-    def picture(self, time: float, pose=None, on_sample=None) -> int:
+    def picture(self, time: float, pose=None, on_sample=lambda: None) -> int:
         """Render the scene's picture at `time` (from `pose`): one frame, or where the scene says
         `accumulate` N (render --accumulate), N jittered frames averaged (render(accumulate=k)),
         on_sample() called after each; returns the frame number of the last, whose image is read back."""
@@ -429,12 +429,11 @@ class Renderer:
             return self.render(time, pose=pose)
         for k in range(count):
             n = self.render(time, pose=pose, accumulate=k, readback=k == count - 1)
-            if on_sample is not None:
-                on_sample()
+            on_sample()
             signals.check()
         return n
 
-    def frames(self, times, on_sample=None):
+    def frames(self, times, on_sample=lambda: None):
         """The picture at each time (picture(t, on_sample=...)) as images, the next in flight as one is read."""
         if isinstance(times, (str, bytes)) or not isinstance(times, Iterable):
             raise ValueError(f"times must be an iterable of scene times, got {times!r}")
