@@ -91,8 +91,9 @@ class LatticeWindow:
         adapt: bool = True,
     ):
         self.report = report
-        governor = None if quality or not adapt else Governor(budget_fps(max_fps, backend), report=report)
-        self.scenes = Scenes(self, scene, quality, governor)
+        budget = budget_fps(max_fps, backend)
+        governor = None if quality or not adapt else Governor(budget, report=report)
+        self.scenes = Scenes(self, scene, quality, governor, budget)
         self.scenes.load()  # a broken scene is the caller's error, before any window opens
         self.states = FrameStates()
         given_canvas = canvas is not None
@@ -260,8 +261,8 @@ class LatticeWindow:
         self.canvas.request_draw()
 
     def finish(self) -> None:
-        """After the window has closed: end a recording, stop watching."""
-        self.captures.stop()
+        """After the window has closed: end a recording, finish the shots saving, stop watching."""
+        self.captures.finish()
         if self.watcher is not None:
             self.watcher.stop()
 
