@@ -27,7 +27,7 @@ fn fill_main(@builtin(global_invocation_id) gid: vec3u, @builtin(local_invocatio
     if (all(gid.xy < traced_grid())) {
         fill_cell(gid.xy);
     }
-    end_list(local);
+    end_list(local, GROUP * GROUP);
 }
 
 // The three untraced pixels of traced pixel `cell` (the fill pass's invocation).

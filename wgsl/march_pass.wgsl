@@ -28,7 +28,7 @@ fn main(@builtin(local_invocation_index) local: u32,
             traced[cell.y * traced_grid().x + cell.x] = px.trace;
         }
     }
-    end_list(local);
+    end_list(local, GROUP * GROUP);
     let grid = tile_grid();
     if (all(tile < grid)) {   // a dispatch past the image writes no record (the refine pass's follow)
         end_stats(local, tile.y * grid.x + tile.x);

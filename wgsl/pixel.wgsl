@@ -98,10 +98,10 @@ fn enlist(pixel: vec2u) {
 }
 
 // After every invocation of the workgroup has listed its pixels, in uniform control flow: one
-// invocation takes room for them in the list and grows the dispatch to cover it, then each copies
-// one. The dispatch's count is the list's groups, at most REFINE_GROUPS, whichever workgroup
-// adds last: atomicMax of each one's end.
-fn end_list(local: u32) {
+// invocation takes room for them in the list and grows the dispatch to cover it, then the
+// workgroup's `invocations` copy them. The dispatch's count is the list's groups, at most
+// REFINE_GROUPS, whichever workgroup adds last: atomicMax of each one's end.
+fn end_list(local: u32, invocations: u32) {
     workgroupBarrier();
     let n = atomicLoad(&listed_count);
     if (local == 0u && n > 0u) {
@@ -109,7 +109,7 @@ fn end_list(local: u32) {
         atomicMax(&refine.dispatch[0], min((listed_at + n + REFINE_GROUP - 1u) / REFINE_GROUP, REFINE_GROUPS));
     }
     workgroupBarrier();
-    for (var k = local; k < n; k += GROUP * GROUP) {
+    for (var k = local; k < n; k += invocations) {
         refine.pixels[listed_at + k] = listed[k];
     }
 }
