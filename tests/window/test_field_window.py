@@ -30,6 +30,7 @@ def field_window(tmp_path, monkeypatch):
     text = (EXAMPLES / "gyroid.toml").read_text().replace("lipschitz = 1.75", "lipschitz = 1.0")
     (tmp_path / "gyroid.toml").write_text(text)
     w = offscreen_window(str(tmp_path / "gyroid.toml"), (64, 36), record_fps=24)
+    w.overlay.expanded = True  # the status panel, not the one line of a window this small
     w.folder = tmp_path
     draw(w, 2)  # "compiling", then the pipelines
     yield w

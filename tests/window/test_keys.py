@@ -154,11 +154,12 @@ def test_the_wheel_changes_the_flight_speed(window):
 
 def test_the_overlay_shows_the_state_help_and_hint_and_o_hides_it(window):
     play = window.playback
+    window.overlay.expanded = True  # a window this small shows one line until it is clicked
     press(window, " ")
     shown = draw(window)
     status = window.overlay.lines["status"]
-    assert status[0] == "lattice | medium, render scale 1"  # a window under 180 rows: no fill
-    assert status[3] == f"T = {play.time:.3f} s, paused"
+    assert status[0] == "lattice | medium, render scale 1 (paused: every pixel traced)"
+    assert status[3] == f"T = {play.time:.3f} s, paused, 1/64 samples"
     assert status[2] == "GPU times: checking..." or status[2].startswith(("GPU march ", "GPU times untrusted"))
     press(window, "h")  # the keys panel: every key of the table, as the table says it
     draw(window)

@@ -39,6 +39,7 @@ def window(tmp_path, monkeypatch):
     """A window on an offscreen canvas in a folder of its own, quality pinned at medium, L at 24 fps."""
     monkeypatch.chdir(tmp_path)
     w = offscreen_window("lattice", WINDOW, record_fps=FPS, quality="medium")
+    w.overlay.expanded = True  # the status panel, not the one line of a window this small
     w.canvas.draw()
     w.canvas.draw()
     yield w

@@ -16,6 +16,7 @@ from wgpu_lattice.scene.limits import TIME_LIMIT
 def window(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     w = offscreen_window("lattice", (48, 27), quality="seed")
+    w.overlay.expanded = True  # the status panel, not the one line of a window this small
     w.canvas.draw()
     yield w
     w.finish()

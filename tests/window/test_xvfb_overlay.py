@@ -69,14 +69,18 @@ def test_an_unknown_key_hints_at_h(window):
     window.wait_line(r"^wgpu-lattice: no key 'x' here: H for help$")
 
 
-T_FIELD = (120, 112)  # the middle of the status panel's T field at this size, paused
+STATUS_LINE = (20, 12)  # the one line of status at this size: a click opens the status panel
+T_FIELD = (120, 40)  # the middle of the status panel's T field, its first row
 
 
 def test_a_time_typed_past_the_range_is_set_at_its_end_and_keys_still_work(window):
-    """Double-click the T field, type 1e20 and Enter: one line, the time at the end of the range,
-    and the field lets the keys go (Q, next, quits)."""
+    """Open the status panel, double-click the T field, type 1e20 and Enter: one line, the time at
+    the end of the range, and the field lets the keys go (Q, next, quits)."""
     if "paused" not in window.title():
         window.toggle("space", r"paused at T = ")
+    line = window.shot()
+    window._x("mousemove", "--window", window.wid, *map(str, STATUS_LINE), "click", "1")
+    window.wait(lambda: not np.array_equal(window.shot(), line), 10, "the status panel to open")
     window._x("mousemove", "--window", window.wid, *map(str, T_FIELD), "click", "--repeat", "2", "--delay", "80", "1")
     window.key("ctrl+a")
     window._x("windowfocus", "--sync", window.wid, "type", "--delay", "60", "1e20")

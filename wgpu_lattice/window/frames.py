@@ -90,8 +90,10 @@ class FrameLoop:
         if frame is None or self.draws[self.drawing](frame) is False:
             return  # nothing to draw, interrupted, or closed
         accumulating = self.states.drawn() is State.ACCUMULATING
-        if self.window.captures.turn() or accumulating:  # a shot's turn (capture.py) between frames
-            self.window.canvas.request_draw()  # a paused window draws on request: the next samples
+        overlay = self.window.overlay
+        unsettled = overlay is not None and not overlay.settled  # its panels still moving
+        if self.window.captures.turn() or accumulating or unsettled:  # a shot's turn (capture.py) between frames
+            self.window.canvas.request_draw()  # a paused window draws on request: the next samples, the overlay's
 
     def begin(self) -> Frame | None:
         """The checks before a frame, and its state (FrameStates.frame); None: nothing to draw."""
@@ -212,8 +214,9 @@ class FrameLoop:
         # it costs nothing: the last frame, one read back already, or a paused window's one frame
         self.note_times(frame, n if last or frame.capture or frame.paused else self.previous, last)
         self.previous = n
-        # the title written at once where no frame may come after: the last, one that converges
-        force = last or self.states.completes
+        # the title written at once where no frame may come after (the last, one that converges)
+        # and while a paused picture accumulates, so that its samples are this frame's (S's count)
+        force = last or frame.held
         window.title.update(frame.now, frame.size, window.renderer.scene, frame.time, window.error, force=force)
         self.govern(frame)
         self.last_draw = None if frame.paused else frame.now
@@ -235,6 +238,8 @@ class FrameLoop:
             times["frame"] = (frame.now - self.last_draw) * 1000.0
         stamped = window.title.stamped and times
         self.gpu_ms = sum(ms for name, ms in times.items() if name != "frame") if stamped else None
+        if window.overlay is not None:
+            window.overlay.graph.add(frame.now, times, window.title.stamped)
         # the wall-clock check at once where few frames come (paused, or the last one)
         window.title.add(times, window.renderer, frame.time, check_now=frame.paused or last)
 
@@ -251,10 +256,13 @@ class FrameLoop:
             window.rebuild()
 
     def notes(self) -> list[str]:
-        """What the title adds after the time: the governor's choice, the accumulated samples."""
-        governor = self.window.governor
-        notes = [governor.describe()] if governor is not None else []
-        if self.window.renderer is not None and self.states.settled() in (State.ACCUMULATING, State.CONVERGED):
+        """What the title adds after the time: the governor's choice (a paused picture is traced at
+        full scale, whatever it chose), the accumulated samples."""
+        governor, held = self.window.governor, self.states.settled() in (State.ACCUMULATING, State.CONVERGED)
+        notes = []
+        if governor is not None:
+            notes.append("scale 1 (paused)" if held and self.accumulates else governor.describe())
+        if self.window.renderer is not None and held:
             notes.append(counted(self.states.samples, "sample"))
         return notes
 

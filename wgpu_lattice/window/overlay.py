@@ -1,75 +1,70 @@
 """The window's overlay: Dear ImGui (imgui-bundle, through wgpu-py's wgpu.utils.imgui) drawn over
 the blit, into the same target, in the same command encoder.
 
-Panels: the status (fps and frame time, the GPU pass times where timing.trusted believes them,
-scene, quality and render scale, time and pause, a time to type or scrub, a failed reload's file,
-line and source line, a "compiling" notice and an unknown key's hint), the timeline (timeline_panel.py:
-the scrub bar, the loop range, the seamless loop), the keys (H: the one key
-table, keys.KEYS) and the scene's settings (its geometry, camera, effects and quality knobs, made
-from the scene schema, each edit rebuilding the renderer as a switch does).
+Panels, each in the rectangle overlay_layout.plan gives it, so that none overlaps another or leaves
+the window: the status (overlay_status.py's lines: fps and frame time, the GPU pass times where
+timing.trusted believes them, scene, quality and the render scale traced, time, pause and samples,
+a recording; the frame-time graph, frame_graph.py; a time to type or scrub; a failed reload's file,
+line and source line, wrapped; a "compiling" notice and an unknown key's hint), in a compact window
+one line that a click opens; the keys (H: the one key table, keys.KEYS) in the status panel's
+place; the scene's settings (its geometry, camera, effects and quality knobs, made from the scene
+schema, each edit rebuilding the renderer as a switch does), scrolling in a column of their own;
+and the extra panels (`extras`: the timeline, timeline_panel.py: the scrub bar, the loop range,
+the seamless loop) in strips along the bottom.
 
-Each panel's text is kept in `lines` as the user reads it, for the tests. Captures never contain
-the overlay: S and L read the Renderer's output texture, which the overlay does not touch.
+ImGui sizes a new panel, or one whose text changed, a frame after it lays it out: each draw lays
+the panels out again until their rectangles and text stand still (LAYOUT_PASSES at most), so a
+window that draws one frame for a key (paused, converged) shows its effect in that frame.
+
+Each panel's text is kept in `lines` as the user reads it, and its rectangle as ImGui placed it in
+`rects`, for the tests. Captures never contain the overlay: S and L read the Renderer's output
+texture, which the overlay does not touch.
 """
 
 from __future__ import annotations
 
 import time as clock
-from pathlib import Path
+from collections.abc import Callable
+from typing import NamedTuple
 
-from ..output import check_file
 from ..scene import model as scene_mod
 from ..scene import quality as quality_mod
 from ..scene.limits import TIME_LIMIT, TimeError
 from ..scene.rules import Choice, Number, SceneError
+from .frame_graph import FrameGraph
 from .edits import shortest
 from .keys import LISTED
-from .timeline_panel import place, timeline_panel
+from .overlay_layout import Rect, compact, plan
+from .overlay_status import check_line, compact_parts, status_lines, work_lines
+from .timeline_panel import timeline_panel
+
+__all__ = ["Extra", "Overlay", "check_line", "edited", "set_time", "settings_rules"]
 
 HINT_S = 3.0  # how long the "H for help" hint stays after an unknown key
 SECTIONS = ("geometry", "camera", "effects")  # the scene tables the settings panel edits, then the knobs
 RED, AMBER = (1.0, 0.45, 0.4, 1.0), (1.0, 0.8, 0.3, 1.0)
+LAYOUT_PASSES = 4  # ImGui frames a draw may lay out until the panels stand still
+GRAPH_W = 320  # the frame-time graph's widest, logical pixels
+FIT_W, KEYS_W = 120, 480  # the status and keys panels' least width (where the window has it)
+TIMELINE_H = 92  # the timeline's strip: its scrub bar and its two lines, wrapped once each
 
 
-def pass_times(title) -> str:
-    """The GPU pass times to show from the window's title (title.Title): the recent frames'
-    medians where this pipeline's timestamps passed the wall-clock check, else why not."""
-    if title.timing is None:
-        return "GPU times: checking..."
-    source = title.timing[1]
-    if source == "wall-clock":
-        return "GPU times: no timestamp queries on this adapter"
-    if source != "timestamp-query":
-        return "GPU times untrusted on this adapter"
-    medians = title.times.medians()
-    return "GPU " + "  ".join(f"{name} {ms:.2f} ms" for name, ms in medians.items() if name != "frame")
+def timeline(overlay, window, rect: Rect) -> list[str]:
+    """The timeline panel (timeline_panel.py: the scrub bar, the loop range, the seamless loop)
+    in its strip, as tall as its lines need."""
+    lines = timeline_panel(overlay.imgui, window, rect)
+    overlay.note_rect("timeline")
+    return lines
 
 
-def status_lines(window) -> list[str]:
-    """The status panel's lines (the state of a LatticeWindow)."""
-    scene, play, title = window.renderer.scene, window.playback, window.title
-    governor = getattr(window, "governor", None)
-    if governor is not None and hasattr(governor, "describe"):
-        quality = governor.describe()
-    else:
-        quality = f"{scene.quality['preset']}, render scale {scene.quality['render_scale']:g}"
-        if window.renderer.plan.fill:  # at this size
-            quality += f", fill within {scene.quality['fill_contrast']:g}"
-    frame = title.times.medians().get("frame")
-    fps = f"{1000.0 / frame:.1f} fps, {frame:.1f} ms a frame" if frame else "fps: -"
-    when = f"T = {play.time:.3f} s, paused" if play.paused else f"T = {play.time:.1f} s"
-    speed = f", flight speed {play.speed:g}x" if play.speed != 1.0 else ""
-    lines = [f"{scene.name} | {quality}", fps, pass_times(title), when + speed]
-    if play.free is not None:  # the free camera (C): where it is, and how to leave it
-        lines.append(play.free.describe())
-    check = check_line(window.scenes.source, scene)
-    return lines + ([check] if check else []) + work_lines(window)
+class Extra(NamedTuple):
+    """An extra panel (the timeline's scrub bar): `name`, the `height` of the strip it takes along
+    the bottom, and `draw(overlay, window, rect)`, which lays it out in `rect` (overlay.begin_in
+    gives it its ImGui window there) and returns its lines as the user reads them."""
 
-
-def work_lines(window) -> list[str]:
-    """Work under way and questions: a shot saving (capture.py), a quality step to confirm
-    (quality_keys.py)."""
-    return window.captures.status() + window.scenes.keys.lines()
+    name: str
+    height: float
+    draw: Callable
 
 
 def set_time(window, t: float) -> None:
@@ -86,28 +81,6 @@ def set_time(window, t: float) -> None:
     if now != t:
         window.report(f"T = {t:g} s is beyond +-{TIME_LIMIT:g} s: set to {now:g} s", error=True)
     window.changed()
-
-
-def check_line(source, scene) -> str | None:
-    """The last field check of the scene file `source` (check_file.summary), read again only
-    when its result or its field file changes."""
-    if isinstance(source, scene_mod.Scene) or not scene_mod.is_path(source):
-        return None
-    files = [check_file.result_path(source)]
-    if scene.geometry["kind"] == "file":
-        files.append(Path(scene.geometry["wgsl"]))
-    try:
-        stamp = tuple(f.stat().st_mtime_ns for f in files)
-    except OSError:
-        return None
-    key = (str(source), stamp)
-    if key not in _CHECKS:
-        _CHECKS.clear()  # one scene's at a time
-        _CHECKS[key] = check_file.summary(source, scene)
-    return _CHECKS[key]
-
-
-_CHECKS: dict = {}  # check_line's last answer, by scene file and the files' modification times
 
 
 def settings_rules(scene) -> list[tuple[str, str, object]]:
@@ -133,7 +106,9 @@ def edited(scene, table: str, key: str, value):
 
 class Overlay:
     """The ImGui overlay of one canvas. `visible` hides it all (O); `help` and `settings` are its
-    panels; hint() shows the unknown key's hint; `compiling` names what is being built."""
+    panels, `expanded` the status panel opened in a compact window; hint() shows the unknown key's
+    hint; `compiling` names what is being built; `graph` the frame-time graph's times; `extras`
+    the extra panels (Extra)."""
 
     def __init__(self, device, canvas, format: str):
         from imgui_bundle import imgui
@@ -143,13 +118,19 @@ class Overlay:
         self.gui = ImguiRenderer(device, canvas, format)
         imgui.get_io().set_ini_filename(None)  # no imgui.ini left in the user's working folder
         self.canvas = canvas
-        self.visible, self.help, self.settings = True, False, False
+        self.visible, self.help, self.settings, self.expanded = True, False, False, False
         self.hint_until = 0.0
         self.compiling: str | None = None
-        self.compiling_laid_out: str | None = None
         self.save_path = ""
         self.saved = ""  # what the save button last did
+        self.graph = FrameGraph()
+        self.extras: list[Extra] = [Extra("timeline", TIMELINE_H, timeline)]
         self.lines: dict[str, list[str]] = {}  # each panel's text as shown, for the tests
+        self.rects: dict[str, Rect] = {}  # each panel's rectangle as ImGui placed it
+        self.cut: list[str] = []  # labels that did not fit their place (none should)
+        self.passes = 0  # the ImGui frames the last draw laid out
+        self.settled = True  # whether they stood still (else the window draws again for them)
+        self._shown = None  # the last draw's panels, rectangles and lines
 
     def hint(self) -> None:
         self.hint_until = clock.monotonic() + HINT_S
@@ -159,7 +140,8 @@ class Overlay:
         return self.visible and self.gui.backend.io.want_text_input
 
     def encode(self, encoder, target, window) -> None:
-        """Lay the panels out for this frame and add a render pass drawing them over `target`."""
+        """Lay the panels out for this frame, again until they stand still, and add a render pass
+        drawing them over `target`."""
         imgui = self.imgui
         imgui.set_current_context(self.gui.imgui_context)
         io = self.gui.backend.io
@@ -167,16 +149,19 @@ class Overlay:
         ratio = context.pixel_ratio
         io.display_size = context.logical_size
         io.display_framebuffer_scale = (ratio, ratio)
-        # ImGui sizes a new panel on its first frame and shows it on the next: a "compiling" notice
-        # has one frame to be seen, so it is laid out twice, the first time not drawn
-        fresh = self.compiling is not None and self.compiling != self.compiling_laid_out
-        self.compiling_laid_out = self.compiling
-        for _ in range(2 if fresh else 1):
+        # a playing window's next frame comes anyway: once is enough there
+        most = LAYOUT_PASSES if window.playback.paused or self.compiling is not None else 1
+        for self.passes in range(1, most + 1):
             imgui.new_frame()
             try:
                 self.layout(window)
             finally:
                 imgui.render()
+            shown = (tuple(self.rects.items()), tuple((k, tuple(v)) for k, v in self.lines.items()))
+            same, self._shown = shown == self._shown, shown
+            if same:
+                break
+        self.settled = same or most == 1
         rpass = encoder.begin_render_pass(
             color_attachments=[{"view": target.create_view(), "load_op": "load", "store_op": "store"}]
         )
@@ -184,21 +169,61 @@ class Overlay:
         rpass.end()
 
     def layout(self, window) -> None:
-        self.lines = {}
-        if self.compiling is not None:
+        self.lines, self.rects, self.cut = {}, {}, []
+        if self.compiling is not None and window.renderer is None:
             self.compiling_panel()
-        if self.visible and window.renderer is not None:
-            # the timeline first, behind the others where a small window makes them meet
-            self.lines["timeline"] = timeline_panel(self.imgui, window, place(*self.canvas.get_logical_size()))
-            self.status_panel(window)
-            if self.help:
-                self.help_panel(window)
-            if self.settings:
-                self.settings_panel(window)
+        if not self.visible or window.renderer is None:
+            return
+        size = tuple(self.canvas.get_logical_size())
+        places = plan(size, self.settings, [(extra.name, extra.height) for extra in self.extras])
+        main, small = places["main"], compact(size)
+        if self.help:
+            self.help_panel(window, main)
+        elif self.settings and small:
+            self.settings_panel(window, main)
+        elif small and not self.expanded:
+            self.compact_panel(window, main)
+        else:
+            self.status_panel(window, main)
+        if "settings" in places:
+            self.settings_panel(window, places["settings"])
+        for extra in self.extras:
+            if extra.name in places:
+                self.lines[extra.name] = extra.draw(self, window, places[extra.name])
+
+    def begin_in(self, name: str, rect: Rect, fit: float = 0.0, flags: int = 0, closable: bool = False):
+        """Begin the ImGui window `name` in `rect` (its `rects` entry: what follows "##" in the
+        name): all of it, or with `fit` (its least width) only the room its content needs, up to all
+        of it (scrolling past that). Returns begin()'s (shown, open); end() it after."""
+        imgui = self.imgui
+        imgui.set_next_window_pos((rect.x, rect.y), imgui.Cond_.always)
+        if fit:
+            imgui.set_next_window_size_constraints((min(rect.w, fit), 0.0), (rect.w, rect.h))
+            flags |= imgui.WindowFlags_.always_auto_resize
+        else:
+            imgui.set_next_window_size((rect.w, rect.h), imgui.Cond_.always)
+        flags |= imgui.WindowFlags_.no_move | imgui.WindowFlags_.no_resize | imgui.WindowFlags_.no_collapse
+        result = imgui.begin(name, True if closable else None, flags)
+        pos, got = imgui.get_window_pos(), imgui.get_window_size()
+        self.rects[name.rsplit("##", 1)[-1]] = Rect(pos.x, pos.y, got.x, got.y)
+        return result
+
+    def note_rect(self, name: str) -> None:
+        """Note the rectangle of the ImGui window `name` laid out this frame by a panel of its own
+        (the timeline's), in `rects`."""
+        found = self.imgui.internal.find_window_by_name(name)
+        if found is not None:
+            self.rects[name] = Rect(found.pos.x, found.pos.y, found.size.x, found.size.y)
+
+    def wrap_width(self, rect: Rect) -> float:
+        """Where text wraps in a panel of `rect`, in its own coordinates (room for a scrollbar)."""
+        style = self.imgui.get_style()
+        return max(rect.w - style.window_padding.x - style.scrollbar_size, 1.0)
 
     # --- the panels -----------------------------------------------------------------------
 
     def compiling_panel(self) -> None:
+        """The notice alone, before the first picture (after it, the status panel says it)."""
         imgui = self.imgui
         w, h = self.canvas.get_logical_size()
         imgui.set_next_window_pos((w / 2, h / 2), imgui.Cond_.always, (0.5, 0.5))
@@ -209,83 +234,174 @@ class Overlay:
         imgui.end()
         self.lines["compiling"] = [text]
 
-    def status_panel(self, window) -> None:
+    def notices(self, window, lines: list[str]) -> None:
+        """The lines every panel in the main place shows first or last, wrapped: what compiles, a
+        failed reload (file, line and source line), work under way and questions, the unknown
+        key's hint."""
         imgui = self.imgui
-        imgui.set_next_window_pos((8, 8), imgui.Cond_.first_use_ever)
-        imgui.set_next_window_bg_alpha(0.6)
-        imgui.begin("wgpu-lattice", None, imgui.WindowFlags_.always_auto_resize)
-        lines = status_lines(window)
-        for line in lines:
-            imgui.text(line)
-        play = window.playback
-        changed, t = imgui.drag_float("T (s)", play.time, 0.02, format="%.3f")
-        if changed:  # drag to scrub, double-click (or Ctrl+click) to type a time
-            set_time(window, t)
+        if self.compiling is not None:
+            text = f"compiling {self.compiling}..."
+            imgui.text_colored(AMBER, text)
+            self.lines["compiling"] = [text]
         if window.error is not None:
             for line in window.error.lines():
                 imgui.text_colored(RED, line)
             lines += window.error.lines()
+        for line in work_lines(window):  # a shot saving, a question to answer
+            imgui.text_colored(AMBER, line)
+            lines.append(line)
         if clock.monotonic() < self.hint_until:
             imgui.text_colored(AMBER, "unknown key: H for help")
             lines.append("unknown key: H for help")
+
+    def status_panel(self, window, rect: Rect) -> None:
+        imgui = self.imgui
+        imgui.set_next_window_bg_alpha(0.6)
+        self.begin_in("wgpu-lattice##status", rect, fit=FIT_W)
+        imgui.push_text_wrap_pos(self.wrap_width(rect))
+        play = window.playback  # the time first, where it stays put as the lines below change
+        changed, t = imgui.drag_float("T (s)", play.time, 0.02, format="%.3f")
+        if changed:  # drag to scrub, double-click (or Ctrl+click) to type a time
+            set_time(window, t)
+        lines = status_lines(window)
+        for line in lines:
+            if line.startswith("REC "):
+                imgui.text_colored(RED, line)
+            else:
+                imgui.text(line)
+        self.notices(window, lines)
+        self.graph_lines(window, rect)
+        imgui.pop_text_wrap_pos()
         if imgui.button("keys (H)"):
             self.help = not self.help
         imgui.same_line()
         if imgui.button("settings"):
             self.settings = not self.settings
         imgui.same_line()
+        if compact(self.canvas.get_logical_size()) and imgui.button("fold"):
+            self.expanded = False  # back to one line
+        imgui.same_line()
         imgui.text_disabled("O hides")
         imgui.end()
         self.lines["status"] = lines
 
-    def help_panel(self, window) -> None:
+    def graph_lines(self, window, rect: Rect) -> None:
+        """The frame-time graph and its lines, in the status panel."""
         imgui = self.imgui
-        w = self.canvas.get_logical_size()[0]
-        imgui.set_next_window_pos((w - 8, 8), imgui.Cond_.first_use_ever, (1.0, 0.0))
-        imgui.set_next_window_bg_alpha(0.75)
-        opened, self.help = imgui.begin("keys", self.help, imgui.WindowFlags_.always_auto_resize)
+        governor = window.governor
+        budget = governor.budget_ms if governor is not None else None
+        title = window.title
+        trusted = None if title.timing is None else title.stamped
+        lines = self.graph.lines(budget, trusted)
+        for line in lines:
+            imgui.text_disabled(line)
+        self.graph.draw(imgui, min(self.wrap_width(rect) - imgui.get_style().window_padding.x, GRAPH_W), budget)
+        self.lines["graph"] = lines
+
+    def compact_panel(self, window, rect: Rect) -> None:
+        """The status in one line (a compact window), as many of its parts as fit; a click opens
+        the status panel. A failed reload's lines and the hint still show, wrapped, under it."""
+        imgui = self.imgui
+        imgui.set_next_window_bg_alpha(0.6)
+        self.begin_in("line##status", rect, fit=FIT_W, flags=imgui.WindowFlags_.no_title_bar)
+        room = rect.w - 2 * imgui.get_style().window_padding.x
+        parts = compact_parts(window)
+        line = parts[0]
+        for part in parts[1:]:
+            if imgui.calc_text_size(f"{line} | {part}").x <= room:
+                line = f"{line} | {part}"
+        if imgui.selectable(f"{line}##open", False, 0, (min(imgui.calc_text_size(line).x, room), 0))[0]:
+            self.expanded = True
+        lines = [line]
+        imgui.push_text_wrap_pos(self.wrap_width(rect))
+        self.notices(window, lines)
+        imgui.pop_text_wrap_pos()
+        imgui.end()
+        self.lines["status"] = lines
+
+    def help_panel(self, window, rect: Rect) -> None:
+        imgui = self.imgui
+        imgui.set_next_window_bg_alpha(0.85)
+        _, self.help = self.begin_in("keys##keys", rect, fit=KEYS_W, closable=True)
         lines = []
-        if imgui.begin_table("keys", 2):
+        if imgui.begin_table("keys", 2, imgui.TableFlags_.sizing_fixed_fit):
+            imgui.table_setup_column("key", imgui.TableColumnFlags_.width_fixed)
+            imgui.table_setup_column("what", imgui.TableColumnFlags_.width_stretch)
             for key in LISTED:
                 what = key.what.format(record_fps=f"{window.captures.fps:g}")
                 imgui.table_next_row()
                 imgui.table_next_column()
-                imgui.text(key.label)
+                self.label(key.label)
                 imgui.table_next_column()
-                imgui.text(what)
+                imgui.text_wrapped(what)
                 lines.append(f"{key.label}: {what}")
             imgui.end_table()
         imgui.end()
         self.lines["help"] = lines
 
-    def settings_panel(self, window) -> None:
+    def label(self, text: str) -> None:
+        """A label in a table's cell, noted in `cut` where it does not fit the cell or the panel."""
+        imgui = self.imgui
+        room = imgui.get_content_region_avail().x
+        imgui.text(text)
+        right = imgui.get_window_pos().x + imgui.get_window_size().x - imgui.get_style().window_padding.x
+        if imgui.calc_text_size(text).x > room + 0.5 or imgui.get_item_rect_max().x > right + 0.5:
+            self.cut.append(text)
+
+    def settings_panel(self, window, rect: Rect) -> None:
         imgui = self.imgui
         scene = window.renderer.scene
-        imgui.set_next_window_size((360, 420), imgui.Cond_.first_use_ever)
-        _, self.settings = imgui.begin("scene settings", self.settings)
-        presets = list(quality_mod.PRESETS)
-        changed, i = imgui.combo("quality", presets.index(scene.quality["preset"]), presets)
-        if changed:
-            window.switch(quality=presets[i])
-        table_shown = None
-        for table, key, rule in settings_rules(scene):
-            if table != table_shown:
-                imgui.separator_text(table)
-                table_shown = table
-            value = (scene.quality if table == "quality" else getattr(scene, table))[key]
-            new, done = self.widget(f"{key}##{table}", rule, value)
-            if done and new != value:
-                try:
-                    window.switch(scene=edited(scene, table, key, new))
-                except SceneError as err:
-                    window.report(str(err), error=True)
+        imgui.set_next_window_bg_alpha(0.85)
+        _, self.settings = self.begin_in("scene settings##settings", rect, closable=True)
+        lines = []
+        if imgui.begin_table("settings", 2, imgui.TableFlags_.sizing_fixed_fit):
+            imgui.table_setup_column("setting", imgui.TableColumnFlags_.width_fixed)
+            imgui.table_setup_column("value", imgui.TableColumnFlags_.width_stretch)
+            self.settings_rows(window, scene, lines)
+            imgui.end_table()
         imgui.separator_text("save")
-        self.save_path = imgui.input_text("file", self.save_path or f"{scene.name}-edited.toml")[1]
+        imgui.set_next_item_width(-1.0)
+        self.save_path = imgui.input_text("##file", self.save_path or f"{scene.name}-edited.toml")[1]
         if imgui.button("save as scene file"):
             self.saved = window.save_scene(self.save_path)
         if self.saved:
             imgui.text_wrapped(self.saved)
         imgui.end()
+        self.lines["settings"] = lines
+
+    def row(self, label: str) -> None:
+        """A settings row begun: its label, then the value's cell, the widget as wide as it."""
+        imgui = self.imgui
+        imgui.table_next_row()
+        imgui.table_next_column()
+        self.label(label)
+        imgui.table_next_column()
+        imgui.set_next_item_width(-1.0)
+
+    def settings_rows(self, window, scene, lines: list[str]) -> None:
+        imgui = self.imgui
+        presets = list(quality_mod.PRESETS)
+        self.row("quality")
+        changed, i = imgui.combo("##quality", presets.index(scene.quality["preset"]), presets)
+        if changed:
+            window.switch(quality=presets[i])
+        lines.append(f"quality: {scene.quality['preset']}")
+        table_shown = None
+        for table, key, rule in settings_rules(scene):
+            if table != table_shown:
+                imgui.table_next_row()
+                imgui.table_next_column()
+                imgui.text_disabled(table)
+                table_shown = table
+            value = (scene.quality if table == "quality" else getattr(scene, table))[key]
+            self.row(key)
+            new, done = self.widget(f"##{table}.{key}", rule, value)
+            lines.append(f"{table}.{key}: {value}")
+            if done and new != value:
+                try:
+                    window.switch(scene=edited(scene, table, key, new))
+                except SceneError as err:
+                    window.report(str(err), error=True)
 
     def widget(self, label: str, rule, value):
         """One setting's widget; returns (its value, whether an edit was finished this frame).

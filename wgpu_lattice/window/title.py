@@ -1,6 +1,6 @@
 """The window's title, kept short (a window manager cuts a long one): the scene, its quality, the
 size, a failed reload's error (cut short; the overlay has it whole), the time (or where it is
-paused), the flight speed, a recording's frame count and the frame rate. The median pass times of
+paused), the flight speed, a recording's frames and seconds and the frame rate. The median pass times of
 the last frames are in the overlay, and in summary(), the line `run` prints as it ends.
 
 The pass times are checked against the wall clock once per pipeline, as the profiler checks them
@@ -109,7 +109,8 @@ class Title:
         if play.speed != 1.0:
             parts.append(f"speed {play.speed:g}x")
         if self.captures.recording is not None:
-            parts.append(f"REC {counted(self.captures.recording.frames, 'frame')}")
+            recording = self.captures.recording
+            parts.append(f"REC {counted(recording.frames, 'frame')}, {recording.frames / recording.fps:.1f} s")
         self.state = " | ".join(parts)
         frame = self.times.medians().get("frame")
         return self.state + (f" | {1000.0 / frame:.0f} fps" if frame and not play.paused else "")
