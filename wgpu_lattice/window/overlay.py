@@ -7,10 +7,10 @@ timing.trusted believes them, scene, quality and the render scale traced, time, 
 a recording; the frame-time graph, frame_graph.py; a time to type or scrub; a failed reload's file,
 line and source line, wrapped; a "compiling" notice and an unknown key's hint), in a compact window
 one line that a click opens; the keys (H: the one key table, keys.KEYS) in the status panel's
-place; the scene's settings (its geometry, camera, effects and quality knobs, made from the scene
-schema, each edit rebuilding the renderer as a switch does), scrolling in a column of their own;
-and the extra panels (`extras`: the timeline, timeline_panel.py: the scrub bar, the loop range,
-the seamless loop) in strips along the bottom.
+place; the scene's settings (overlay_settings.py: its geometry, camera, effects and quality
+knobs, made from the scene schema, each edit rebuilding the renderer as a switch does), scrolling
+in a column of their own; and the extra panels (`extras`: the timeline, timeline_panel.py: the
+scrub bar, the loop range, the seamless loop) in strips along the bottom.
 
 ImGui sizes a new panel, or one whose text changed, a frame after it lays it out: each draw lays
 the panels out again until their rectangles and text stand still (LAYOUT_PASSES at most), so a
@@ -27,21 +27,18 @@ import time as clock
 from collections.abc import Callable
 from typing import NamedTuple
 
-from ..scene import model as scene_mod
-from ..scene import quality as quality_mod
 from ..scene.limits import TIME_LIMIT, TimeError
-from ..scene.rules import Choice, Number, SceneError
-from .frame_graph import FrameGraph
 from .edits import shortest
+from .frame_graph import FrameGraph
 from .keys import LISTED
 from .overlay_layout import Rect, compact, plan
+from .overlay_settings import edited, settings_panel, settings_rules
 from .overlay_status import check_line, compact_parts, status_lines, work_lines
 from .timeline_panel import timeline_panel
 
 __all__ = ["Extra", "Overlay", "check_line", "edited", "set_time", "settings_rules"]
 
 HINT_S = 3.0  # how long the "H for help" hint stays after an unknown key
-SECTIONS = ("geometry", "camera", "effects")  # the scene tables the settings panel edits, then the knobs
 RED, AMBER = (1.0, 0.45, 0.4, 1.0), (1.0, 0.8, 0.3, 1.0)
 LAYOUT_PASSES = 4  # ImGui frames a draw may lay out until the panels stand still
 GRAPH_W = 320  # the frame-time graph's widest, logical pixels
@@ -81,27 +78,6 @@ def set_time(window, t: float) -> None:
     if now != t:
         window.report(f"T = {t:g} s is beyond +-{TIME_LIMIT:g} s: set to {now:g} s", error=True)
     window.changed()
-
-
-def settings_rules(scene) -> list[tuple[str, str, object]]:
-    """(table, key, rule) of every setting the settings panel offers `scene`: the keys of its
-    field (a field file's own parameters among them), the scene schema's camera and effects, then
-    the quality knobs. A path is not a setting."""
-    geometry = [("geometry", key, rule) for key, (rule, _) in scene_mod.geometry_keys(scene).items() if rule is not str]
-    rows = [(table, key, rule) for table in SECTIONS[1:] for key, (rule, _) in scene_mod.SCHEMA[table].items()]
-    return geometry + rows + [("quality", key, rule) for key, rule in quality_mod.KNOBS.items()]
-
-
-def edited(scene, table: str, key: str, value):
-    """`scene` with one setting changed, checked as a scene file's value would be (SceneError)."""
-    data = {name: dict(getattr(scene, name)) for name in ("geometry", "camera", "view", "marcher", "effects")}
-    overrides = dict(scene.quality_overrides)
-    if table == "quality":
-        overrides[key] = value
-    else:
-        data[table][key] = value
-    data["quality"] = {"preset": scene.quality["preset"], **overrides}
-    return scene_mod.from_dict({"description": scene.description, **data}, scene.name)
 
 
 class Overlay:
@@ -180,13 +156,13 @@ class Overlay:
         if self.help:
             self.help_panel(window, main)
         elif self.settings and small:
-            self.settings_panel(window, main)
+            settings_panel(self, window, main)
         elif small and not self.expanded:
             self.compact_panel(window, main)
         else:
             self.status_panel(window, main)
         if "settings" in places:
-            self.settings_panel(window, places["settings"])
+            settings_panel(self, window, places["settings"])
         for extra in self.extras:
             if extra.name in places:
                 self.lines[extra.name] = extra.draw(self, window, places[extra.name])
@@ -347,80 +323,3 @@ class Overlay:
         right = imgui.get_window_pos().x + imgui.get_window_size().x - imgui.get_style().window_padding.x
         if imgui.calc_text_size(text).x > room + 0.5 or imgui.get_item_rect_max().x > right + 0.5:
             self.cut.append(text)
-
-    def settings_panel(self, window, rect: Rect) -> None:
-        imgui = self.imgui
-        scene = window.renderer.scene
-        imgui.set_next_window_bg_alpha(0.85)
-        _, self.settings = self.begin_in("scene settings##settings", rect, closable=True)
-        lines = []
-        if imgui.begin_table("settings", 2, imgui.TableFlags_.sizing_fixed_fit):
-            imgui.table_setup_column("setting", imgui.TableColumnFlags_.width_fixed)
-            imgui.table_setup_column("value", imgui.TableColumnFlags_.width_stretch)
-            self.settings_rows(window, scene, lines)
-            imgui.end_table()
-        imgui.separator_text("save")
-        imgui.set_next_item_width(-1.0)
-        self.save_path = imgui.input_text("##file", self.save_path or f"{scene.name}-edited.toml")[1]
-        if imgui.button("save as scene file"):
-            self.saved = window.save_scene(self.save_path)
-        if self.saved:
-            imgui.text_wrapped(self.saved)
-        imgui.end()
-        self.lines["settings"] = lines
-
-    def row(self, label: str) -> None:
-        """A settings row begun: its label, then the value's cell, the widget as wide as it."""
-        imgui = self.imgui
-        imgui.table_next_row()
-        imgui.table_next_column()
-        self.label(label)
-        imgui.table_next_column()
-        imgui.set_next_item_width(-1.0)
-
-    def settings_rows(self, window, scene, lines: list[str]) -> None:
-        imgui = self.imgui
-        presets = list(quality_mod.PRESETS)
-        self.row("quality")
-        changed, i = imgui.combo("##quality", presets.index(scene.quality["preset"]), presets)
-        if changed:
-            window.switch(quality=presets[i])
-        lines.append(f"quality: {scene.quality['preset']}")
-        table_shown = None
-        for table, key, rule in settings_rules(scene):
-            if table != table_shown:
-                imgui.table_next_row()
-                imgui.table_next_column()
-                imgui.text_disabled(table)
-                table_shown = table
-            value = (scene.quality if table == "quality" else getattr(scene, table))[key]
-            self.row(key)
-            new, done = self.widget(f"##{table}.{key}", rule, value)
-            lines.append(f"{table}.{key}: {value}")
-            if done and new != value:
-                try:
-                    window.switch(scene=edited(scene, table, key, new))
-                except SceneError as err:
-                    window.report(str(err), error=True)
-
-    def widget(self, label: str, rule, value):
-        """One setting's widget; returns (its value, whether an edit was finished this frame).
-        A slider's edit finishes when it is let go, so dragging it does not rebuild each frame."""
-        imgui = self.imgui
-        if rule is bool:
-            changed, value = imgui.checkbox(label, bool(value))
-            return value, changed
-        if isinstance(rule, Choice):
-            options = list(rule.options)
-            changed, i = imgui.combo(label, options.index(value), options)
-            return options[i], changed
-        if isinstance(rule, Number) and rule.integer:
-            high = min(int(rule.high), max(4 * int(value), 16))
-            _, value = imgui.slider_int(label, int(value), int(rule.low), high)
-        elif isinstance(rule, Number):
-            low, high = rule.low, rule.high
-            if high - low > 100:  # a wide range (z, max_dist): typed rather than slid
-                _, value = imgui.input_float(label, float(value))
-            else:
-                _, value = imgui.slider_float(label, float(value), low, high, "%.4g")
-        return value, imgui.is_item_deactivated_after_edit()

@@ -74,12 +74,13 @@ def samples_text(window) -> str:
     return f"{states.samples}/{states.cap} samples"
 
 
-def recording_text(captures) -> str:
-    """'REC 42 frames, 1.4 s' (the video's own length) while L records; '' otherwise."""
-    recording = captures.recording
+def recording_text(window) -> str:
+    """'REC 42 frames, 1.4 s' (the video's own length, the frame being drawn in it) while L
+    records; '' otherwise."""
+    recording = window.captures.recording
     if recording is None:
         return ""
-    frames = recording.frames
+    frames = recording.frames + window.states.capture  # this frame is read back after the overlay
     return f"REC {frames} frame{'s' if frames != 1 else ''}, {frames / recording.fps:.1f} s"
 
 
@@ -97,7 +98,7 @@ def status_lines(window) -> list[str]:
     lines = [f"{scene.name} | {quality_text(window)}", fps_text(window.title), pass_times(window.title), when]
     if play.free is not None:  # the free camera (C): where it is, and how to leave it
         lines.append(play.free.describe())
-    rec = recording_text(window.captures)
+    rec = recording_text(window)
     check = check_line(window.scenes.source, scene)
     return lines + [text for text in (rec, check) if text]
 
@@ -118,7 +119,7 @@ def compact_parts(window) -> list[str]:
         scale = f"auto {governor.setting.label()}"
     else:
         scale = f"scale {traced_scale(window):g}"
-    parts = [window.renderer.scene.name, recording_text(window.captures), paused, fps, time, scale]
+    parts = [window.renderer.scene.name, recording_text(window), paused, fps, time, scale]
     return [part for part in parts if part]
 
 
