@@ -20,9 +20,9 @@ RATIO = 0.25  # physical pixels per logical one
 TIMELINE = [("timeline", TIMELINE_H)]  # the overlay's extra panel
 
 
-def small_canvas_window(size, **options):
+def small_canvas_window(size, paused=True, **options):
     """A LatticeWindow at logical `size` on an offscreen canvas of a quarter of its pixels a side,
-    paused, its picture built (the panels' rectangles are ImGui's, in logical pixels)."""
+    `paused`, its picture built (the panels' rectangles are ImGui's, in logical pixels)."""
     from rendercanvas.offscreen import RenderCanvas
 
     from wgpu_lattice.window.window import LatticeWindow
@@ -32,7 +32,8 @@ def small_canvas_window(size, **options):
         report=lambda line, error=False: None, **options,
     )  # fmt: skip
     w.canvas.draw()
-    w.toggle_pause()
+    if paused:
+        w.toggle_pause()
     return w
 
 
@@ -129,6 +130,19 @@ def test_h_in_a_converged_window_shows_the_keys_panel_in_its_one_frame():
         rows, cols = slice(int(keys.y * RATIO) + 1, int(keys.bottom * RATIO) - 1), slice(1, int(keys.right * RATIO) - 1)
         moved = np.abs(after[rows, cols, :3].astype(int) - before[rows, cols, :3].astype(int)).max(axis=-1) > 8
         assert moved.mean() > 0.5, "the keys panel is not on screen after the frame the key asked for"
+    finally:
+        w.finish()
+
+
+def test_a_new_panel_in_a_playing_window_is_shown_in_the_frame_after_the_key():
+    w = small_canvas_window((640, 360), paused=False)
+    try:
+        w.canvas.draw()
+        w.on_key({"event_type": "key_down", "key": "h", "modifiers": ()})
+        w.canvas.draw()
+        assert w.overlay.rects["keys"].h > 100 and w.overlay.passes > 1
+        w.canvas.draw()
+        assert w.overlay.passes == 1  # nothing new: laid out once
     finally:
         w.finish()
 

@@ -83,9 +83,9 @@ def test_the_graph_shows_frame_times_against_the_governors_budget(tmp_path, monk
     try:
         w.overlay.expanded = True
         draw(w, 6)
-        first, gpu = w.overlay.lines["graph"]
+        first, *gpu = w.overlay.lines["graph"]
         assert re.fullmatch(r"frame \d+\.\d ms, slowest \d+\.\d ms in 5 s, budget 16\.7 ms", first), first
-        assert gpu.startswith(("GPU march ", "GPU times untrusted", "GPU times: checking")), gpu
+        assert gpu == [] if not w.title.stamped else gpu[0].startswith("GPU march "), gpu
         assert len(w.overlay.graph.frames) >= 4
     finally:
         w.finish()
@@ -97,8 +97,9 @@ def test_the_graph_keeps_the_last_seconds_and_trusted_pass_times_only():
         graph.add(i / 10, {"frame": 20.0 if i < 40 else 40.0, "march": 3.0}, trusted=i >= 60)
     graph.add(7.0, {"march": 3.0}, trusted=True)  # no wall time (paused): not a frame
     assert len(graph.frames) == 51 and graph.frames[0][0] == pytest.approx(1.9)
-    assert graph.lines(16.7, True) == ["frame 40.0 ms, slowest 40.0 ms in 5 s, budget 16.7 ms", "GPU march 3.00 ms"]
-    assert graph.lines(None, False)[0].endswith("no budget (quality pinned)")
-    assert graph.lines(None, False)[1] == "GPU times untrusted on this adapter: frame times only"
+    assert graph.lines(16.7) == ["frame 40.0 ms, slowest 40.0 ms in 5 s, budget 16.7 ms", "GPU march 3.00 ms"]
+    for i in range(70, 121):  # the timestamps untrusted since (a new pipeline's check): frame times only
+        graph.add(i / 10, {"frame": 30.0, "march": 3.0}, trusted=False)
+    assert graph.lines(None) == ["frame 30.0 ms, slowest 30.0 ms in 5 s, no budget (quality pinned)"]
     graph.clear()
-    assert graph.lines(16.7, True) == ["frame times: none in the last 5 s (paused)"]
+    assert graph.lines(16.7) == ["frame times: none in the last 5 s (paused)"]

@@ -47,19 +47,17 @@ class FrameGraph:
             names.update(dict.fromkeys(passes))
         return list(names)
 
-    def lines(self, budget_ms: float | None, trusted: bool | None) -> list[str]:
-        """What the graph says: the frames' median and slowest against the budget, then each pass's
-        median GPU time, or why there are none (`trusted`: None while timing is being checked)."""
+    def lines(self, budget_ms: float | None) -> list[str]:
+        """What the graph says: the frames' median and slowest against the budget, then, where it
+        has trusted GPU times, each pass's median (in the order of the graph's colours)."""
         if not self.frames:
             return [f"frame times: none in the last {self.keep_s:g} s (paused)"]
         frame = np.array([f[1] for f in self.frames])
         budget = f", budget {budget_ms:.1f} ms" if budget_ms else ", no budget (quality pinned)"
         first = f"frame {np.median(frame):.1f} ms, slowest {frame.max():.1f} ms in {self.keep_s:g} s{budget}"
-        if trusted is None:
-            return [first, "GPU times: checking..."]
-        if not trusted:
-            return [first, "GPU times untrusted on this adapter: frame times only"]
         medians = {n: np.median([f[2][n] for f in self.frames if n in f[2]]) for n in self.passes()}
+        if not medians:  # the status panel's line above says why
+            return [first]
         return [first, "GPU " + "  ".join(f"{n} {ms:.2f}" for n, ms in medians.items()) + " ms"]
 
     def draw(self, imgui, width: float, budget_ms: float | None) -> None:

@@ -125,19 +125,21 @@ class Overlay:
         ratio = context.pixel_ratio
         io.display_size = context.logical_size
         io.display_framebuffer_scale = (ratio, ratio)
-        # a playing window's next frame comes anyway: once is enough there
-        most = LAYOUT_PASSES if window.playback.paused or self.compiling is not None else 1
-        for self.passes in range(1, most + 1):
+        # a playing window's next frame comes anyway: there once is enough, unless a panel is new
+        playing = not window.playback.paused and self.compiling is None
+        for self.passes in range(1, LAYOUT_PASSES + 1):
             imgui.new_frame()
             try:
                 self.layout(window)
             finally:
                 imgui.render()
             shown = (tuple(self.rects.items()), tuple((k, tuple(v)) for k, v in self.lines.items()))
-            same, self._shown = shown == self._shown, shown
-            if same:
+            same = shown == self._shown
+            new = self._shown is None or set(self.rects) != {name for name, _ in self._shown[0]}
+            self._shown = shown
+            if same or (playing and self.passes == 1 and not new):
                 break
-        self.settled = same or most == 1
+        self.settled = same or playing
         rpass = encoder.begin_render_pass(
             color_attachments=[{"view": target.create_view(), "load_op": "load", "store_op": "store"}]
         )
@@ -266,9 +268,7 @@ class Overlay:
         imgui = self.imgui
         governor = window.governor
         budget = governor.budget_ms if governor is not None else None
-        title = window.title
-        trusted = None if title.timing is None else title.stamped
-        lines = self.graph.lines(budget, trusted)
+        lines = self.graph.lines(budget)
         for line in lines:
             imgui.text_disabled(line)
         self.graph.draw(imgui, min(self.wrap_width(rect) - imgui.get_style().window_padding.x, GRAPH_W), budget)
