@@ -39,7 +39,8 @@ def test_rec_shows_the_frames_and_seconds_recorded(window):
     draw(window, 3)
     status = window.overlay.lines["status"]
     assert "REC 3 frames, 0.1 s" in status  # 3 frames at 24 fps
-    assert "| REC 3 frames, 0.1 s" in window.title.text
+    window.title.update(0.0, window.renderer.size, window.renderer.scene, 0.0, force=True)
+    assert "| REC 3 frames, 0.1 s |" in window.title.text  # (written twice a second)
     press(window, "l")
     draw(window)
     assert not any(line.startswith("REC") for line in window.overlay.lines["status"])
@@ -49,7 +50,6 @@ def test_the_samples_shown_are_those_s_writes(window, tmp_path):
     press(window, " ")
     draw(window, 5)
     assert window.overlay.lines["status"][3].endswith(", paused, 5/64 samples")
-    assert window.title.text.endswith("| 5 samples")
     press(window, "s")
     draw(window)  # the frame saved: its samples, the sixth
     shown = re.search(r"(\d+)/64 samples", window.overlay.lines["status"][3]).group(1)

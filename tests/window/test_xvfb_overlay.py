@@ -78,10 +78,14 @@ def test_a_time_typed_past_the_range_is_set_at_its_end_and_keys_still_work(windo
     the end of the range, and the field lets the keys go (Q, next, quits)."""
     if "paused" not in window.title():
         window.toggle("space", r"paused at T = ")
-    line = window.shot()
+    window.wait_title(r"\| 64 samples", 60)  # converged: what changes on screen now is the overlay's
+    line = window.still()
     window._x("mousemove", "--window", window.wid, *map(str, STATUS_LINE), "click", "1")
     window.wait(lambda: not np.array_equal(window.shot(), line), 10, "the status panel to open")
-    window._x("mousemove", "--window", window.wid, *map(str, T_FIELD), "click", "--repeat", "2", "--delay", "80", "1")
+    window._x("mousemove", "--window", window.wid, *map(str, T_FIELD))
+    panel = window.still()  # the field under the pointer, lit
+    window._x("click", "--repeat", "2", "--delay", "80", "1")
+    window.wait(lambda: not np.array_equal(window.shot(), panel), 10, "the T field to take the keys")
     window.key("ctrl+a")
     window._x("windowfocus", "--sync", window.wid, "type", "--delay", "60", "1e20")
     window.key("Return")

@@ -214,9 +214,9 @@ class FrameLoop:
         # it costs nothing: the last frame, one read back already, or a paused window's one frame
         self.note_times(frame, n if last or frame.capture or frame.paused else self.previous, last)
         self.previous = n
-        # the title written at once where no frame may come after (the last, one that converges),
-        # and while a paused picture accumulates or L records, so that its count is this frame's
-        force = last or frame.held or window.captures.recording is not None
+        # the title written at once where no frame may come after (the last, one that converges)
+        # and for a frame S saves, so that its samples are the count the scene file gets
+        force = last or self.states.completes or (frame.capture and window.captures.recording is None)
         window.title.update(frame.now, frame.size, window.renderer.scene, frame.time, window.error, force=force)
         self.govern(frame)
         self.last_draw = None if frame.paused else frame.now

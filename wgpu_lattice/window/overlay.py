@@ -133,7 +133,9 @@ class Overlay:
                 self.layout(window)
             finally:
                 imgui.render()
-            shown = (tuple(self.rects.items()), tuple((k, tuple(v)) for k, v in self.lines.items()))
+            # (a field that became active this pass takes the keys from the next new_frame on)
+            active = imgui.is_any_item_active()
+            shown = (tuple(self.rects.items()), tuple((k, tuple(v)) for k, v in self.lines.items()), active)
             same = shown == self._shown
             new = self._shown is None or set(self.rects) != {name for name, _ in self._shown[0]}
             self._shown = shown

@@ -118,7 +118,8 @@ class LatticeWindow:
         self.canvas.add_event_handler(self.on_wheel, "wheel")
         self.canvas.add_event_handler(lambda _event: self.states.close(), "close")
         if self.overlay is not None:  # before ImGui's own handlers: a paused window draws for it
-            self.canvas.add_event_handler(self.wake, "pointer_down", "pointer_move", "pointer_up", "char", order=-100)
+            events = ("pointer_down", "pointer_move", "pointer_up", "char", "key_down", "key_up")
+            self.canvas.add_event_handler(self.wake, *events, order=-100)
         if given_canvas:  # a notebook's or a test's canvas: the pipelines now, its first frame the picture
             self.states.built(self.rebuild())
         else:  # a window of its own: at the second frame, the first saying "compiling"
@@ -207,7 +208,8 @@ class LatticeWindow:
                 self.changed()
 
     def wake(self, _event) -> None:
-        """Pointer and typing for the overlay: a paused window draws again to show it."""
+        """Pointer, keys and typing for the overlay: a paused window draws again, so that ImGui
+        takes them (a key typed into a field, Enter) and shows what they did."""
         if self.playback.paused and self.overlay is not None and self.overlay.visible:
             self.canvas.request_draw()
 
