@@ -5,9 +5,11 @@ window (its logical size), whatever that size.
               window (narrower than COMPACT_W or lower than COMPACT_H) the status is one line
               there unless opened, and the settings panel takes the main place too
     settings  a column on the right (in a compact window: the main place, above)
-    extras    strips across the bottom, one for each extra panel (the timeline's scrub bar), as
-              high as each asks, the last one lowest, all of them in the lower half of the window
-              (a panel in a lower strip than it asks for scrolls or clips)
+    extras    strips along the bottom from the left (three fifths of the width, at least
+              EXTRAS_LEAST_W), one for each extra panel (the timeline's scrub bar), as high as
+              each asks, the last one lowest, all of them in the lower half of the window
+              (the lowest quarter of a compact one: the picture stays in view); a panel in a
+              lower strip than it asks for scrolls or clips
 
 A panel may use less than its rectangle (the status panel fits its text) but never more: what does
 not fit wraps or scrolls inside it.
@@ -22,6 +24,8 @@ COMPACT_W, COMPACT_H = 480, 270  # logical pixels: below either the status panel
 MARGIN, COMPACT_MARGIN = 8, 4  # between the panels and from the window's edges
 MAIN_W = 420  # the main column's widest
 SETTINGS_W = 360  # the settings column's widest
+EXTRAS, EXTRAS_COMPACT = 0.5, 0.25  # the share of the window's height the extra panels may take
+EXTRAS_W, EXTRAS_LEAST_W = 0.6, 240  # and of its width, from the left (at least this, where it has it)
 
 
 class Rect(NamedTuple):
@@ -55,17 +59,18 @@ def compact(size: tuple[float, float]) -> bool:
 def plan(size: tuple[float, float], settings: bool = False, extras: Sequence[tuple[str, float]] = ()) -> dict:
     """The rectangles of the panels in a window of logical `size`: "main", "settings" where
     `settings` is open and the window has room for a column of it, and one for each of `extras`
-    ((name, height) of an extra panel) that the lower half has room for. A panel left out has no
+    ((name, height) of an extra panel) that the lower half (quarter) has room for. A panel left out has no
     room this size (a compact window shows the settings in the main place)."""
     w, h = float(size[0]), float(size[1])
     small = compact(size)
     m = COMPACT_MARGIN if small else MARGIN
     rects, bottom = {}, h - m
+    top = h * (1.0 - EXTRAS_COMPACT if small else 1.0 - EXTRAS)  # above it, the main place's
     for name, height in reversed(extras):
-        height = min(height, bottom - h / 2)  # the upper half is the main place's
+        height = min(height, bottom - top)
         if height < 1:
             continue
-        rects[name] = Rect(m, bottom - height, max(w - 2 * m, 0.0), height)
+        rects[name] = Rect(m, bottom - height, min(max(w - 2 * m, 0.0), max(EXTRAS_LEAST_W, EXTRAS_W * w)), height)
         bottom -= height + m
     rects = dict(reversed(list(rects.items())))  # top to bottom
     high = max(bottom - m, 0.0)

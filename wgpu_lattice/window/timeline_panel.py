@@ -13,7 +13,6 @@ import math
 from ..scene.clip import range_frames
 from .timeline import seamless
 
-MARGIN = 8  # logical pixels from the window's edges
 MARK = (1.0, 0.8, 0.3, 1.0)  # the in and out points' colour
 FLAGS = (
     "no_decoration",
@@ -57,15 +56,6 @@ def seamless_line(scene, speed: float) -> str:
     if _SEAMLESS[0] is not scene or _SEAMLESS[1] != speed:
         _SEAMLESS[:] = [scene, speed, seamless(scene, speed).line]
     return _SEAMLESS[2]
-
-
-def place(width: float, height: float) -> tuple[float, float, float, float]:
-    """The rectangle (x, y, width, height) the panel takes in a window of `width` x `height`
-    logical pixels: along the bottom from the left, three fifths of the width (at least 240
-    pixels, never wider than the window), up to half the height."""
-    w = min(width - 2 * MARGIN, max(240.0, 0.6 * width))
-    h = max(height / 2 - MARGIN, 1.0)
-    return MARGIN, height - MARGIN - h, max(w, 1.0), h
 
 
 def timeline_panel(imgui, window, rect) -> list[str]:
