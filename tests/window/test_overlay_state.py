@@ -83,9 +83,12 @@ def test_the_graph_shows_frame_times_against_the_governors_budget(tmp_path, monk
     try:
         w.overlay.expanded = True
         draw(w, 6)
+        w.title.restart()  # a new pipeline (the governor's move): the title has no frames yet
+        draw(w)
+        assert re.fullmatch(r"\d+\.\d fps, \d+\.\d ms a frame", w.overlay.lines["status"][1])  # the graph's
         first, *gpu = w.overlay.lines["graph"]
         assert re.fullmatch(r"frame \d+\.\d ms, slowest \d+\.\d ms in 5 s, budget 16\.7 ms", first), first
-        assert gpu == [] if not w.title.stamped else gpu[0].startswith("GPU march "), gpu
+        assert gpu == [] or gpu[0].startswith("GPU march "), gpu  # (which: the unit test below)
         assert len(w.overlay.graph.frames) >= 4
     finally:
         w.finish()
@@ -101,5 +104,6 @@ def test_the_graph_keeps_the_last_seconds_and_trusted_pass_times_only():
     for i in range(70, 121):  # the timestamps untrusted since (a new pipeline's check): frame times only
         graph.add(i / 10, {"frame": 30.0, "march": 3.0}, trusted=False)
     assert graph.lines(None) == ["frame 30.0 ms, slowest 30.0 ms in 5 s, no budget (quality pinned)"]
+    assert graph.median_ms(1.0) == 30.0 and graph.median_ms(5.0) == 30.0
     graph.clear()
-    assert graph.lines(16.7) == ["frame times: none in the last 5 s (paused)"]
+    assert graph.lines(16.7) == ["frame times: none in the last 5 s (paused)"] and graph.median_ms(1.0) is None

@@ -38,6 +38,13 @@ class FrameGraph:
         while self.frames and now - self.frames[0][0] > self.keep_s:
             self.frames.popleft()
 
+    def median_ms(self, last_s: float) -> float | None:
+        """The median frame time of the last `last_s` seconds of frames kept (None: none)."""
+        if not self.frames:
+            return None
+        end = self.frames[-1][0]
+        return float(np.median([f[1] for f in self.frames if end - f[0] <= last_s]))
+
     def clear(self) -> None:
         self.frames.clear()
 

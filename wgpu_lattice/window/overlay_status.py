@@ -84,8 +84,14 @@ def recording_text(window) -> str:
     return f"REC {frames} frame{'s' if frames != 1 else ''}, {frames / recording.fps:.1f} s"
 
 
-def fps_text(title) -> str:
-    frame = title.times.medians().get("frame")
+def fps_text(window) -> str:
+    """The frame rate while playing: the title's last frames', or, where a new pipeline (the
+    governor's move) has none yet, the frame-time graph's last second's."""
+    if window.playback.paused:
+        return "fps: - (paused)"
+    frame = window.title.times.medians().get("frame")
+    if not frame and window.overlay is not None:
+        frame = window.overlay.graph.median_ms(1.0)
     return f"{1000.0 / frame:.1f} fps, {frame:.1f} ms a frame" if frame else "fps: -"
 
 
@@ -95,7 +101,7 @@ def status_lines(window) -> list[str]:
     when = f"T = {play.time:.3f} s, paused" if play.paused else f"T = {play.time:.1f} s"
     samples = samples_text(window)
     when += (f", {samples}" if samples else "") + (f", flight speed {play.speed:g}x" if play.speed != 1.0 else "")
-    lines = [f"{scene.name} | {quality_text(window)}", fps_text(window.title), pass_times(window.title), when]
+    lines = [f"{scene.name} | {quality_text(window)}", fps_text(window), pass_times(window.title), when]
     if play.free is not None:  # the free camera (C): where it is, and how to leave it
         lines.append(play.free.describe())
     rec = recording_text(window)
