@@ -22,6 +22,7 @@ SIZE = (64, 36)
 def window(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     w = offscreen_window("lattice", SIZE, quality="medium")
+    w.overlay.expanded = True  # the status panel, not the one line of a window this small
     draw(w, 2)  # "compiling", then the pipelines
     yield w
     w.finish()

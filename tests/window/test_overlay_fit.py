@@ -102,7 +102,8 @@ def test_a_small_window_shows_the_status_as_one_line_and_a_click_opens_it(window
 
 def test_a_long_error_line_wraps_inside_the_window(window):
     source = "let colour = " + " + ".join(f"shade(ray, {i}.0)" for i in range(40)) + ";"
-    window.scenes.error = Failure("post.wgsl:227:80: expected `;`", "post.wgsl", 227, source)
+    excerpt = (f"  227 | {source}", "      " + " " * 79 + "^")
+    window.scenes.error = Failure("post.wgsl:227:80: expected `;`", "post.wgsl", 227, source, excerpt)
     overlay = window.overlay
     overlay.expanded = True
     try:

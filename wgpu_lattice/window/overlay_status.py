@@ -12,6 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..output import check_file
+from ..plural import counted
 from ..scene import model as scene_mod
 from .states import State
 
@@ -70,7 +71,7 @@ def samples_text(window) -> str:
     if settled not in (State.ACCUMULATING, State.CONVERGED):
         return ""
     if states.samples >= states.cap:
-        return f"converged: {states.samples} sample{'s' if states.samples != 1 else ''}"
+        return f"converged: {counted(states.samples, 'sample')}"
     return f"{states.samples}/{states.cap} samples"
 
 
@@ -81,7 +82,7 @@ def recording_text(window) -> str:
     if recording is None:
         return ""
     frames = recording.frames + window.states.capture  # this frame is read back after the overlay
-    return f"REC {frames} frame{'s' if frames != 1 else ''}, {frames / recording.fps:.1f} s"
+    return f"REC {counted(frames, 'frame')}, {frames / recording.fps:.1f} s"
 
 
 def fps_text(window) -> str:
@@ -111,7 +112,7 @@ def status_lines(window) -> list[str]:
 
 def compact_parts(window) -> list[str]:
     """The compact window's one line, in parts, the most wanted first (overlay.py keeps those
-    that fit): scene, a recording, the pause and samples, fps, time, quality."""
+    that fit): scene, a recording, the free camera, the pause and samples, fps, time, quality."""
     play, title = window.playback, window.title
     frame = title.times.medians().get("frame")
     samples = samples_text(window)
@@ -125,7 +126,8 @@ def compact_parts(window) -> list[str]:
         scale = f"auto {governor.setting.label()}"
     else:
         scale = f"scale {traced_scale(window):g}"
-    parts = [window.renderer.scene.name, recording_text(window), paused, fps, time, scale]
+    free = "free camera" if play.free is not None else ""
+    parts = [window.renderer.scene.name, recording_text(window), free, paused, fps, time, scale]
     return [part for part in parts if part]
 
 
