@@ -24,6 +24,7 @@ def window(tmp_path, monkeypatch):
     what it said."""
     monkeypatch.chdir(tmp_path)
     w = offscreen_window("lattice", WINDOW, record_fps=24, shot_size=(96, 54))
+    w.overlay.expanded = True  # the status panel, not the one line of a window this small
     w.canvas.draw()
     yield w
     w.finish()
@@ -112,7 +113,7 @@ def test_s_at_its_own_size_renders_in_turns_while_the_window_answers_keys(window
     assert done == 1 and total > 3 and not any(line.startswith("saved") for line, _ in window.reported)
     key(window, "ArrowRight")  # a key while it saves: the overlay shows it at the next frame
     window.canvas.draw()
-    assert f"T = {2.0 + 1 / 60:.3f} s, paused, flight speed 2x" in window.overlay.lines["status"]
+    assert f"T = {2.0 + 1 / 60:.3f} s, paused, 1/64 samples, flight speed 2x" in window.overlay.lines["status"]
     assert saving(window) == (2, total)
     for _ in range(total - 3):
         window.canvas.draw()

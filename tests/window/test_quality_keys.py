@@ -28,6 +28,7 @@ def status(w) -> str:
 def window(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     w = offscreen_window("lattice", (64, 36))
+    w.overlay.expanded = True  # the status panel, not the one line of a window this small
     w.canvas.draw()
     yield w
     w.finish()
@@ -52,13 +53,14 @@ def test_a_bracket_then_g_returns_to_auto(window):
 def test_g_in_a_pinned_window_hands_the_quality_to_the_governor(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     w = offscreen_window("lattice", (64, 36), quality="medium")
+    w.overlay.expanded = True
     w.canvas.draw()
     assert w.governor is None and status(w) == "lattice | medium, render scale 1"
     press(w, " ")  # paused: no frame times, so no question whatever the machine's speed
     press(w, "]")  # pinned: the next preset by cost, still pinned
     assert status(w).startswith("lattice | high, render scale 1") and w.governor is None
     press(w, "g")
-    assert status(w) == f"lattice | auto {LADDER[START].label()}" and w.governor is not None
+    assert status(w).startswith(f"lattice | auto {LADDER[START].label()}") and w.governor is not None
     w.finish()
 
 

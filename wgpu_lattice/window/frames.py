@@ -90,8 +90,7 @@ class FrameLoop:
         if frame is None or self.draws[self.drawing](frame) is False:
             return  # nothing to draw, interrupted, or closed
         accumulating = self.states.drawn() is State.ACCUMULATING
-        overlay = self.window.overlay
-        unsettled = overlay is not None and not overlay.settled  # its panels still moving
+        unsettled = self.window.overlay is not None and not self.window.overlay.settled  # panels moving
         if self.window.captures.turn() or accumulating or unsettled:  # a shot's turn (capture.py) between frames
             self.window.canvas.request_draw()  # a paused window draws on request: the next samples, the overlay's
 
@@ -259,9 +258,7 @@ class FrameLoop:
         """What the title adds after the time: the governor's choice (a paused picture is traced at
         full scale, whatever it chose), the accumulated samples."""
         governor, held = self.window.governor, self.states.settled() in (State.ACCUMULATING, State.CONVERGED)
-        notes = []
-        if governor is not None:
-            notes.append("scale 1 (paused)" if held and self.accumulates else governor.describe())
+        notes = [] if governor is None else ["scale 1 (paused)" if held and self.accumulates else governor.describe()]
         if self.window.renderer is not None and held:
             notes.append(counted(self.states.samples, "sample"))
         return notes

@@ -47,13 +47,16 @@ def traced_scale(window) -> float:
 
 def quality_text(window) -> str:
     """e.g. 'medium, render scale 0.5', 'auto scale 0.55, 21/17 ms' or, paused,
-    'medium, render scale 1 (paused: every pixel traced)'."""
+    'medium, render scale 1 (paused: every pixel traced)', 'auto scale 0.55 playing; render scale
+    1 (paused: every pixel traced)'."""
     scene = window.renderer.scene
     preset = scene.quality["preset"]
-    if held(window):
-        return f"{preset}, render scale 1 (paused: every pixel traced)"
     governor = window.governor
-    if governor is not None and hasattr(governor, "describe"):
+    auto = governor is not None and hasattr(governor, "describe")
+    if held(window):  # the governor's choice is for playing frames
+        mode = f"{governor.describe()} playing; " if auto else f"{preset}, "
+        return mode + "render scale 1 (paused: every pixel traced)"
+    if auto:
         return governor.describe()
     text = f"{preset}, render scale {traced_scale(window):g}"
     if window.renderer.plan.fill:  # at this size
