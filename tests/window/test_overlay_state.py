@@ -74,7 +74,7 @@ def test_a_paused_window_says_it_traces_every_pixel_whatever_the_governor_chose(
             r"lattice \| auto scale 0\.55[^;]* playing; render scale 1 \(paused: every pixel traced\)",
             w.overlay.lines["status"][0],
         )
-        assert "| scale 1 (paused) |" in w.title.text and "auto scale" not in w.title.text
+        assert re.search(r"\| auto scale 0\.55[^|]* \(paused: scale 1\) \|", w.title.text), w.title.text
         assert compact_parts(w)[-1] == "scale 1"  # the one line's last part
     finally:
         w.finish()

@@ -258,7 +258,8 @@ class FrameLoop:
         """What the title adds after the time: the governor's choice (a paused picture is traced at
         full scale, whatever it chose), the accumulated samples."""
         governor, held = self.window.governor, self.states.settled() in (State.ACCUMULATING, State.CONVERGED)
-        notes = [] if governor is None else ["scale 1 (paused)" if held and self.accumulates else governor.describe()]
+        paused = " (paused: scale 1)" if held and self.accumulates else ""  # what a paused picture traces
+        notes = [] if governor is None else [governor.describe() + paused]
         if self.window.renderer is not None and held:
             notes.append(counted(self.states.samples, "sample"))
         return notes
