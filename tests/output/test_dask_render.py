@@ -51,7 +51,8 @@ def render_args(out, *more):
 
 def test_workers_render_the_one_process_file(reference, tmp_path, capsys):
     out = tmp_path / "w.mp4"
-    assert main(render_args(out, "--frames", "24", "--chunk", "4", "--workers", "2")) == 0
+    args = [a for a in render_args(out, "--frames", "24", "--chunk", "4", "--workers", "2") if a != "-q"]
+    assert main([*args, "--stats"]) == 0  # the statistics say how the chunks went
     stdout = capsys.readouterr().out
     same_frames(iio.imread(out), reference["mp4"])
     # 6 chunks over 2 processes, but one Renderer per process: no pipeline built per chunk

@@ -115,6 +115,7 @@ def render_chunk(job: Job, chunk: Clip) -> ChunkResult:
                 crf=job.crf,
                 progress=False,
                 on_frame=on_frame,
+                described=job.scene,  # its field file named where the client has it, as one process would
             )
             steps = None if renderer.scene.accumulate is not None else renderer.stats()  # none kept: accumulated
         if job.shared is not None:

@@ -396,6 +396,7 @@ def export(
     crf: int = CRF,
     progress: bool | None = None,
     on_frame: Callable[[int], None] | None = None,
+    described=None,
 ) -> list[Path]:
     """Render `clip` (or the Clip of time, frames, fps and first: frames first .. first + frames
     - 1, frame k at time + k / fps) and write it to `out` (a file name of a format in formats.py,
@@ -403,7 +404,8 @@ def export(
     first frame; an MP4 has closed GOPs of `gop` frames, x264's CRF `crf`, and the clip in its
     metadata); the Renderer's pixels must be those the format needs (Format.pixels). Returns the
     files. `progress` shows a bar (progress.py); on_frame(k) is called once k frames
-    are rendered and handed to the encoder.
+    are rendered and handed to the encoder. `described`: the scene the images' text names (default
+    the Renderer's; a Dask worker gives the client's, whose field file is where the client has it).
 
     On failure (ExportError) or interrupt (signals.Interrupted, whose `outcome` then says what
     was kept) a single file's target is left as it was before, and a series keeps the frames it
@@ -426,7 +428,7 @@ def export(
         encoder = Encoder(gop=gop, crf=crf)
     signals.check()  # before a temporary file exists
     pump = functools.partial(_pump, renderer, clip.times(), progress=progress, on_frame=on_frame)
-    scene = getattr(renderer, "scene", None)  # a stand-in that makes frames has none
+    scene = described or getattr(renderer, "scene", None)  # a stand-in that makes frames has none
     info = functools.partial(_frame_info, scene, clip.times()) if scene is not None and not fmt.video else None
     if target.series:
         return _export_series(target, pump, info)
