@@ -151,3 +151,30 @@ def test_a_new_panel_in_a_playing_window_is_shown_in_the_frame_after_the_key():
 def test_rects_are_in_logical_pixels():
     assert Rect(4, 4, 10, 10).within((14, 14)) and not Rect(5, 4, 10, 10).within((14, 14))
     assert Rect(0, 0, 10, 10).overlaps(Rect(9, 9, 2, 2)) and not Rect(0, 0, 10, 10).overlaps(Rect(10, 0, 5, 5))
+
+
+def test_a_narrow_keys_panel_puts_each_key_above_what_it_does(monkeypatch):
+    """At 320x180 the keys and their descriptions side by side leave the descriptions a few words
+    a line; there each key stands above its description, and at 960x540 beside it."""
+    from wgpu_lattice.window import overlay_keys
+
+    drawn = []
+
+    def spy(name, real):
+        def draw(*args):
+            drawn.append(name)
+            real(*args)
+
+        return draw
+
+    for name in ("stacked", "table"):
+        monkeypatch.setattr(overlay_keys, name, spy(name, getattr(overlay_keys, name)))
+    for size in ((320, 180), (960, 540)):
+        w = small_canvas_window(size)
+        try:
+            w.on_key({"event_type": "key_down", "key": "h", "modifiers": ()})
+            w.canvas.draw()
+            assert w.overlay.lines["help"][0].startswith("Space: pause")
+        finally:
+            w.finish()
+        assert drawn and drawn[-1] == ("stacked" if size == (320, 180) else "table"), size

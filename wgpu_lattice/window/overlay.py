@@ -28,6 +28,7 @@ from collections.abc import Callable
 from typing import NamedTuple
 
 from ..scene.limits import TIME_LIMIT, TimeError
+from . import overlay_keys
 from .edits import shortest
 from .frame_graph import FrameGraph
 from .keys import LISTED
@@ -301,21 +302,16 @@ class Overlay:
         imgui = self.imgui
         imgui.set_next_window_bg_alpha(0.85)
         _, self.help = self.begin_in("keys##keys", rect, fit=KEYS_W, closable=True)
-        lines = []
-        if imgui.begin_table("keys", 2, imgui.TableFlags_.sizing_fixed_fit):
-            imgui.table_setup_column("key", imgui.TableColumnFlags_.width_fixed)
-            imgui.table_setup_column("what", imgui.TableColumnFlags_.width_stretch)
-            for key in LISTED:
-                what = key.what.format(record_fps=f"{window.captures.fps:g}")
-                imgui.table_next_row()
-                imgui.table_next_column()
-                self.label(key.label)
-                imgui.table_next_column()
-                imgui.text_wrapped(what)
-                lines.append(f"{key.label}: {what}")
-            imgui.end_table()
+        rows = [(key.label, key.what.format(record_fps=f"{window.captures.fps:g}")) for key in LISTED]
+        widest = max(imgui.calc_text_size(label).x for label, _ in rows)
+        # where the descriptions beside the keys would have under 20 characters a line, each key
+        # stands above its description instead
+        if rect.w - widest < imgui.calc_text_size("x" * 20).x:
+            overlay_keys.stacked(imgui, rows, self.label)
+        else:
+            overlay_keys.table(imgui, rows, self.label)
         imgui.end()
-        self.lines["help"] = lines
+        self.lines["help"] = [f"{label}: {what}" for label, what in rows]
 
     def label(self, text: str) -> None:
         """A label in a table's cell, noted in `cut` where it does not fit the cell or the panel."""
