@@ -90,3 +90,17 @@ def test_the_window_shows_and_reloads_the_set_scene(tmp_path):
     assert (scene.name, scene.geometry["twist"], scene.effects["bloom"]) == ("lattice", 0.7, False)
     assert window.rebuild() is True  # as --watch reloads it: the settings again over the file
     assert (window.renderer.scene.geometry["twist"], window.renderer.scene.effects["bloom"]) == (0.7, False)
+
+
+def test_a_switch_away_and_back_keeps_the_set_values():
+    """`run --set` over a built-in scene: its number key after another scene's gives the scene with
+    the settings again, not the built-in's own values."""
+    source = Settled(source_file("lattice"), [parse("geometry.twist=0.7")])
+    window = offscreen_window(source, (32, 18))
+    window.canvas.draw()
+    for key in ("2", "1"):  # sdf-slice, then lattice again
+        window.on_key({"event_type": "key_down", "key": key, "modifiers": ()})
+        window.canvas.draw()
+        window.canvas.draw()  # a switch builds after its "compiling" frame
+    scene = window.renderer.scene
+    assert (scene.name, scene.geometry["twist"]) == ("lattice", 0.7)

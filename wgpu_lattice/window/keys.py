@@ -105,7 +105,7 @@ def scene(window, press: Press) -> None:
     """A built-in scene, with its settings edits where it had some; with Shift, its file's."""
     scenes = in_figure_order()
     if int(press.name) <= len(scenes):
-        name = scenes[int(press.name) - 1][1]
+        name = window.scenes.built_in(scenes[int(press.name) - 1][1])
         if press.shift:
             window.scenes.forget(name)
         window.switch(source=name)

@@ -19,9 +19,11 @@ quality_keys.py's.
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 from ..render.renderer import Renderer, SizeError
-from ..scene.model import load
+from ..scene.model import builtin_dir, load
+from ..scene.settings import Settled
 from .blit import Blit
 from .edits import Edits, described, snapped
 from .governor import Governor
@@ -42,6 +44,7 @@ class Scenes:
 
     def __init__(self, window, source, quality: str | None, governor: Governor | None, budget_fps: float = 60.0):
         self.window, self.source, self.quality, self.governor = window, source, quality, governor
+        self.started = source  # what the window was started with (`run --set` settings over a file, say)
         self.budget_fps = budget_fps
         self.keys = QualityKeys(window)
         self.live = None  # the scene as the settings panel edited it, over the file's
@@ -105,6 +108,15 @@ class Scenes:
         self.window.rebuilt()
         self.say_kept(left, self.live if given is not None and scene is None else None)
         return True
+
+    def built_in(self, name: str):
+        """The source a number key's built-in scene `name` is: the scene the window started with,
+        where that is this built-in with `--set` settings over it (so they hold after a switch
+        back), else the name."""
+        started = self.started
+        if isinstance(started, Settled) and started.path.resolve() == Path(builtin_dir() / f"{name}.toml").resolve():
+            return started
+        return name
 
     def say_kept(self, left, restored) -> None:
         """After a switch: the edits of the scene left (`left`, where it had some) are kept, and
