@@ -6,6 +6,10 @@
 override TWIST_FREQ: f32;        // twist angle = TWIST_AMPLITUDE sin(TWIST_FREQ z) + spin
 override TWIST: f32;             // the twist's amplitude, in units of pi
 override TWIST_AMPLITUDE: f32 = PI * TWIST;   // in radians
+// The twist's phase wrapped into [-pi, pi] before its sine and cosine, for adapters whose fast
+// math is accurate only there (Metal's: render/limits.py loose_fast_math); elsewhere the phase,
+// up to 2 pi + TWIST_FREQ * MAX_DIST (about 12 rad), goes in as it is.
+override REDUCE_PHASE: bool;
 override VARIATION: f32;         // how much the outer frame's size varies per cell
 override OUTER_THICKNESS: f32;
 override INNER_SIZE: f32;
@@ -26,6 +30,15 @@ fn gradient(p: vec3f) -> vec3f {
     return lattice_graded(p).g;
 }
 
+// The twist's phase at local z: the origin cell's (reduced on the CPU) plus the way from it.
+fn twist_phase(z: f32) -> f32 {
+    let phase = origin.z_phase + TWIST_FREQ * z;
+    if (REDUCE_PHASE) {
+        return wrap_pi(phase);
+    }
+    return phase;
+}
+
 // A point in the twisted frame, and how fast the twist turns where it came from.
 struct Twisted {
     p: vec3f,
@@ -37,11 +50,11 @@ struct Twisted {
 // (GLSL matrices are column-major). z is local, so the phase at the origin cell comes in reduced.
 // The turn is two: the spin, whose cos and sin the frame brings (from float64), then the
 // amplitude's part, A sin(phase), within [-pi, pi] for amplitudes up to pi (reduced past that).
-// The phase itself, up to 2 pi + TWIST_FREQ * MAX_DIST, is not reduced: that would put a
-// reduction on the critical path of every map().
+// The phase itself, up to 2 pi + TWIST_FREQ * MAX_DIST, is not reduced (that would put a
+// reduction on the critical path of every map()) but where the adapter needs it (REDUCE_PHASE).
 // The angle's rate of turn, A f cos(phase), takes its |cos| from the sine already at hand.
 fn twist(p: vec3f) -> Twisted {
-    let w = sin(origin.z_phase + TWIST_FREQ * p.z);
+    let w = sin(twist_phase(p.z));
     var a = TWIST_AMPLITUDE * w;
     if (abs(TWIST_AMPLITUDE) > PI) {
         a = wrap_pi(a);
@@ -113,7 +126,7 @@ fn lattice_graded(p_local: vec3f) -> Graded {
     if (in_inner) {
         g = vec3f(SQ * (g.x - g.y), SQ * (g.x + g.y), g.z);
     }
-    let rate = TWIST_AMPLITUDE * TWIST_FREQ * cos(origin.z_phase + TWIST_FREQ * p_local.z);   // alpha'(z), signed
+    let rate = TWIST_AMPLITUDE * TWIST_FREQ * cos(twist_phase(p_local.z));   // alpha'(z), signed
     let xy = untwist(g.xy, twisted.turn);
     return Graded(near.d, vec3f(xy, g.z + rate * (u.y * g.x - u.x * g.y)));
 }

@@ -224,3 +224,38 @@ def test_the_tolerance_follows_the_adapters_stated_precision(trig_tolerance):
     assert 1.5e-3 < twist_shift(FAST_MATH_TRIG_ERROR)(2.0 * np.sqrt(2.0)) < 1.7e-3  # 80 times EXACT
     if gpu.describe()["name"].startswith("llvmpipe"):
         assert trig_tolerance(2.0) == 0.0
+
+
+@pytest.mark.parametrize("T", (0.0, 7.7))
+def test_the_phase_wrapped_for_loose_fast_math_keeps_to_the_reference(T, monkeypatch, trig_tolerance):
+    """REDUCE_PHASE, as an adapter with Metal's fast math gets it: the twist's phase wrapped into
+    [-pi, pi] before its sine gives the same field, here where the phase is past pi (0.15 z of
+    5.3 to 5.9 rad about z = 37)."""
+    from wgpu_lattice.render import constants, limits
+    from wgpu_lattice.scene.model import load
+
+    monkeypatch.setattr(limits, "loose_fast_math", lambda info: True)
+    assert constants.field(load("lattice"))["REDUCE_PHASE"] is True
+    p = random_points(int(T * 10) + 5, z0=37.0)
+    assert np.all(np.mod(0.15 * p[:, 2], 2 * np.pi) > np.pi)
+    got = wgpu_lattice.sdf(p, T).astype(np.float64)
+    want = ref.lattice(p, T)
+    shift = trig_tolerance(radius(p))
+    clear = ref.slab_distance(p, T) > SLAB_MARGIN + np.sqrt(2.0) * shift
+    assert clear.mean() > 0.99
+    assert ((np.abs(got - want) - shift)[clear]).max() < EXACT
+
+
+def test_a_frame_with_the_phase_wrapped_is_the_same_picture(monkeypatch):
+    """The march pass's twist takes the same wrapped phase: a frame at T = 37.5 (rays 60 units
+    along, phases to 12 rad) is the same picture within a level where the sine is precise."""
+    from wgpu_lattice.render import limits
+
+    plain = wgpu_lattice.Renderer("lattice", (96, 54))
+    plain.render(37.5)
+    monkeypatch.setattr(limits, "loose_fast_math", lambda info: True)
+    wrapped = wgpu_lattice.Renderer("lattice", (96, 54))
+    assert wrapped.march.constants["REDUCE_PHASE"] is True
+    wrapped.render(37.5)
+    diff = np.abs(plain.read().astype(int) - wrapped.read().astype(int))
+    assert diff.mean() < 0.5 and (diff > 2).mean() < 0.002

@@ -15,6 +15,7 @@ import math
 from ..scene import effects as effects_model
 from ..scene import fields
 from ..scene.model import CODES, DRIFT_Z, Scene
+from . import gpu, limits
 from .layouts import EVAL_SLOTS
 
 
@@ -37,6 +38,8 @@ def field(scene: Scene) -> dict:
     if f.name == fields.FILE:  # a field file's own parameters, by the names its overrides have
         return {key: value for key, value in scene.geometry.items() if key not in fields.schema() and key != "kind"}
     values = {key.upper(): scene.geometry[key] for key in f.params if key not in f.host}
+    if f.name == "lattice":  # its twist's phase, wrapped where the adapter's sine needs it
+        values["REDUCE_PHASE"] = limits.loose_fast_math(gpu.adapter().info)
     return {**values, **{key.upper(): value for key, value in f.fixed.items()}}
 
 

@@ -47,6 +47,12 @@ def submit_evals(info: dict) -> float:
     return SOFTWARE_SUBMIT_EVALS if info.get("adapter_type") == "CPU" else SUBMIT_EVALS
 
 
+def loose_fast_math(info: dict) -> bool:
+    """Whether the adapter of `info` computes sin and cos accurately only within [-pi, pi] (Metal's
+    fast math), so that the lattice's twist phase (up to about 12 rad) is wrapped first."""
+    return info.get("backend_type") == "Metal"
+
+
 def totals_on_gpu(info: dict) -> bool:
     """Whether the adapter of `info` sums the march statistics' records before they are read back
     (stats_total.py): a GPU does, so that a 4K frame sends 80 bytes over the bus, not 5.8 MB of
