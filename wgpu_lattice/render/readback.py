@@ -168,25 +168,32 @@ class Readback:
             if copied.mapping is None:
                 self._map(copied)
             promise, start, size = copied.mapping
-            data = np.zeros(0, dtype=np.uint8)
-            if promise is not None:
+            if promise is None:
+                copied.contents = self._parts(copied, np.zeros(0, dtype=np.uint8), start)
+            else:
                 promise.sync_wait()
                 buffer = self.buffers[copied.k]
-                data = np.frombuffer(buffer.read_mapped(start, size), dtype=np.uint8).copy()
-                buffer.unmap()
-            copied.contents = self._parts(copied, data, start)
+                # the mapped memory itself, no copy: _parts copies out what it keeps, before the unmap
+                mapped = np.frombuffer(buffer.read_mapped(start, size, copy=False), dtype=np.uint8)
+                try:
+                    copied.contents = self._parts(copied, mapped, start)
+                finally:
+                    del mapped
+                    buffer.unmap()
             if self.in_use[copied.k] is copied:
                 self.in_use[copied.k] = None
         return copied.contents
 
     def _parts(self, copied: _Copied, data: np.ndarray, start: int) -> dict:
+        """What a frame's bytes (`data`, from offset `start` of its buffer: the mapped memory,
+        released after this) hold, each part copied or parsed out of them."""
         out = {}
         if copied.image:
             width, height = self.size
             rows = data[: self.stride * height].reshape(height, self.stride)
-            image = rows[:, : 4 * self.texel.itemsize * width]
+            image = np.array(rows[:, : 4 * self.texel.itemsize * width])  # the one copy, out of the mapping
             if self.texel != np.uint8:  # floats as float32 (a half float's every value is a float32)
-                image = np.ascontiguousarray(image).view(self.texel).astype(np.float32)
+                image = image.view(self.texel).astype(np.float32)
             out["image"] = image.reshape(height, width, 4)
         if copied.stats:
             part = data[self.stats_at - start : self.stats_at - start + self.stats_bytes]
