@@ -1,5 +1,5 @@
 """A LatticeWindow on an offscreen canvas, for the in-process window tests: what it reported is
-kept in its `reported`, as (line, error) pairs."""
+kept in its `reported`, as (line, error) pairs; and a Clock the tests move by hand."""
 
 from __future__ import annotations
 
@@ -18,3 +18,13 @@ def offscreen_window(source, size: tuple[int, int], **options):
     )  # fmt: skip
     w.reported = reported
     return w
+
+
+class Clock:
+    """A clock the test moves by hand (`now`, in seconds), for the window's playback and camera."""
+
+    def __init__(self):
+        self.now = 100.0
+
+    def __call__(self):
+        return self.now

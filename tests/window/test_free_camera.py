@@ -9,21 +9,12 @@ import numpy as np
 import pytest
 
 from harness import hard_cases
+from tests.window.offscreen import Clock
 from wgpu_lattice.render import uniforms
 from wgpu_lattice.scene import camera
 from wgpu_lattice.scene.model import load
 from wgpu_lattice.window.free_camera import FAST, SPEEDS, FreeCamera
 from wgpu_lattice.window.playback import Playback
-
-
-class Clock:
-    """A clock the test moves by hand."""
-
-    def __init__(self):
-        self.now = 100.0
-
-    def __call__(self):
-        return self.now
 
 
 def flown(position=(0.0, 0.0, 0.0), yaw=0.0, pitch=0.0, speed=2.0):

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from tests.screenshot import ATOL, MAX_BAD_FRACTION
-from tests.window.offscreen import offscreen_window
+from tests.window.offscreen import Clock, offscreen_window
 from wgpu_lattice import Renderer
 from wgpu_lattice.cli import main
 from wgpu_lattice.scene.model import Scene, load
@@ -22,16 +22,6 @@ from wgpu_lattice.window.timeline import seamless
 
 WINDOW = (64, 36)
 FPS = 24.0
-
-
-class Clock:
-    """A clock the test moves by hand, for the window's playback."""
-
-    def __init__(self):
-        self.now = 100.0
-
-    def __call__(self):
-        return self.now
 
 
 @pytest.fixture

@@ -4,16 +4,9 @@ import math
 
 import pytest
 
+from tests.window.offscreen import Clock
 from wgpu_lattice.scene.camera import Pose
 from wgpu_lattice.window.playback import PITCH_LIMIT, SPEEDS, Playback
-
-
-class Clock:
-    def __init__(self):
-        self.now = 100.0
-
-    def __call__(self):
-        return self.now
 
 
 @pytest.fixture
