@@ -64,6 +64,20 @@ def test_workers_render_the_one_process_file(reference, tmp_path, capsys):
 # --- a real scheduler and workers (--cluster) -------------------------------------------
 
 
+def connected(address, tries: int = 3):
+    """A Client of the scheduler at `address`. distributed's own connect sometimes fails its
+    `assert len(msg) == 1` when the scheduler is busy with a worker joining at that moment (seen
+    once in CI's run, in test_a_worker_killed_mid_run_is_survived): a race in the library, not in
+    the program, so the connect is tried again."""
+    for attempt in range(tries):
+        try:
+            return distributed.Client(address, timeout=30)
+        except AssertionError:
+            if attempt == tries - 1:
+                raise
+            time.sleep(0.5)
+
+
 def start_worker(scheduler_file, *more):
     return subprocess.Popen(
         [*DASK, "worker", "--scheduler-file", scheduler_file, "--host", "127.0.0.1", "--nthreads", "1",
@@ -87,7 +101,7 @@ def scheduler(tmp_path_factory):
             time.sleep(0.1)
         procs += [start_worker(scheduler_file) for _ in range(2)]
         address = json.loads(Path(scheduler_file).read_text())["address"]
-        with distributed.Client(address, timeout=30) as client:
+        with connected(address) as client:
             client.wait_for_workers(2, timeout=60)
         yield address, scheduler_file
     finally:
@@ -130,7 +144,7 @@ def test_pngs_split_the_same_way(scheduler, reference, tmp_path, shared):
 @pytest.fixture(scope="module")
 def client(scheduler):
     """A Dask client of the scheduler, for the tests that call dask_client.render themselves."""
-    with distributed.Client(scheduler[0], timeout=30) as client:
+    with connected(scheduler[0]) as client:
         yield client
 
 
@@ -201,7 +215,7 @@ def test_a_worker_killed_mid_run_is_survived(scheduler, reference, tmp_path):
     doomed = start_worker(scheduler_file)
     out, render = tmp_path / "k.mp4", None
     try:
-        with distributed.Client(address, timeout=30) as client:
+        with connected(address) as client:
             client.wait_for_workers(3, timeout=60)
             doomed_address = next(a for a, pid in client.run(os.getpid).items() if pid == doomed.pid)
             render = subprocess.Popen(
@@ -308,7 +322,7 @@ def test_a_signal_cancels_the_job_at_the_next_chunk(scheduler, tmp_path, capsys,
     assert took < 3.0, f"{took:.1f} s from the signal to the exit"
     assert out.read_bytes() == b"earlier" and list(tmp_path.iterdir()) == [out]
     if where == "cluster":  # the scheduler holds no task of the job any more
-        with distributed.Client(scheduler[0], timeout=30) as client:
+        with connected(scheduler[0]) as client:
             deadline = time.monotonic() + 10
             while any("wgpu-lattice" in str(k) for k in client.processing().values() for k in k):
                 assert time.monotonic() < deadline, client.processing()
