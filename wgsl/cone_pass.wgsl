@@ -1,4 +1,4 @@
-// needs: codes common march shade camera tiles
+// needs: codes common march shade camera tiles pixel lanes
 // cone_pass.wgsl: the cone pass, which goes before the march pass and finds where each block's
 // rays may start, and the march pass's reading of it.
 
@@ -24,7 +24,8 @@ struct ConeStop {
 // warp's lanes, 8 of a 64-wide wave's.
 @compute @workgroup_size(GROUP, GROUP)
 fn cone_main(@builtin(local_invocation_index) local: u32,
-             @builtin(workgroup_id) group: vec3u) {
+             @builtin(workgroup_id) group: vec3u,
+             @builtin(num_workgroups) groups: vec3u) {
     if (!CONE || VIEW == VIEW_STEP_COST) {
         return;
     }
@@ -39,6 +40,8 @@ fn cone_main(@builtin(local_invocation_index) local: u32,
     let cone = cone_over(lo, lo + vec2f(4.0, 2.0) * f32(stride()));   // with FILL, its untraced ones too
     let march = cone_start(frame.eye, cone.xyz, cone.w);
     cones[(tile.y * grid.x + tile.x) * tile_blocks() + block] = ConeStop(march.t, march.steps);
+    let invocation = ((frame.band_origin.y + group.y) * groups.x + group.x) * GROUP * GROUP + local;
+    note_lane(LANES_CONE, invocation, evals_in(SLOT_TRACE, march.steps));
 }
 
 struct Start {

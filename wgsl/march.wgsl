@@ -60,6 +60,38 @@ struct Trace {
 const PASS_NEAR = 1.5;   // sample footprints: what Trace.passed counts as passing close
 
 // Sphere tracing: step by the distance bound, so empty space is crossed in large jumps.
+fn sphere_trace(ro: vec3f, rd: vec3f, t0: f32) -> Trace {
+    return trace_of(sphere_steps(ro, rd, tracing_from(t0), MAX_STEPS));
+}
+
+// A sphere-traced ray part of the way: where it is and what it has seen, so that a later phase
+// of the march (phases.wgsl) can take it up again and end where one loop would have.
+struct Tracing {
+    t: f32,
+    step: f32,      // the step that led here
+    safe: f32,      // the safe radius of the sample it left
+    last: vec2f,    // the previous sample's field and distance
+    falling: bool,  // the field fell at the last sample
+    graze: f32,     // Trace.graze and Trace.passed so far
+    passed: f32,
+    steps: u32,     // each one map() evaluation
+    stop: u32,      // STOP_RUNNING, or why the ray stopped
+    d: f32,         // the field where it stopped
+}
+
+const STOP_RUNNING = 0u;   // out of the steps its phase gave it
+const STOP_HIT = 1u;
+const STOP_MISS = 2u;      // past MAX_DIST, or out of MAX_STEPS
+
+fn tracing_from(t0: f32) -> Tracing {
+    return Tracing(t0, 0.0, 0.0, vec2f(1e30, 0.0), false, 1e30, 1e30, 0u, STOP_RUNNING, 0.0);
+}
+
+fn trace_of(s: Tracing) -> Trace {
+    return Trace(select(-1.0, s.t, s.stop == STOP_HIT), s.steps, s.d, s.graze, s.passed);
+}
+
+// Up to `limit` more steps of a sphere-traced ray (its whole trace for MAX_STEPS).
 // Over-relaxed (Keinert et al., "Enhanced Sphere Tracing", 2014): each step is RELAX times the
 // safe radius r, which is where a ray sliding along a surface (r shrinking a little each step)
 // spends its steps. Such a step is sound where the sphere it lands on overlaps the last one
@@ -69,43 +101,51 @@ const PASS_NEAR = 1.5;   // sample footprints: what Trace.passed counts as passi
 // as a hit: its spheres cannot overlap.
 // On the way it notes where the field had a local minimum (it fell, then rose again): there the
 // ray passed a surface, and where that is within a pixel's footprint the pixel straddles an edge.
-fn sphere_trace(ro: vec3f, rd: vec3f, t0: f32) -> Trace {
+fn sphere_steps(ro: vec3f, rd: vec3f, start: Tracing, limit: u32) -> Tracing {
     let m = ray_moment(ro, rd);
-    var t = t0;
-    var step = 0.0;                // the step that led here
-    var safe = 0.0;                // the safe radius of the sample it left
-    var last = vec2f(1e30, 0.0);   // the previous sample's field and distance
-    var falling = false;
-    var graze = 1e30;
-    var passed = 1e30;
-    for (var i = 0u; i < MAX_STEPS; i++) {
-        let p = ro + rd * t;
+    var s = start;
+    let end = min(MAX_STEPS, s.steps + limit);
+    for (; s.steps < end; s.steps++) {
+        let p = ro + rd * s.t;
         let f = field(p);
         let d = f.d;
         let r = d * ray_step_scale(p, f, rd, m);
-        if (RELAX > 1.0 && abs(r) + safe < step) {
-            t -= step - safe;      // back to the plain step's end
-            step = safe;
+        if (RELAX > 1.0 && abs(r) + s.safe < s.step) {
+            s.t -= s.step - s.safe;      // back to the plain step's end
+            s.step = s.safe;
             continue;
         }
-        if (d < hit_eps(t)) {
-            return Trace(t, i + 1u, d, graze, passed);
+        if (d < hit_eps(s.t)) {
+            return stopped(s, STOP_HIT, d);
         }
-        if (falling && d > last.x) {
-            let g = last.x / (frame.footprint * max(last.y, 1e-3));
-            graze = min(graze, g);
-            passed = select(passed, min(passed, last.y), g < PASS_NEAR);
+        if (s.falling && d > s.last.x) {
+            let g = s.last.x / (frame.footprint * max(s.last.y, 1e-3));
+            s.graze = min(s.graze, g);
+            s.passed = select(s.passed, min(s.passed, s.last.y), g < PASS_NEAR);
         }
-        falling = d < last.x;
-        last = vec2f(d, t);
-        if (t + r > MAX_DIST) {
-            return Trace(-1.0, i + 1u, d, graze, passed);
+        s.falling = d < s.last.x;
+        s.last = vec2f(d, s.t);
+        if (s.t + r > MAX_DIST) {
+            return stopped(s, STOP_MISS, d);
         }
-        safe = r;
-        step = r * RELAX;
-        t += step;
+        s.safe = r;
+        s.step = r * RELAX;
+        s.t += s.step;
     }
-    return Trace(-1.0, MAX_STEPS, 0.0, graze, passed);
+    if (s.steps == MAX_STEPS) {
+        s.stop = STOP_MISS;
+        s.d = 0.0;
+    }
+    return s;
+}
+
+// A ray stopped at the sample of step s.steps, where the field is d.
+fn stopped(s: Tracing, stop: u32, d: f32) -> Tracing {
+    var out = s;
+    out.stop = stop;
+    out.d = d;
+    out.steps = s.steps + 1u;
+    return out;
 }
 
 // Fixed-step ray marching: the same surface, found by walking until the field turns negative.

@@ -1,4 +1,4 @@
-// needs: codes common tiles pixel stats render_path fill_pass
+// needs: codes common march camera tiles pixel stats render_path fill_pass lanes phases finish
 // refine_pass.wgsl: the refine pass, after the march pass (and the fill pass): the pixels listed
 // for it, traced again.
 
@@ -7,29 +7,67 @@
 // pass's (the Renderer clears them each frame, since fewer workgroups may run than last time).
 // A list longer than REFINE_GROUPS workgroups is taken in turns: workgroup g takes groups g,
 // g + n, g + 2n ... of it (n the workgroups dispatched).
+// With FILL, each listed pixel is one ray; with PHASE_STEPS too, a ray still running after that
+// many steps, or one that hit, is listed for round 1 of the phases (phases.wgsl), as the march
+// pass's rays are for round 0.
 @compute @workgroup_size(REFINE_GROUP)
-fn refine_main(@builtin(global_invocation_id) gid: vec3u,
-               @builtin(local_invocation_index) local: u32,
+fn refine_main(@builtin(local_invocation_index) local: u32,
                @builtin(workgroup_id) group: vec3u,
                @builtin(num_workgroups) groups: vec3u) {
     origin = Origin(frame.z_cell, frame.z_phase);
     begin_stats(local);
-    let count = atomicLoad(&refine.count);
-    for (var k = gid.x; k < count; k += groups.x * REFINE_GROUP) {
-        let i = refine.pixels[k];
-        let width = u32(frame.march_size.x);
-        let pixel = vec2u(i % width, i / width);
-        var px: Pixel;
-        if (FILL) {
-            px = render_pixel(pixel, fill_start(pixel), false);   // one the fill pass could not spare
-            px.refined = true;   // the stats' refined: the pixels traced here
-        } else {
-            px = render_grid(pixel, 0.0);
-            px.refined = false;   // counted once, by the march pass
-            px.evals = evals_in(SLOT_ANTIALIAS, total_evals(px.evals));
+    let count = listed_for_refining(local);
+    for (var first = group.x * REFINE_GROUP; first < count; first += groups.x * REFINE_GROUP) {
+        begin_runs(local);
+        let k = first + local;
+        var listing = not_listed();
+        var s: Tracing;
+        var pixel: vec2u;
+        var rd: vec3f;
+        if (k < count) {
+            let i = refine.pixels[k];
+            let width = u32(frame.march_size.x);
+            pixel = vec2u(i % width, i / width);
+            if (FILL && PHASE_STEPS > 0u) {
+                rd = camera_ray(screen_uv(pixel, vec2f(0.0)));
+                s = sphere_steps(frame.eye, rd, tracing_from(fill_start(pixel)), PHASE_STEPS);
+                listing = listing_of(pixel, s);
+            } else {
+                let px = refined_pixel(pixel);
+                finish_refined(pixel, px);
+                note_lane(LANES_REFINE, k, px.evals);
+            }
         }
-        store(pixel, px.colour);
-        count_pixel(px, 0u);
+        let spilled = end_runs(local, 8u, 8u + SHADE_COUNT, listing);
+        if (k < count && FILL && PHASE_STEPS > 0u) {
+            if (listing.slot == NO_SLOT || spilled) {   // stopped, or no room left: finished here
+                note_lane(LANES_REFINE, k, end_ray(pixel, rd, s, 1u));
+            } else {
+                count_pixel(cone_only(), 0u);
+                note_lane(LANES_REFINE, k, evals_in(SLOT_TRACE, s.steps));
+            }
+        }
     }
     end_stats(local, arrayLength(&stats) - 1u - group.x);
+}
+
+// The pixels listed, the same for every invocation of the workgroup.
+var<workgroup> refine_count: u32;
+
+fn listed_for_refining(local: u32) -> u32 {
+    if (local == 0u) {
+        refine_count = atomicLoad(&refine.count);
+    }
+    return workgroupUniformLoad(&refine_count);
+}
+
+// A listed pixel traced again in one go: with FILL one ray (one the fill pass could not spare),
+// else the rotated grid.
+fn refined_pixel(pixel: vec2u) -> Pixel {
+    if (FILL) {
+        return render_pixel(pixel, fill_start(pixel), false);
+    }
+    var px = render_grid(pixel, 0.0);
+    px.evals = evals_in(SLOT_ANTIALIAS, total_evals(px.evals));
+    return px;
 }

@@ -17,7 +17,13 @@ fn render_pixel(pixel: vec2u, t0: f32, find_edges: bool) -> Pixel {
     if (ANTIALIAS == ANTIALIAS_FULL) {
         return render_grid(pixel, t0);
     }
-    let centre = render_sample(screen_uv(pixel, vec2f(0.0)), t0, find_edges);
+    return pixel_of(render_sample(screen_uv(pixel, vec2f(0.0)), t0, find_edges));
+}
+
+// A pixel from its centre sample: listed for refining where an edge crosses it (with
+// ANTIALIAS_ADAPTIVE), and what the sample saw kept for the fill pass.
+fn pixel_of(centre: Sample) -> Pixel {
+    var px = Pixel(vec3f(0.0), 0u, 0u, 0u, false, Evals(), Traced(vec3f(0.0), 1e30, vec3f(0.0), 0.0));
     add_sample(&px, centre);
     px.refined = ANTIALIAS == ANTIALIAS_ADAPTIVE && centre.edge;
     let near = select(centre.passed, min(centre.t, centre.passed), centre.t > 0.0);
@@ -33,7 +39,12 @@ fn render_sample(uv: vec2f, t0: f32, find_edges: bool) -> Sample {
         return Sample(slice_view(uv), 0u, false, false, Evals(), -1.0, 1e30, none, none);   // no ray
     }
     let rd = camera_ray(uv);
-    let tr = trace(frame.eye, rd, t0);
+    return sample_of(rd, trace(frame.eye, rd, t0), find_edges);
+}
+
+// The sample of a ray along rd from the eye, once traced (tr): its colour, what it cost, and
+// where find_edges, whether an edge crosses its pixel.
+fn sample_of(rd: vec3f, tr: Trace, find_edges: bool) -> Sample {
     let evals = evals_in(SLOT_TRACE, tr.steps);
     var out = Sample(BACKGROUND, tr.steps, true, grazed(tr), evals, tr.t, tr.passed, vec3f(0.0), rd);
     if (VIEW == VIEW_STEP_COST) {

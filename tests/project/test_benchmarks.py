@@ -302,3 +302,16 @@ def test_fields_reports_each_example_s_frame_times_front_and_check(tmp_path):
     assert set(scene["frame_times"]) == {"seed", "medium"} and scene["frame_times"]["seed"]["cpu_ms"] > 0
     assert any(r["pareto"] for r in scene["accuracy"]["rows"]) and scene["check"]["passed"] is True
     assert "x seed" in table and "the field passes" in table
+
+
+def test_lanes_reports_each_dispatch_s_lane_efficiency_one_loop_and_in_phases(tmp_path):
+    out = tmp_path / "lanes.json"
+    table = run("lanes.py", "--sizes", "64x36", "--times", "2", "--rounds", "1", "--tries", "1", "--as-gpu",
+                "--out", str(out))  # fmt: skip
+    report = json.loads(out.read_text())
+    one, phased = report["rows"]
+    assert report["as_gpu"] and (one["phases"], phased["phases"]) == (0, 8)
+    assert "round 0 shade" in phased["passes"] and "round 0 shade" not in one["passes"]
+    for row in report["rows"]:
+        assert row["ms"] > 0 and all(0 < row["frame"][w] <= 1 for w in ("8", "32", "64"))
+    assert "32 wide" in table

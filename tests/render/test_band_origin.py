@@ -44,6 +44,7 @@ def render_in_bands(r: Renderer, time: float, bands) -> None:
             cpass.dispatch_workgroups(-(-columns // shaders.wgsl_const("tiles", "BLOCK")), rows, 1)
         cpass.set_pipeline(r.march.pipeline)
         cpass.set_bind_group(0, r.march.bind_group)
+        cpass.set_bind_group(1, r.march.main_group1)  # the lists of the phases (none here)
         cpass.dispatch_workgroups(*groups, 1)
         cpass.end()
         device.queue.submit([encoder.finish()])

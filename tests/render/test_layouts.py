@@ -8,7 +8,7 @@ import shutil
 import numpy as np
 import pytest
 
-from wgpu_lattice.render import constants, gpu, layouts, march_pass, post_pass, probes, renderer, shaders
+from wgpu_lattice.render import constants, gpu, lanes, layouts, march_pass, phases, post_pass, probes, renderer, shaders
 from wgpu_lattice.scene import model as scene
 
 # WGSL's layout rules for the types these structs use: (size, alignment) in bytes.
@@ -59,6 +59,8 @@ def wgsl_struct(file: str, name: str) -> tuple[list[tuple[str, int]], int]:
         ("stats", "WorkgroupStats", layouts.WORKGROUP_STATS),
         ("cone_pass", "ConeStop", layouts.CONE_STOP),
         ("pixel", "Traced", layouts.TRACED),
+        ("phases", "Running", layouts.RUNNING),
+        ("phase_pass", "Phase", layouts.PHASE),
         ("post", "BloomWeights", layouts.BLOOM_WEIGHTS),
     ],
 )
@@ -136,7 +138,7 @@ def test_every_override_is_set_by_python():
     """An override Python never sets is a constant in disguise."""
     s = scene.load("lattice")
     # FILL: the frame plan's; REFINE_GROUPS: the adapter's (march_pass.refine_groups)
-    by_renderer = {"GROUP", "ENCODE_SRGB", "FILL", "REFINE_GROUPS", *constants.display(s)}
+    by_renderer = {"GROUP", "ENCODE_SRGB", "FILL", "REFINE_GROUPS", *constants.display(s), *lanes.constants({})}
     assert overrides("march") - set(constants.march(s)) == by_renderer
     assert overrides("post") - set(constants.post(s)) == {"GROUP", "SCALED", "ENCODE_SRGB", *constants.display(s)}
 
@@ -144,7 +146,7 @@ def test_every_override_is_set_by_python():
 def test_workgroup_sizes_come_from_python():
     """Each workgroup size is an override Python sets (GROUP), or a const Python reads from the
     WGSL (shaders.wgsl_const): no number is written on both sides."""
-    consts = {"REFINE_GROUP": shaders.wgsl_const("pixel", "REFINE_GROUP")}
+    consts = {"REFINE_GROUP": shaders.wgsl_const("pixel", "REFINE_GROUP"), "PHASE_GROUP": phases.PHASE_GROUP}
     for chain in ("march", "upscale", "post", "probe"):
         sizes = re.findall(r"@workgroup_size\(([^)]*)\)", shaders.compose(chain))
         names = {name.strip() for size in sizes for name in size.split(",")}

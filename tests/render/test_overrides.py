@@ -26,11 +26,11 @@ def _post(s):
 # Each pipeline Python builds: its chain and entry point, what the Scene sets on it, and what the
 # pass plan sets (renderer.py, probes.py, window.py: workgroup sizes and what the pass writes or
 # reads, which depend on the pass rather than on the scene; REFINE_GROUPS, the adapter's limit).
+# what the march pass sets per pass and size: the plan's, and the lane measurement's (lanes.py)
+MARCH_PASS = {"GROUP", "ENCODE_SRGB", "FILL", "REFINE_GROUPS", "LANES", "LANES_CONE", "LANES_MARCH", "LANES_REFINE"}
 PIPELINES = [
-    ("march", "main", _march, {"GROUP", "ENCODE_SRGB", "FILL", "REFINE_GROUPS"}),
-    ("march", "refine_main", _march, {"GROUP", "ENCODE_SRGB", "FILL", "REFINE_GROUPS"}),
-    ("march", "cone_main", _march, {"GROUP", "ENCODE_SRGB", "FILL", "REFINE_GROUPS"}),
-    ("march", "fill_main", _march, {"GROUP", "ENCODE_SRGB", "FILL", "REFINE_GROUPS"}),
+    *[("march", entry, _march, MARCH_PASS) for entry in ("main", "refine_main", "cone_main", "fill_main")],
+    *[("march", entry, _march, MARCH_PASS) for entry in ("phase_main", "shade_main")],
     ("upscale", "main", constants.display, {"GROUP", "ENCODE_SRGB"}),
     ("accumulate", "main", constants.display, {"GROUP", "ENCODE_SRGB"}),
     *[("post", entry, _post, {"GROUP", "SCALED"}) for entry in ("bright_down", "down", "up", "up_top")],

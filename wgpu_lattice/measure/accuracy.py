@@ -61,6 +61,7 @@ SWEEPS = {
     "safe_step": (False, True),
     "relax": (1.0, 1.5),
     "cone": (False, True),
+    "phases": (0, 8),  # the same picture: the sweep shows its time (on a GPU; off on the CPU)
     "normals": ("tetrahedral", "central", "analytic"),
     "normal_epsilon": (0.1, 0.25, 1.0, 2.0),
     "specular_aa": (0.0, 0.5, 2.0, 4.0),

@@ -87,6 +87,8 @@ def march(scene: Scene) -> dict:
         **field(scene),
         **tracer(scene),
         "CONE": q["cone"] and fields.of_scene(scene).cone,  # where the field allows it
+        "PHASE_STEPS": phase_steps(scene),
+        "PHASES": PHASES,
         "FILL_CONTRAST": q["fill_contrast"],  # FILL itself is the frame plan's (plan.py)
         "FILL_SEAMS": q["fill_seams"],
         "NORMALS": CODES["normals"][q["normals"]],
@@ -99,6 +101,20 @@ def march(scene: Scene) -> dict:
         **effects(scene, "march"),
         "DRIFT_Z": DRIFT_Z,
     }
+
+
+PHASES = 5  # the march's phases after the march pass's own (phases.py)
+
+
+def phase_steps(scene: Scene) -> int:
+    """The march pass's first phase's steps (phases.py), where the scene traces in phases: its
+    `phases` knob on an adapter of wide SIMD groups (limits.wide_simd), for rays of one
+    sphere-traced sample a pixel, shaded (not the debug views that trace no ray or count steps);
+    0 elsewhere."""
+    q, view = scene.quality, scene.view["mode"]
+    one_sample = q["antialias"] != "full" or q["samples"] == 1
+    traced = scene.marcher["kind"] == "sphere-trace" and view in ("shaded", "normals")
+    return q["phases"] if one_sample and traced and limits.wide_simd(gpu.adapter().info) else 0
 
 
 def display(scene: Scene) -> dict:

@@ -132,6 +132,11 @@ REFINE_LIST_HEADER = _layout([("dispatch", U32, (3,)), ("count", U32, 1)])  # di
 REFINE_LIST_PIXEL = np.dtype(U32)  # y * width + x, in the march pass's image
 # what a traced pixel saw, for the fill pass
 TRACED = _layout([("colour", F32, 3), ("near", F32, 1), ("n", F32, 3), ("plane", F32, 1)])
+# a ray listed for the next phase of the march, or a hit for the shading pass (phases.py)
+RUNNING = _layout([("pixel", U32, 1), ("steps", U32, 1), ("t", F32, 1), ("step", F32, 1), ("safe", F32, 1),
+                   ("last_d", F32, 1), ("last_t", F32, 1), ("graze", F32, 1), ("passed", F32, 1)])  # fmt: skip
+# a phase's own uniforms: its round and index, the steps it gives, where its records start
+PHASE = _layout([("round", U32, 1), ("index", U32, 1), ("steps", U32, 1), ("records", U32, 1), ("lanes", U32, 1)])
 
 BLOOM_WEIGHTS = _layout([("source", F32, 1), ("level", F32, 1)])
 BLOOM_WEIGHTS_SLOT = _padded(BLOOM_WEIGHTS, _round_up(BLOOM_WEIGHTS.itemsize, UNIFORM_OFFSET_ALIGNMENT))

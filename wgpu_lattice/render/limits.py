@@ -42,9 +42,21 @@ SUBMIT_EVALS = 7.5e8
 SOFTWARE_SUBMIT_EVALS = 5e7
 
 
+def software(info: dict) -> bool:
+    """Whether the adapter of `info` runs on the CPU (lavapipe, llvmpipe)."""
+    return info.get("adapter_type") == "CPU"
+
+
 def submit_evals(info: dict) -> float:
     """The estimated map evaluations one submission may carry on the adapter of `info`."""
-    return SOFTWARE_SUBMIT_EVALS if info.get("adapter_type") == "CPU" else SUBMIT_EVALS
+    return SOFTWARE_SUBMIT_EVALS if software(info) else SUBMIT_EVALS
+
+
+def wide_simd(info: dict) -> bool:
+    """Whether the adapter of `info` runs SIMD groups of 32 or 64 lanes (a GPU), where tracing in
+    phases and shading apart keep them busy (render/phases.py); not the CPU's 8 lanes (lavapipe),
+    where the extra dispatches cost more than the lanes gain (BENCHMARKS.md, tracing in phases)."""
+    return not software(info)
 
 
 def loose_fast_math(info: dict) -> bool:

@@ -28,7 +28,7 @@ import wgpu
 
 from ..scene import effects, fields
 from ..scene.model import Scene
-from . import constants, gpu, limits, shaders
+from . import constants, gpu, lanes, limits, phases, shaders
 from .frame_pass import FramePass
 from .layouts import CONE_STOP, FRAME, REFINE_LIST_HEADER, REFINE_LIST_PIXEL, TRACED, WORKGROUP_STATS
 from .plan import FramePlan
@@ -86,12 +86,23 @@ def buffer_bytes(scene: Scene, plan: FramePlan, size: tuple[int, int]) -> dict[s
     groups = shaders.covering(traced, GROUP)
     refine_groups = -(-pixels // shaders.wgsl_const("pixel", "REFINE_GROUP")) if plan.refines else 0
     blocks = groups[0] * groups[1] * GROUP * GROUP // shaders.wgsl_const("tiles", "BLOCK")
+    phased = constants.march(scene)["PHASE_STEPS"] > 0
+    rays = list_capacity(traced, phased)
+    phase_records = phases.records(rays) if phased else 0
     return {
-        "stats": WORKGROUP_STATS.itemsize * (groups[0] * groups[1] + refine_groups),
+        **phases.buffer_bytes(rays),
+        "stats": WORKGROUP_STATS.itemsize * (groups[0] * groups[1] + phase_records + refine_groups),
         "cones": CONE_STOP.itemsize * (blocks if constants.march(scene)["CONE"] else 1),
         "traced": TRACED.itemsize * (traced[0] * traced[1] if plan.fill else 1),
         "refine list": REFINE_LIST_HEADER.itemsize + REFINE_LIST_PIXEL.itemsize * (pixels if plan.refines else 1),
     }
+
+
+def list_capacity(traced: tuple[int, int], phased: bool) -> int:
+    """The rays each list of the phases holds (phases.py): a traced pixel's each, as many as the
+    adapter binds; one without phases."""
+    binding = int(gpu.device().limits["max-storage-buffer-binding-size"])
+    return phases.capacity(traced[0] * traced[1], binding) if phased else 1
 
 
 class MarchPass(FramePass):
@@ -116,14 +127,16 @@ class MarchPass(FramePass):
         self.cone = values["CONE"]  # the cone pass runs first
         values["ENCODE_SRGB"] = plan.march_writes_output and not plan.linear
         self.constants, self.format = values, plan.march_format
-        self.pipeline = shaders.compute_pipeline(self.chain, values, self.format)
         self.fill_pipeline = None
-        if self.fill:
-            self.fill_pipeline = shaders.compute_pipeline(self.chain, values, self.format, entry="fill_main")
         self.refine_group = shaders.wgsl_const("pixel", "REFINE_GROUP")  # refined pixels a workgroup
         self.size = tuple(target.size[:2])
         self.traced = self.size if not self.fill else tuple(-(-n // 2) for n in self.size)  # traced_grid()
         self.groups = shaders.covering(self.traced, GROUP)
+        self.lane_starts = lanes.starts(self.groups, GROUP * GROUP, self.traced, self.size[0] * self.size[1])
+        self.constants.update(lanes.constants(self.lane_starts))  # counted only in a measurement
+        self.pipeline = shaders.compute_pipeline(self.chain, self.constants, self.format)
+        if self.fill:
+            self.fill_pipeline = shaders.compute_pipeline(self.chain, self.constants, self.format, entry="fill_main")
         self.band_list = bands(self.groups, estimated_evals(scene), budget)
         self.bands = len(self.band_list)
         self._buffers(plan)
@@ -137,20 +150,34 @@ class MarchPass(FramePass):
             "refine": {"buffer": self.refine_list},
             "cones": {"buffer": self.cones},
             "traced": {"buffer": self.traced_buffer},
+            "lanes": {"buffer": self.lanes},
+            "run_counts": {"buffer": self.phase_lists.counts},
         }
+        if self.phases is not None:
+            self.phases.bind(self.used("phase_main"))
         self.bind_group = shaders.bind_group(self.pipeline, self.chain, self.used("main"))
+        self.main_group1 = self.phase_lists.pass_group(self.pipeline, self.chain, 0)  # its lists for the phases
         if self.fill:
             self.fill_bind_group = shaders.bind_group(self.fill_pipeline, self.chain, self.used("fill_main"))
         self.cone_pipeline = None
         if self.cone:
             self.cone_pipeline = shaders.compute_pipeline(self.chain, self.constants, self.format, entry="cone_main")
-            cone_resources = {"frame": {"buffer": uniforms}, "cones": {"buffer": self.cones}}
+            cone_resources = {
+                "frame": {"buffer": uniforms},
+                "cones": {"buffer": self.cones},
+                "lanes": {"buffer": self.lanes},
+            }
             self.cone_bind_group = shaders.bind_group(self.cone_pipeline, self.chain, cone_resources)
             self.cone_tiles = shaders.wgsl_const("tiles", "BLOCK")  # a cone workgroup's tiles of a row
 
     def used(self, entry: str) -> dict:
         """The resources an entry point binds (wgpu's automatic layout holds only those it uses)."""
-        unused = {"main": (), "refine_main": (), "fill_main": ("stats", "cones")}[entry]
+        unused = {
+            "main": (),
+            "phase_main": ("cones",),
+            "refine_main": (),
+            "fill_main": ("stats", "cones", "lanes", "run_counts"),
+        }[entry]
         return {name: r for name, r in self.resources.items() if name not in unused}
 
     def cost(self) -> float:
@@ -170,13 +197,24 @@ class MarchPass(FramePass):
             label="traced", size=sizes["traced"], usage=wgpu.BufferUsage.STORAGE
         )
         self.refine_list = self.device.create_buffer(label="refine list", size=sizes["refine list"], usage=storage)
+        self.lanes = lanes.buffer(self.device, self.lane_starts)
+        self.phases = None  # with the phases knob: the phases after this pass's and the refine pass's (phases.py)
+        phased = self.constants["PHASE_STEPS"] > 0
+        rays = list_capacity(self.traced, phased)
+        if phased:
+            first_record = self.groups[0] * self.groups[1]  # after the march pass's
+            self.phases = phases.Phases(self.device, self, rays, first_record, self.lane_starts)
+        self.phase_lists = self.phases or phases.Lists(self.device, rays)
 
     def prepare(self, encoder) -> None:
         """Before a frame's march pass, with refinement: an empty list and no counts from before
         (the refine pass adds to the records it writes)."""
+        if self.refines or self.phases is not None:  # fewer workgroups may run than last frame
+            encoder.clear_buffer(self.stats)
         if self.refines:
             self.device.queue.write_buffer(self.refine_list, 0, empty_refine_list())
-            encoder.clear_buffer(self.stats)
+        if self.phases is not None:
+            self.phases.prepare(self.device.queue)
 
     def begin_band(self, queue, band: int) -> None:
         """The Frame's band_origin of band `band`, where the pass is split into bands."""
@@ -194,7 +232,10 @@ class MarchPass(FramePass):
             cpass.dispatch_workgroups(-(-columns // self.cone_tiles), rows, 1)
         cpass.set_pipeline(self.pipeline)
         cpass.set_bind_group(0, self.bind_group)
+        cpass.set_bind_group(1, self.main_group1)
         cpass.dispatch_workgroups(*self.band_list[band][1], 1)
+        if band == self.bands - 1:
+            self.phase_lists.encode(cpass, 0)
         if self.fill_pipeline is not None and band == self.bands - 1:
             cpass.set_pipeline(self.fill_pipeline)
             cpass.set_bind_group(0, self.fill_bind_group)

@@ -28,6 +28,7 @@ class RefinePass(FramePass):
         self.march, self.constants, self.chain = march, march.constants, march.chain
         self.pipeline = shaders.compute_pipeline(self.chain, self.constants, march.format, entry="refine_main")
         self.bind_group = shaders.bind_group(self.pipeline, self.chain, march.used("refine_main"))
+        self.group1 = march.phase_lists.pass_group(self.pipeline, self.chain, 1)  # its lists for round 1 of the phases
         usage = wgpu.BufferUsage.INDIRECT | wgpu.BufferUsage.COPY_DST
         self.dispatch = device.create_buffer(label="refine dispatch", size=DISPATCH_BYTES, usage=usage)
 
@@ -38,7 +39,9 @@ class RefinePass(FramePass):
     def encode(self, cpass, _band: int = 0) -> None:
         cpass.set_pipeline(self.pipeline)
         cpass.set_bind_group(0, self.bind_group)
+        cpass.set_bind_group(1, self.group1)
         cpass.dispatch_workgroups_indirect(self.dispatch, 0)
+        self.march.phase_lists.encode(cpass, 1)  # the phases of its rays, where it has them
 
     def cost(self) -> float:
         """Erring high: every pixel listed, each traced as the march pass traces one."""

@@ -34,7 +34,7 @@ GENERATED = "codes"  # the chain's first part, declared from scene.CODES rather 
 # Each module by the files that hold its entry points (the march module's in the order its passes
 # run); the files it is composed from follow from their needs (chain_of).
 MODULES = {
-    "march": ("cone_pass", "march_pass", "fill_pass", "refine_pass"),
+    "march": ("cone_pass", "march_pass", "phase_pass", "fill_pass", "refine_pass"),
     "upscale": ("upscale",),
     "accumulate": ("accumulate",),
     "post": ("post",),
@@ -259,21 +259,23 @@ def shader_error(chain: str, err: Exception) -> ShaderError:
     return at_source(shown(part), source(part), line, int(place.group(2)), message)
 
 
-_BINDING = re.compile(r"@group\(0\)\s*@binding\((\d+)\)\s*var(?:<[^>]*>)?\s+(\w+)")
+_BINDING = re.compile(r"@group\((\d+)\)\s*@binding\((\d+)\)\s*var(?:<[^>]*>)?\s+(\w+)")
 
 
-def bindings(chain: str) -> dict[str, int]:
-    """The binding numbers of group 0 in a module, by the names its variables have in the WGSL:
-    the WGSL is their one source, and the bind groups are made by name."""
-    return {name: int(number) for number, name in _BINDING.findall(compose(chain))}
+def bindings(chain: str, group: int = 0) -> dict[str, int]:
+    """The binding numbers of a group (0: the frame's resources; 1: a dispatch's own, phases.py)
+    in a module, by the names its variables have in the WGSL: the WGSL is their one source, and
+    the bind groups are made by name."""
+    found = _BINDING.findall(compose(chain))
+    return {name: int(number) for g, number, name in found if int(g) == group}
 
 
-def bind_group(pipeline, chain: str, resources: dict):
-    """A bind group of group 0 of a pipeline made from `chain`, its resources named as the WGSL
-    names its bindings (bindings)."""
-    numbers = bindings(chain)
+def bind_group(pipeline, chain: str, resources: dict, group: int = 0):
+    """A bind group of group `group` of a pipeline made from `chain`, its resources named as the
+    WGSL names its bindings (bindings)."""
+    numbers = bindings(chain, group)
     entries = [{"binding": numbers[name], "resource": resource} for name, resource in resources.items()]
-    return gpu.device().create_bind_group(layout=pipeline.get_bind_group_layout(0), entries=entries)
+    return gpu.device().create_bind_group(layout=pipeline.get_bind_group_layout(group), entries=entries)
 
 
 def covering(size, group: int) -> tuple[int, int]:

@@ -18,6 +18,10 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
                     plain step where the spheres do not overlap (march.wgsl sphere_trace; 1: off)
     cone            cone march each block of 4x2 pixels first, and start its rays where the cone
                     stopped
+    phases          trace in phases: the march pass gives each ray this many steps, and the rays
+                    still running are listed and traced on in dispatches of their own, each giving
+                    twice the last's steps, so that a GPU's SIMD groups wait less for their longest
+                    ray (render/phases.py; the same picture; 0: one loop)
     normals         "tetrahedral" (4 taps, Quilez), "central" (6 taps, central differences), or
                     "analytic" (the distance functions' own gradient, by the chain rule: one
                     evaluation; it gives no curvature, so specular_aa must be 0)
@@ -67,6 +71,7 @@ KNOBS = {
     "safe_step": bool,
     "relax": Number(1.0, 1.9),
     "cone": bool,
+    "phases": Number(0, 100000, integer=True),
     "normals": Choice(("tetrahedral", "central", "analytic")),
     "normal_epsilon": Number(1e-6, 100.0),
     "specular_aa": Number(0.0, 10.0),
@@ -82,7 +87,8 @@ KNOBS = {
 
 # Rays at 0.03 pixel footprints (the reference's), but nearer the camera than 2 units those of 2
 # units (at 160x90 the tight near hits cost the seed's speed), over-relaxed steps of 1.25 and a
-# cone march per 4x2 block; normals from the field's own gradient, the GGX lobe left as it is (the
+# cone march per 4x2 block, traced in phases of 8, 8, 16, 32 and 64 steps where the adapter has
+# wide SIMD groups (a GPU: limits.wide_simd); normals from the field's own gradient, the GGX lobe left as it is (the
 # widening put dots along grazing highlights); one pixel of each 2x2 traced, the rest filled in
 # where their traced neighbours agree within 0.07 and traced where not, from 180 rows up (a first
 # pass of at least 90 rows: below, the filled picture was further from the reference than the
@@ -90,7 +96,7 @@ KNOBS = {
 # no line for them to find, and the time they took buys more of the contrast test (faster and
 # nearer the reference).
 MEDIUM = {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.03, "epsilon_near": 2.0,
-          "safe_step": True, "relax": 1.25, "cone": True, "normals": "analytic", "normal_epsilon": 0.015,
+          "safe_step": True, "relax": 1.25, "cone": True, "phases": 8, "normals": "analytic", "normal_epsilon": 0.015,
           "specular_aa": 0.0, "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1,
           "render_scale": 1.0, "min_height": 90, "fill": True, "fill_contrast": 0.07, "fill_seams": False}  # fmt: skip
 
@@ -98,9 +104,10 @@ PRESETS = {
     # The seed's naive choices: a fixed epsilon, about 100 steps, 6-tap normals, the full thickness
     # march, no bound on the twist's stretch, one sample a pixel.
     "seed": {"max_steps": 100, "max_dist": 40.0, "epsilon_mode": "absolute", "epsilon": 0.001, "epsilon_near": 0.0,
-             "safe_step": False, "relax": 1.0, "cone": False, "normals": "central", "normal_epsilon": 0.0005,
-             "specular_aa": 0.0, "thick_steps": 32, "thick_step": 0.002, "antialias": "off", "samples": 1,
-             "render_scale": 1.0, "min_height": 1, "fill": False, "fill_contrast": 0.1, "fill_seams": True},
+             "safe_step": False, "relax": 1.0, "cone": False, "phases": 0, "normals": "central",
+             "normal_epsilon": 0.0005, "specular_aa": 0.0, "thick_steps": 32, "thick_step": 0.002, "antialias": "off",
+             "samples": 1, "render_scale": 1.0, "min_height": 1, "fill": False, "fill_contrast": 0.1,
+             "fill_seams": True},
     # medium's tracing at half the size each way, upscaled (at least 45 rows; filled in where its
     # first pass has 45 rows or more): about a sixteenth of the rays from 180 rows up. (Coarser rays
     # and normals at 0.4 of the size were slower than this at 640x360 and further from the reference.)
@@ -113,9 +120,10 @@ PRESETS = {
     # The ground truth: tight epsilon and normals, many steps, the safe step, 4x4 samples a pixel,
     # and no filtering that approximates what the samples resolve.
     "reference": {"max_steps": 1500, "max_dist": 80.0, "epsilon_mode": "pixel", "epsilon": 0.03, "epsilon_near": 0.0,
-                  "safe_step": True, "relax": 1.0, "cone": False, "normals": "central", "normal_epsilon": 0.015,
-                  "specular_aa": 0.0, "thick_steps": 64, "thick_step": 0.002, "antialias": "full", "samples": 16,
-                  "render_scale": 1.0, "min_height": 1, "fill": False, "fill_contrast": 0.1, "fill_seams": True},
+                  "safe_step": True, "relax": 1.0, "cone": False, "phases": 0, "normals": "central",
+                  "normal_epsilon": 0.015, "specular_aa": 0.0, "thick_steps": 64, "thick_step": 0.002,
+                  "antialias": "full", "samples": 16, "render_scale": 1.0, "min_height": 1, "fill": False,
+                  "fill_contrast": 0.1, "fill_seams": True},
 }  # fmt: skip
 # An effect's knob a preset does not set is at the effect's default.
 PRESETS = {name: {**{key: default for key, (_rule, default) in effects.knobs().items()}, **values}

@@ -1,0 +1,100 @@
+"""Tracing in phases (render/phases.py): the rays the march and refine passes leave running are
+traced on in dispatches of their own, the hits shaded apart, and the picture and statistics are
+the ones one loop gives. A GPU traces so (limits.wide_simd); lavapipe does not, so these tests
+make it trace as a GPU does, and check against its own one-loop frames."""
+
+import contextlib
+
+import numpy as np
+import pytest
+
+from wgpu_lattice import Renderer, load_scene
+from wgpu_lattice.render import constants, lanes, limits, phases
+from wgpu_lattice.scene.model import builtin_names
+
+# one of each 2x2 traced, the rest filled in or refined (round 1), and every pixel traced; the
+# other built-in scenes in the soak tier (each compiles its pipelines twice)
+CASES = [
+    ("lattice-ggx", (320, 180)),
+    ("lattice", (160, 90)),
+    *[pytest.param(n, (320, 180), marks=pytest.mark.soak) for n in builtin_names() if n != "lattice-ggx"],
+]
+
+
+@pytest.fixture
+def as_gpu(monkeypatch):
+    """Renderers made while this is on trace in phases, as on a GPU's wide SIMD groups."""
+    monkeypatch.setattr(limits, "wide_simd", lambda info: True)
+
+
+def frame(scene, size, time=2.0, counting=True):
+    """A Renderer's frame at `time`: the Renderer (counting its lanes), the image and the statistics."""
+    with lanes.counting() if counting else contextlib.nullcontext():
+        r = Renderer(scene, size)
+    r.render(time)
+    return r, r.read(), r.stats()
+
+
+def test_a_cpu_adapter_traces_in_one_loop():
+    """lavapipe's 8 lanes gain less than the extra dispatches cost: the knob is on, the phases off."""
+    scene = load_scene("lattice")
+    assert scene.quality["phases"] == 8
+    assert constants.march(scene)["PHASE_STEPS"] == 0
+    assert Renderer(scene, (64, 36)).march.phases is None
+
+
+@pytest.mark.parametrize("name, size", CASES)
+def test_the_phases_give_the_one_loop_s_pixels_and_statistics(name, size, as_gpu):
+    scene = load_scene(name)
+    _, image, stats = frame(scene.with_knobs(phases=0), size, counting=False)
+    phased, phased_image, phased_stats = frame(scene, size, counting=False)
+    if constants.phase_steps(scene) == 0:  # a debug view, or a fixed-step marcher: one loop
+        assert phased.march.phases is None
+    np.testing.assert_array_equal(phased_image, image)
+    assert phased_stats == stats
+
+
+def test_rays_go_through_every_phase_and_both_rounds(as_gpu):
+    r, _, stats = frame(load_scene("lattice"), (320, 180))
+    counts = lanes.read(r)
+    rounds = [[len(counts[f"round {k} phase {j}"]) for j in range(1, phases.PHASES + 1)] for k in range(2)]
+    for listed in rounds:
+        assert all(n > 0 for n in listed[:3]) and listed == sorted(listed, reverse=True)  # fewer each phase
+    assert len(counts["round 0 shade"]) > 0 and len(counts["round 1 shade"]) > 0
+    assert len(counts["refine"]) == stats.refined
+
+
+def test_a_full_list_finishes_its_rays_where_they_are(as_gpu, monkeypatch):
+    """Lists of 50 rays: the rest are traced to their end where they were listed."""
+    scene = load_scene("lattice-ggx")
+    _, image, stats = frame(scene.with_knobs(phases=0), (320, 180))
+    monkeypatch.setattr(phases, "capacity", lambda rays, binding: 50)
+    r, phased_image, phased_stats = frame(scene, (320, 180))
+    assert r.march.phases.rays == 50 and len(lanes.read(r)["round 0 phase 1"]) == 50
+    np.testing.assert_array_equal(phased_image, image)
+    assert phased_stats == stats
+
+
+@pytest.mark.parametrize("phased", [False, True], ids=["one loop", "phases"])
+def test_the_lanes_counts_add_up_to_the_statistics(phased, monkeypatch):
+    monkeypatch.setattr(limits, "wide_simd", lambda info: phased)
+    r, _, stats = frame(load_scene("lattice"), (320, 180))
+    counts = lanes.read(r)
+    assert ("round 0 shade" in counts) == phased
+    summed = np.sum([c.sum(axis=0) for c in counts.values() if len(c)], axis=0)
+    assert dict(zip(stats.evals, summed.tolist(), strict=True)) == stats.evals
+
+
+def test_lane_efficiency_is_work_over_what_the_groups_spent():
+    counts = np.array([[4, 1], [2, 1], [0, 0], [2, 1], [3, 0]])
+    # width 2: groups (4, 2), (0, 2), (3, pad): the trace 3 of 3 + 2 + ... each slot a loop of its own
+    work = counts.sum()
+    spent = 2 * (4 + 1) + 2 * (2 + 1) + 2 * (3 + 0)
+    assert lanes.efficiency(counts, 2) == pytest.approx(work / spent)
+    assert lanes.efficiency(counts[:, :1], 1) == 1.0
+    assert lanes.efficiency(np.zeros((4, 2)), 32) == 1.0
+
+
+def test_a_renderer_built_outside_counting_refuses_to_read_lanes():
+    with pytest.raises(RuntimeError, match="lanes.counting"):
+        lanes.read(Renderer("lattice", (64, 36)))
