@@ -10,7 +10,15 @@ import pytest
 from PIL import Image
 
 from wgpu_lattice.measure import image_error
-from wgpu_lattice.measure.image_error import errors, json_ready, mean_errors, pareto_front, plot
+from wgpu_lattice.measure.image_error import (
+    errors,
+    interval_front,
+    json_ready,
+    level_rows,
+    mean_errors,
+    pareto_front,
+    plot,
+)
 
 
 def scene(h=64, w=64, channels=3, seed=0):
@@ -198,3 +206,49 @@ def test_pareto_front_error_tolerance_keeps_near_ties():
     # within the noise the first two tie, and the third, 10% closer at the same time, beats both
     assert pareto_front(rows, "ms", "flip", cost_tolerance=0.02, error_tolerance=0.01) == [False, False, True]
     assert pareto_front(rows[:2], "ms", "flip", cost_tolerance=0.02, error_tolerance=0.01) == [True, True]
+
+
+INTERVAL_ROWS = [
+    # (low, high, flip), on the front?
+    ({"name": "fast", "low": 9.0, "high": 11.0, "flip": 0.10}, True),
+    ({"name": "level", "low": 10.5, "high": 13.0, "flip": 0.08}, True),  # overlaps fast: level, though closer
+    (
+        {"name": "as close, slower", "low": 11.5, "high": 12.0, "flip": 0.0996},
+        False,
+    ),  # fast: wholly below, FLIP within 1%
+    ({"name": "slower, closer", "low": 20.0, "high": 22.0, "flip": 0.05}, True),
+    ({"name": "slower, farther", "low": 20.0, "high": 22.0, "flip": 0.09}, False),  # fast and level are wholly below
+    ({"name": "no interval", "low": None, "high": 5.0, "flip": 0.01}, False),  # off, and pushes no one off
+]
+
+
+def test_interval_front_orders_rows_only_where_their_intervals_separate():
+    rows = [row for row, _ in INTERVAL_ROWS]
+    assert interval_front(rows, "low", "high", "flip", error_tolerance=0.01) == [on for _, on in INTERVAL_ROWS]
+    assert interval_front(rows, "low", "high", "flip")[2] is True  # strictly closer than fast, by 0.4%
+    level = level_rows(rows, "low", "high", "flip", error_tolerance=0.01)
+    assert level[0] == [1] and level[1] == [] and level[2] == [1] and level[5] == []
+
+
+def test_plot_draws_the_intervals_and_labels_every_row(tmp_path):
+    """With cost intervals the plot has their bars (more grey), and with label_all every row's
+    name: more dark text pixels than with the presets' alone."""
+    rows = [dict(row, ms=(row["low"] + row["high"]) / 2, front=on) for row, on in INTERVAL_ROWS[:5]]
+
+    def drawn(**options):
+        path = plot(rows, tmp_path / "p.png", "intervals", front="front", **options)
+        with Image.open(path) as image:
+            assert image.format == "PNG" and image.size == (960, 600)
+            return np.asarray(image.convert("RGB"), dtype=np.int16)
+
+    bare, barred = drawn(), drawn(cost_low="low", cost_high="high")
+    labelled = drawn(cost_low="low", cost_high="high", label_all=True)
+
+    def grey(p):
+        return np.count_nonzero((np.ptp(p, axis=2) < 8) & (p[..., 0] > 90) & (p[..., 0] < 160))
+
+    def dark(p):
+        return np.count_nonzero(p.max(axis=2) < 128)
+
+    assert grey(barred) > grey(bare) + 100
+    assert dark(labelled) > dark(barred) + 200

@@ -185,6 +185,50 @@ def pareto_front(
     return front
 
 
+def interval_front(rows: Sequence[dict], low: Key, high: Key, error: Key, error_tolerance: float = 0.0) -> list[bool]:
+    """For each row, whether no other row beats it clearly, where each row's cost is an interval
+    (``low`` to ``high``, e.g. a median's confidence interval) rather than one figure.
+
+    A row is beaten only by one whose cost interval lies wholly below its own (its ``high`` below
+    the row's ``low``) and whose error is no worse (within ``error_tolerance``, relative). Rows
+    whose intervals overlap are level: neither is ordered before the other, whatever their errors,
+    since which is faster is not known. A row with a missing or non-finite bound or error is off
+    the front and pushes no other row off.
+    """
+    get_low, get_high, get_error = _getter(low), _getter(high), _getter(error)
+    points = [(_number(get_low(r)), _number(get_high(r)), _number(get_error(r))) for r in rows]
+    front = []
+    for lo, hi, e in points:
+        if None in (lo, hi, e):
+            front.append(False)
+            continue
+        beaten = any(
+            None not in (olo, ohi, oe) and ohi < lo and oe <= e * (1.0 + error_tolerance) for olo, ohi, oe in points
+        )
+        front.append(not beaten)
+    return front
+
+
+def level_rows(rows: Sequence[dict], low: Key, high: Key, error: Key, error_tolerance: float = 0.0) -> list[list[int]]:
+    """For each row, the rows closer than it (error lower by more than ``error_tolerance``) whose
+    cost intervals overlap its own: those that would beat it were their times told apart."""
+    get_low, get_high, get_error = _getter(low), _getter(high), _getter(error)
+    points = [(_number(get_low(r)), _number(get_high(r)), _number(get_error(r))) for r in rows]
+    level = []
+    for lo, hi, e in points:
+        if None in (lo, hi, e):
+            level.append([])
+            continue
+        level.append(
+            [
+                j
+                for j, (olo, ohi, oe) in enumerate(points)
+                if None not in (olo, ohi, oe) and oe < e * (1.0 - error_tolerance) and olo <= hi and lo <= ohi
+            ]
+        )
+    return level
+
+
 def plot(
     rows: Sequence[dict],
     path: str | Path,
@@ -197,6 +241,10 @@ def plot(
     xlabel: str = "time per frame (ms)",
     ylabel: str = "mean FLIP error",
     panels: Sequence[tuple[Key, str]] | None = None,
+    cost_low: Key | None = None,
+    cost_high: Key | None = None,
+    front: Key | None = None,
+    label_all: bool = False,
 ) -> Path:
     """Draw error against cost per row and write it as a PNG at ``path``; returns the path.
 
@@ -204,11 +252,17 @@ def plot(
     FLIP). y is logarithmic when any error is above 0: rows with zero error (the reference
     against itself) are then drawn at a floor, half the smallest positive error, as hollow
     triangles, and the legend says so. If no error is above 0, y is linear. Rows with a missing,
-    non-finite or non-positive cost, or a missing error, are left out. The Pareto front (of the
-    rows drawn) is a step line. Rows with ``"preset": True``, or whose name is in ``presets``, are
-    labelled with their name (``name``: a key or a callable). ``title`` is the caller's (adapter, size).
-    ``panels``, a list of (error, ylabel), draws one such panel beside the other per error, on
-    the same cost axis (default: the one of ``error`` and ``ylabel``).
+    non-finite or non-positive cost, or a missing error, are left out. Rows with ``"preset": True``,
+    or whose name is in ``presets``, are circled and labelled with their name (``name``: a key or a
+    callable); with ``label_all`` every other row is labelled too, smaller. ``title`` is the
+    caller's (adapter, size). ``panels``, a list of (error, ylabel), draws one such panel beside
+    the other per error, on the same cost axis (default: the one of ``error`` and ``ylabel``).
+
+    ``cost_low`` and ``cost_high`` (keys or callables), where given, are each row's cost interval,
+    drawn as horizontal error bars. The front is a step line through the rows on it: by default
+    the Pareto front of the rows drawn; with ``front`` (a key or callable giving each row's own
+    verdict, as ``interval_front`` reaches it) those rows, the line solid between two of them whose
+    cost intervals are apart and dotted where they overlap (level: neither is known to be faster).
     """
     try:
         from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -217,16 +271,18 @@ def plot(
         raise MissingExtra("plotting needs matplotlib: pip install 'wgpu-lattice[plot]'") from exc
 
     panels = list(panels) if panels else [(error, ylabel)]
+    bounds = (_getter(cost_low), _getter(cost_high)) if cost_low is not None and cost_high is not None else None
+    verdict = _getter(front) if front is not None else None
     # The Agg canvas directly, not pyplot: no global backend is switched, nothing opens a window.
     figure = Figure(figsize=(8 if len(panels) == 1 else 6.5 * len(panels), 5), dpi=120)
     FigureCanvasAgg(figure)
     for i, (panel_error, panel_ylabel) in enumerate(panels):
         axes = figure.add_subplot(1, len(panels), i + 1)
-        drawn = _points(rows, _getter(cost), _getter(panel_error), name, set(presets))
-        positive = [e for _, e, _, _ in drawn if e > 0]
+        drawn = _points(rows, _getter(cost), _getter(panel_error), name, set(presets), bounds, verdict)
+        positive = [p["e"] for p in drawn if p["e"] > 0]
         log_y = bool(positive)
         floor = min(positive) / 2 if log_y else 0.0
-        _draw(axes, drawn, floor if log_y else None)
+        _draw(axes, drawn, floor if log_y else None, label_all)
         axes.set_xscale("log")
         if log_y:
             axes.set_yscale("log")
@@ -245,46 +301,79 @@ def plot(
     return path
 
 
-def _points(rows, get_cost, get_error, name: Key, presets: set) -> list[tuple[float, float, object, bool]]:
-    """(cost, error, label, is a preset) of the rows that can be drawn: a positive finite cost and an error."""
+def _points(rows, get_cost, get_error, name: Key, presets: set, bounds, verdict) -> list[dict]:
+    """The rows that can be drawn (a positive finite cost and an error), each as c (cost), e
+    (error), lo and hi (its cost interval, c and c without `bounds`), label, preset (whether one)
+    and front (the row's own verdict, None without `verdict`)."""
     drawn = []
     for row in rows:
         c, e = _number(get_cost(row)), _number(get_error(row))
         if c is None or c <= 0 or e is None:
             continue
+        lo, hi = (_number(b(row)) for b in bounds) if bounds else (c, c)
         label = name(row) if callable(name) else row.get(name)
         is_preset = row.get("preset") is True or (label is not None and label in presets)
-        drawn.append((c, e, label, is_preset))
+        on = bool(verdict(row)) if verdict is not None else None
+        drawn.append({"c": c, "e": e, "lo": lo if lo else c, "hi": hi if hi else c, "label": label,
+                      "preset": is_preset, "front": on})  # fmt: skip
     return drawn
 
 
-def _draw(axes, drawn, floor: float | None) -> None:
-    """The points, the rows of zero error at `floor` (None: a linear y axis, drawn as they are), the
-    Pareto front as a step line and the presets circled and named."""
+def _draw(axes, drawn, floor: float | None, label_all: bool = False) -> None:
+    """The points (with their cost intervals), the rows of zero error at `floor` (None: a linear y
+    axis, drawn as they are), the front as a step line and the presets circled and named (and
+    every row named, with `label_all`)."""
 
     def shown(e: float) -> float:
         return e if e > 0 or floor is None else floor
 
-    front = pareto_front([{"c": c, "e": e} for c, e, _, _ in drawn], "c", "e")
-    plain = [(c, e) for c, e, _, _ in drawn if e > 0 or floor is None]
-    zero = [(c, floor) for c, e, _, _ in drawn if e <= 0 and floor is not None]
+    for p in drawn:
+        p["y"] = shown(p["e"])
+    plain = [p for p in drawn if p["e"] > 0 or floor is None]
+    zero = [p for p in drawn if p["e"] <= 0 and floor is not None]
+    if any(p["hi"] > p["lo"] for p in drawn):
+        xs, ys = [p["c"] for p in drawn], [p["y"] for p in drawn]
+        err = [[p["c"] - p["lo"] for p in drawn], [p["hi"] - p["c"] for p in drawn]]
+        axes.errorbar(xs, ys, xerr=err, fmt="none", ecolor="tab:gray", elinewidth=1, capsize=2, label="time interval")
     if plain:
-        axes.scatter(*zip(*plain, strict=True), s=18, color="tab:blue", alpha=0.7, label="settings")
+        axes.scatter([p["c"] for p in plain], [p["y"] for p in plain], s=18, color="tab:blue", alpha=0.7,
+                     label="settings")  # fmt: skip
     if zero:
-        axes.scatter(
-            *zip(*zero, strict=True),
-            s=40,
-            marker="v",
-            facecolors="none",
-            edgecolors="tab:green",
-            label=f"zero error, drawn at {floor:.3g}",
-        )
-    on_front = sorted((c, shown(e)) for (c, e, _, _), f in zip(drawn, front, strict=True) if f)
-    if on_front:
-        axes.step(*zip(*on_front, strict=True), where="post", color="tab:red", linewidth=1.5, label="Pareto front")
-    labelled = [(c, shown(e), label) for c, e, label, is_preset in drawn if is_preset]
+        axes.scatter([p["c"] for p in zero], [p["y"] for p in zero], s=40, marker="v", facecolors="none",
+                     edgecolors="tab:green", label=f"zero error, drawn at {floor:.3g}")  # fmt: skip
+    _draw_front(axes, drawn)
+    labelled = [p for p in drawn if p["preset"]]
     if labelled:
-        xs, ys, _ = zip(*labelled, strict=True)
-        axes.scatter(xs, ys, s=70, facecolors="none", edgecolors="black", zorder=3, label="presets")
-    for c, e, label in labelled:
-        axes.annotate(str(label), (c, e), xytext=(6, 6), textcoords="offset points", fontsize=8)
+        axes.scatter([p["c"] for p in labelled], [p["y"] for p in labelled], s=70, facecolors="none",
+                     edgecolors="black", zorder=3, label="presets")  # fmt: skip
+    for p in drawn:
+        if p["label"] is not None and (p["preset"] or label_all):
+            size = 8 if p["preset"] else 6
+            axes.annotate(str(p["label"]), (p["c"], p["y"]), xytext=(5, 4), textcoords="offset points", fontsize=size)
+
+
+def _draw_front(axes, drawn) -> None:
+    """The front: its rows circled in red (the Pareto front of the points, or the rows' own
+    verdicts where they carry one), and a step line down through those of them each closer than
+    every faster one, solid between two whose cost intervals are apart, dotted where they overlap."""
+    if drawn and drawn[0]["front"] is not None:
+        on = [p for p in drawn if p["front"]]
+    else:
+        flags = pareto_front([{"c": p["c"], "e": p["e"]} for p in drawn], "c", "e")
+        on = [p for p, f in zip(drawn, flags, strict=True) if f]
+    if not on:
+        return
+    on.sort(key=lambda p: (p["c"], p["e"]))
+    chain = [on[0]]
+    for p in on[1:]:
+        if p["e"] < chain[-1]["e"]:
+            chain.append(p)
+    labels = {False: "front (intervals apart)", True: "front, level (intervals overlap)"}
+    shown = set()
+    for a, b in zip(chain, chain[1:], strict=False):
+        level = a["hi"] >= b["lo"]
+        axes.plot([a["c"], b["c"], b["c"]], [a["y"], a["y"], b["y"]], linestyle=":" if level else "-",
+                  color="tab:red", linewidth=1.5, label=None if level in shown else labels[level])  # fmt: skip
+        shown.add(level)
+    axes.scatter([p["c"] for p in on], [p["y"] for p in on], s=36, facecolors="none", edgecolors="tab:red",
+                 linewidths=1.2, zorder=2, label="on the front")  # fmt: skip
