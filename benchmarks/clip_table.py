@@ -7,7 +7,8 @@ For each size and scene the flows of the known motion are traced once (accuracy.
 `reference` preset and each row render `--frames` frames at `--fps` from each of `--times`, measured
 by the accuracy tool's own loop (accuracy.measure_rows):
 
-    ms          the profiler's time per frame (the sum of the passes' medians)
+    ms          the median of whole frames' wall times, the rows timed in rounds that take turns
+                (accuracy.measure_rows, rounds.py), and its interval (ms_low, ms_high in the JSON)
     FLIP        still FLIP against the reference, mean over the times
     p95         the 95th percentile of per-frame FLIP over the clips' frames
     flicker     motion-compensated flicker (measure/motion.py), 8-bit luma levels, and the reference's
@@ -23,6 +24,7 @@ import argparse
 import sys
 
 from wgpu_lattice.measure.accuracy import Clip, Variant, measure_rows, parse_variant
+from wgpu_lattice.measure.rounds import MAX_ROUNDS, Settings
 from wgpu_lattice.scene.model import load
 from wgpu_lattice.scene.quality import PRESETS
 
@@ -52,7 +54,9 @@ def main(argv=None) -> int:
     common.add_frames(p, 30, "frames per clip (default 30)")
     p.add_argument("--fps", type=float, default=30.0)
     common.add_times(p, help="clip starts (default 2 30)")
-    p.add_argument("--profile-frames", type=int, default=3, help="frames timed per row (default 3)")
+    p.add_argument(
+        "--rounds", type=int, default=MAX_ROUNDS, help=f"at most this many rounds of times (default {MAX_ROUNDS})"
+    )
     common.add_quiet(p)
     args = p.parse_args(argv)
     try:
@@ -73,15 +77,16 @@ def main(argv=None) -> int:
         for scene_name in args.scenes:
             scene = load(scene_name)
             clip = Clip.of(scene, size, tuple(args.times), args.frames, args.fps, progress)
-            rows = measure_rows(
+            rows, _ = measure_rows(
                 rows_for(scene, args.presets, extra), size, args.times,
-                frames=args.profile_frames, warmup=1, clip=clip, progress=progress,
+                settings=Settings(max_rounds=args.rounds), clip=clip, progress=progress,
             )  # fmt: skip
             ref = rows[0]
             for r in rows:
                 line = {
                     "size": list(size), "scene": scene_name, "row": r["name"], "settings": r["settings"],
-                    "ms": r["ms"]["median"], "flip": r["flip"], "clip_flip": r["clip_flip"],
+                    "ms": r["ms"]["median"], "ms_low": r["ms"]["low"], "ms_high": r["ms"]["high"],
+                    "flip": r["flip"], "clip_flip": r["clip_flip"],
                     "clip_flip_p95": r["clip_flip_p95"], "flicker": r["flicker"], "flicker_excess": r["flicker_excess"],
                     "reference_flicker": ref["flicker"], "reference_ms": ref["ms"]["median"], "timing": r["timing"],
                 }  # fmt: skip

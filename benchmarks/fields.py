@@ -18,7 +18,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-from wgpu_lattice.measure import accuracy, field_check
+from wgpu_lattice.measure import accuracy, accuracy_report, field_check
 from wgpu_lattice.scene.model import load
 
 try:  # python -m benchmarks.fields, or the checkout on sys.path
@@ -58,7 +58,7 @@ def main(argv=None) -> int:
         report = accuracy.run_accuracy(
             scene, args.accuracy_size, tuple(args.times), base=scene.quality["preset"], sweeps={}, progress=False
         )
-        print(accuracy.format_table(report))
+        print(accuracy_report.format_table(report))
         check = field_check.run_check(scene, progress=False)
         print(field_check.format_table(check))
         results.append({"scene": name, "frame_times": times, "accuracy": report, "check": check.as_dict()})

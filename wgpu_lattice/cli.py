@@ -425,15 +425,18 @@ def cmd_profile(args) -> int:
 
 def cmd_accuracy(args) -> int:
     from .errors import ExportError
-    from .measure.accuracy import SWEEPS, format_table, parse_sweep, plot, run_accuracy, write_json
+    from .measure.accuracy import SWEEPS, parse_sweep, run_accuracy
+    from .measure.accuracy_report import format_table, plot, write_json
+    from .measure.rounds import Settings
 
     _check_outputs({"--json": args.json, "--plot": args.plot}, args.scene)
     if args.plot is not None and not args.plot.lower().endswith(".png"):
         raise ExportError(f"the plot is a PNG: {args.plot!r} must end in .png")
     sweeps = dict(parse_sweep(k) for k in args.knob) if args.knob else SWEEPS
     scene = _scene(args)
+    settings = Settings(width=args.width, max_rounds=args.rounds, max_seconds=args.seconds)
     report = run_accuracy(
-        scene, args.size, args.time, base=args.quality or scene.quality["preset"], sweeps=sweeps,
+        scene, args.size, args.time, base=args.quality or scene.quality["preset"], sweeps=sweeps, settings=settings,
         frames=args.frames, clip=args.clip, fps=args.fps, progress=None if not args.quiet else False,
     )  # fmt: skip
     print(format_table(report))
@@ -723,6 +726,19 @@ def _add_run(sub) -> None:
     w.set_defaults(func=cmd_run)
 
 
+def _rounds_args(a) -> None:
+    """accuracy's rounds: when they stop (measure/rounds.py)."""
+    from .measure.rounds import MAX_ROUNDS, MAX_SECONDS, WIDTH
+
+    for flag, kind, default, metavar, text in (
+        ("--width", positive, WIDTH, "SHARE",
+         "time the rows in rounds until each row's interval is at most this share of its median wide"),
+        ("--rounds", at_least(2), MAX_ROUNDS, "N", "but at most N rounds"),
+        ("--seconds", positive, MAX_SECONDS, "S", "and no new round after S seconds of timing"),
+    ):  # fmt: skip
+        a.add_argument(flag, type=kind, default=default, metavar=metavar, help=f"{text} (default {default:g})")
+
+
 def _add_accuracy(sub) -> None:
     """`accuracy`: image error against the reference, next to time."""
     a = sub.add_parser("accuracy", help="image error against a converged reference, next to time, per quality")
@@ -731,7 +747,11 @@ def _add_accuracy(sub) -> None:
         "--time", type=scene_time, nargs="+", default=[2.0, 30.0], help="scene times compared (default 2 30)"
     )
     a.add_argument("--knob", action="append", metavar="NAME[=V,V...]", help=_knob_help())
-    a.add_argument("--frames", type=at_least(1), default=3, help="frames timed per row (default 3)")
+    _rounds_args(a)
+    a.add_argument(
+        "--frames", type=at_least(1), default=1,
+        help="frames each row renders at each time in a round, the least counted (default 1)",
+    )  # fmt: skip
     a.add_argument(
         "--clip", type=at_least(2), metavar="N",
         help="also render N consecutive frames from each time: per-frame FLIP and the motion-compensated flicker",

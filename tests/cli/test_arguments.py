@@ -106,16 +106,20 @@ def test_profile_refuses_more_frames_than_the_time_range_holds(capsys):
     assert "frames measured, 1/60 s apart from 0.0 s, would end at" in one_line(capsys)
 
 
-def test_accuracy_refuses_a_time_its_frames_would_pass_before_rendering(tmp_path, capsys):
-    report = tmp_path / "a.json"
-    assert main(["accuracy", "--size", "16x8", "-q", "--time", "1e12", "--json", str(report)]) == 2
-    # the frames the rows time, 1/60 s apart, not "60 fps", which the user never gave
-    said = one_line(capsys)
-    assert (
-        "error: the 4 frames each row times, 1/60 s apart from 1000000000000.0 s, would end at 1000000000000.05 s"
-        in said
+def test_accuracy_times_its_rows_at_the_times_asked_and_refuses_one_it_cannot_take(tmp_path, capsys):
+    """The rows' frames are at the times given, none past them: the last time the renderer takes
+    is one the rounds can time; a clip past it is refused in one line before anything renders."""
+    from wgpu_lattice.measure.rounds import Settings
+    from wgpu_lattice.scene.limits import TIME_LIMIT
+
+    got = run_accuracy(
+        load("lattice"), (16, 8), (TIME_LIMIT,), sweeps={}, settings=Settings(max_rounds=2), progress=False
     )
-    assert "fps" not in said
+    assert got["times"] == [TIME_LIMIT] and got["timing"]["rounds"] == 2
+    report = tmp_path / "a.json"
+    assert main(["accuracy", "--size", "16x8", "-q", "--time", "1e12", "--clip", "2", "--json", str(report)]) == 2
+    said = one_line(capsys)
+    assert "the 2 frames of each clip, 1/30 s apart from 1000000000000.0 s, would end at" in said
     assert not report.exists()
     with pytest.raises(LatticeError, match="time must be a finite number"):
         run_accuracy(load("lattice"), (16, 8), times=(2.0, float("nan")), sweeps={}, progress=False)

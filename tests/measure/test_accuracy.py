@@ -10,18 +10,21 @@ import pytest
 from wgpu_lattice import Renderer, load_scene
 from wgpu_lattice.cli import main
 from wgpu_lattice.measure import image_error
-from wgpu_lattice.measure.accuracy import FLIP_NOISE, TIME_NOISE, measure, run_accuracy, variants
+from wgpu_lattice.measure.accuracy import FLIP_NOISE, measure, run_accuracy, variants
+from wgpu_lattice.measure.accuracy_report import format_table
+from wgpu_lattice.measure.rounds import Settings
 from wgpu_lattice.scene.model import builtin_names
 from wgpu_lattice.scene.quality import KNOBS, PRESETS
 
 SIZE = (48, 27)
 TIMES = (2.0,)
+ROUNDS = Settings(max_rounds=6)  # the fewest with a 95% interval: the tests check what the rounds give, not times
 
 
 @pytest.fixture(scope="module")
 def report():
     sweeps = {"max_steps": (4,), "epsilon": (40.0,), "samples": (4,)}
-    return run_accuracy(load_scene("lattice"), SIZE, TIMES, sweeps=sweeps, frames=1, warmup=0, progress=False)
+    return run_accuracy(load_scene("lattice"), SIZE, TIMES, sweeps=sweeps, settings=ROUNDS, progress=False)
 
 
 def rows_by_name(report):
@@ -57,33 +60,59 @@ def test_error_figures_equal_ones_recomputed_from_two_renders(report):
     assert got["share_over_2"] == pytest.approx(np.mean(diff > 2))
 
 
-def test_rows_are_sorted_by_time_and_the_front_is_undominated(report):
+def test_rows_are_sorted_by_time_and_the_front_is_where_intervals_separate(report):
+    """A row is off the front only where a row as close or closer (FLIP within 1%) has a time
+    interval wholly below its own; each row's interval holds its median and is that of its
+    round times (rounds.median_interval)."""
+    from wgpu_lattice.measure.rounds import median_interval
+
     rows = report["rows"]
     ms = [r["ms"]["median"] for r in rows]
     assert ms == sorted(ms)
     for r in rows:
-        t, f = r["front_ms"], r["flip"]
-        beaten = any(
-            o["front_ms"] <= t * (1 + TIME_NOISE)
-            and o["flip"] <= f * (1 + FLIP_NOISE)
-            and (o["front_ms"] < t * (1 - TIME_NOISE) or o["flip"] < f * (1 - FLIP_NOISE))
-            for o in rows
-        )
+        want = median_interval(r["round_ms"])
+        assert (r["ms"]["low"], r["ms"]["median"], r["ms"]["high"]) == (want.low, want.median, want.high)
+        assert r["front_low"] <= r["front_ms"] <= r["front_high"]
+        beaten = any(o["front_high"] < r["front_low"] and o["flip"] <= r["flip"] * (1 + FLIP_NOISE) for o in rows)
         assert r["pareto"] == (not beaten), r["name"]
+        closer = {o["name"] for o in rows if o["flip"] < r["flip"] * (1 - FLIP_NOISE)}
+        level = {o["name"] for o in closer_rows(rows, r)}
+        assert set(r["level_with"]) == level and level <= closer
     assert rows_by_name(report)["reference"]["pareto"]  # nothing is closer
+
+
+def closer_rows(rows, r):
+    """The rows closer than r whose front intervals overlap its own."""
+    return [
+        o
+        for o in rows
+        if o["flip"] < r["flip"] * (1 - FLIP_NOISE)
+        and o["front_low"] <= r["front_high"]
+        and r["front_low"] <= o["front_high"]
+    ]
 
 
 def test_rows_of_the_same_picture_share_their_place_on_the_front(report):
     """`samples=4` around medium is `high` at this size (every row traced, the same 2x2 grid): the
-    same pixels in the same steps, marked as such and placed by the least of their times, so both are on the front
-    or neither; a row that draws something else is nobody's twin."""
+    same pixels in the same steps, marked as such and placed by one interval, that of the mean of
+    their times in each round, so both are on the front or neither; a row that draws something
+    else is nobody's twin and is placed by its own times."""
+    from wgpu_lattice.measure.rounds import median_interval
+
     rows = rows_by_name(report)
     twin, high = rows["samples=4"], rows["high"]
     assert twin["same_as"] == "high" and high["same_as"] is None and twin["picture"] == high["picture"]
-    assert twin["front_ms"] == high["front_ms"] == min(twin["ms"]["median"], high["ms"]["median"])
+    pooled = median_interval((np.array(twin["round_ms"]) + high["round_ms"]) / 2)
+    for r in (twin, high):
+        assert (r["front_low"], r["front_ms"], r["front_high"]) == pytest.approx(
+            (pooled.low, pooled.median, pooled.high)
+        )
     assert twin["pareto"] == high["pareto"]
-    assert rows["max_steps=4"]["same_as"] is None and rows["max_steps=4"]["picture"] != rows["medium"]["picture"]
-    assert rows["max_steps=4"]["front_ms"] == rows["max_steps=4"]["ms"]["median"]
+    steps = rows["max_steps=4"]
+    assert steps["same_as"] is None and steps["picture"] != rows["medium"]["picture"]
+    assert (steps["front_low"], steps["front_ms"], steps["front_high"]) == pytest.approx(
+        (steps["ms"]["low"], steps["ms"]["median"], steps["ms"]["high"])
+    )
 
 
 def test_twins_need_the_same_pixels_and_the_same_steps():
@@ -92,22 +121,75 @@ def test_twins_need_the_same_pixels_and_the_same_steps():
     a = [np.zeros((2, 2, 4), np.uint8)]
     b = [np.ones((2, 2, 4), np.uint8)]
     assert picture_digest(a) == picture_digest([a[0].copy()]) != picture_digest(b)
+    times = [[10.0, 11.0, 12.0], [20.0, 21.0, 22.0], [30.0, 31.0, 32.0], [40.0, 41.0, 42.0]]
     rows = [
-        {"name": "p", "picture": picture_digest(a), "mean_steps": 10.0, "ms": {"median": 10.0}},
-        {"name": "q", "picture": picture_digest(a), "mean_steps": 10.0, "ms": {"median": 20.0}},
-        {"name": "r", "picture": picture_digest(a), "mean_steps": 12.0, "ms": {"median": 30.0}},  # more work
-        {"name": "s", "picture": picture_digest(b), "mean_steps": 10.0, "ms": {"median": 40.0}},
+        {"name": "p", "picture": picture_digest(a), "mean_steps": 10.0},
+        {"name": "q", "picture": picture_digest(a), "mean_steps": 10.0},
+        {"name": "r", "picture": picture_digest(a), "mean_steps": 12.0},  # more work
+        {"name": "s", "picture": picture_digest(b), "mean_steps": 10.0},
     ]
+    for row, ms in zip(rows, times, strict=True):
+        row["round_ms"] = ms
     pool_twins(rows)
     assert [r["same_as"] for r in rows] == [None, "p", None, None]
-    assert [r["front_ms"] for r in rows] == [10.0, 10.0, 30.0, 40.0]
+    assert [r["front_ms"] for r in rows] == [16.0, 16.0, 31.0, 41.0]  # p and q: the mean of each round's two
+    assert [(r["front_low"], r["front_high"]) for r in rows[:2]] == [(15.0, 17.0)] * 2  # 3 rounds: the range
+
+
+def test_the_report_orders_rows_only_where_intervals_separate_and_says_the_load(monkeypatch):
+    """Each row's frames given a made-up cost (no clock read), 5% either way at random, and the
+    machine said to be busy with other processes: `max_steps=4` costs about what `medium` does,
+    their intervals overlap, so though it is farther it stays on the front, level with `medium`;
+    `epsilon=40`, farther too, costs twice as much, its interval wholly above, and is off it;
+    `high` slows to twice its cost halfway through: a drift, said; and so is the load."""
+    from wgpu_lattice.measure import load, row_times
+
+    # low is medium's tracing at this size (45 rows or more): the same work, pooled with it
+    costs = {("medium", 200): 20.0, ("medium", 4): 20.5, ("low", 200): 20.0, ("seed", 100): 45.0}
+    calls, rng = {}, np.random.default_rng(3)
+
+    def frame_ms(renderer, times, frames=1):
+        q = renderer.scene.quality
+        key = (q["preset"], q["max_steps"], q["epsilon"], q["samples"])
+        calls[key] = calls.get(key, 0) + 1
+        if q["epsilon"] == 40.0:
+            cost = 40.0
+        elif q["preset"] == "high" or q["samples"] == 4:
+            cost = 80.0 if calls[key] <= 5 else 160.0
+        else:
+            cost = costs.get((q["preset"], q["max_steps"]), 400.0)  # the reference
+        return cost * rng.uniform(0.95, 1.05)
+
+    def machine():  # a second a frame: the machine busy on 1.5 CPUs in it, this process on 0.25
+        n = float(sum(calls.values()))
+        return load.Sample(n, 2.0, 1.5 * n, 0.25 * n)
+
+    monkeypatch.setattr(row_times, "frame_ms", frame_ms)
+    monkeypatch.setattr(load, "read", machine)
+    sweeps = {"max_steps": (4,), "epsilon": (40.0,), "samples": (4,)}
+    report = run_accuracy(
+        load_scene("lattice"), SIZE, TIMES, sweeps=sweeps, settings=Settings(max_rounds=10), progress=False
+    )
+    rows = rows_by_name(report)
+    near, far, medium = rows["max_steps=4"], rows["epsilon=40"], rows["medium"]
+    assert near["flip"] > medium["flip"] and far["flip"] > medium["flip"]
+    assert near["ms"]["low"] <= medium["ms"]["high"] and far["ms"]["low"] > medium["ms"]["high"]
+    assert near["pareto"] and "medium" in near["level_with"] and not far["pareto"]
+    assert rows["high"]["drifted"] and rows["high"]["drift"] > 0.5 and not medium["drifted"]
+    assert report["timing"]["stop"] == "the cap of 10 rounds"  # high's interval, over both halves, stays wide
+    table = format_table(report)
+    assert "level    max_steps=4: with the closer " in table and "medium" in table.split("level    max_steps=4")[1]
+    assert "warning: other processes kept 1.2 of the 2 CPUs busy: times are from a loaded machine" in table
+    assert "drifted over the rounds (high +" in table
+    lines = {line.split()[1] if line.startswith("*") else line.split()[0]: line for line in table.splitlines() if line}
+    assert lines["max_steps=4"].startswith("* ") and not lines["epsilon=40"].startswith("*")
 
 
 def test_every_preset_and_sweep_row_is_measured(report):
     names = [r["name"] for r in report["rows"]]
     assert set(PRESETS) <= set(names) and {"max_steps=4", "epsilon=40", "samples=4"} <= set(names)
     for r in report["rows"]:
-        assert r["ms"]["median"] > 0 and r["ms"]["p95"] >= r["ms"]["median"]
+        assert 0 < r["ms"]["low"] <= r["ms"]["median"] <= r["ms"]["high"] and len(r["round_ms"]) == 6
         assert r["mean_steps"] > 0 and r["non_finite"] == 0
         assert set(r["settings"]) == {"preset", *KNOBS}
 
@@ -125,16 +207,25 @@ def test_variants_leave_out_the_base_presets_own_value():
 
 def test_json_schema_and_plot_through_the_command(tmp_path, capsys):
     out, png = tmp_path / "a.json", tmp_path / "a.png"
-    args = ["accuracy", "--size", "32x18", "--time", "2", "--knob", "max_steps=8", "--frames", "1", "-q"]
-    assert main([*args, "--json", str(out), "--plot", str(png)]) == 0
+    args = ["accuracy", "--size", "32x18", "--time", "2", "--knob", "max_steps=8", "--rounds", "7", "-q"]
+    assert main([*args, "--width", "0.001", "--json", str(out), "--plot", str(png)]) == 0
     table = capsys.readouterr().out
-    assert "reference" in table and "max_steps=8" in table and "Pareto" in table
+    assert "reference" in table and "max_steps=8" in table and "on the front" in table
+    assert "timing   7 rounds in " in table and "stopped at the cap of 7 rounds" in table
+    assert "load     load average " in table and "interval" in table
     data = json.loads(out.read_text())
-    assert set(data) >= {"adapter", "scene", "size", "times", "rows"}
+    assert set(data) >= {"adapter", "scene", "size", "times", "timing", "rows"}
     assert data["size"] == [32, 18] and data["times"] == [2.0] and data["scene"] == "lattice"
-    keys = {"name", "settings", "ms", "mean_steps", "flip", "psnr_db", "p99_error", "share_over_2", "pareto"}
+    timing = data["timing"]
+    assert timing["rounds"] == 7 and timing["stop"] == "the cap of 7 rounds" and timing["width"] == 0.001
+    assert (
+        len(timing["load"]["load_average"]) == 8 and timing["load"]["cpus"] >= 1
+    )  # before the first round, after each
+    keys = {"name", "settings", "ms", "round_ms", "drift", "mean_steps", "flip", "psnr_db", "p99_error", "pareto"}
     for row in data["rows"]:
-        assert keys <= set(row) and set(row["ms"]) == {"median", "p95"}
+        assert keys <= set(row) and set(row["ms"]) == {"median", "low", "high", "coverage", "width"}
+        assert row["ms"]["low"] <= row["ms"]["median"] <= row["ms"]["high"] and len(row["round_ms"]) == 7
+        assert row["ms"]["coverage"] >= 0.95 and f"{row['ms']['low']:.1f}-{row['ms']['high']:.1f}" in table
     names = {r["name"] for r in data["rows"]}
     assert names == {*PRESETS, "max_steps=8"}
     assert next(r for r in data["rows"] if r["name"] == "reference")["psnr_db"] is None  # inf: identical
@@ -146,7 +237,7 @@ def test_clip_json_table_and_plot_through_the_command(tmp_path, capsys):
     """--clip: every row has the clip's figures, finite; the reference's clip FLIP and flicker excess
     are 0 (its clip against itself, through the same flows); frame 0 of each clip is the still."""
     out, png = tmp_path / "c.json", tmp_path / "c.png"
-    args = ["accuracy", "--size", "80x45", "--time", "2", "--knob", "max_steps=8", "--frames", "1", "--clip", "3"]
+    args = ["accuracy", "--size", "80x45", "--time", "2", "--knob", "max_steps=8", "--rounds", "2", "--clip", "3"]
     assert main([*args, "--fps", "24", "-q", "--json", str(out), "--plot", str(png)]) == 0
     table = capsys.readouterr().out
     assert "3 frames at 24 fps" in table and "flicker" in table and "excess" in table
@@ -177,7 +268,8 @@ def test_clip_rows_match_the_clip_recomputed_from_renders():
     size, times = (80, 45), (2.0,)
     clip = Clip.of(scene, size, times, 3, 30.0, progress=False)
     todo = [v for v in variants(scene, "medium", {}) if v.name in ("reference", "low")]
-    rows = {r["name"]: r for r in measure_rows(todo, size, times, frames=1, warmup=0, clip=clip, progress=False)}
+    got, _ = measure_rows(todo, size, times, settings=Settings(max_rounds=2), clip=clip, progress=False)
+    rows = {r["name"]: r for r in got}
     frames = {}
     for preset in ("reference", "low"):
         r = Renderer(scene.with_quality(preset), size)
@@ -197,7 +289,7 @@ def test_clip_rows_match_the_clip_recomputed_from_renders():
 def test_a_clip_beyond_the_time_limit_is_refused_before_rendering(capsys):
     from wgpu_lattice.scene.limits import TIME_LIMIT
 
-    start = TIME_LIMIT - 0.03  # the profile's two frames at 60 fps fit; the clip's third at 30 fps does not
+    start = TIME_LIMIT - 0.03  # the clip's second frame at 30 fps fits, its third does not
     assert main(["accuracy", "--time", repr(start), "--frames", "1", "--clip", "3", "-q"]) == 2
     err = capsys.readouterr().err
     assert "the 3 frames of each clip, 1/30 s apart" in err and len(err.strip().splitlines()) == 1

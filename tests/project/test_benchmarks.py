@@ -242,13 +242,13 @@ def test_gpu_py_records_nvidia_smi_and_notes_flip_missing(tmp_path):
 def test_clip_table_rows_by_size_scene_and_preset_with_a_knob_variant(tmp_path):
     out = tmp_path / "clip.json"
     table = run("clip_table.py", "--sizes", "64x36", "--scenes", "lattice", "lattice-ggx", "--presets", "seed",
-                "--frames", "3", "--times", "2", "--profile-frames", "1", "--variant", "cand=medium:specular_aa=0",
+                "--frames", "3", "--times", "2", "--rounds", "2", "--variant", "cand=medium:specular_aa=0",
                 "-q", "--out", str(out))  # fmt: skip
     report = json.loads(out.read_text())
     rows = {(r["scene"], r["row"]): r for r in report["rows"]}
     assert set(rows) == {(s, n) for s in ("lattice", "lattice-ggx") for n in ("reference", "seed", "cand")}
     for r in rows.values():
-        assert r["size"] == [64, 36] and r["ms"] > 0 and r["reference_ms"] > 0
+        assert r["size"] == [64, 36] and 0 < r["ms_low"] <= r["ms"] <= r["ms_high"] and r["reference_ms"] > 0
         for key in ("flip", "clip_flip_p95", "flicker", "reference_flicker"):
             assert r[key] is not None and r[key] >= 0, key
     assert rows[("lattice", "reference")]["flip"] == 0 and rows[("lattice", "seed")]["flip"] > 0

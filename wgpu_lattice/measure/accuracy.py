@@ -1,22 +1,25 @@
 """`wgpu-lattice accuracy`: what accuracy costs in time, measured as image error.
 
 A converged reference (the `reference` preset) is rendered for a scene at the times asked for;
-then every quality preset, and a sweep of each knob around a base preset, is timed with the
-profiler's own timing (timestamps where they pass its wall-clock check, else each pass alone on
-the wall clock) and its frames at the same times are held against the reference:
+then every quality preset, and a sweep of each knob around a base preset, is rendered at the same
+times and held against the reference:
 
     flip          mean FLIP (NVIDIA's perceptual difference, LDR), averaged over the times
     psnr_db       PSNR over RGB (the times' squared errors pooled; None in JSON where identical)
     p99_error     99th percentile of the per-pixel error, in 8-bit levels
     share_over_2  share of pixels off by more than 2 levels
 
-A row's time is the sum of its passes' median (and 95th-percentile) milliseconds. Rows not beaten
-by another on both time and FLIP form the Pareto front (times within 3% and FLIP within 1%
-count as equal). Rows that render the same picture, bit for bit, in the same mean steps (`low`
-and `render_scale=0.5` at 640x360, `high` and `samples=4`, knobs a setting ignores) are the same
-work timed again: each is marked `same_as` the first of them, and the front places them all by
-the least of their times (`front_ms`; other work only adds time, as the profiler keeps the least
-of its tries), so that timing noise cannot put one on the front and its twin off it.
+Then the rows are timed together, in interleaved rounds (every row once a round, in a shuffled
+order) until the interval of each row's median is narrow enough or a cap of rounds or seconds is
+reached (rounds.py, row_times.py: whole frames on the wall clock, the machine's load sampled with
+them, load.py). A row's `ms` is that median with its interval. A row is on the front unless a row
+as close or closer (FLIP within 1% counts as equal) has a time interval wholly below its own: rows
+whose intervals overlap are level, neither ordered before the other (`level_with` names the closer
+ones). Rows that render the same picture, bit for bit, in the same mean steps (`low` and
+`render_scale=0.5` at 640x360, `high` and `samples=4`, knobs a setting ignores) are the same work
+timed again: each is marked `same_as` the first of them, and the front places them all by one
+interval (`front_ms`, `front_low`, `front_high`: of the mean of their times in each round), so
+that timing noise cannot put one on the front and its twin off it.
 
 With a clip (`clip=Clip.of(...)`, the command's `--clip N --fps F`) every row, the reference's too,
 also renders N consecutive frames from each time (frame k at t + k / F; frame 0 is the still), and
@@ -35,21 +38,21 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import json
 
 import numpy as np
 
 from .. import signals
 from ..errors import LatticeError
-from ..output import atomic
 from ..progress import bar as progress_bar
 from ..render import gpu
+from ..render.renderer import Renderer
 from ..scene import effects
 from ..scene.limits import check_time
 from ..scene.model import Scene
 from ..scene.quality import KNOBS, PRESETS, check_knob_name, check_preset, parse_knob_value
-from . import image_error, motion
+from . import image_error, motion, rounds, row_times
 from .profile import check_times, run_profile
+from .row_times import pool_twins
 
 # The values each knob is swept through, around the base preset (the base's own value is its row).
 SWEEPS = {
@@ -84,10 +87,7 @@ COMPANIONS = {
     ("normals", "analytic"): {"specular_aa": 0.0},
 }
 TIMES = (2.0, 30.0)
-# Times within this share of each other count as equal on the front: rows that render the same
-# image (a far distance no ray reaches) measured 3% apart in one run on lavapipe.
-TIME_NOISE = 0.03
-FLIP_NOISE = 0.01  # and mean FLIP within 1%: a difference no one can see
+FLIP_NOISE = 0.01  # mean FLIP within 1%: a difference no one can see
 CLIP_FPS = 30.0
 
 
@@ -224,13 +224,26 @@ def measure(
     """Time one variant with the profiler, render it at `times`, and compare with `reference`
     (None for the reference itself). Returns the row and its images: without a clip a list of
     images, one a time; with one, a list of clips (each a list of images, the still first), and
-    `reference` is of the same kind. A row with a clip has clip_flip, clip_flip_p95 and flicker
-    (flicker_excess is the caller's: measure_rows)."""
+    `reference` is of the same kind. A row with a clip has clip_flip, clip_flip_p95 and flicker.
+    Its ms is the profile's (the sum of the passes' medians): one row alone, not in rounds
+    (measure_rows times rows in rounds)."""
     prof = run_profile(
         variant.scene, size, frames=frames, warmup=warmup, start_time=times[0], progress=False, isolated_frames=2
     )
     report = prof.to_json()
-    runs = [_render(prof.renderer, clip.times(t) if clip else [t]) for t in times]
+    row, images = render_row(variant, prof.renderer, times, reference, clip)
+    row["ms"] = {
+        "median": sum(p["median_ms"] for p in report["passes"].values()),
+        "p95": sum(p["p95_ms"] for p in report["passes"].values()),
+    }
+    row["timing"] = report["timing"]
+    return row, images
+
+
+def render_row(variant: Variant, renderer, times, reference, clip: Clip | None = None) -> tuple[dict, list]:
+    """Render one variant at `times` with `renderer` and compare with `reference` (None for the
+    reference itself): the row without its time, and its images (as measure returns them)."""
+    runs = [_render(renderer, clip.times(t) if clip else [t]) for t in times]
     images = [run[0] if clip else run[0][0] for run in runs]
     if reference is None:
         reference = images
@@ -240,11 +253,6 @@ def measure(
         "name": variant.name,
         "preset": variant.preset,
         "settings": {k: variant.scene.quality[k] for k in ("preset", *KNOBS)},
-        "ms": {
-            "median": sum(p["median_ms"] for p in report["passes"].values()),
-            "p95": sum(p["p95_ms"] for p in report["passes"].values()),
-        },
-        "timing": report["timing"],
         "mean_steps": float(np.mean([run[1] for run in runs])),
         "non_finite": sum(run[2] for run in runs),
         "picture": picture_digest(images),
@@ -263,19 +271,6 @@ def picture_digest(images) -> str:
         for frame in im if isinstance(im, list) else [im]:
             h.update(np.ascontiguousarray(frame).tobytes())
     return h.hexdigest()[:16]
-
-
-def pool_twins(rows: list[dict]) -> None:
-    """Mark each row `same_as` the first row with its picture and mean steps (None where it is the
-    first), and give every row `front_ms`: the least of its group's times."""
-    groups: dict[tuple, list[dict]] = {}
-    for row in rows:
-        groups.setdefault((row["picture"], round(row["mean_steps"], 3)), []).append(row)
-    for group in groups.values():
-        ms = min(r["ms"]["median"] for r in group)
-        for r in group:
-            r["same_as"] = None if r is group[0] else group[0]["name"]
-            r["front_ms"] = ms
 
 
 def clip_errors(clips, reference, clip: Clip, still_flips=None) -> dict:
@@ -299,30 +294,37 @@ def measure_rows(
     size,
     times,
     *,
-    frames: int = 3,
-    warmup: int = 1,
+    settings: rounds.Settings = rounds.DEFAULT,
+    frames: int = 1,
     clip: Clip | None = None,
     progress: bool | None = None,
-) -> list[dict]:
+) -> tuple[list[dict], dict]:
     """Measure every variant in `todo`, the one named "reference" first (the others are held against
-    it; it must be among them), in the order given otherwise; rows with a clip get flicker_excess."""
+    it; it must be among them), in the order given otherwise: each rendered and held against the
+    reference, then all timed together in rounds (row_times.py), their twins pooled. Rows with a
+    clip get flicker_excess. Returns the rows and the rounds' description (with the load)."""
     todo = sorted(todo, key=lambda v: v.name != "reference")
     if not todo or todo[0].name != "reference":
         raise ValueError("the rows to measure must include the reference")
     bar = progress_bar(len(todo), "accuracy", "row", progress)
-    rows, reference = [], None
+    rows, renderers, reference = [], [], None
     for variant in todo:
         bar.set_postfix_str(variant.name)
-        row, images = measure(variant, size, tuple(times), reference, frames=frames, warmup=warmup, clip=clip)
+        signals.check()
+        renderer = Renderer(variant.scene, size)
+        row, images = render_row(variant, renderer, tuple(times), reference, clip)
         if reference is None:
             reference = images
         rows.append(row)
+        renderers.append(renderer)
         bar.update()
     bar.close()
     if clip is not None:
         for row in rows:
             row["flicker_excess"] = row["flicker"] - rows[0]["flicker"]
-    return rows
+    timing = row_times.time_rows(rows, renderers, tuple(times), settings, frames=frames, progress=progress)
+    pool_twins(rows, settings.confidence)
+    return rows, timing
 
 
 def run_accuracy(
@@ -332,30 +334,27 @@ def run_accuracy(
     *,
     base: str = "medium",
     sweeps: dict[str, tuple] | None = None,
-    frames: int = 3,
-    warmup: int = 1,
+    settings: rounds.Settings = rounds.DEFAULT,
+    frames: int = 1,
     clip: int | None = None,
     fps: float = CLIP_FPS,
     progress: bool | None = None,
 ) -> dict:
-    """Measure every variant of `scene` against its reference; the report as `to_json` gives it.
-    With `clip` (frames, at least 2) each row also renders that many frames at `fps` from each time
-    (module docstring). A time the renderer cannot take, among `times`, the profiled frames after
-    the first or a clip's frames, is a TimeError before anything is rendered."""
+    """Measure every variant of `scene` against its reference, timed in rounds until `settings`
+    stops them (rounds.py; `frames`: row_times.frame_ms); the report as `to_json` gives it. With
+    `clip` (frames, at least 2) each row also renders that many frames at `fps` from each time
+    (module docstring). A time the renderer cannot take, among `times` or a clip's frames, is a
+    TimeError before anything is rendered."""
     for t in times:
         check_time(t)
-    check_times(times[0], warmup + frames, what="each row times")  # each row's profile (measure)
     if clip is not None:
         Clip.check(times, clip, fps)
     todo = variants(scene, base, sweeps)
     motion_clip = None if clip is None else Clip.of(scene, size, tuple(times), clip, fps, progress)
-    rows = measure_rows(todo, size, times, frames=frames, warmup=warmup, clip=motion_clip, progress=progress)
-    pool_twins(rows)
-    front = image_error.pareto_front(
-        rows, cost=front_ms, error="flip", cost_tolerance=TIME_NOISE, error_tolerance=FLIP_NOISE
+    rows, timing = measure_rows(
+        todo, size, times, settings=settings, frames=frames, clip=motion_clip, progress=progress
     )
-    for row, on in zip(rows, front, strict=True):
-        row["pareto"] = on
+    place_on_front(rows)
     rows.sort(key=lambda r: r["ms"]["median"])
     report = {
         "adapter": gpu.describe(),
@@ -363,6 +362,7 @@ def run_accuracy(
         "size": list(size),
         "times": list(times),
         "base": base,
+        "timing": timing,
         "rows": rows,
     }
     if motion_clip is not None:
@@ -370,73 +370,13 @@ def run_accuracy(
     return report
 
 
-def format_table(report: dict) -> str:
-    a = report["adapter"]
-    w, h = report["size"]
-    clip = report.get("clip")
-    lines = [
-        f"adapter  {a['name']} ({a['backend']}, {a['type']})",
-        f"scene    {report['scene']} at {w}x{h}, times {', '.join(f'{t:g}' for t in report['times'])} s; "
-        f"sweeps around {report['base']}; error against the reference preset",
-    ]
-    if clip:
-        lines.append(
-            f"clip     {clip['frames']} frames at {clip['fps']:g} fps from each time; "
-            f"the warp sees {clip['mask_share']:.0%} of the pixels"
-        )
-    head = f"{'':2}{'row':<26}{'ms':>9}{'p95':>9}{'steps':>8}{'FLIP':>9}{'PSNR dB':>9}{'p99':>6}{'>2 lv':>8}"
-    if clip:
-        head += f"{'clip FLIP':>11}{'p95':>8}{'flicker':>9}{'excess':>8}"
-    lines += ["", head]
-    for r in report["rows"]:
-        psnr = "inf" if r["psnr_db"] is None or r["psnr_db"] == float("inf") else f"{r['psnr_db']:.1f}"
-        name = r["name"] if not r.get("same_as") else f"{r['name']} (= {r['same_as']})"
-        line = (
-            f"{'*' if r['pareto'] else '':2}{name:<26}{r['ms']['median']:9.1f}{r['ms']['p95']:9.1f}"
-            f"{r['mean_steps']:8.1f}{r['flip']:9.4f}{psnr:>9}{r['p99_error']:6.0f}{r['share_over_2']:8.1%}"
-        )
-        if clip:
-            line += f"{r['clip_flip']:11.4f}{r['clip_flip_p95']:8.4f}{r['flicker']:9.2f}{r['flicker_excess']:+8.2f}"
-        lines.append(line)
-    sources = sorted({r["timing"] for r in report["rows"]})
-    lines.append("")
-    lines.append(
-        "* on the Pareto front (no row is both faster and closer); "
-        f"ms: the sum of the passes' medians ({', '.join(sources)}); (= X): the same picture as X in the"
-        " same steps, placed on the front by the least of their times"
-    )
-    if clip:
-        lines.append(
-            "clip FLIP: mean and p95 over the clips' frames; flicker: mean |luma change| after the known "
-            "motion, 8-bit levels; excess: less the reference's"
-        )
-    bad = [r["name"] for r in report["rows"] if r["non_finite"]]
-    if bad:
-        lines.append(f"warning: NaN or infinite pixels in {', '.join(bad)}")
-    return "\n".join(lines)
-
-
-def write_json(report: dict, path) -> None:
-    """The report as JSON, written whole or not at all (atomic.py)."""
-    atomic.write_text(path, json.dumps(image_error.json_ready(report), indent=2))
-
-
-def front_ms(row: dict) -> float:
-    """The time the front places a row by: its group's (pool_twins), or its own in older reports."""
-    return row.get("front_ms", row["ms"]["median"])
-
-
-def plot(report: dict, path) -> None:
-    """FLIP against time (front_ms: twins drawn at one time); with a clip, a second panel of
-    flicker against time."""
-    a = report["adapter"]
-    w, h = report["size"]
-    title = f"{report['scene']} at {w}x{h} on {a['name']} ({a['backend']})"
-    panels = [("flip", "mean FLIP error (stills)")]
-    if report.get("clip"):
-        clip = report["clip"]
-        panels.append(("flicker", f"flicker, 8-bit luma levels ({clip['frames']} frames at {clip['fps']:g} fps)"))
-    else:
-        title += ": FLIP against time"
-    with atomic.replacing(path) as tmp:
-        image_error.plot(report["rows"], tmp, title, cost=front_ms, presets=PRESETS, panels=panels)
+def place_on_front(rows: list[dict]) -> None:
+    """Each row's `pareto` (on the front: no row as close or closer has its time interval wholly
+    below this row's, image_error.interval_front) and `level_with` (the closer rows whose
+    intervals overlap its own: not ordered before it or after it)."""
+    keys = ("front_low", "front_high", "flip")
+    front = image_error.interval_front(rows, *keys, error_tolerance=FLIP_NOISE)
+    level = image_error.level_rows(rows, *keys, error_tolerance=FLIP_NOISE)
+    for row, on, others in zip(rows, front, level, strict=True):
+        row["pareto"] = on
+        row["level_with"] = [rows[j]["name"] for j in others]
