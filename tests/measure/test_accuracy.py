@@ -178,7 +178,9 @@ def test_the_report_orders_rows_only_where_intervals_separate_and_says_the_load(
     assert rows["high"]["drifted"] and rows["high"]["drift"] > 0.5 and not medium["drifted"]
     assert report["timing"]["stop"] == "the cap of 10 rounds"  # high's interval, over both halves, stays wide
     table = format_table(report)
-    assert "level    max_steps=4: with the closer " in table and "medium" in table.split("level    max_steps=4")[1]
+    first = medium["same_as"] or "medium"  # a twin group is named by its first row
+    level = next(line for line in table.splitlines() if line.startswith("level    max_steps=4: with the closer "))
+    assert first in level.split(":", 1)[1]
     assert "warning: other processes kept 1.2 of the 2 CPUs busy: times are from a loaded machine" in table
     assert "drifted over the rounds (high +" in table
     lines = {line.split()[1] if line.startswith("*") else line.split()[0]: line for line in table.splitlines() if line}

@@ -96,8 +96,9 @@ def _notes(report: dict) -> list[str]:
             "clip FLIP: mean and p95 over the clips' frames; flicker: mean |luma change| after the known "
             "motion, 8-bit levels; excess: less the reference's"
         )
+    twins = {r["name"] for r in rows if r.get("same_as")}  # their first stands for them
     for r in rows:
-        level = r["level_with"]
+        level = [n for n in r["level_with"] if n not in twins]
         if r["pareto"] and level and not r.get("same_as"):
             lines.append(f"level    {r['name']}: with the closer {', '.join(level)} (their intervals overlap)")
     warning = load.loaded_line(timing["load"])
@@ -113,8 +114,8 @@ def _notes(report: dict) -> list[str]:
     wide = [r["name"] for r in rows if r["ms"]["width"] > timing["width"]]
     if wide:
         lines.append(
-            f"note: {counted(len(wide), 'row')} with an interval wider than {timing['width']:.0%} of its median "
-            "at the stop: "
+            f"note: at the stop the interval is wider than {timing['width']:.0%} of the median in "
+            f"{counted(len(wide), 'row')}: "
             f"{', '.join(wide)}"
         )
     bad = [r["name"] for r in rows if r["non_finite"]]

@@ -346,10 +346,25 @@ def _draw(axes, drawn, floor: float | None, label_all: bool = False) -> None:
     if labelled:
         axes.scatter([p["c"] for p in labelled], [p["y"] for p in labelled], s=70, facecolors="none",
                      edgecolors="black", zorder=3, label="presets")  # fmt: skip
-    for p in drawn:
-        if p["label"] is not None and (p["preset"] or label_all):
-            size = 8 if p["preset"] else 6
-            axes.annotate(str(p["label"]), (p["c"], p["y"]), xytext=(5, 4), textcoords="offset points", fontsize=size)
+    named = [p for p in drawn if p["label"] is not None and (p["preset"] or label_all)]
+    for p, below in zip(named, _stacked(named), strict=True):
+        size = 8 if p["preset"] else 6
+        axes.annotate(str(p["label"]), (p["c"], p["y"]), xytext=(5, 4 - 9 * below), textcoords="offset points",
+                      fontsize=size)  # fmt: skip
+
+
+def _stacked(points) -> list[int]:
+    """For each labelled point, how many labels of points near it (within 35% in cost and 10% in
+    error, both axes being logarithmic) come before it: its label goes that many lines lower."""
+    below = []
+    for i, p in enumerate(points):
+        near = [q for q in points[:i] if abs(math.log(q["c"] / p["c"])) < 0.3 and _near_y(q["y"], p["y"])]
+        below.append(len(near))
+    return below
+
+
+def _near_y(a: float, b: float) -> bool:
+    return a == b or (a > 0 and b > 0 and abs(math.log(a / b)) < 0.1)
 
 
 def _draw_front(axes, drawn) -> None:
