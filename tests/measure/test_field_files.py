@@ -11,6 +11,7 @@ import pytest
 from wgpu_lattice import Scene
 from wgpu_lattice.cli import main
 from wgpu_lattice.measure.accuracy import run_accuracy
+from wgpu_lattice.measure.rounds import Settings
 from wgpu_lattice.scene.quality import PRESETS
 
 GYROID = Path(__file__).resolve().parents[2] / "examples" / "gyroid.toml"
@@ -57,7 +58,8 @@ def gyroid_from_text(tmp_path, monkeypatch) -> Scene:
 
 
 def test_accuracy_in_python_takes_a_field_from_text(gyroid_from_text):
-    report = run_accuracy(gyroid_from_text, (32, 18), (1.0,), sweeps={}, frames=1, warmup=0, progress=False)
+    rounds = Settings(max_rounds=2)
+    report = run_accuracy(gyroid_from_text, (32, 18), (1.0,), sweeps={}, settings=rounds, progress=False)
     rows = {r["name"]: r for r in report["rows"]}
     assert set(rows) == set(PRESETS) and rows["reference"]["flip"] == 0.0
     assert rows["seed"]["share_over_2"] > 0

@@ -130,7 +130,8 @@ def write_json(report: dict, path) -> None:
 
 
 def front_ms(row: dict) -> float:
-    """The time the front places a row by: its group's (pool_twins), or its own in older reports."""
+    """The time the front places a row by: its group's (pool_twins), or its own in older reports
+    (which have no interval: the plot draws them without a bar)."""
     return row.get("front_ms", row["ms"]["median"])
 
 
@@ -167,6 +168,7 @@ def plot(report: dict, path) -> None:
     rows = report["rows"]
     with atomic.replacing(path) as tmp:
         image_error.plot(
-            rows, tmp, title, cost=front_ms, cost_low="front_low", cost_high="front_high", front="pareto",
+            rows, tmp, title, cost=front_ms, cost_low=lambda r: r.get("front_low"),
+            cost_high=lambda r: r.get("front_high"), front="pareto",
             name=_plot_label(rows), presets=PRESETS, panels=panels, label_all=True,
         )  # fmt: skip
