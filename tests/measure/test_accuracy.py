@@ -213,7 +213,7 @@ def test_json_schema_and_plot_through_the_command(tmp_path, capsys):
     assert main([*args, "--width", "0.001", "--json", str(out), "--plot", str(png)]) == 0
     table = capsys.readouterr().out
     assert "reference" in table and "max_steps=8" in table and "on the front" in table
-    assert "timing   7 rounds in " in table and "stopped at the cap of 7 rounds" in table
+    assert "timing   7 rounds in " in table and "stopped: the cap of 7 rounds" in table
     assert "load     load average " in table and "interval" in table
     data = json.loads(out.read_text())
     assert set(data) >= {"adapter", "scene", "size", "times", "timing", "rows"}

@@ -72,7 +72,7 @@ def _timing_head(timing: dict) -> list[str]:
     frames = "" if timing["frames"] == 1 else f", the least of {timing['frames']} frames at each time"
     lines = [
         f"timing   {counted(timing['rounds'], 'round')} in {timing['seconds']:.0f} s, every row once a round in "
-        f"a shuffled order{frames}; stopped at {timing['stop']}"
+        f"a shuffled order{frames}; stopped: {timing['stop']}"
     ]
     said = load.summary_line(timing["load"])
     if said:
