@@ -315,3 +315,14 @@ def test_lanes_reports_each_dispatch_s_lane_efficiency_one_loop_and_in_phases(tm
     for row in report["rows"]:
         assert row["ms"] > 0 and all(0 < row["frame"][w] <= 1 for w in ("8", "32", "64"))
     assert "32 wide" in table
+
+
+def test_floor_reports_the_frame_against_its_map_evaluations_at_the_coherent_rate(tmp_path):
+    out = tmp_path / "floor.json"
+    table = run("floor.py", "--scenes", "lattice", "--sizes", "64x36", "--times", "2", "--rounds", "1", "--tries", "1",
+                "--out", str(out))  # fmt: skip
+    (row,) = json.loads(out.read_text())["rows"]
+    assert row["scene"] == "lattice" and row["ray_steps"] > 8 and row["rate"] > 0 and row["evals"] > 64 * 36
+    assert row["floor_ms"] == pytest.approx(1000 * row["evals"] / row["rate"])
+    assert row["x_floor"] == pytest.approx(row["medium_ms"] / row["floor_ms"]) and row["x_seed"] > 0
+    assert "x floor" in table
