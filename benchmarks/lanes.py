@@ -88,6 +88,8 @@ def main(argv=None) -> int:
                 r.wait()
                 return 1000 * (time.perf_counter() - t0) / len(args.times)
 
+            for r in renderers.values():  # the driver's own compile, at the first dispatch, untimed
+                timed(r)
             turns = {k: (lambda r=r: timed(r)) for k, r in renderers.items()}
             ms = common.timed_in_turns(turns, args.rounds, args.tries)
             for k, scene in variants.items():

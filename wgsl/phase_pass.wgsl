@@ -6,8 +6,8 @@
 // A dispatch's own: its round, which phase it is, the steps it gives, and where its records start.
 struct Phase {
     round: u32,     // 0: the march pass's rays; 1: the refine pass's
-    index: u32,     // 1 for the first after the pass's own; PHASES + 1 for the shading pass
-    steps: u32,     // PHASE_STEPS << (index - 1), or MAX_STEPS for the last
+    index: u32,     // 1 for the first after the pass's own; one past the last for the shading pass
+    steps: u32,     // phases.py STEPS times PHASE_STEPS, or MAX_STEPS for the last
     records: u32,   // its first workgroup's statistics record
     lanes: u32,     // where the lane measurement's records of its rays start
 }
@@ -35,7 +35,7 @@ fn phase_main(@builtin(local_invocation_index) local: u32,
               @builtin(num_workgroups) groups: vec3u) {
     origin = Origin(frame.z_cell, frame.z_phase);
     begin_stats(local);
-    let counts = 8u * dispatch_phase.round;
+    let counts = ROUND_COUNTS * dispatch_phase.round;
     let count = rays_listed(local, counts + dispatch_phase.index - 1u);
     for (var first = group.x * PHASE_GROUP; first < count; first += groups.x * PHASE_GROUP) {
         begin_list(local);
@@ -77,7 +77,7 @@ fn shade_main(@builtin(local_invocation_index) local: u32,
               @builtin(num_workgroups) groups: vec3u) {
     origin = Origin(frame.z_cell, frame.z_phase);
     begin_stats(local);
-    let count = rays_listed(local, 8u * dispatch_phase.round + SHADE_COUNT);
+    let count = rays_listed(local, ROUND_COUNTS * dispatch_phase.round + SHADE_COUNT);
     for (var first = group.x * PHASE_GROUP; first < count; first += groups.x * PHASE_GROUP) {
         begin_list(local);
         let k = first + local;

@@ -1,15 +1,14 @@
 // needs: common march pixel
 // phases.wgsl: tracing in phases, and shading apart. The march pass gives each ray PHASE_STEPS
 // steps; a ray still running then is listed with its state (Running), and each phase after it
-// (phase_pass.wgsl) takes the rays of the last one's list, twice as many steps as that one gave,
-// and lists those still running for the next; the last phase takes them to the end. A ray that
+// (phase_pass.wgsl) takes the rays of the last one's list, the steps the Renderer gives it
+// (phases.py STEPS), and lists those still running for the next; the last phase takes them to the end. A ray that
 // hits is listed for the shading pass, which shades the hits of every phase together. So the
 // long rays, which would hold a SIMD group of 32 or 64 lanes up while the others idle, are traced
 // together in groups of their own, the shading's loops (the thickness march) run in groups of
 // hits only, and each dispatch's groups start full.
 
 override PHASE_STEPS: u32;    // the march pass's steps before a ray is listed (0: no phases)
-override PHASES: u32;         // the phases after the march pass's: phase j gives PHASE_STEPS << (j - 1) steps, the last all
 
 // A listed ray: its pixel and its Tracing (march.wgsl), the field's fall in the top bit of steps;
 // or a ray that hit, for the shading pass: its pixel and its Trace (t, steps, d in step, graze,
@@ -34,9 +33,11 @@ struct Running {
 @group(1) @binding(3) var<storage, read_write> runs_out: array<Running>;
 @group(1) @binding(4) var<storage, read_write> hits_out: array<Running>;
 
-// run_counts[8 r + j] counts the rays phase j of round r listed, run_counts[8 r + SHADE_COUNT]
-// the round's hits. The Renderer zeroes them before each frame.
-@group(0) @binding(8) var<storage, read_write> run_counts: array<atomic<u32>, 16>;
+// run_counts[ROUND_COUNTS r + j] counts the rays phase j of round r listed (phases.py PHASES),
+// run_counts[ROUND_COUNTS r + SHADE_COUNT] the round's hits. The Renderer zeroes them before
+// each frame.
+const ROUND_COUNTS = 16u;
+@group(0) @binding(8) var<storage, read_write> run_counts: array<atomic<u32>, 32>;
 
 // The dispatches of the next phase and of the shading pass, which a phase grows as it lists rays
 // (as end_list grows the refine pass's): a workgroup for each PHASE_GROUP rays, at most
@@ -46,7 +47,7 @@ struct Running {
 @group(1) @binding(2) var<storage, read_write> shading_dispatch: array<atomic<u32>, 3>;
 const PHASE_GROUP = 64u;
 
-const SHADE_COUNT = 7u;
+const SHADE_COUNT = 15u;
 const FELL = 0x80000000u;   // Running.steps: the field fell at the last sample
 const NO_SLOT = 0xffffffffu;
 

@@ -38,7 +38,7 @@ fn refine_main(@builtin(local_invocation_index) local: u32,
                 note_lane(LANES_REFINE, k, px.evals);
             }
         }
-        let spilled = end_runs(local, 8u, 8u + SHADE_COUNT, listing);
+        let spilled = end_runs(local, ROUND_COUNTS, ROUND_COUNTS + SHADE_COUNT, listing);
         if (k < count && FILL && PHASE_STEPS > 0u) {
             if (listing.slot == NO_SLOT || spilled) {   // stopped, or no room left: finished here
                 note_lane(LANES_REFINE, k, end_ray(pixel, rd, s, 1u));

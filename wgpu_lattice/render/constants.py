@@ -88,7 +88,6 @@ def march(scene: Scene) -> dict:
         **tracer(scene),
         "CONE": q["cone"] and fields.of_scene(scene).cone,  # where the field allows it
         "PHASE_STEPS": phase_steps(scene),
-        "PHASES": PHASES,
         "FILL_CONTRAST": q["fill_contrast"],  # FILL itself is the frame plan's (plan.py)
         "FILL_SEAMS": q["fill_seams"],
         "NORMALS": CODES["normals"][q["normals"]],
@@ -101,9 +100,6 @@ def march(scene: Scene) -> dict:
         **effects(scene, "march"),
         "DRIFT_Z": DRIFT_Z,
     }
-
-
-PHASES = 5  # the march's phases after the march pass's own (phases.py)
 
 
 def phase_steps(scene: Scene) -> int:

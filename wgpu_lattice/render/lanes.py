@@ -30,7 +30,7 @@ import contextlib
 import numpy as np
 import wgpu
 
-from . import shaders
+from . import phases, shaders
 from .layouts import EVAL_SLOTS, REFINE_LIST_HEADER
 from .phases import PHASES
 
@@ -116,11 +116,10 @@ def read(renderer) -> dict[str, np.ndarray]:
     for r in range(2):
         if march.phases is None:
             continue
-        for j in range(1, PHASES + 1):
-            name = f"round {r} phase {j}"
-            out[name] = words[at[name] : at[name] + min(int(counts[8 * r + j - 1]), march.phases.rays)]
-        name = f"round {r} shade"
-        out[name] = words[at[name] : at[name] + min(int(counts[8 * r + 7]), march.phases.rays)]
+        listed = {f"round {r} phase {j}": phases.ROUND_COUNTS * r + j - 1 for j in range(1, PHASES + 1)}
+        listed[f"round {r} shade"] = phases.ROUND_COUNTS * r + phases.SHADE_COUNT
+        for name, count in listed.items():
+            out[name] = words[at[name] : at[name] + min(int(counts[count]), march.phases.rays)]
     return out
 
 

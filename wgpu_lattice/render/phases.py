@@ -24,19 +24,26 @@ import numpy as np
 import wgpu
 
 from . import shaders
-from .constants import PHASES  # dispatches after the march pass's own phase
 from .layouts import PHASE, RUNNING
 
 RUNNING_BYTES = RUNNING.itemsize  # a listed ray
-COUNTS_BYTES = 64  # phases.wgsl run_counts: 8 a round
+ROUND_COUNTS = shaders.wgsl_const("phases", "ROUND_COUNTS")  # run_counts's counts of a round
+SHADE_COUNT = shaders.wgsl_const("phases", "SHADE_COUNT")  # the round's count of hits
+COUNTS_BYTES = 4 * 2 * ROUND_COUNTS  # run_counts: both rounds
 PHASE_GROUP = shaders.wgsl_const("phases", "PHASE_GROUP")  # rays a workgroup of a phase
 ROUNDS = 2  # the march pass's rays, the refine pass's
 DISPATCH = np.array([0, 1, 1], dtype=np.uint32)  # an indirect dispatch of no workgroups yet
 
 
+STEPS = (1, 1, 1, 2, 2, 4, 8)  # the steps of each phase but the last, in first phase's steps
+PHASES = len(STEPS) + 1  # dispatches after the pass's own phase
+
+
 def steps(first: int, max_steps: int) -> list[int]:
-    """The steps each phase after the march pass's gives a ray: twice the last's, the last all."""
-    return [first << j for j in range(PHASES - 1)] + [max_steps]
+    """The steps each phase after the pass's own gives a ray (STEPS times the first's), the last
+    all it needs: a ray still running after 8 steps is most often done within 8 more, the few
+    long ones go on in phases of more steps."""
+    return [first * m for m in STEPS] + [max_steps]
 
 
 def capacity(rays: int, binding_bytes: int) -> int:

@@ -19,8 +19,8 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
     cone            cone march each block of 4x2 pixels first, and start its rays where the cone
                     stopped
     phases          trace in phases: the march pass gives each ray this many steps, and the rays
-                    still running are listed and traced on in dispatches of their own, each giving
-                    twice the last's steps, so that a GPU's SIMD groups wait less for their longest
+                    still running are listed and traced on in dispatches of their own (as many
+                    steps again, then more), so that a GPU's SIMD groups wait less for their longest
                     ray (render/phases.py; the same picture; 0: one loop)
     normals         "tetrahedral" (4 taps, Quilez), "central" (6 taps, central differences), or
                     "analytic" (the distance functions' own gradient, by the chain rule: one
@@ -87,7 +87,7 @@ KNOBS = {
 
 # Rays at 0.03 pixel footprints (the reference's), but nearer the camera than 2 units those of 2
 # units (at 160x90 the tight near hits cost the seed's speed), over-relaxed steps of 1.25 and a
-# cone march per 4x2 block, traced in phases of 8, 8, 16, 32 and 64 steps where the adapter has
+# cone march per 4x2 block, traced in phases (8 steps, then 8, 8, 8, 16, 16, 32, 64) where the adapter has
 # wide SIMD groups (a GPU: limits.wide_simd); normals from the field's own gradient, the GGX lobe left as it is (the
 # widening put dots along grazing highlights); one pixel of each 2x2 traced, the rest filled in
 # where their traced neighbours agree within 0.07 and traced where not, from 180 rows up (a first
