@@ -3,7 +3,6 @@
 // ones, filled in or listed for the refine pass to trace, and where such a ray may start.
 
 override FILL_CONTRAST: f32;  // fill: trace a pixel it cannot fill in where its neighbours differ more
-override FILL_SEAMS: bool;    // fill: and where a probe of the field finds a seam between them
 
 const EDGE = 2.0;          // fill: a spread past any FILL_CONTRAST
 const FILL_TURN = 0.985;   // fill: two traced pixels face one way where their normals are within 10 degrees,
@@ -77,8 +76,14 @@ struct Seen {
 }
 
 fn seen(cell: vec2u) -> Seen {
-    let t = traced[cell.y * traced_grid().x + cell.x];
-    return Seen(t.colour / (1.0 + t.colour), t.n, t.plane);
+    let i = cell.y * traced_grid().x + cell.x;
+    let c = traced[i].colour;
+    var s = Seen(c / (1.0 + c), vec3f(0.0), 0.0);
+    if (FILL_SEAMS) {   // else nothing reads them
+        s.n = planes[i].n;
+        s.plane = planes[i].plane;
+    }
+    return s;
 }
 
 // How far apart three tone-mapped colours are: the most any channel spans.

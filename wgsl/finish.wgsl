@@ -14,7 +14,7 @@ fn finish_pixel(cell: vec2u, px: Pixel, cone_evals: u32) {
         enlist(pixel);
     }
     if (FILL) {
-        traced[cell.y * traced_grid().x + cell.x] = px.trace;
+        keep_traced(cell.y * traced_grid().x + cell.x, px.trace);
     }
 }
 

@@ -124,4 +124,28 @@ struct Traced {
     n: vec3f,
     plane: f32,
 }
-@group(0) @binding(5) var<storage, read_write> traced: array<Traced>;
+
+// A Traced as the fill pass reads it, in two arrays, 16 bytes a traced pixel in place of 32 where
+// it probes for no seams (the default): its colour and near, which it always reads, and its
+// plane, which only the seam probe does (else the array is one record). Both exact: a colour
+// rounded to halves, or a normal to two 16-bit snorms, moved which pixels a contrast or a probe
+// let through (BENCHMARKS.md).
+struct TracedColour {
+    colour: vec3f,
+    near: f32,
+}
+struct TracedPlane {
+    n: vec3f,
+    plane: f32,
+}
+override FILL_SEAMS: bool;    // fill: and where a probe of the field finds a seam between them
+@group(0) @binding(5) var<storage, read_write> traced: array<TracedColour>;
+@group(0) @binding(9) var<storage, read_write> planes: array<TracedPlane>;
+
+// Traced pixel i's record (y * width + x of the traced grid).
+fn keep_traced(i: u32, t: Traced) {
+    traced[i] = TracedColour(t.colour, t.near);
+    if (FILL_SEAMS) {
+        planes[i] = TracedPlane(t.n, t.plane);
+    }
+}

@@ -12,7 +12,8 @@ from wgpu_lattice.render import shaders
 
 def test_bindings_are_read_from_the_wgsl():
     assert shaders.bindings("march") == {
-        "frame": 0, "output": 1, "stats": 2, "refine": 3, "cones": 4, "traced": 5, "lanes": 6, "run_counts": 8
+        "frame": 0, "output": 1, "stats": 2, "refine": 3, "cones": 4, "traced": 5, "lanes": 6, "run_counts": 8,
+        "planes": 9,
     }  # fmt: skip
     assert shaders.bindings("march", 1)["dispatch_phase"] == 0
     assert shaders.bindings("post")["weights"] == 5 and shaders.bindings("upscale")["small"] == 1
@@ -39,7 +40,8 @@ def test_renumbered_bindings_render_the_same_frame(tmp_path, monkeypatch):
     shaders.clear()
     try:
         assert shaders.bindings("march") == {
-            "frame": 0, "output": 1, "stats": 7, "refine": 2, "cones": 4, "traced": 5, "lanes": 6, "run_counts": 8
+            "frame": 0, "output": 1, "stats": 7, "refine": 2, "cones": 4, "traced": 5, "lanes": 6, "run_counts": 8,
+            "planes": 9,
         }  # fmt: skip
         after = Renderer(scene, (48, 27))
         after.render(2.0)

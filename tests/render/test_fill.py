@@ -8,8 +8,9 @@ import pytest
 
 from wgpu_lattice import Renderer
 from wgpu_lattice.measure import image_error
+from wgpu_lattice.render.march_pass import buffer_bytes
 from wgpu_lattice.render.plan import FramePlan
-from wgpu_lattice.scene.model import load
+from wgpu_lattice.scene.model import from_dict, load
 
 T = 2.0
 
@@ -128,3 +129,36 @@ def test_the_views_and_accumulation_trace_every_pixel():
         shown = dataclasses.replace(scene, view={**scene.view, "mode": view})
         assert not FramePlan.of(shown, (64, 36)).fill
     assert not FramePlan.of(scene.with_knobs(antialias="full", samples=4), (64, 36)).fill
+
+
+def test_the_fill_keeps_16_bytes_a_traced_pixel_and_32_where_it_probes_for_seams():
+    """What the march pass writes for the fill pass and the fill reads again, four times: at 640x360
+    a quarter of the pixels are traced, each keeping its colour and near, and its plane only for
+    the seam probe (else one record is bound)."""
+    scene = load("lattice").with_quality("medium").with_knobs(render_scale=1.0)
+    for seams, per_pixel in ((False, 16), (True, 32)):
+        s = scene.with_knobs(fill_seams=seams)
+        kept = buffer_bytes(s, FramePlan.of(s, (640, 360)), (640, 360))
+        assert kept["traced"] + kept["planes"] == per_pixel * 320 * 180 + (16 if not seams else 0)
+
+
+def test_the_filled_pixels_are_the_mean_of_their_traced_neighbours():
+    """With every contrast let through, the pixel right of a traced one on the sphere is the mean
+    of its left and right neighbours in tone-mapped light (c / (1 + c)): in the linear output,
+    with no bloom or vignette, what the fill stored, to the half floats' precision."""
+    scene = from_dict(
+        {
+            "geometry": {"kind": "sphere"},
+            "camera": {"speed": 0.0},
+            "effects": {"bloom": False, "vignette": False},
+            "quality": {"render_scale": 1.0, "min_height": 1, "antialias": "off", "fill": True, "fill_contrast": 1.0},
+        },
+        "fill-only",
+    )
+    r = Renderer(scene, (96, 54), pixels="linear")
+    r.render(2.0)
+    img = r.read()[..., :3].astype(np.float64)
+    left, right, filled = (img[0::2, k : k + 92 : 2] for k in (0, 2, 1))
+    tone = (left / (1 + left) + right / (1 + right)) / 2
+    assert np.std(filled) > 0.05  # the sphere's shading, not a flat background
+    assert np.allclose(filled, tone / (1 - tone), rtol=2e-3, atol=1e-4)  # halves: 2^-11 apart

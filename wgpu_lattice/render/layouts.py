@@ -12,7 +12,8 @@ parses the WGSL structs and checks names, offsets and sizes against these.
     CONE_STOP           cone_pass.wgsl   ConeStop        where a block's cone march stopped (the cone pass)
     REFINE_LIST_HEADER  pixel.wgsl       RefineList      the refine pass's indirect dispatch and count,
                                                          then REFINE_LIST_PIXEL entries
-    TRACED              pixel.wgsl       Traced          what a traced pixel saw, for the fill pass
+    TRACED              pixel.wgsl       TracedColour    what a traced pixel saw, for the fill pass
+    TRACED_PLANE        pixel.wgsl       TracedPlane     and its hit's plane, for the fill's seam probe
     BLOOM_WEIGHTS       post.wgsl        BloomWeights    what an upsample or the composite adds;
                                                          BLOOM_WEIGHTS_SLOT, one a dispatch
 """
@@ -130,8 +131,10 @@ CONE_STOP = _layout([("t", F32, 1), ("steps", U32, 1)])
 
 REFINE_LIST_HEADER = _layout([("dispatch", U32, (3,)), ("count", U32, 1)])  # dispatch: x, y, z workgroups
 REFINE_LIST_PIXEL = np.dtype(U32)  # y * width + x, in the march pass's image
-# what a traced pixel saw, for the fill pass
-TRACED = _layout([("colour", F32, 3), ("near", F32, 1), ("n", F32, 3), ("plane", F32, 1)])
+# what a traced pixel saw, for the fill pass: its colour and how near a surface came, and for the
+# seam probe the plane of its hit
+TRACED = _layout([("colour", F32, 3), ("near", F32, 1)])
+TRACED_PLANE = _layout([("n", F32, 3), ("plane", F32, 1)])
 # a ray listed for the next phase of the march, or a hit for the shading pass (phases.py)
 RUNNING = _layout([("pixel", U32, 1), ("steps", U32, 1), ("t", F32, 1), ("step", F32, 1), ("safe", F32, 1),
                    ("last_d", F32, 1), ("last_t", F32, 1), ("graze", F32, 1), ("passed", F32, 1)])  # fmt: skip

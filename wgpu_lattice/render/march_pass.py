@@ -6,7 +6,7 @@ given, listing the pixels the refine pass (refine_pass.py) traces again.
     main          one invocation a pixel, workgroups of GROUP x GROUP pixels; each workgroup
                   writes one WorkgroupStats record (layouts.py) and appends the pixels it found an
                   edge in to the RefineList, counting the refine pass's workgroups as it goes; with
-                  the fill knob, a pixel of each 2x2 only, each also writing what it saw (Traced)
+                  the fill knob, a pixel of each 2x2 only, each also writing what it saw (pixel.wgsl Traced)
     fill_main     with fill, after the last band: the other pixels, each the mean of its traced
                   neighbours where they agree, else appended to the RefineList
 
@@ -30,7 +30,7 @@ from ..scene import effects, fields
 from ..scene.model import Scene
 from . import constants, gpu, lanes, limits, phases, shaders
 from .frame_pass import FramePass
-from .layouts import CONE_STOP, FRAME, REFINE_LIST_HEADER, REFINE_LIST_PIXEL, TRACED, WORKGROUP_STATS
+from .layouts import CONE_STOP, FRAME, REFINE_LIST_HEADER, REFINE_LIST_PIXEL, TRACED, TRACED_PLANE, WORKGROUP_STATS
 from .plan import FramePlan
 from .stats_total import StatsTotal
 
@@ -80,8 +80,9 @@ def buffer_bytes(scene: Scene, plan: FramePlan, size: tuple[int, int]) -> dict[s
     """The bytes of each storage buffer a march pass of `plan` over an image of `size` makes
     (MarchPass._buffers): the statistics (a record for each workgroup of either pass), the cone
     stops (with the cone pass, one for each block of the tiles), what each traced pixel saw (with
-    fill) and the refine list (its header, then a pixel for each pixel, where it refines)."""
-    pixels = size[0] * size[1]
+    fill; its hit's plane with fill_seams too) and the refine list (its header, then a pixel for
+    each pixel, where it refines)."""
+    pixels, seams = size[0] * size[1], scene.quality["fill_seams"]
     traced = size if not plan.fill else tuple(-(-n // 2) for n in size)  # traced_grid()
     groups = shaders.covering(traced, GROUP)
     refine_groups = -(-pixels // shaders.wgsl_const("pixel", "REFINE_GROUP")) if plan.refines else 0
@@ -94,6 +95,7 @@ def buffer_bytes(scene: Scene, plan: FramePlan, size: tuple[int, int]) -> dict[s
         "stats": WORKGROUP_STATS.itemsize * (groups[0] * groups[1] + phase_records + refine_groups),
         "cones": CONE_STOP.itemsize * (blocks if constants.march(scene)["CONE"] else 1),
         "traced": TRACED.itemsize * (traced[0] * traced[1] if plan.fill else 1),
+        "planes": TRACED_PLANE.itemsize * (traced[0] * traced[1] if plan.fill and seams else 1),
         "refine list": REFINE_LIST_HEADER.itemsize + REFINE_LIST_PIXEL.itemsize * (pixels if plan.refines else 1),
     }
 
@@ -150,6 +152,7 @@ class MarchPass(FramePass):
             "refine": {"buffer": self.refine_list},
             "cones": {"buffer": self.cones},
             "traced": {"buffer": self.traced_buffer},
+            "planes": {"buffer": self.planes},
             "lanes": {"buffer": self.lanes},
             "run_counts": {"buffer": self.phase_lists.counts},
         }
@@ -196,6 +199,7 @@ class MarchPass(FramePass):
         self.traced_buffer = self.device.create_buffer(
             label="traced", size=sizes["traced"], usage=wgpu.BufferUsage.STORAGE
         )
+        self.planes = self.device.create_buffer(label="planes", size=sizes["planes"], usage=wgpu.BufferUsage.STORAGE)
         self.refine_list = self.device.create_buffer(label="refine list", size=sizes["refine list"], usage=storage)
         self.lanes = lanes.buffer(self.device, self.lane_starts)
         self.phases = None  # with the phases knob: the phases after this pass's and the refine pass's (phases.py)
