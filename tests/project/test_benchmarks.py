@@ -70,6 +70,15 @@ def test_shader_ab_times_a_copy_of_the_sources_against_them(tmp_path):
     assert "steps" in table
 
 
+def test_bloom_tail_times_the_post_pass_both_ways_and_compares_them(tmp_path):
+    out = tmp_path / "bloom_tail.json"
+    text = run("bloom_tail.py", "--sizes", "160x90", "--rounds", "1", "--tries", "1", "--out", str(out))
+    (row,) = json.loads(out.read_text())["rows"]
+    assert row["tail_from_level"] == 2 and row["dispatches"] == {"tail": 4, "chain": 6}
+    assert row["tail_ms"] > 0 and row["chain_ms"] > 0 and row["max_levels"] <= 1
+    assert "160x90" in text
+
+
 def test_stats_readback_reads_the_same_statistics_both_ways(tmp_path):
     out = tmp_path / "stats.json"
     table = run("stats_readback.py", "--sizes", "64x36", "--rounds", "1", "--out", str(out))

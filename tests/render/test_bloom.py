@@ -5,7 +5,7 @@ import pytest
 import wgpu
 
 from wgpu_lattice import Renderer
-from wgpu_lattice.render import bloom, gpu
+from wgpu_lattice.render import bloom, gpu, shaders
 from wgpu_lattice.render.post_pass import PostPass
 from wgpu_lattice.render.readback import row_bytes
 from wgpu_lattice.scene.model import from_dict
@@ -189,3 +189,57 @@ def test_where_level_1_weighs_little_the_chain_ends_at_level_2_and_glows_alike(m
     outside = hdr < 1.0
     err = np.abs(short - full)[outside].sum() / full[outside].sum()
     assert err < 0.03, f"relative difference {err:.4f}"
+
+
+@pytest.mark.parametrize(
+    "size, first, dispatches",
+    [((96, 54), None, 4), ((160, 90), 1, 4), ((640, 360), 2, 5), ((1920, 1080), 4, 9), ((3840, 2160), 5, 11)],
+)
+def test_the_levels_too_small_to_fill_a_gpu_are_one_dispatch(size, first, dispatches):
+    """From the first level past level 1 whose dispatch would have fewer than TAIL_GROUPS 8x8
+    workgroups, the levels go down and back up in one dispatch of one workgroup (the tail): at
+    3840x2160, 11 dispatches in place of 15; every other level's dispatch keeps at least that many
+    workgroups, level 1's and the composite's aside."""
+    sizes = bloom.level_sizes(size)
+    weights = bloom.level_weights(size[1], 0.03)
+    top = bloom.chain_top(weights)
+    assert bloom.tail_start(sizes, top, 8) == first
+    scene = from_dict({"quality": {"render_scale": 1.0}}, "lattice-post")
+    texture = gpu.device().create_texture(
+        size=(*size, 1),
+        format="rgba16float",
+        usage=wgpu.TextureUsage.TEXTURE_BINDING | wgpu.TextureUsage.STORAGE_BINDING,
+    )
+    post = PostPass(gpu.device(), scene, texture, texture, gpu.device().create_sampler(), scaled=False)
+    assert len(post.dispatches) == dispatches
+    level_1 = np.prod(shaders.covering(sizes[0], 8))
+    groups = [w * h for _, _, (w, h) in post.dispatches[:-1]]  # before the composite's
+    if first is not None:  # (a tail of one level would save no dispatch: 96x54 has none)
+        assert groups.count(1) == 1 and len(sizes) - first >= 2
+        assert all(n >= bloom.TAIL_GROUPS for n in groups if n not in (1, level_1))
+        # the tail's levels carry much of the glow at the default radius (0.47 of it at 160x90,
+        # 0.82 at 640x360, 0.70 at 1920x1080 and 3840x2160): the chain cannot end before them,
+        # and they keep their weights, which still add up to 1
+        chain = bloom.chain_weights(weights)
+        assert sum(chain) == pytest.approx(1.0) and sum(chain[first:]) > 0.45
+
+
+def test_the_tail_glows_as_a_dispatch_a_level_does(monkeypatch):
+    """A hot pixel and the bright discs at 640x360, where levels 3 to 5 are the tail: the glow
+    within an 8-bit level of the chain's, its energy within 0.5%. (The chain cut there, the tail's
+    weights given to level 2, would glow half as wide: in the lattice, up to 46 levels apart.)"""
+    hdr = scene_at(640, 360)
+    hdr[200, 300] = 1000.0
+    tail = post_of(hdr)
+    monkeypatch.setattr(bloom, "tail_start", lambda *_: None)
+    chain = post_of(hdr)
+    glow_tail, glow_chain = tail - np.minimum(hdr, 1.0), chain - np.minimum(hdr, 1.0)
+    assert abs(glow_tail.sum() / glow_chain.sum() - 1.0) < 0.005
+    levels = np.abs(linear_to_srgb(tail) - linear_to_srgb(chain))
+    assert levels.max() <= 1.0 + 1e-9 and levels.mean() < 0.05
+
+
+def linear_to_srgb(c):
+    """post_of's linear light back to 8-bit levels."""
+    c = np.clip(c, 0.0, 1.0)
+    return np.round(255.0 * np.where(c <= 0.0031308, 12.92 * c, 1.055 * c ** (1 / 2.4) - 0.055))

@@ -8,7 +8,19 @@ import shutil
 import numpy as np
 import pytest
 
-from wgpu_lattice.render import constants, gpu, lanes, layouts, march_pass, phases, post_pass, probes, renderer, shaders
+from wgpu_lattice.render import (
+    bloom,
+    constants,
+    gpu,
+    lanes,
+    layouts,
+    march_pass,
+    phases,
+    post_pass,
+    probes,
+    renderer,
+    shaders,
+)
 from wgpu_lattice.scene import model as scene
 
 # WGSL's layout rules for the types these structs use: (size, alignment) in bytes.
@@ -85,6 +97,15 @@ def test_refine_list_is_its_header_then_the_pixels():
     assert march_pass.empty_refine_list().tobytes() == np.array([0, 1, 1, 0], dtype=np.uint32).tobytes()
 
 
+def test_bloom_tail_is_its_header_then_the_weights():
+    fields, _ = wgsl_struct("bloom_tail", "BloomTail")
+    header = layouts.BLOOM_TAIL_HEADER
+    assert [(n, header.fields[n][1]) for n in header.names] == fields[:-1]
+    assert fields[-1] == ("weights", header.itemsize)
+    assert re.search(r"^\s*weights: array<f32>,", shaders.source("bloom_tail"), re.M)
+    assert shaders.wgsl_const("bloom_tail", "TAIL_MOST") == bloom.TAIL_MOST
+
+
 def test_each_bloom_weights_slot_is_a_uniform_binding_offset_apart():
     slot = layouts.BLOOM_WEIGHTS_SLOT
     assert [slot.fields[n][1] for n in slot.names] == [layouts.BLOOM_WEIGHTS.fields[n][1] for n in slot.names]
@@ -147,13 +168,19 @@ def test_every_override_is_set_by_python():
 def test_workgroup_sizes_come_from_python():
     """Each workgroup size is an override Python sets (GROUP), or a const Python reads from the
     WGSL (shaders.wgsl_const): no number is written on both sides."""
-    consts = {"REFINE_GROUP": shaders.wgsl_const("pixel", "REFINE_GROUP"), "PHASE_GROUP": phases.PHASE_GROUP}
+    # and REFINE_GROUP, PHASE_GROUP, and the bloom tail's one workgroup (TAIL_GROUP: Python dispatches one)
+    consts = {
+        "REFINE_GROUP": shaders.wgsl_const("pixel", "REFINE_GROUP"),
+        "PHASE_GROUP": phases.PHASE_GROUP,
+        "TAIL_GROUP": shaders.wgsl_const("bloom_tail", "TAIL_GROUP"),
+    }
     for chain in ("march", "upscale", "post", "probe"):
         sizes = re.findall(r"@workgroup_size\(([^)]*)\)", shaders.compose(chain))
         names = {name.strip() for size in sizes for name in size.split(",")}
         assert sizes and names <= {"GROUP", *consts}, (chain, sizes)
         assert "GROUP" in overrides(chain)
     assert march_pass.GROUP == 8 and post_pass.GROUP == 8 and probes.PROBE_GROUP == 64
+    assert consts["TAIL_GROUP"] <= 256  # WebGPU's least maxComputeInvocationsPerWorkgroup
 
 
 def test_codes_the_shaders_use_are_declared_from_the_scene():

@@ -33,7 +33,7 @@ PIPELINES = [
     *[("march", entry, _march, MARCH_PASS) for entry in ("phase_main", "shade_main")],
     ("upscale", "main", constants.display, {"GROUP", "ENCODE_SRGB"}),
     ("accumulate", "main", constants.display, {"GROUP", "ENCODE_SRGB"}),
-    *[("post", entry, _post, {"GROUP", "SCALED"}) for entry in ("bright_down", "down", "up", "up_top")],
+    *[("post", entry, _post, {"GROUP", "SCALED"}) for entry in ("bright_down", "down", "up", "up_top", "tail_main")],
     ("post", "composite", _post, {"GROUP", "SCALED", "ENCODE_SRGB"}),
     ("probe", "sdf_main", constants.field, {"GROUP"}),
     ("probe", "march_main", lambda s: {**constants.field(s), **constants.tracer(s)}, {"GROUP"}),

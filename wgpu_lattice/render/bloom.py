@@ -10,6 +10,11 @@ image. The glow is a sum over scales with a bell of weights on a log scale, cent
 scales and the coarsest that of all coarser ones. The weights add up to 1 at any size, and a
 level covers the same share of the image whatever its size, so one frame at 640x360 and at
 1920x1080 glows alike, scaled.
+
+The coarsest levels, each too small to keep a GPU busy with a dispatch of its own, are its tail:
+taken down and back up in one dispatch (bloom_tail.wgsl), their weights as they were. They carry
+most of the glow at the default radius (0.03 of the height: 0.82 of it at 640x360, 0.70 at
+3840x2160), so the chain cannot end before them.
 """
 
 from __future__ import annotations
@@ -18,6 +23,10 @@ import math
 
 SMALLEST = 8  # the coarsest level is about this many texels tall
 FINEST_SHARE = 0.05  # level 1's weight below which the glow is made from level 2 up
+# A level whose dispatch would have fewer workgroups than this (about one for each SM of a big
+# GPU: an H100 has 132) is left to the tail, and so is every coarser one
+TAIL_GROUPS = 128
+TAIL_MOST = 12  # levels in the tail at most (bloom_tail.wgsl TAIL_MOST)
 
 
 def level_count(height: int) -> int:
@@ -61,3 +70,16 @@ def chain_weights(weights: list[float]) -> list[float]:
     if chain_top(weights) == 0:
         return list(weights)
     return [0.0, weights[0] + weights[1], *weights[2:]]
+
+
+def tail_start(sizes: list[tuple[int, int]], top: int, group: int) -> int | None:
+    """The first level (0 for level 1) of the tail, done in one dispatch: the first from the
+    chain's top down, past level 1 (whose upsample is its own), whose dispatch of `group` x `group`
+    workgroups would number fewer than TAIL_GROUPS, and every coarser one, TAIL_MOST at most; None
+    where that is fewer than two levels (one dispatch would save none)."""
+    n = len(sizes)
+    for i in range(max(1, top, n - TAIL_MOST), n - 1):
+        w, h = sizes[i]
+        if -(-w // group) * -(-h // group) < TAIL_GROUPS:
+            return i
+    return None

@@ -16,6 +16,7 @@ parses the WGSL structs and checks names, offsets and sizes against these.
     TRACED_PLANE        pixel.wgsl       TracedPlane     and its hit's plane, for the fill's seam probe
     BLOOM_WEIGHTS       post.wgsl        BloomWeights    what an upsample or the composite adds;
                                                          BLOOM_WEIGHTS_SLOT, one a dispatch
+    BLOOM_TAIL_HEADER   bloom_tail.wgsl  BloomTail       the bloom tail's levels, then their weights
 """
 
 from __future__ import annotations
@@ -142,4 +143,5 @@ RUNNING = _layout([("pixel", U32, 1), ("steps", U32, 1), ("t", F32, 1), ("step",
 PHASE = _layout([("round", U32, 1), ("index", U32, 1), ("steps", U32, 1), ("records", U32, 1), ("lanes", U32, 1)])
 
 BLOOM_WEIGHTS = _layout([("source", F32, 1), ("level", F32, 1)])
+BLOOM_TAIL_HEADER = _layout([("levels", U32, 1)])  # then a weight (f32) for each level of the tail
 BLOOM_WEIGHTS_SLOT = _padded(BLOOM_WEIGHTS, _round_up(BLOOM_WEIGHTS.itemsize, UNIFORM_OFFSET_ALIGNMENT))

@@ -8,6 +8,8 @@ composite, as the dispatches of one compute pass.
                   weighted, plus the level's own downsample, weighted
     up_top        the same into level 1, whose own texels are tent-filtered as well; not where the
                   chain ends at level 2 (bloom.chain_top: where level 1's weight is small)
+    tail_main     in place of the down and up dispatches of the coarsest levels, each too small to
+                  fill a GPU (bloom.tail_start): one workgroup taking them down and back up
     composite     the HDR image plus the chain's glow (level 1's or 2's), vignetted, into the
                   output (display-encoded, or linear for the linear output: plan.PIXELS)
 
@@ -23,11 +25,11 @@ import wgpu
 from ..scene.model import Scene
 from . import bloom, constants, shaders
 from .frame_pass import FramePass
-from .layouts import BLOOM_WEIGHTS, BLOOM_WEIGHTS_SLOT
+from .layouts import BLOOM_TAIL_HEADER, BLOOM_WEIGHTS, BLOOM_WEIGHTS_SLOT
 from .plan import HDR_FORMAT
 
 GROUP = 8  # post.wgsl's GROUP: workgroups of 8x8 pixels
-ENTRIES = ("bright_down", "down", "up", "up_top", "composite")
+ENTRIES = ("bright_down", "down", "up", "up_top", "tail_main", "composite")
 
 
 class PostPass(FramePass):
@@ -52,9 +54,10 @@ class PostPass(FramePass):
         entries = ENTRIES if scene.effects["bloom"] else ("composite",)  # the pyramid's only with bloom
         self.pipelines = {e: shaders.compute_pipeline(self.chain, values, output.format, entry=e) for e in entries}
         sizes = bloom.level_sizes(size)
-        weights = bloom.level_weights(size[1], scene.effects["bloom_radius"])
+        self.level_weights = weights = bloom.level_weights(size[1], scene.effects["bloom_radius"])
         self.top = bloom.chain_top(weights)  # the finest level the chain climbs back to
         self.weights = self._weights_buffer(bloom.chain_weights(weights))
+        self.tail = bloom.tail_start(sizes, self.top, GROUP)  # the coarsest levels' one dispatch (or None)
         self.down = [self._texture(f"bloom down {i + 1}", s) for i, s in enumerate(sizes)]
         self.up = [self._texture(f"bloom up {i + 1}", s) for i, s in enumerate(sizes[self.top : -1], self.top)]
         self.dispatches = (self._bloom(source, sizes) if scene.effects["bloom"] else []) + [
@@ -82,6 +85,20 @@ class PostPass(FramePass):
         data["source"], data["level"] = np.transpose(entries)
         return self.device.create_buffer_with_data(data=data, usage=wgpu.BufferUsage.UNIFORM)
 
+    def _tail_buffers(self, sizes, weights: list[float]) -> dict:
+        """bloom_tail.wgsl's BloomTail (its levels, then their weights) and the texels it keeps:
+        each tail level's downsample and its upsampled sum, a vec4f a texel."""
+        levels = sizes[self.tail :]
+        header = np.zeros(1, dtype=BLOOM_TAIL_HEADER)
+        header["levels"] = len(levels)
+        data = header.tobytes() + np.asarray(weights[self.tail :], dtype="<f4").tobytes()
+        storage = wgpu.BufferUsage.STORAGE
+        texels = 2 * 16 * sum(w * h for w, h in levels)
+        return {
+            "tail": {"buffer": self.device.create_buffer_with_data(data=data, usage=storage)},
+            "texels": {"buffer": self.device.create_buffer(label="bloom tail", size=texels, usage=storage)},
+        }
+
     def _bind(self, entry: str, **resources):
         """A bind group of one entry point, its resources named as post.wgsl names its bindings;
         `weights` is the index of a BloomWeights entry."""
@@ -89,7 +106,7 @@ class PostPass(FramePass):
             if name == "weights":
                 offset = resource * BLOOM_WEIGHTS_SLOT.itemsize
                 resources[name] = {"buffer": self.weights, "offset": offset, "size": BLOOM_WEIGHTS.itemsize}
-            elif name != "linear":
+            elif name not in ("linear", "tail", "texels"):
                 resources[name] = resource.create_view()
         return shaders.bind_group(self.pipelines[entry], "post", resources)
 
@@ -97,11 +114,18 @@ class PostPass(FramePass):
         p, linear, n = self.pipelines, self.sampler, len(sizes)
         first = self._bind("bright_down", src=source, linear=linear, dst=self.down[0])
         work = [(p["bright_down"], first, shaders.covering(sizes[0], GROUP))]
-        for i in range(1, n):
+        tail = n if self.tail is None else self.tail
+        for i in range(1, tail):
             group = self._bind("down", src=self.down[i - 1], linear=linear, dst=self.down[i])
             work.append((p["down"], group, shaders.covering(sizes[i], GROUP)))
         up = {self.top + j: texture for j, texture in enumerate(self.up)}
+        if self.tail is not None:
+            buffers = self._tail_buffers(sizes, bloom.chain_weights(self.level_weights))
+            group = self._bind("tail_main", src=self.down[tail - 1], linear=linear, dst=up[tail], **buffers)
+            work.append((p["tail_main"], group, (1, 1)))
         for k, i in enumerate(range(n - 2, self.top - 1, -1)):
+            if i >= tail:
+                continue  # the tail's
             below = self.down[n - 1] if i == n - 2 else up[i + 1]
             entry = "up_top" if i == 0 else "up"
             group = self._bind(entry, src=below, linear=linear, dst=up[i], level=self.down[i], weights=k)

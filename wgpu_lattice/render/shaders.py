@@ -37,7 +37,7 @@ MODULES = {
     "march": ("cone_pass", "march_pass", "phase_pass", "fill_pass", "refine_pass"),
     "upscale": ("upscale",),
     "accumulate": ("accumulate",),
-    "post": ("post",),
+    "post": ("post", "bloom_tail"),
     "probe": ("probe",),
     "blit": ("blit",),
     "stats_total": ("stats_total",),
