@@ -5,7 +5,8 @@
 
 The post pass alone (bloom_tail.wgsl's tail against the chain's down and up dispatches for each of
 those levels) over one HDR image, each submitted alone and timed on the wall clock to its end, the
-two taking turns; also how far apart the two outputs are, in 8-bit levels.
+two taking turns, and the tail's one dispatch alone against the dispatches it stands for; also
+how far apart the two outputs are, in 8-bit levels.
 """
 
 from __future__ import annotations
@@ -23,8 +24,8 @@ except ImportError:  # python benchmarks/bloom_tail.py from anywhere: its folder
 
 def post_passes(size):
     """The post pass of the lattice's effects over a bright-striped HDR image of `size`, with the
-    tail and without (bloom.tail_start held to None while that one is made), and the output."""
-    from wgpu_lattice.render import bloom, gpu
+    tail and without (limits.bloom_tail held to each while it is made), and the output."""
+    from wgpu_lattice.render import bloom, gpu, limits
     from wgpu_lattice.render.post_pass import GROUP, PostPass
     from wgpu_lattice.scene.model import load
 
@@ -41,16 +42,16 @@ def post_passes(size):
     output = device.create_texture(size=(w, h, 1), format="rgba8unorm", usage=usage.STORAGE_BINDING | usage.COPY_SRC)
     sampler = device.create_sampler(mag_filter="linear", min_filter="linear")
     scene = load("lattice")
-    tail = PostPass(device, scene, source, output, sampler, scaled=False)
-    start = bloom.tail_start
-    bloom.tail_start = lambda *_: None
+    posts, chosen = {}, limits.bloom_tail
     try:
-        chain = PostPass(device, scene, source, output, sampler, scaled=False)
+        for name in ("tail", "chain"):
+            limits.bloom_tail = lambda _info, on=name == "tail": on
+            posts[name] = PostPass(device, scene, source, output, sampler, scaled=False)
     finally:
-        bloom.tail_start = start
+        limits.bloom_tail = chosen
     levels = bloom.level_sizes(size)
     small = sum(-(-a // GROUP) * -(-b // GROUP) < bloom.TAIL_GROUPS for a, b in levels)
-    return {"tail": tail, "chain": chain}, output, len(levels), small
+    return posts, output, len(levels), small
 
 
 def run(device, post, fence) -> float:
@@ -66,6 +67,29 @@ def run(device, post, fence) -> float:
     fence.map_sync(wgpu.MapMode.READ)
     fence.unmap()
     return 1e3 * (time.perf_counter() - t0)
+
+
+class Dispatches:
+    """Some of a post pass's dispatches, to encode alone."""
+
+    def __init__(self, dispatches):
+        self.dispatches = dispatches
+
+    def encode(self, cpass):
+        for pipeline, group, workgroups in self.dispatches:
+            cpass.set_pipeline(pipeline)
+            cpass.set_bind_group(0, group)
+            cpass.dispatch_workgroups(*workgroups, 1)
+
+
+def tail_alone(posts) -> dict:
+    """The tail's dispatch alone, and the chain's dispatches in its place (the same places on)."""
+    tail, chain = posts["tail"].dispatches, posts["chain"].dispatches
+    at = next(i for i, (_, _, workgroups) in enumerate(tail) if workgroups == (1, 1))
+    return {
+        "tail alone": Dispatches(tail[at : at + 1]),
+        "levels alone": Dispatches(chain[at : at + 1 + len(chain) - len(tail)]),
+    }
 
 
 def picture(device, post, output, fence) -> np.ndarray:
@@ -85,20 +109,23 @@ def measure(size, rounds: int, tries: int) -> dict:
     device = gpu.device()
     posts, output, levels, small = post_passes(size)
     fence = device.create_buffer(size=8, usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST)
-    for post in posts.values():  # compiled and warm
+    parts = {**posts, **(tail_alone(posts) if posts["tail"].tail is not None else {})}
+    for post in parts.values():  # compiled and warm
         run(device, post, fence)
-    variants = {name: (lambda p=p: run(device, p, fence)) for name, p in posts.items()}
+    variants = {name: (lambda p=p: run(device, p, fence)) for name, p in parts.items()}
     times = common.timed_in_turns(variants, rounds, tries)
     d = np.abs(picture(device, posts["tail"], output, fence) - picture(device, posts["chain"], output, fence))
     return {"size": list(size), "levels": levels, "levels_under_tail_groups": small,
             "tail_from_level": None if posts["tail"].tail is None else posts["tail"].tail + 1,
             "dispatches": {n: len(p.dispatches) for n, p in posts.items()},
             "tail_ms": times["tail"], "chain_ms": times["chain"],
+            "tail_alone_ms": times.get("tail alone"), "levels_alone_ms": times.get("levels alone"),
             "max_levels": int(d.max()), "mean_levels": float(d.mean())}  # fmt: skip
 
 
 COLUMNS = [("size", "<11"), ("levels", ">7d"), ("tail from", ">10"), ("dispatches", ">11"), ("tail ms", ">9.2f"),
-           ("chain ms", ">9.2f"), ("ratio", ">7.3f"), ("max", ">5d"), ("mean", ">8.4f")]  # fmt: skip
+           ("chain ms", ">9.2f"), ("ratio", ">7.3f"), ("tail alone", ">11.2f"), ("its levels", ">11.2f"),
+           ("max", ">5d"), ("mean", ">8.4f")]  # fmt: skip
 
 
 def main(argv=None) -> int:
@@ -121,9 +148,11 @@ def main(argv=None) -> int:
                     r["tail_ms"],
                     r["chain_ms"],
                     r["tail_ms"] / r["chain_ms"],
+                    r["tail_alone_ms"],
+                    r["levels_alone_ms"],
                     r["max_levels"],
                     r["mean_levels"],
-                )  # fmt: skip
+                )
                 for r in rows
             ],
         )

@@ -5,7 +5,7 @@ import pytest
 import wgpu
 
 from wgpu_lattice import Renderer
-from wgpu_lattice.render import bloom, gpu, shaders
+from wgpu_lattice.render import bloom, gpu, limits, shaders
 from wgpu_lattice.render.post_pass import PostPass
 from wgpu_lattice.render.readback import row_bytes
 from wgpu_lattice.scene.model import from_dict
@@ -195,7 +195,7 @@ def test_where_level_1_weighs_little_the_chain_ends_at_level_2_and_glows_alike(m
     "size, first, dispatches",
     [((96, 54), None, 4), ((160, 90), 1, 4), ((640, 360), 2, 5), ((1920, 1080), 4, 9), ((3840, 2160), 5, 11)],
 )
-def test_the_levels_too_small_to_fill_a_gpu_are_one_dispatch(size, first, dispatches):
+def test_the_levels_too_small_to_fill_a_gpu_are_one_dispatch(size, first, dispatches, monkeypatch):
     """From the first level past level 1 whose dispatch would have fewer than TAIL_GROUPS 8x8
     workgroups, the levels go down and back up in one dispatch of one workgroup (the tail): at
     3840x2160, 11 dispatches in place of 15; every other level's dispatch keeps at least that many
@@ -205,6 +205,7 @@ def test_the_levels_too_small_to_fill_a_gpu_are_one_dispatch(size, first, dispat
     top = bloom.chain_top(weights)
     assert bloom.tail_start(sizes, top, 8) == first
     scene = from_dict({"quality": {"render_scale": 1.0}}, "lattice-post")
+    monkeypatch.setattr(limits, "bloom_tail", lambda info: True)  # as on a GPU
     texture = gpu.device().create_texture(
         size=(*size, 1),
         format="rgba16float",
@@ -230,13 +231,22 @@ def test_the_tail_glows_as_a_dispatch_a_level_does(monkeypatch):
     weights given to level 2, would glow half as wide: in the lattice, up to 46 levels apart.)"""
     hdr = scene_at(640, 360)
     hdr[200, 300] = 1000.0
+    monkeypatch.setattr(limits, "bloom_tail", lambda info: True)  # as on a GPU
     tail = post_of(hdr)
-    monkeypatch.setattr(bloom, "tail_start", lambda *_: None)
+    monkeypatch.setattr(limits, "bloom_tail", lambda info: False)
     chain = post_of(hdr)
     glow_tail, glow_chain = tail - np.minimum(hdr, 1.0), chain - np.minimum(hdr, 1.0)
     assert abs(glow_tail.sum() / glow_chain.sum() - 1.0) < 0.005
     levels = np.abs(linear_to_srgb(tail) - linear_to_srgb(chain))
     assert levels.max() <= 1.0 + 1e-9 and levels.mean() < 0.05
+
+
+def test_only_a_gpu_takes_the_tail():
+    """On a CPU driver one workgroup is one thread, and the levels' own dispatches cost less."""
+    assert limits.bloom_tail({"adapter_type": "DiscreteGPU"}) and limits.bloom_tail({"adapter_type": "IntegratedGPU"})
+    assert not limits.bloom_tail({"adapter_type": "CPU"})
+    post = Renderer("lattice", (640, 360)).post
+    assert post.tail is (None if gpu.adapter().info["adapter_type"] == "CPU" else 2)
 
 
 def linear_to_srgb(c):

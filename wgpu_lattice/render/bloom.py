@@ -12,7 +12,8 @@ level covers the same share of the image whatever its size, so one frame at 640x
 1920x1080 glows alike, scaled.
 
 The coarsest levels, each too small to keep a GPU busy with a dispatch of its own, are its tail:
-taken down and back up in one dispatch (bloom_tail.wgsl), their weights as they were. They carry
+on a GPU (limits.bloom_tail) taken down and back up in one dispatch (bloom_tail.wgsl), their
+weights as they were. They carry
 most of the glow at the default radius (0.03 of the height: 0.82 of it at 640x360, 0.70 at
 3840x2160), so the chain cannot end before them.
 """

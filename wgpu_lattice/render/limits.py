@@ -73,6 +73,15 @@ def totals_on_gpu(info: dict) -> bool:
     return info.get("adapter_type") != "CPU"
 
 
+def bloom_tail(info: dict) -> bool:
+    """Whether the adapter of `info` takes the bloom pyramid's coarsest levels down and back up
+    in one dispatch (bloom.tail_start): a GPU does, where a dispatch a level leaves most of its SMs
+    idle and waits for each; the CPU (lavapipe) does not: there one workgroup is one thread, and the
+    tail's taps, bilinear by hand, cost 5 to 8 times the levels' own dispatches
+    (benchmarks/bloom_tail.py)."""
+    return info.get("adapter_type") != "CPU"
+
+
 class LoopLimitError(LatticeError, ValueError):
     """A scene whose shader loops would run past what this adapter runs in one invocation."""
 

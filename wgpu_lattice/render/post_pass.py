@@ -8,8 +8,9 @@ composite, as the dispatches of one compute pass.
                   weighted, plus the level's own downsample, weighted
     up_top        the same into level 1, whose own texels are tent-filtered as well; not where the
                   chain ends at level 2 (bloom.chain_top: where level 1's weight is small)
-    tail_main     in place of the down and up dispatches of the coarsest levels, each too small to
-                  fill a GPU (bloom.tail_start): one workgroup taking them down and back up
+    tail_main     on a GPU (limits.bloom_tail), in place of the down and up dispatches of the
+                  coarsest levels, each too small to fill it (bloom.tail_start): one workgroup
+                  taking them down and back up
     composite     the HDR image plus the chain's glow (level 1's or 2's), vignetted, into the
                   output (display-encoded, or linear for the linear output: plan.PIXELS)
 
@@ -23,7 +24,7 @@ import numpy as np
 import wgpu
 
 from ..scene.model import Scene
-from . import bloom, constants, shaders
+from . import bloom, constants, gpu, limits, shaders
 from .frame_pass import FramePass
 from .layouts import BLOOM_TAIL_HEADER, BLOOM_WEIGHTS, BLOOM_WEIGHTS_SLOT
 from .plan import HDR_FORMAT
@@ -57,7 +58,9 @@ class PostPass(FramePass):
         self.level_weights = weights = bloom.level_weights(size[1], scene.effects["bloom_radius"])
         self.top = bloom.chain_top(weights)  # the finest level the chain climbs back to
         self.weights = self._weights_buffer(bloom.chain_weights(weights))
-        self.tail = bloom.tail_start(sizes, self.top, GROUP)  # the coarsest levels' one dispatch (or None)
+        self.tail = None  # the first level of the coarsest levels' one dispatch, on a GPU
+        if limits.bloom_tail(gpu.adapter().info):
+            self.tail = bloom.tail_start(sizes, self.top, GROUP)
         self.down = [self._texture(f"bloom down {i + 1}", s) for i, s in enumerate(sizes)]
         self.up = [self._texture(f"bloom up {i + 1}", s) for i, s in enumerate(sizes[self.top : -1], self.top)]
         self.dispatches = (self._bloom(source, sizes) if scene.effects["bloom"] else []) + [
