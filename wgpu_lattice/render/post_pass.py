@@ -52,8 +52,6 @@ class PostPass(FramePass):
         size = tuple(output.size[:2])
         values = {**constants.post(scene), **constants.display(scene), "GROUP": GROUP, "SCALED": scaled}
         self.constants = values = {**values, "ENCODE_SRGB": not linear}
-        entries = ENTRIES if scene.effects["bloom"] else ("composite",)  # the pyramid's only with bloom
-        self.pipelines = {e: shaders.compute_pipeline(self.chain, values, output.format, entry=e) for e in entries}
         sizes = bloom.level_sizes(size)
         self.level_weights = weights = bloom.level_weights(size[1], scene.effects["bloom_radius"])
         self.top = bloom.chain_top(weights)  # the finest level the chain climbs back to
@@ -61,6 +59,9 @@ class PostPass(FramePass):
         self.tail = None  # the first level of the coarsest levels' one dispatch, on a GPU
         if limits.bloom_tail(gpu.adapter().info):
             self.tail = bloom.tail_start(sizes, self.top, GROUP)
+        entries = ENTRIES if scene.effects["bloom"] else ("composite",)  # the pyramid's only with bloom
+        entries = [e for e in entries if e != "tail_main" or self.tail is not None]
+        self.pipelines = {e: shaders.compute_pipeline(self.chain, values, output.format, entry=e) for e in entries}
         self.down = [self._texture(f"bloom down {i + 1}", s) for i, s in enumerate(sizes)]
         self.up = [self._texture(f"bloom up {i + 1}", s) for i, s in enumerate(sizes[self.top : -1], self.top)]
         self.dispatches = (self._bloom(source, sizes) if scene.effects["bloom"] else []) + [
