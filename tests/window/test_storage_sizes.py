@@ -51,7 +51,7 @@ def test_a_window_resized_past_the_binding_limit_closes_with_the_reason(window, 
     window.canvas.draw()
     assert window.states.state is State.CLOSING
     assert isinstance(window.fatal, SizeError)
-    assert str(window.fatal).startswith("the window at size 512x288 needs a 288 KiB traced buffer for a frame")
+    assert str(window.fatal).startswith("the window at size 512x288 needs a 145 KiB refine list buffer for a frame")
 
 
 def test_a_paused_window_that_cannot_accumulate_shows_its_frame(window, small_limit, monkeypatch):
@@ -75,8 +75,8 @@ def test_a_paused_window_that_cannot_accumulate_shows_its_frame(window, small_li
 @pytest.mark.parametrize(
     "argv, says",
     [
-        (["run", "--size", "16384x16384"], "error: size 16384x16384 needs a 2048 MiB traced buffer"),
-        (["run", "--shot-size", "12000x12000"], "error: --shot-size: size 12000x12000 needs a 1099 MiB traced buffer"),
+        (["run", "--size", "16384x16384"], "error: size 16384x16384 needs a 1025 MiB refine list buffer"),
+        (["run", "--shot-size", "12000x12000"], "error: --shot-size: size 12000x12000 needs a 550 MiB refine list"),
         (["run", "--shot-size", "16385x10"], "error: --shot-size: size 16385x10 is outside 1.."),
     ],
 )
@@ -91,7 +91,7 @@ def test_run_refuses_sizes_over_the_binding_limit_before_any_window(capsys, monk
 
 @pytest.mark.parametrize(
     "how, frame",
-    [([], "traced buffer for a frame"), (["--workers", "2"], "traced buffer for a frame"),
+    [([], "refine list buffer for a frame"), (["--workers", "2"], "refine list buffer for a frame"),
      (["--accumulate", "2"], "accumulation buffer for an accumulation")],
     ids=["here", "local-workers", "accumulate"],
 )  # fmt: skip
@@ -101,7 +101,7 @@ def test_render_refuses_a_size_over_the_binding_limit_with_one_line(capsys, tmp_
         pytest.skip("this adapter binds buffers of any size this needs")
     assert main(["render", "--size", "16384x16384", "-q", "-o", str(tmp_path / "big.png"), *how]) == 2
     out, err = capsys.readouterr()
-    mib = 4096 if "accumulation" in frame else 2048  # 16 or 8 bytes a pixel
+    mib = 4096 if "accumulation" in frame else 1025  # 16 bytes a pixel, or 4 and the list's header
     assert out == "" and err == (
         f"wgpu-lattice: error: size 16384x16384 needs a {mib} MiB {frame} of lattice, more than "
         f"the {gpu.device().limits['max-storage-buffer-binding-size'] >> 20} MiB this adapter binds\n"
