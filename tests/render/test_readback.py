@@ -1,5 +1,6 @@
 """Frames in flight: a frame's readback is ready once the GPU has finished that frame, while the
-next one still renders; nothing per frame waits for the newest submission."""
+next one still renders; nothing per frame waits for the newest submission; a ring of RING buffer
+sets, frames() reading each picture while RING - 1 more are rendered."""
 
 import time
 
@@ -7,6 +8,7 @@ import numpy as np
 import pytest
 
 from wgpu_lattice import Renderer, load_scene
+from wgpu_lattice.render.readback import RING
 
 
 def heavy(size=(320, 180)) -> Renderer:
@@ -67,3 +69,62 @@ def test_a_frame_that_copies_nothing_reads_back_nothing():
     assert r.timings(n) is None
     r.render(2.0)
     assert r.read()[..., :3].std() > 1
+
+
+def test_the_ring_is_three_and_frames_reads_each_picture_two_frames_behind():
+    r = heavy((48, 27))
+    times = [1.0, 1.25, 1.5, 1.75, 2.0, 2.25]
+    alone = []
+    for t in times:
+        r.render(t)
+        alone.append(r.read())
+    assert RING == 3 and r.readback.ring == 3
+    rendered = []  # frames rendered when each image came
+    for image in r.frames(times):
+        rendered.append(r.frame_count)
+        assert np.array_equal(image, alone[len(rendered) - 1])
+    start = rendered[0] - 3  # the frame number of times[0]
+    assert [n - start for n in rendered] == [3, 4, 5, 6, 6, 6]
+
+
+@pytest.mark.parametrize("ring", [1, 2, 4])
+def test_frames_with_a_ring_of_any_size_are_the_frames_rendered_one_at_a_time(ring):
+    r = Renderer(load_scene("lattice").with_quality("low"), (32, 18), ring=ring)
+    times = [0.5, 1.0, 1.5, 2.0, 2.5]
+    alone = [r.read(r.render(t)) for t in times]
+    assert all(np.array_equal(a, b) for a, b in zip(alone, r.frames(times), strict=True))
+
+
+@pytest.mark.parametrize("read_first", [True, False])
+def test_a_frame_stays_readable_until_ring_more_are_rendered(read_first):
+    r = Renderer(load_scene("lattice").with_quality("low"), (32, 18))
+    n = r.render(1.0)
+    image = r.read(n) if read_first else None
+    for k in range(RING - 1):
+        r.render(2.0 + k)
+        r.render(9.0, readback=False)  # frames without readback take no buffers
+    again = r.read(n)
+    assert image is None or np.array_equal(again, image)
+    r.render(5.0)
+    with pytest.raises(RuntimeError, match=f"frame {n} is not readable: the readback ring of {RING} holds"):
+        r.read(n)
+    with pytest.raises(RuntimeError, match="readback ring of 3"):
+        r.ready(n)
+
+
+def test_ready_turns_true_after_wait_without_a_read():
+    r = heavy((48, 27))
+    n = r.render(1.0)
+    m = r.render(2.0)
+    r.wait()
+    assert r.ready(n) and r.ready(m) and r.ready()
+    assert r.readback.frames[n].contents is None and r.readback.frames[m].contents is None  # nothing read
+    assert np.array_equal(r.read(n), r.read(r.render(1.0)))
+    nothing = r.render(3.0, image=False, stats=False)  # no timestamps: nothing copied, ready at once
+    assert r.ready(nothing)
+
+
+def test_a_ring_of_no_frames_is_a_clear_error():
+    for ring in (0, -1, 2.0, True, "3"):
+        with pytest.raises(ValueError, match=r"ring must be a whole number of frames, 1 or more, got"):
+            Renderer(load_scene("lattice").with_quality("low"), (16, 9), ring=ring)

@@ -94,7 +94,7 @@ def test_pipelined_frames_match_single_frames():
 
 
 def test_read_of_an_overwritten_frame_is_an_error():
-    r = Renderer("lattice", (32, 18))
+    r = Renderer("lattice", (32, 18), ring=2)
     first = r.render(0.0)
     r.render(0.1)
     r.render(0.2)

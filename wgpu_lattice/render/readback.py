@@ -1,21 +1,26 @@
 """Frames back to the CPU: the image, the march statistics and the pass times of a frame, copied at
 the end of its command buffer into a buffer the CPU maps, with frames in flight.
 
-A frame rendered with readback takes the next of RING buffers, each holding a frame's image, its
-march statistics and its pass times one after the other, so that one map reads them all. The map
-of frame n is asked for just before the next submission (or when frame n is read, if that comes
-first), and read once it has resolved:
+A frame rendered with readback takes the next of a ring of buffers (RING by default, the caller's
+choice), each holding a frame's image, its march statistics and its pass times one after the
+other, so that one map reads them all. The map of frame n is asked for just before the next
+submission (or when frame n is read or asked about, if that comes first), and read once it has
+resolved:
 
     submit n  ...  encode n + 1, map n, submit n + 1  ...  read n  ...  encode n + 2, map n + 1, ...
 
-Why then: wgpu-native's poll waits for every submission made before it starts, and while it
-waits, the queue (write_buffer, submit) waits too. A map asked for after submitting frame n + 1
-would wait for both frames; asked for before it, its wait covers frame n alone, and frame n + 1 is
-submitted the moment frame n is done. So the GPU renders frame n + 1 while the caller reads and
-uses frame n.
+Why then: asking for a map does not block (map_async), but wgpu-py 0.32 resolves maps on a
+thread of its own that calls wgpu-native's blocking poll, which waits for every submission made
+before it starts, and while it waits, the queue (write_buffer, submit) waits too. A map asked for
+after submitting frame n + 1 would wait for both frames; asked for before it, its wait covers
+frame n alone, and frame n + 1 is submitted the moment frame n is done. So the GPU renders frame
+n + 1 while the caller reads and uses frame n, and Renderer.frames() keeps RING - 1 frames
+rendered ahead of the one it reads.
 
-A frame stays readable until RING more frames with readback have been rendered, or the size
-changes (reading it then says so).
+A read waits only for a map not yet resolved: once the poll thread has resolved a frame's map,
+reading it calls no poll and waits for nothing, and ready() says whether that is so without
+waiting (the window takes a frame's pass times once they are ready). A frame stays readable until
+RING more frames with readback have been rendered, or the size changes (reading it then says so).
 """
 
 from __future__ import annotations
@@ -26,7 +31,7 @@ import wgpu
 from .stats import MarchStats
 from .stats_total import totals
 
-RING = 2  # frames with readback in flight: the k-th such frame uses buffer k % RING
+RING = 3  # buffer sets by default: the k-th frame with readback uses set k % ring
 ALIGN = 256  # where each part of a readback buffer starts
 
 
@@ -45,6 +50,19 @@ def row_bytes(width: int, texture_format: str = "rgba8unorm") -> int:
 
 def _aligned(n: int) -> int:
     return -(-n // ALIGN) * ALIGN
+
+
+def resolved(promise) -> bool:
+    """Whether a map's promise has resolved (or failed), so that sync_wait() waits for nothing.
+    wgpu-py 0.32 has no public check: its poll thread moves the promise out of "pending"."""
+    return promise is None or promise._state != "pending"
+
+
+def check_ring(ring) -> int:
+    """`ring` as the number of buffer sets, or a ValueError: a whole number, 1 or more."""
+    if isinstance(ring, bool) or not isinstance(ring, int) or ring < 1:
+        raise ValueError(f"ring must be a whole number of frames, 1 or more, got {ring!r}")
+    return ring
 
 
 def read_mapped(buffer, offset: int = 0, size: int | None = None) -> np.ndarray:
@@ -68,13 +86,13 @@ class _Copied:
 class Readback:
     """The readback buffers of one Renderer, made anew for each size (resize)."""
 
-    def __init__(self, device, timer=None):
-        self.device, self.timer = device, timer
+    def __init__(self, device, timer=None, ring: int = RING):
+        self.device, self.timer, self.ring = device, timer, check_ring(ring)
         self.size = None
         self.count = 0  # frames rendered with readback: they take turns at the ring's buffer sets
         self.frames: dict[int, _Copied] = {}  # frame number -> what it copied, for the readable frames
         self.dropped: dict[int, tuple[int, int]] = {}  # frame number -> the size a resize dropped it for
-        self.in_use: list[_Copied | None] = [None] * RING  # the frame each buffer holds, until read
+        self.in_use: list[_Copied | None] = [None] * self.ring  # the frame each buffer holds, until read
         self.fence = None  # what wait() maps
 
     def resize(
@@ -95,16 +113,16 @@ class Readback:
         self.spans_bytes = 0 if self.timer is None else self.timer.bytes
         read = wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST
         total = _aligned(self.spans_at + max(self.spans_bytes, 4))
-        self.buffers = [self.device.create_buffer(size=total, usage=read) for _ in range(RING)]
-        self.in_use = [None] * RING
+        self.buffers = [self.device.create_buffer(size=total, usage=read) for _ in range(self.ring)]
+        self.in_use = [None] * self.ring
         self.dropped = dict.fromkeys(self.frames, size)
         self.frames = {}
 
     def encode(self, encoder, frame: int, output, stats, image: bool, march_stats: bool = True) -> None:
         """Copy frame `frame`'s pass times, and its output (`image`) and march statistics
         (`march_stats`) where asked, into the next buffer set. The set's previous frame must have
-        been read out of it by then: this reads it, if nobody has (it is RING frames old)."""
-        k = self.count % RING
+        been read out of it by then: this reads it, if nobody has (it is `ring` frames old)."""
+        k = self.count % self.ring
         if self.in_use[k] is not None:
             self._read(self.in_use[k])
         buffer = self.buffers[k]
@@ -131,8 +149,8 @@ class Readback:
                 self._map(copied)
 
     def wait(self) -> None:
-        """Block until the device has finished all work submitted so far (the maps of the frames
-        submitted are asked for first, as before every submission)."""
+        """Block until the device has finished all work submitted so far and the maps of the frames
+        in the ring have resolved (asked for first, as before every submission)."""
         if self.fence is None:
             self.fence = self.device.create_buffer(size=8, usage=wgpu.BufferUsage.MAP_READ | wgpu.BufferUsage.COPY_DST)
         encoder = self.device.create_command_encoder(label="wait")
@@ -141,6 +159,18 @@ class Readback:
         self.device.queue.submit([encoder.finish()])
         self.fence.map_sync(wgpu.MapMode.READ)
         self.fence.unmap()
+        for copied in self.in_use:  # resolved with the fence or just before it: none waits long
+            if copied is not None and copied.mapping is not None and copied.mapping[0] is not None:
+                copied.mapping[0].sync_wait()
+
+    def ready(self, frame: int) -> bool:
+        """Whether reading frame `frame` would wait for nothing (read already, or its map resolved),
+        asked without waiting; its map is asked for here if it was not yet (as the next submission
+        would)."""
+        copied = self._copied(frame)
+        if copied.contents is None and copied.mapping is None:
+            self._map(copied)
+        return copied.contents is not None or resolved(copied.mapping[0])
 
     def submitted(self, frame: int) -> None:
         self.frames[frame].submitted = True
@@ -212,8 +242,8 @@ class Readback:
             )
         if frame not in self.frames or not self.frames[frame].submitted:
             raise RuntimeError(
-                f"frame {frame} is not readable: render it with readback=True, "
-                f"and read it before {RING} more frames are rendered"
+                f"frame {frame} is not readable: the readback ring of {self.ring} holds the last {self.ring} "
+                "frames rendered with readback=True; read a frame before that many more are rendered"
             )
         return self.frames[frame]
 

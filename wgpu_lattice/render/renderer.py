@@ -27,6 +27,7 @@ import functools
 import numbers
 import operator
 import threading
+from collections import deque
 from collections.abc import Iterable
 
 import numpy as np
@@ -43,7 +44,7 @@ from .accumulate import jitter as jitter_at
 from .frame_pass import FramePass
 from .layouts import FRAME
 from .plan import PIXELS, FramePlan, check_pixels, march_size
-from .readback import Readback, row_bytes
+from .readback import RING, Readback, row_bytes
 from .stats import MarchStats, describe_evals
 from .timing import PassTimer, durations_ms
 
@@ -183,6 +184,20 @@ def accumulates(renderer: Renderer) -> bool:
     return True
 
 
+def frames_in_flight(renderer: Renderer, times, on_sample=lambda: None):
+    """Renderer.frames: the picture at each of `times` as an image, read while the next ones are
+    rendered, up to ring - 1 of them (the ring's other sets of buffers)."""
+    if isinstance(times, (str, bytes)) or not isinstance(times, Iterable):
+        raise ValueError(f"times must be an iterable of scene times, got {times!r}")
+    pending = deque()
+    for t in times:
+        pending.append(renderer.picture(t, on_sample=on_sample))
+        if len(pending) == renderer.readback.ring:
+            yield renderer.read(pending.popleft())
+    while pending:
+        yield renderer.read(pending.popleft())
+
+
 class RendererBusy(LatticeError, RuntimeError):
     """A Renderer called from one thread while another thread is inside one of its calls."""
 
@@ -220,7 +235,7 @@ class Renderer:
     ((90, 160, 4), 'uint8')
     >>> renderer.stats(frame).mean > 1       # march steps per ray
     True
-    >>> images = list(renderer.frames([0.0, 1 / 30, 2 / 30]))   # a clip, one frame in flight
+    >>> images = list(renderer.frames([0.0, 1 / 30, 2 / 30]))   # a clip, frames in flight
 
     In a notebook a Renderer shows itself as the PNG of its latest frame. Arguments:
 
@@ -230,11 +245,13 @@ class Renderer:
     timestamps    time each pass on the GPU (where the adapter has timestamp queries): timings()
     extra_passes  more passes the caller encodes into the frame and wants timed (the window's blit)
     pixels        what read() returns: "display" (uint8 sRGB), "display-float" or "linear" (float32; plan.PIXELS)
+    ring          frames read back in flight (readback.py): each readable until `ring` more are rendered
 
     The methods: render (a frame at a time, optionally at a pose of the camera), read, stats,
-    timings and pass_spans (of a rendered frame, by default the latest), frames (a sequence of
-    times), resize, wait and describe (its passes and effects). The pipelines are compiled once
-    per process for a scene's constants, so a second Renderer of the scene starts fast.
+    timings and pass_spans (of a rendered frame, by default the latest), ready (whether those
+    would wait), frames (a sequence of times), resize, wait and describe (its passes and
+    effects). The pipelines are compiled once per process for a scene's constants, so a second
+    Renderer of the scene starts fast.
 
     It takes calls from one thread at a time (one_thread_at_a_time), and refuses a scene whose
     loops the adapter would cut short (limits.check_loops) or a size it cannot render (check_fits).
@@ -248,6 +265,7 @@ class Renderer:
         timestamps: bool = False,
         extra_passes: tuple[str, ...] = (),
         pixels: str = "display",
+        ring: int = RING,
     ):
         self._in_use, self._user = threading.RLock(), None  # one_thread_at_a_time
         if isinstance(extra_passes, str) or not all(isinstance(name, str) for name in _items(extra_passes)):
@@ -268,7 +286,7 @@ class Renderer:
         )
         self.frame_count = self.submits = 0  # frames; queue submissions (one a frame, one a band but the last)
         self.dispatched: list[str] = []  # the passes the last frame dispatched
-        self.readback = Readback(self.device, self.timer)
+        self.readback = Readback(self.device, self.timer, ring)
         self.size = None
         self.resize(size)
 
@@ -396,6 +414,12 @@ class Renderer:
         self.readback.wait()
 
     @one_thread_at_a_time
+    def ready(self, frame: int | None = None) -> bool:
+        """Whether read(), stats() and timings() of a rendered frame (default: the latest) would
+        return without waiting for the GPU; asked without waiting."""
+        return self.readback.ready(frame_number(frame, self.frame_count - 1))
+
+    @one_thread_at_a_time
     def read(self, frame: int | None = None) -> np.ndarray:
         """The image of a rendered frame (default: the latest) as (H, W, 4) uint8, sRGB (or `pixels`)."""
         return self.readback.image(frame_number(frame, self.frame_count - 1))
@@ -435,16 +459,7 @@ class Renderer:
 
     def frames(self, times, on_sample=lambda: None):
         """The picture at each time (picture(t, on_sample=...)) as images, the next in flight as one is read."""
-        if isinstance(times, (str, bytes)) or not isinstance(times, Iterable):
-            raise ValueError(f"times must be an iterable of scene times, got {times!r}")
-        pending = None
-        for t in times:
-            n = self.picture(t, on_sample=on_sample)
-            if pending is not None:
-                yield self.read(pending)
-            pending = n
-        if pending is not None:
-            yield self.read(pending)
+        return frames_in_flight(self, times, on_sample)
 
     def _repr_png_(self) -> bytes | None:
         """The latest frame as a PNG, for a notebook cell (notebook_png)."""
