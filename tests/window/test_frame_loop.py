@@ -92,5 +92,5 @@ def test_an_interrupt_in_the_first_wall_clock_check_ends_the_frame_not_the_loop(
             break
     assert called and window.title.timing is None
     monkeypatch.setattr(title, "time_isolated", checks)
-    draws(window, 1)
+    draws(window, window.renderer.readback.ring)  # the times of a frame back by then (pending_times.py)
     assert window.title.timing is not None

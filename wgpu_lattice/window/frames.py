@@ -19,6 +19,7 @@ from ..render.renderer import SizeError
 from ..render.renderer import accumulates as can_accumulate
 from ..scene.camera import Pose
 from .backend import close_gone, window_gone
+from .pending_times import PendingTimes
 from .states import ACCUMULATE_CAP, PAUSED, State
 
 
@@ -52,7 +53,7 @@ class FrameLoop:
     def __init__(self, window, frames: int | None = None):
         self.window, self.states = window, window.states
         self.frames_left = frames
-        self.previous = None  # this window's previous frame number (its times are read a frame late)
+        self.pending = PendingTimes()  # the frames whose times are not read yet (read once back)
         self.last_draw = None  # when the previous frame was drawn, while playing
         self.gpu_ms = None  # the last timed frame's GPU time, where the timestamps are trusted
         self.blit_writes = None  # the blit's timestamp_writes, for the Renderer built
@@ -70,7 +71,7 @@ class FrameLoop:
 
     def restart(self, renderer) -> None:
         """A new Renderer: no previous frame to read times from, its blit's timestamps."""
-        self.previous = self.last_draw = None
+        self.pending, self.last_draw = PendingTimes(), None
         self.blit_writes = renderer.timestamp_writes("blit")
         self.fit_accumulation()
 
@@ -209,10 +210,10 @@ class FrameLoop:
         """After frame `n` rendered: its times, the title, the governor, --frames."""
         window = self.window
         last = self.frames_left is not None and self.frames_left <= 1
-        # the previous frame's times (this one is still in flight), or this one's where waiting for
-        # it costs nothing: the last frame, one read back already, or a paused window's one frame
-        self.note_times(frame, n if last or frame.capture or frame.paused else self.previous, last)
-        self.previous = n
+        # an earlier frame's times, once back (pending_times.py: this one is still in flight), or this
+        # one's where waiting for it costs nothing: the last frame, one read back already, a paused one
+        self.note_times(frame, n if last or frame.capture or frame.paused else self.pending.take(window.renderer), last)
+        self.pending.add(n)
         # the title written at once where no frame may come after (the last, one that converges)
         # and for a frame S saves, so that its samples are the count the scene file gets
         force = last or self.states.completes or (frame.capture and window.captures.recording is None)
