@@ -79,6 +79,16 @@ def test_bloom_tail_times_the_post_pass_both_ways_and_compares_them(tmp_path):
     assert "160x90" in text
 
 
+def test_readback_times_the_export_loop_for_each_ring_and_the_read_of_a_frame(tmp_path):
+    out = tmp_path / "readback.json"
+    table = run("readback.py", "--export-sizes", "32x18", "--rings", "2", "3", "--export-frames", "3",
+                "--rounds", "1", "--sizes", "32x18", "--frames", "1", "--out", str(out))  # fmt: skip
+    report = json.loads(out.read_text())
+    assert [(r["size"], r["ring"]) for r in report["export_rows"]] == [([32, 18], 2), ([32, 18], 3)]
+    assert all(r["wall_ms"] > 0 and r["cpu_ms"] > 0 for r in report["export_rows"])
+    assert report["rows"][0]["size"] == [32, 18] and report["load_before"] and "ring" in table
+
+
 def test_stats_readback_reads_the_same_statistics_both_ways(tmp_path):
     out = tmp_path / "stats.json"
     table = run("stats_readback.py", "--sizes", "64x36", "--rounds", "1", "--out", str(out))

@@ -124,6 +124,25 @@ def test_ready_turns_true_after_wait_without_a_read():
     assert r.ready(nothing)
 
 
+def test_reading_a_ready_frame_waits_for_nothing(monkeypatch):
+    """Once ready() says so, read(), stats() and timings() neither wait on a promise nor poll."""
+    from wgpu.backends.wgpu_native import GPUDevice, GPUPromise
+
+    r = Renderer(load_scene("lattice").with_quality("low"), (32, 18), timestamps=True)
+    n = r.render(1.0)
+    r.wait()
+    assert r.ready(n)
+
+    def waits(*_args, **_kwargs):
+        raise AssertionError("a ready frame's read waited")
+
+    for cls, name in ((GPUPromise, "_sync_wait"), (GPUDevice, "_poll"), (GPUDevice, "_poll_wait")):
+        monkeypatch.setattr(cls, name, waits)
+    assert r.read(n)[..., :3].std() > 1 and r.stats(n).rays > 0
+    timings = r.timings(n)
+    assert timings is None or "march" in timings  # None: an adapter without timestamp queries
+
+
 def test_a_ring_of_no_frames_is_a_clear_error():
     for ring in (0, -1, 2.0, True, "3"):
         with pytest.raises(ValueError, match=r"ring must be a whole number of frames, 1 or more, got"):

@@ -3,8 +3,9 @@
 
 An export renders a Clip (scene/clip.py): frame k at time + k / fps, so an export is reproducible,
 and frames first .. first + frames - 1 are the same frames as that part of a whole export.
-The GPU renders frame k+1 while frame k is read back (Renderer.frames), and encoding runs on a
-thread of its own (but for a single still, written on the caller's thread).
+The GPU renders frames k+1 and k+2 while frame k is read back (Renderer.frames, a readback ring of
+three), and encoding runs on a thread of its own (but for a single still, written on the caller's
+thread).
 
 Every MP4 is encoded with the same H.264 settings (mp4.Encoder) and closed GOPs of a fixed
 length, and carries its scene, clip and settings as JSON in its `comment` tag (chunk_metadata), so
