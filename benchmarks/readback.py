@@ -5,7 +5,9 @@ The export part: `wgpu-lattice render`'s path (export() to an MP4, Renderer.fram
 ring - 1 frames rendered ahead of the one read, encoding on a thread) at each --export-sizes, the
 rings taking turns for --rounds rounds; per frame, the wall ms and the CPU ms of the calling
 thread (encoding, submitting, waiting and copying the image out: on lavapipe the GPU's work runs
-on threads of its own, and ffmpeg in a process of its own), the median over the rounds.
+on threads of its own, and ffmpeg in a process of its own), and of the wall ms, those spent in
+Renderer.render() (where a submission waits for the frame before it) and in read(); the median
+over the rounds.
 
 The read part: read() and stats() of a frame waited for (its map already resolved), so what is
 timed is the copying and the parsing of the image, the march statistics and the pass times; wall
@@ -53,28 +55,48 @@ def measure(size, frames: int) -> dict:
             "package": wgpu_lattice.__file__}  # fmt: skip
 
 
-def export_once(renderer, out: Path, frames: int) -> tuple[float, float]:
-    """One export of `frames` frames to `out`: (wall ms, the calling thread's CPU ms) a frame."""
-    t0, c0 = time.perf_counter(), time.thread_time()
-    export(renderer, out, frames=frames, time=2.0, fps=30.0, progress=False)
-    return 1000 * (time.perf_counter() - t0) / frames, 1000 * (time.thread_time() - c0) / frames
+def timed(method, spent: list):
+    """`method`, its wall seconds added to spent[0] at each call."""
+
+    def call(*args, **kwargs):
+        t0 = time.perf_counter()
+        try:
+            return method(*args, **kwargs)
+        finally:
+            spent[0] += time.perf_counter() - t0
+
+    return call
+
+
+def export_once(renderer, out: Path, frames: int) -> tuple[float, float, float, float]:
+    """One export of `frames` frames to `out`: the wall ms, the calling thread's CPU ms, and the
+    wall ms in render() and in read(), a frame."""
+    in_render, in_read = [0.0], [0.0]
+    renderer.render, renderer.read = timed(renderer.render, in_render), timed(renderer.read, in_read)
+    try:
+        t0, c0 = time.perf_counter(), time.thread_time()
+        export(renderer, out, frames=frames, time=2.0, fps=30.0, progress=False)
+        wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
+    finally:
+        del renderer.render, renderer.read  # the class's own methods again
+    return tuple(1000 * s / frames for s in (wall, cpu, in_render[0], in_read[0]))
 
 
 def measure_export(size, rings, frames: int, rounds: int, folder: Path) -> list[dict]:
     """Each ring's export loop at `size`, the rings taking turns (common.turn_order)."""
     renderers = {ring: wgpu_lattice.Renderer(scene(), size, ring=ring) for ring in rings}
-    for renderer in renderers.values():  # compiled and allocated before anything is timed
-        renderer.read(renderer.render(0.0))
+    for ring, renderer in renderers.items():  # compiled, allocated and the export path loaded, untimed
+        export(renderer, folder / f"warm{ring}.mp4", frames=2, fps=30.0, progress=False)
     got = {ring: [] for ring in rings}
     for k, ring in common.turn_order(rings, rounds):
         common.note(f"{common.size_text(size)} ring {ring}, round {k + 1} of {rounds}")
         got[ring].append(export_once(renderers[ring], folder / f"ring{ring}.mp4", frames))
     rows = []
     for ring, tries in got.items():
-        wall, cpu = zip(*tries, strict=True)
-        rows.append({"size": list(size), "ring": ring, "wall_ms": common.median_of_least(wall),
-                     "cpu_ms": common.median_of_least(cpu), "wall_ms_rounds": list(wall),
-                     "cpu_ms_rounds": list(cpu)})  # fmt: skip
+        row = {"size": list(size), "ring": ring}
+        for name, values in zip(("wall_ms", "cpu_ms", "render_ms", "read_ms"), zip(*tries, strict=True), strict=True):
+            row[name], row[f"{name}_rounds"] = common.median_of_least(values), list(values)
+        rows.append(row)
     return rows
 
 
@@ -96,8 +118,11 @@ def main(argv=None) -> int:
     rows = [measure(size, args.frames) for size in args.sizes]
     print(common.adapter_line(adapter))
     print(f"the export loop, {args.export_frames} frames to MP4, median of {args.rounds} rounds in turns:")
-    columns = [("size", "<11"), ("ring", ">5"), ("wall ms/frame", "14.2f"), ("cpu ms/frame", "13.2f")]
-    print(common.table(columns, [(common.size_text(r["size"]), r["ring"], r["wall_ms"], r["cpu_ms"]) for r in exports]))
+    columns = [("size", "<11"), ("ring", ">5"), ("wall ms/frame", "14.2f"), ("cpu ms/frame", "13.2f"),
+               ("in render()", "12.2f"), ("in read()", "10.2f")]  # fmt: skip
+    cells = [(common.size_text(r["size"]), r["ring"], r["wall_ms"], r["cpu_ms"], r["render_ms"], r["read_ms"])
+             for r in exports]  # fmt: skip
+    print(common.table(columns, cells))
     print("read() and stats() of a finished frame:")
     print(f"{'size':<11}{'wall ms':>9}{'cpu ms':>9}  package")
     for r in rows:
