@@ -6,7 +6,8 @@ ring - 1 frames rendered ahead of the one read, encoding on a thread) at each --
 rings taking turns for --rounds rounds; per frame, the wall ms and the CPU ms of the calling
 thread (encoding, submitting, waiting and copying the image out: on lavapipe the GPU's work runs
 on threads of its own, and ffmpeg in a process of its own), and of the wall ms, those spent in
-Renderer.render() (where a submission waits for the frame before it) and in read(); the median
+Renderer.render() (where a submission waits for the frame before it) and in read(), and the share
+of reads whose frame was not back yet (Renderer.ready() false just before the read); the median
 over the rounds.
 
 The read part: read() and stats() of a frame waited for (its map already resolved), so what is
@@ -55,6 +56,9 @@ def measure(size, frames: int) -> dict:
             "package": wgpu_lattice.__file__}  # fmt: skip
 
 
+EXPORT_FIGURES = ("wall_ms", "cpu_ms", "render_ms", "read_ms", "not_back")  # export_once's, in its order
+
+
 def timed(method, spent: list):
     """`method`, its wall seconds added to spent[0] at each call."""
 
@@ -68,18 +72,24 @@ def timed(method, spent: list):
     return call
 
 
-def export_once(renderer, out: Path, frames: int) -> tuple[float, float, float, float]:
+def export_once(renderer, out: Path, frames: int) -> tuple[float, ...]:
     """One export of `frames` frames to `out`: the wall ms, the calling thread's CPU ms, and the
-    wall ms in render() and in read(), a frame."""
-    in_render, in_read = [0.0], [0.0]
-    renderer.render, renderer.read = timed(renderer.render, in_render), timed(renderer.read, in_read)
+    wall ms in render() and in read(), a frame; the share of reads that found their frame not back."""
+    in_render, in_read, waited = [0.0], [0.0], []
+    read = timed(renderer.read, in_read)
+
+    def read_noting(frame):
+        waited.append(not renderer.ready(frame))
+        return read(frame)
+
+    renderer.render, renderer.read = timed(renderer.render, in_render), read_noting
     try:
         t0, c0 = time.perf_counter(), time.thread_time()
         export(renderer, out, frames=frames, time=2.0, fps=30.0, progress=False)
         wall, cpu = time.perf_counter() - t0, time.thread_time() - c0
     finally:
         del renderer.render, renderer.read  # the class's own methods again
-    return tuple(1000 * s / frames for s in (wall, cpu, in_render[0], in_read[0]))
+    return (*(1000 * s / frames for s in (wall, cpu, in_render[0], in_read[0])), sum(waited) / len(waited))
 
 
 def measure_export(size, rings, frames: int, rounds: int, folder: Path) -> list[dict]:
@@ -94,7 +104,7 @@ def measure_export(size, rings, frames: int, rounds: int, folder: Path) -> list[
     rows = []
     for ring, tries in got.items():
         row = {"size": list(size), "ring": ring}
-        for name, values in zip(("wall_ms", "cpu_ms", "render_ms", "read_ms"), zip(*tries, strict=True), strict=True):
+        for name, values in zip(EXPORT_FIGURES, zip(*tries, strict=True), strict=True):
             row[name], row[f"{name}_rounds"] = common.median_of_least(values), list(values)
         rows.append(row)
     return rows
@@ -119,9 +129,9 @@ def main(argv=None) -> int:
     print(common.adapter_line(adapter))
     print(f"the export loop, {args.export_frames} frames to MP4, median of {args.rounds} rounds in turns:")
     columns = [("size", "<11"), ("ring", ">5"), ("wall ms/frame", "14.2f"), ("cpu ms/frame", "13.2f"),
-               ("in render()", "12.2f"), ("in read()", "10.2f")]  # fmt: skip
-    cells = [(common.size_text(r["size"]), r["ring"], r["wall_ms"], r["cpu_ms"], r["render_ms"], r["read_ms"])
-             for r in exports]  # fmt: skip
+               ("in render()", "12.2f"), ("in read()", "10.2f"), ("reads not back", "15.2f")]  # fmt: skip
+    cells = [(common.size_text(r["size"]), r["ring"], r["wall_ms"], r["cpu_ms"], r["render_ms"], r["read_ms"],
+              r["not_back"]) for r in exports]  # fmt: skip
     print(common.table(columns, cells))
     print("read() and stats() of a finished frame:")
     print(f"{'size':<11}{'wall ms':>9}{'cpu ms':>9}  package")
