@@ -14,7 +14,7 @@ The read part: read() and stats() of a frame waited for (its map already resolve
 timed is the copying and the parsing of the image, the march statistics and the pass times; wall
 and CPU ms, the median over --frames frames at each --sizes.
 
-    python benchmarks/readback.py --export-sizes 640x360 1920x1080 --rounds 3 --sizes 1920x1080
+    python benchmarks/readback.py --export-sizes 640x360 1920x1080 --rounds 5 --sizes 1920x1080 3840x2160
 
 The `low` preset keeps the frames quick: the figures depend on the image's bytes, not on what the
 frame shows. WGPU_LATTICE_ADAPTER=opengl measures the other adapter.
@@ -112,9 +112,9 @@ def measure_export(size, rings, frames: int, rounds: int, folder: Path) -> list[
 
 def main(argv=None) -> int:
     p = common.parser(__doc__, "readback.json")
-    common.add_sizes(p, ((1920, 1080),), "WxH ... of the read part")
-    p.add_argument("--export-sizes", nargs="+", type=common.parse_size, default=[(640, 360), (1920, 1080)],
-                   help="WxH ... of the export part")  # fmt: skip
+    common.add_sizes(p, ((1920, 1080), (3840, 2160)), "WxH ... of the read part")
+    p.add_argument("--export-sizes", nargs="*", type=common.parse_size, default=[(640, 360), (1920, 1080)],
+                   help="WxH ... of the export part (none: no export part)")  # fmt: skip
     p.add_argument("--rings", nargs="+", type=int, default=[2, 3], help="readback rings the export part compares")
     common.add_frames(p, 5, "frames read at each size of the read part; the median counts")
     p.add_argument("--export-frames", type=int, default=24, help="frames an export renders")
