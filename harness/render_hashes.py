@@ -3,8 +3,10 @@
     python -m harness.render_hashes > before.json      # before the change
     python -m harness.render_hashes --compare before.json
 
-The set: every built-in scene at two sizes and two times, the lattice at every preset, a frame
-accumulated from four jittered ones, and the probes (sdf and march). Each entry
+The set: every built-in scene at two sizes and two times, the lattice at every preset, the
+shaded scenes at 320x180 (the fill pass's size: from 180 rows up `medium` traces a quarter of
+the rays and fills or refines the rest), a frame accumulated from four jittered ones, and the
+probes (sdf and march). Each entry
 is the SHA-256 of the image's bytes (or the probe's arrays) and the march statistics' mean steps.
 """
 
@@ -46,6 +48,10 @@ def hashes() -> dict[str, str]:
             renderer = Renderer(load(name).with_quality(preset), size=(160, 90))
             renderer.render(2.0)
             out[f"{name} {preset} 160x90"] = _digest(renderer.read())
+    for name in ("lattice", "lattice-ggx", "lattice-lambert", "lattice-ggx-sss"):
+        renderer = Renderer(name, size=(320, 180))
+        renderer.render(2.0)
+        out[f"{name} 320x180 fill"] = _digest(renderer.read())
     renderer = Renderer("lattice", size=(160, 90))
     for k in range(4):
         renderer.render(2.0, accumulate=k, readback=k == 3)
