@@ -129,6 +129,13 @@ CREDITS: tuple[Credit, ...] = (
         used="wgsl/shade.wgsl",
     ),
     Credit(
+        what="GGX filtered over the pixel's footprint: the normal distribution convolved with the "
+        "footprint's normals (here a mixture of the lobes of five normals, from the analytic gradient)",
+        author="Anton S. Kaplanyan, Stephen Hill, Anjul Patney and Aaron Lefohn",
+        source='"Filtering Distributions of Normals for Shading Antialiasing", High-Performance Graphics 2016',
+        used="wgsl/shade.wgsl",
+    ),
+    Credit(
         what="FLIP, the perceptual image difference the accuracy tool reports (through the flip-evaluator package)",
         author="Pontus Andersson, Jim Nilsson, Tomas Akenine-Möller, Magnus Oskarsson, Kalle Åström and "
         "Mark D. Fairchild",

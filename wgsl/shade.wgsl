@@ -11,6 +11,7 @@ override FOG: bool;
 override VIEW: u32;           // VIEW_SHADED, VIEW_SDF_SLICE, VIEW_NORMALS or VIEW_STEP_COST
 override ROUGHNESS: f32;
 override SPECULAR_AA: f32;    // how much the normal's turn across a pixel widens GGX (0: off)
+override SPECULAR_FOOTPRINT: f32;   // the share of GGX taken a pixel about the hit (0: off)
 override FOG_DENSITY: f32;
 override THICK_STEPS: u32;    // steps of the thickness march
 override THICK_STEP: f32;     // the thickness march's shortest step inside the solid
@@ -21,6 +22,7 @@ override DRIFT_Z: f32;        // the colour's z weight; camera.py reduces DRIFT_
 const F0 = 0.6;                      // metal: a bright specular colour at normal incidence
 const ABSORPTION = 15.0;             // how fast light dies inside the solid, per unit of thickness
 const TRANSLUCENCY_GAIN = 0.3;
+const TAP_REACH = 1.0;               // footprint_ggx's points, pixels away (half a pixel keeps fewer glints)
 const LIGHT_FALLOFF = 0.35;          // 1 / (1 + k d^2)
 const BACKGROUND = vec3f(0.015, 0.02, 0.035);
 const BLUE = vec3f(0.18, 0.42, 1.0);
@@ -108,6 +110,34 @@ fn filtered_alpha2(roughness: f32, curvature: f32, footprint: f32) -> f32 {
     return clamp(a * a + min(2.0 * variance, 0.18), 0.0, 1.0);
 }
 
+// GGX over the pixel's footprint w at p, the hit of a ray -v whose normal is n: the normal
+// distribution filtered over the footprint (Kaplanyan et al. 2016) as a mixture of lobes, the
+// hit's and those of the field's gradient at four points of the surface's tangent plane a pixel
+// away on screen: either way across the plane of the ray and the normal (w), and either way along
+// the surface's slope to the ray (w over the slant, at most 4 footprints). On a flat face the
+// five are one; where the footprint reaches past a bar's edge, the gradient beyond it is the next
+// face's normal, and its lobe is the glint along the edge that a ray through the pixel's centre
+// misses. A face turned away from the camera counts as the hit's (what lies behind it is unknown
+// here). SPECULAR_FOOTPRINT is the four points' share.
+fn footprint_ggx(p: vec3f, n: vec3f, v: vec3f, l: vec3f, a2: f32, w: f32) -> f32 {
+    let centre = ggx(n, v, l, a2, F0);
+    let along = n * dot(n, v) - v;   // the ray's direction along the surface
+    let len = length(along);
+    if (len < 1e-6) {
+        return centre;   // a ray along the normal: no slope to follow
+    }
+    let slope = along * (TAP_REACH * w / (max(dot(n, v), 0.25) * len));
+    let across = cross(n, along) * (TAP_REACH * w / len);
+    let taps = array<vec3f, 4>(slope, -slope, across, -across);
+    var ends = 0.0;
+    for (var i = 0u; i < 4u; i++) {
+        let g = gradient(p + taps[i]);
+        let m = g / max(length(g), 1e-12);
+        ends += select(centre, ggx(m, v, l, a2, F0), dot(m, v) > 0.0);
+    }
+    return mix(centre, 0.25 * ends, SPECULAR_FOOTPRINT);
+}
+
 // The colour of the surface s at p, t along the ray rd; thick is the ray's length inside the
 // solid behind it (thickness), which the light from behind passes through, and open the share of
 // the light that reaches p past the surfaces about it (occlusion: 1 with the effect off; the
@@ -128,7 +158,13 @@ fn shade(p: vec3f, rd: vec3f, t: f32, s: Surface, thick: f32, open: f32) -> vec3
     }
     if (GGX) {
         let a2 = filtered_alpha2(ROUGHNESS, s.curvature, frame.footprint * t);
-        col += base * ggx(n, v, l, a2, F0) * falloff;
+        var specular = 0.0;
+        if (SPECULAR_FOOTPRINT > 0.0) {
+            specular = footprint_ggx(p, n, v, l, a2, frame.footprint * t);
+        } else {
+            specular = ggx(n, v, l, a2, F0);
+        }
+        col += base * specular * falloff;
     }
     if (TRANSLUCENCY) {
         // light leaking through from behind, through the joint's thickness

@@ -55,6 +55,10 @@ EFFECTS = (
     Effect(
         "ggx", "march", "GGX specular: a metallic sheen", default=True,
         settings={"roughness": (Number(0.02, 1.0), 0.35)},
+        knobs={"specular_footprint": (Number(0.0, 1.0), 0.0)},
+        sweep={"specular_footprint": (0.25, 0.5, 1.0)},
+        evals=lambda q: 8 if q["specular_footprint"] > 0.0 else 0,  # 4 gradients, as march_pass counts one
+        loops=lambda q: 4 if q["specular_footprint"] > 0.0 else 0,
     ),
     Effect(
         "translucency", "march", "a backwards march through the solid that fakes light passing through",

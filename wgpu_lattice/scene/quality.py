@@ -29,6 +29,10 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
                     or world units; with supersampling, footprints of a sample)
     specular_aa     geometric specular anti-aliasing: how much the normal's turn across a pixel
                     widens the GGX lobe (0: off)
+    specular_footprint  GGX filtered over the pixel's footprint: the share of the lobes of the
+                    field's gradient a pixel away on the hit's tangent plane, four of them (the glint
+                    along a bar's edge that the centre's ray misses; 0: off; GGX's knob, declared
+                    in effects.py; any normals)
     thick_steps     steps of the backwards thickness march (translucency; the effects' knobs are
                     declared with them, in effects.py)
     thick_step      its shortest step inside the solid, world units (the exit is placed between
