@@ -345,3 +345,17 @@ def test_floor_reports_the_frame_against_its_map_evaluations_at_the_coherent_rat
     assert row["floor_ms"] == pytest.approx(1000 * row["evals"] / row["rate"])
     assert row["x_floor"] == pytest.approx(row["medium_ms"] / row["floor_ms"]) and row["x_seed"] > 0
     assert "x floor" in table
+
+
+def test_highlights_rows_for_a_builtin_scene_and_its_own_variant(tmp_path):
+    out = tmp_path / "highlights.json"
+    extra = ("--presets", "seed", "medium", "--variant", "fp=medium:specular_footprint=0.25")
+    table = run("highlights.py", "--scenes", "lattice-ggx", "thin-bars", "--sizes", "64x36", "--times", "2", *extra,
+                "--out", str(out))  # fmt: skip
+    report = json.loads(out.read_text())
+    rows = {(r["scene"], r["row"]): r for r in report["rows"]}
+    assert set(rows) == {(s, r) for s in ("lattice-ggx", "thin-bars") for r in ("seed", "medium", "fp")}
+    for r in rows.values():
+        assert 0 <= r["recall"] <= 1 and r["fireflies"] >= 0 and r["mean_error"] > 0 and r["flip"] is None
+    assert report["variants"] == {"fp": {"base": "medium", "knobs": {"specular_footprint": 0.25}}}
+    assert "x 4x" in table and "thin-bars" in table
