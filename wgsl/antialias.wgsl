@@ -50,7 +50,9 @@ fn add_sample(px: ptr<function, Pixel>, s: Sample) {
     (*px).steps += s.steps;
     (*px).max_steps = max((*px).max_steps, s.steps);
     (*px).rays += u32(s.traced);
-    for (var i = 0u; i < EVAL_SLOTS; i++) {   // (a pointer to the member trips naga's SPIR-V writer)
-        (*px).evals[i] += s.evals[i];
+    if (COUNT_STATS) {
+        for (var i = 0u; i < EVAL_SLOTS; i++) {   // (a pointer to the member trips naga's SPIR-V writer)
+            (*px).evals[i] += s.evals[i];
+        }
     }
 }

@@ -1,4 +1,4 @@
-// needs: codes common
+// needs: codes common reduce
 // pixel.wgsl: what a sample and a pixel of the march pass hold, and where a pixel goes: the image
 // (a storage texture, HDR, or the final 8-bit image when no post pass runs: the loader substitutes
 // OUTPUT_FORMAT), the refine pass's list, and the traced pixels the fill pass reads.
@@ -12,10 +12,16 @@ override ENCODE_SRGB: bool;   // this pass writes the final image
 // SLOT_ANTIALIAS. The loader declares the slots from Python's list.
 alias Evals = array<u32, EVAL_SLOTS>;
 
+// Whether the statistics are counted (the Renderer's `stats`): where not, count_pixel, begin_stats
+// and end_stats (stats.wgsl) and the evaluations' counting compile to nothing.
+override COUNT_STATS: bool;
+
 // The evaluations of one slot alone.
 fn evals_in(slot: u32, n: u32) -> Evals {
     var e = Evals();
-    e[slot] = n;
+    if (COUNT_STATS) {
+        e[slot] = n;
+    }
     return e;
 }
 
@@ -93,8 +99,16 @@ fn begin_list(local: u32) {
     workgroupBarrier();
 }
 
+// Lists `pixel`. The active lanes of a subgroup that list one take their places together: the
+// first adds their count (reduce_subgroup.wgsl), each lane takes the place after those of the
+// lanes before it; without subgroups, each invocation takes its own.
 fn enlist(pixel: vec2u) {
-    listed[atomicAdd(&listed_count, 1u)] = pixel.y * u32(frame.march_size.x) + pixel.x;
+    let n = sum_lanes(1u);
+    var at = 0u;
+    if (first_lane()) {
+        at = atomicAdd(&listed_count, n);
+    }
+    listed[from_first_lane(at) + sum_before(1u)] = pixel.y * u32(frame.march_size.x) + pixel.x;
 }
 
 // After every invocation of the workgroup has listed its pixels, in uniform control flow: one

@@ -1,5 +1,6 @@
-// needs: codes common pixel
-// stats.wgsl: the march and refine passes' statistics, a record per workgroup.
+// needs: codes common pixel reduce
+// stats.wgsl: the march and refine passes' statistics, a record per workgroup, where COUNT_STATS
+// (pixel.wgsl): without it, none is counted or written.
 
 // Per workgroup: the sum and the max of the steps, how many pixels traced a ray, and how many
 // came out NaN or infinite (which the 8-bit image would hide).
@@ -21,6 +22,9 @@ var<workgroup> wg_refined: atomic<u32>;
 var<workgroup> wg_evals: array<atomic<u32>, EVAL_SLOTS>;
 
 fn begin_stats(local: u32) {
+    if (!COUNT_STATS) {
+        return;
+    }
     if (local == 0u) {
         // explicit: not every driver zeroes workgroup memory
         atomicStore(&wg_sum, 0u);
@@ -35,21 +39,39 @@ fn begin_stats(local: u32) {
     workgroupBarrier();
 }
 
-// A pixel's counts, and the evaluations of the cone march its invocation ran for its block.
+// A pixel's counts, and the evaluations of the cone march its invocation ran for its block, added
+// to its workgroup's: summed over the active lanes of its subgroup, whose first adds them
+// (reduce_subgroup.wgsl); without subgroups, each invocation adds its own.
 fn count_pixel(px: Pixel, cone_evals: u32) {
-    atomicAdd(&wg_sum, px.steps);
-    atomicMax(&wg_max, px.max_steps);
-    atomicAdd(&wg_rays, px.rays);
-    atomicAdd(&wg_bad, u32(non_finite(px.colour)));
-    atomicAdd(&wg_refined, u32(px.refined));
+    if (!COUNT_STATS) {
+        return;
+    }
+    let steps = sum_lanes(px.steps);
+    let most = max_lanes(px.max_steps);
+    let rays = sum_lanes(px.rays);
+    let bad = sum_lanes(u32(non_finite(px.colour)));
+    let refined = sum_lanes(u32(px.refined));
     var evals = px.evals;
     evals[SLOT_TRACE] += cone_evals;
     for (var i = 0u; i < EVAL_SLOTS; i++) {
-        atomicAdd(&wg_evals[i], evals[i]);
+        evals[i] = sum_lanes(evals[i]);
+    }
+    if (first_lane()) {
+        atomicAdd(&wg_sum, steps);
+        atomicMax(&wg_max, most);
+        atomicAdd(&wg_rays, rays);
+        atomicAdd(&wg_bad, bad);
+        atomicAdd(&wg_refined, refined);
+        for (var i = 0u; i < EVAL_SLOTS; i++) {
+            atomicAdd(&wg_evals[i], evals[i]);
+        }
     }
 }
 
 fn end_stats(local: u32, index: u32) {
+    if (!COUNT_STATS) {
+        return;
+    }
     workgroupBarrier();
     if (local == 0u) {
         var evals = Evals();

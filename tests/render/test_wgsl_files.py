@@ -24,7 +24,10 @@ FIELD_FILE = "file=" + str(ROOT / "examples" / "gyroid.wgsl")
 
 
 def resolved(name: str, field: str = "lattice") -> str:
-    """A needs line's name as the loader takes it: `field` is the file of the scene's field."""
+    """A needs line's name as the loader takes it: `field` is the file of the scene's field, and
+    `lanes` each invocation's own sums (a module named without subgroups)."""
+    if name == shaders.REDUCE:
+        return "reduce_plain"
     return f"field_{field}" if name == shaders.FIELD else name
 
 
@@ -57,6 +60,8 @@ def test_a_file_compiles_with_the_files_its_header_names(name, tmp_path):
             "fn colour(p: vec3f, time: f32) -> vec3f { return abs(p); }\n"
         )
         field = f"file={coloured}"
+    if name == "reduce_subgroup" and not gpu.subgroups():
+        pytest.skip("the subgroup operations compile only where the device has the feature")
     text = "\n".join(shaders.source(part) for part in shaders.chain(name, field=field))
     gpu.device().create_shader_module(label=name, code=text.replace("OUTPUT_FORMAT", "rgba8unorm"))
 
@@ -69,6 +74,8 @@ def offered(name: str) -> set[str]:
         return {"sdf", "colour"}
     if name == shaders.SURFACE:  # user_colour.wgsl or user_tint.wgsl
         return {"surface_colour"}
+    if name == shaders.REDUCE:  # reduce_plain.wgsl or reduce_subgroup.wgsl
+        return set(DECLARED.findall(code("reduce_plain")))
     return set(constants.codes()) if name == shaders.GENERATED else set(DECLARED.findall(code(name)))
 
 
@@ -78,6 +85,8 @@ def source_of(other: str, word: str) -> str:
     colour (user_colour.wgsl or user_tint.wgsl), else its own name."""
     if word in FIELD_INTERFACE and (other.startswith("field_") or other == shaders.USER_FIELD):
         return shaders.FIELD
+    if other.startswith("reduce_"):
+        return shaders.REDUCE
     return shaders.SURFACE if word in offered(shaders.SURFACE) else other
 
 
@@ -119,6 +128,17 @@ def test_every_field_is_a_declaration_and_a_file_with_the_interface():
         files = shaders.chain_of(shaders.with_field("march", name))
         assert f"field_{name}" in files and not {f for f in files if f.startswith("field_")} - {f"field_{name}"}
     assert "field_lattice" in shaders.chain_of("march")  # a module named without one has the lattice
+
+
+def test_the_lanes_are_summed_over_subgroups_only_in_a_module_named_for_them():
+    """`reduce` is reduce_subgroup.wgsl in a "+subgroups" module, reduce_plain.wgsl in any other;
+    both offer the same functions, so either composes with the files that need them."""
+    plain, sub = shaders.chain_of("march:sphere"), shaders.chain_of(shaders.with_subgroups("march:sphere"))
+    assert "reduce_plain" in plain and "reduce_subgroup" not in plain
+    assert "reduce_subgroup" in sub and "reduce_plain" not in sub and "field_sphere" in sub
+    assert shaders.with_subgroups("march:sphere") == "march+subgroups:sphere"
+    assert shaders.base_of("march+subgroups:sphere") == "march"
+    assert offered("reduce_plain") == offered("reduce_subgroup") >= {"sum_lanes", "first_lane"}
 
 
 def test_how_it_works_lists_every_file():

@@ -37,7 +37,7 @@ class Frames:
     march_size: tuple[int, int]  # the pixels the march pass traces
     tracing: dict  # the Frame's hit-test, normal-step and footprint fields (Scene.tracing)
     target: object  # the texture the march pass writes
-    counted: bool = True  # the march pass's statistics are read back with the frame
+    counted: bool = True  # the march pass's statistics are counted and read back with the frame
 
     @property
     def names(self) -> list[str]:
@@ -107,7 +107,7 @@ def build(device, scene: Scene, plan: FramePlan, march_size, uniforms, output, s
     if plan.post:
         passes.append(PostPass(device, scene, target, output, sampler, plan.scaled, plan.linear))
     assert [p.name for p in passes] == list(plan.passes), (passes, plan.passes)
-    return Frames(passes, march_size, scene.tracing(march_size[1]), target)
+    return Frames(passes, march_size, scene.tracing(march_size[1]), target, counted=plan.stats)
 
 
 def storage_bytes(scene: Scene, plan: FramePlan, size, march_size, accumulating: bool = False) -> dict[str, int]:

@@ -26,9 +26,11 @@ from . import ffi_types
 from .limits import loop_limit
 
 ADAPTER_ENV = "WGPU_LATTICE_ADAPTER"
+SUBGROUPS_ENV = "WGPU_LATTICE_SUBGROUPS"  # "off": no subgroup operations, where the device has them
 ASKED_BY = {"name": ADAPTER_ENV}  # what set the text: the variable, or the command line's --adapter
-# Features this project uses when the adapter has them.
-OPTIONAL_FEATURES = ("timestamp-query",)
+# Features this project uses when the adapter has them: the passes' timestamps, and the march
+# pass's statistics and refine list summed over subgroups (subgroups()).
+OPTIONAL_FEATURES = ("timestamp-query", "subgroup")
 
 
 class NoAdapterError(LatticeError, RuntimeError):
@@ -143,6 +145,13 @@ def device():
 
 def has_feature(name: str) -> bool:
     return name in device().features
+
+
+def subgroups() -> bool:
+    """Whether the march and refine passes sum their statistics and list their pixels a subgroup
+    at a time (shaders.with_subgroups): where the device has the "subgroup" feature, unless
+    WGPU_LATTICE_SUBGROUPS=off (read when a Renderer is made)."""
+    return has_feature("subgroup") and os.environ.get(SUBGROUPS_ENV, "").strip().lower() != "off"
 
 
 def timestamp_period(dev=None) -> float:

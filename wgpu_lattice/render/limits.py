@@ -26,7 +26,7 @@ from .plan import FramePlan
 LLVMPIPE_LOOP_ITERATIONS = 65_535  # gallivm's LP_MAX_TGSI_LOOP_ITERATIONS
 
 # Loops of fixed length, counted as they run (the compiler may unroll some; counting them errs high).
-STATS_LOOP = len(EVAL_SLOTS)  # begin_stats, count_pixel, add_sample: the evaluation counters
+STATS_LOOP = len(EVAL_SLOTS)  # a loop over the evaluation counters (stats.wgsl, add_sample)
 CONE_CORNERS = 4  # cone_over: the cone's four corners
 # The step-cost views' legend (legend.wgsl): three labels of up to six digits (COST_SCALE is at
 # most 100000), each digit_count twice and the digit loop once, five iterations at most each.
@@ -115,13 +115,15 @@ def loop_iterations(scene: Scene) -> dict[str, int]:
     # render_sample: one ray and its effects; add_sample: its counts into its pixel's
     sample = (c["steps"] + c["effects"] if c["traced"] else 0) + STATS_LOOP
     grid = c["samples"] * (1 + sample)  # render_grid: its loop, and a sample each turn
-    march = 2 * STATS_LOOP + (CONE_CORNERS + c["steps"] if c["cone"] else 0) + (LEGEND if c["legend"] else 0)
+    # begin_stats and count_pixel's two (the lanes' sums, the atomics); with adaptive anti-aliasing
+    # the refine pass's sum into one slot (evals_in, total_evals) too
+    march = 3 * STATS_LOOP + (CONE_CORNERS + c["steps"] if c["cone"] else 0) + (LEGEND if c["legend"] else 0)
     march += grid if c["antialias"] == "full" else sample
     counts = {"march": march}
     if c["antialias"] == "adaptive":
-        counts["refine"] = 3 * STATS_LOOP + grid  # and its counts summed into one slot
+        counts["refine"] = 4 * STATS_LOOP + grid
     elif FramePlan.of(scene).fill:  # a ray for each pixel fill could not fill
-        counts["refine"] = 2 * STATS_LOOP + sample
+        counts["refine"] = 3 * STATS_LOOP + sample
     return counts
 
 

@@ -78,10 +78,11 @@ def empty_refine_list() -> np.ndarray:
 
 def buffer_bytes(scene: Scene, plan: FramePlan, size: tuple[int, int]) -> dict[str, int]:
     """The bytes of each storage buffer a march pass of `plan` over an image of `size` makes
-    (MarchPass._buffers): the statistics (a record for each workgroup of either pass), the cone
-    stops (with the cone pass, one for each block of the tiles), what each traced pixel saw (with
-    fill; its hit's plane with fill_seams too) and the refine list (its header, then a pixel for
-    each pixel, where it refines)."""
+    (MarchPass._buffers): the statistics (a record for each workgroup of either pass; one, bound
+    but never written, where the plan counts none), the cone stops (with the cone pass, one for
+    each block of the tiles), what each traced pixel saw (with fill; its hit's plane with
+    fill_seams too) and the refine list (its header, then a pixel for each pixel, where it
+    refines)."""
     pixels, seams = size[0] * size[1], scene.quality["fill_seams"]
     traced = size if not plan.fill else tuple(-(-n // 2) for n in size)  # traced_grid()
     groups = shaders.covering(traced, GROUP)
@@ -90,9 +91,10 @@ def buffer_bytes(scene: Scene, plan: FramePlan, size: tuple[int, int]) -> dict[s
     phased = constants.march(scene)["PHASE_STEPS"] > 0
     rays = list_capacity(traced, phased)
     phase_records = phases.records(rays) if phased else 0
+    records = groups[0] * groups[1] + phase_records + refine_groups if plan.stats else 1
     return {
         **phases.buffer_bytes(rays),
-        "stats": WORKGROUP_STATS.itemsize * (groups[0] * groups[1] + phase_records + refine_groups),
+        "stats": WORKGROUP_STATS.itemsize * records,
         "cones": CONE_STOP.itemsize * (blocks if constants.march(scene)["CONE"] else 1),
         "traced": TRACED.itemsize * (traced[0] * traced[1] if plan.fill else 1),
         "planes": TRACED_PLANE.itemsize * (traced[0] * traced[1] if plan.fill and seams else 1),
@@ -123,9 +125,11 @@ class MarchPass(FramePass):
     def __init__(self, device, scene: Scene, plan: FramePlan, uniforms, target, budget: float):
         self.device, self.scene, self.refines, self.fill = device, scene, plan.refines, plan.fill
         self.chain = shaders.of_scene("march", scene)  # its WGSL, with the scene's field
+        if gpu.subgroups():  # its statistics and refine list summed a subgroup at a time
+            self.chain = shaders.with_subgroups(self.chain)
         self.uniforms_buffer = uniforms
         values = {**constants.march(scene), **constants.display(scene), "GROUP": GROUP, "FILL": plan.fill,
-                  "REFINE_GROUPS": refine_groups(device)}  # fmt: skip
+                  "REFINE_GROUPS": refine_groups(device), "COUNT_STATS": plan.stats}  # fmt: skip
         self.cone = values["CONE"]  # the cone pass runs first
         values["ENCODE_SRGB"] = plan.march_writes_output and not plan.linear
         self.constants, self.format = values, plan.march_format
@@ -142,9 +146,11 @@ class MarchPass(FramePass):
         self.band_list = bands(self.groups, estimated_evals(scene), budget)
         self.bands = len(self.band_list)
         self._buffers(plan)
-        # What a frame's readback copies: the records' totals where the adapter sums them, else the records
-        self.total = StatsTotal(device, self.stats) if limits.totals_on_gpu(gpu.adapter().info) else None
-        self.counts = self.stats if self.total is None else self.total.buffer
+        # What a frame's readback copies: the records' totals where the adapter sums them, else the
+        # records; nothing where the plan counts none
+        summed = plan.stats and limits.totals_on_gpu(gpu.adapter().info)
+        self.total = StatsTotal(device, self.stats) if summed else None
+        self.counts = None if not plan.stats else self.stats if self.total is None else self.total.buffer
         self.resources = {
             "frame": {"buffer": uniforms},
             "output": target.create_view(),
@@ -211,9 +217,9 @@ class MarchPass(FramePass):
         self.phase_lists = self.phases or phases.Lists(self.device, rays)
 
     def prepare(self, encoder) -> None:
-        """Before a frame's march pass, with refinement: an empty list and no counts from before
-        (the refine pass adds to the records it writes)."""
-        if self.refines or self.phases is not None:  # fewer workgroups may run than last frame
+        """Before a frame's march pass, with refinement: an empty list and, where it counts them, no
+        counts from before (the refine pass adds to the records it writes)."""
+        if (self.refines or self.phases is not None) and self.counts is not None:  # fewer may run than last frame
             encoder.clear_buffer(self.stats)
         if self.refines:
             self.device.queue.write_buffer(self.refine_list, 0, empty_refine_list())

@@ -20,7 +20,7 @@ size) is the plan's too, so every consumer reads one answer.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from ..scene.fields import of_scene as scene_field
 from ..scene.model import Scene
@@ -56,6 +56,7 @@ class FramePlan:
     accumulate: bool = False  # frames added to a running mean (accumulating(): full size, HDR)
     fill: bool = False  # the march pass traces one pixel of each 2x2, its fill pass the rest
     pixels: str = "display"  # what the output holds (PIXELS)
+    stats: bool = True  # the march and refine passes count their statistics (COUNT_STATS)
 
     @property
     def output_format(self) -> str:
@@ -73,11 +74,14 @@ class FramePlan:
         return "refine" in self.passes
 
     @classmethod
-    def of(cls, scene: Scene, size: tuple[int, int] | None = None, pixels: str = "display") -> FramePlan:
+    def of(
+        cls, scene: Scene, size: tuple[int, int] | None = None, pixels: str = "display", stats: bool = True
+    ) -> FramePlan:
         """The plan of a scene's frames: at any size (the passes any size may run), or at a
         `size`, where the least rows the first tracing may trace (min_height) may leave every pixel
         traced: no render scale (no upscale pass: the image is the output's own size), and no
-        fill where its first pass would trace fewer rows. `pixels`: what the output holds (PIXELS)."""
+        fill where its first pass would trace fewer rows. `pixels`: what the output holds (PIXELS);
+        `stats`: whether the statistics are counted (compiled out of frames that show none)."""
         q = scene.quality
         scaled = q["render_scale"] < 1.0
         # the debug views show every pixel's own value (and the field must allow it: scene/fields.py)
@@ -94,18 +98,17 @@ class FramePlan:
             + (("upscale",) if scaled and not post else ())
             + (("post",) if post else ())
         )
-        return cls(passes=passes, scaled=scaled, adaptive=adaptive, post=post, fill=fill, pixels=check_pixels(pixels))
+        return cls(passes, scaled, adaptive, post, fill=fill, pixels=check_pixels(pixels), stats=bool(stats))
 
     def accumulating(self) -> FramePlan:
         """The plan of accumulating frames: every pixel traced (no render scale: each frame's
         samples land at their own sub-pixel place), into a full-size HDR image that the accumulate
         pass adds to the running mean before the post pass, where one runs, makes the output. No
-        pixel is filled in: each frame's samples are traced."""
+        pixel is filled in: each frame's samples are traced. Nothing is counted: an accumulating
+        frame's statistics are not read."""
         refine, post = ("refine",) if self.adaptive else (), ("post",) if self.post else ()
         passes = ("march", *refine, "accumulate", *post)
-        return FramePlan(
-            passes=passes, scaled=False, adaptive=self.adaptive, post=self.post, accumulate=True, pixels=self.pixels
-        )
+        return replace(self, passes=passes, scaled=False, accumulate=True, fill=False, stats=False)
 
     @property
     def march_writes_output(self) -> bool:

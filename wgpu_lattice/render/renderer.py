@@ -61,6 +61,7 @@ __all__ = [
 ]
 
 StepStats = MarchStats  # the name it had: what one frame's march counted
+NOT_COUNTED = "this Renderer counts no statistics (stats=False): make one with stats=True to read them"
 
 
 class SizeError(LatticeError, ValueError):
@@ -246,12 +247,12 @@ class Renderer:
     extra_passes  more passes the caller encodes into the frame and wants timed (the window's blit)
     pixels        what read() returns: "display" (uint8 sRGB), "display-float" or "linear" (float32; plan.PIXELS)
     ring          frames read back in flight (readback.py): each readable until `ring` more are rendered
+    stats         count the march statistics for stats() (False compiles the counting out)
 
     The methods: render (a frame at a time, optionally at a pose of the camera), read, stats,
     timings and pass_spans (of a rendered frame, by default the latest), ready (whether those
     would wait), frames (a sequence of times), resize, wait and describe (its passes and
-    effects). The pipelines are compiled once per process for a scene's constants, so a second
-    Renderer of the scene starts fast.
+    effects). The pipelines are compiled once per process for a scene's constants (and stats).
 
     It takes calls from one thread at a time (one_thread_at_a_time), and refuses a scene whose
     loops the adapter would cut short (limits.check_loops) or a size it cannot render (check_fits).
@@ -266,6 +267,7 @@ class Renderer:
         extra_passes: tuple[str, ...] = (),
         pixels: str = "display",
         ring: int = RING,
+        stats: bool = True,
     ):
         self._in_use, self._user = threading.RLock(), None  # one_thread_at_a_time
         if isinstance(extra_passes, str) or not all(isinstance(name, str) for name in _items(extra_passes)):
@@ -274,7 +276,7 @@ class Renderer:
         self.scene = load(scene)
         self.device = gpu.device()
         limits.check_loops(self.scene, gpu.adapter().info)  # loops the adapter would cut short
-        self.plan = FramePlan.of(self.scene, pixels=pixels)  # at any size: resize() takes the plan at its size
+        self.plan = FramePlan.of(self.scene, pixels=pixels, stats=stats)  # at any size: resize() takes it at its size
         self.passes = list(self.plan.passes)
         self._may_run = tuple(self.passes)  # the passes the timer holds a span for
         self.timer = None
@@ -290,8 +292,6 @@ class Renderer:
         self.size = None
         self.resize(size)
 
-    # --- set-up -------------------------------------------------------------------------
-
     @one_thread_at_a_time
     def resize(self, size: tuple[int, int]) -> None:
         """(Re)create the size-dependent textures and buffers; a no-op at the current size. The
@@ -306,7 +306,7 @@ class Renderer:
         q = self.scene.quality
         self.march_size = march_size(self.size, q["render_scale"], q["min_height"])
         # where every pixel is traced, no upscale pass and no scaled sampling
-        self.plan = FramePlan.of(self.scene, self.size, self.pixels)
+        self.plan = FramePlan.of(self.scene, self.size, self.pixels, self.plan.stats)
         self.output = frame_passes.output(self.device, self.plan, self.size)
         self.own_frames = frame_passes.build(
             self.device, self.scene, self.plan, self.march_size, self.uniforms, self.output, self.sampler
@@ -316,9 +316,8 @@ class Renderer:
         self.march_target = self.own_frames.target
         self.march, self.post = self.own_frames.march, self.own_frames.get("post")
         pixels, summed = self.march_size[0] * self.march_size[1], self.march.total is not None  # totals_on_gpu
-        self.readback.resize(self.size, self.march.counts.size, pixels, self.plan.output_format, summed)
-
-    # --- per frame ----------------------------------------------------------------------
+        counts = getattr(self.march.counts, "size", 0)  # none counted: no statistics read back
+        self.readback.resize(self.size, counts, pixels, self.plan.output_format, summed)
 
     def timestamp_writes(self, name: str) -> dict | None:
         """The timestamp_writes of a pass, for passes encoded here and by the window."""
@@ -428,6 +427,8 @@ class Renderer:
     def stats(self, frame: int | None = None) -> MarchStats:
         """What the march pass counted in a rendered frame: steps per ray, rays, NaN/Inf pixels,
         refined pixels and map() evaluations."""
+        if not self.plan.stats:
+            raise RuntimeError(NOT_COUNTED)
         return self.readback.march_stats(frame_number(frame, self.frame_count - 1))
 
     def timings(self, frame: int | None = None) -> dict[str, float] | None:

@@ -4,7 +4,9 @@ The sources are the checkout's top-level ``wgsl/`` folder, shipped in the wheel 
 (``wgpu_lattice/wgsl/``); wgsl_dir finds either. Each module is named for what it renders, and
 holds the entry points of its files in MODULES. Each file names the files it uses in its header, a
 line ``// needs: common sdf`` among its first comment lines, and a module is its entry files'
-needs, theirs before them, each file once (chain). "codes" is not a file: it declares the scene's
+needs, theirs before them, each file once (chain). A module named "march+subgroups" (with_subgroups)
+takes the sums over a subgroup's lanes of reduce_subgroup.wgsl, for a device with the "subgroup"
+feature; any other, each invocation's own (reduce_plain.wgsl). "codes" is not a file: it declares the scene's
 codes (scene.CODES) as WGSL consts, so the names the shaders switch on have their values in one
 place.
 
@@ -55,6 +57,11 @@ USER_FIELD = "user_field"
 # user_field.wgsl's `surface` is its surface's colour: the field file's own fn colour
 # (user_colour.wgsl), or the tint every field has (user_tint.wgsl).
 SURFACE = "surface"
+# A needs line's `reduce` is how an invocation's counts are summed over its subgroup: with the
+# subgroup operations (reduce_subgroup.wgsl) in a module named with SUBGROUPS, else each
+# invocation alone (reduce_plain.wgsl), which a device without the feature compiles.
+REDUCE = "reduce"
+SUBGROUPS = "+subgroups"
 
 
 def wgsl_dir() -> Path:
@@ -157,9 +164,23 @@ def of_scene(module: str, scene) -> str:
     return with_field(module, field_file.field_of(scene))
 
 
-def _part(name: str, field: str) -> str:
+def with_subgroups(module: str) -> str:
+    """The name of module `module` ("march:sphere") summing over subgroups ("march+subgroups:sphere")."""
+    base, colon, field = module.partition(":")
+    return base if base.endswith(SUBGROUPS) else f"{base}{SUBGROUPS}{colon}{field}"
+
+
+def base_of(module: str) -> str:
+    """The MODULES name of a module's name ("march" of "march+subgroups:sphere")."""
+    return module.partition(":")[0].removesuffix(SUBGROUPS)
+
+
+def _part(name: str, field: str, subgroups: bool = False) -> str:
     """A needs line's name as the loader takes it for a module of `field`: `field` is the field's
-    file (user_field.wgsl for a field file), `user` a field file itself, `surface` its colour."""
+    file (user_field.wgsl for a field file), `user` a field file itself, `surface` its colour;
+    `reduce` the subgroups' sums with `subgroups`, else each invocation's own."""
+    if name == REDUCE:
+        return "reduce_subgroup" if subgroups else "reduce_plain"
     if name == FIELD:
         return USER_FIELD if field_file.is_part(field) else f"{FIELD}_{field}"
     if name in (USER, SURFACE):
@@ -172,17 +193,18 @@ def _part(name: str, field: str) -> str:
 
 
 def chain_of(module: str) -> tuple[str, ...]:
-    """The files module `module` ("march", or "march:FIELD") is composed from, in order (chain)."""
+    """The files module `module` ("march", "march:FIELD" or "march+subgroups:FIELD") is composed
+    from, in order (chain)."""
     base, _, field = module.partition(":")
-    return chain(*MODULES[base], field=field or DEFAULT_FIELD)
+    return chain(*MODULES[base_of(module)], field=field or DEFAULT_FIELD, subgroups=base.endswith(SUBGROUPS))
 
 
 @functools.cache
-def chain(*files: str, field: str = DEFAULT_FIELD) -> tuple[str, ...]:
+def chain(*files: str, field: str = DEFAULT_FIELD, subgroups: bool = False) -> tuple[str, ...]:
     """The files that `files` are composed with, in order: their needs and theirs, each after the
     files it needs and each once (depth first), each of `files` after its needs; a need of the
-    field is the file of `field`. A needs line naming no file, or files that need each other, is
-    a ShaderError at that line."""
+    field is the file of `field`, and of `reduce` reduce_subgroup.wgsl with `subgroups`. A needs line
+    naming no file, or files that need each other, is a ShaderError at that line."""
     order: list[str] = []
 
     def visit(name: str, path: tuple[str, ...]) -> None:
@@ -191,7 +213,7 @@ def chain(*files: str, field: str = DEFAULT_FIELD) -> tuple[str, ...]:
         path = (*path, name)
         line, names = _needs(name)
         for needed in names:
-            needed = _part(needed, field)
+            needed = _part(needed, field, subgroups)
             if needed in path:
                 loop = " -> ".join((*path[path.index(needed) :], needed))
                 raise ShaderError(f"{name}.wgsl", line, None, f"the needs go round: {loop}")
@@ -254,7 +276,7 @@ def shader_error(chain: str, err: Exception) -> ShaderError:
         message = f"{message}: {note.group(1).strip()}"
     place = _PLACE.search(text)
     if place is None:
-        return ShaderError(f"{MODULES[chain.partition(':')[0]][-1]}.wgsl ({chain} module)", None, None, message)
+        return ShaderError(f"{MODULES[base_of(chain)][-1]}.wgsl ({chain} module)", None, None, message)
     part, line = _part_at(chain, int(place.group(1)))
     return at_source(shown(part), source(part), line, int(place.group(2)), message)
 
@@ -324,7 +346,7 @@ def compiled_pipelines() -> int:
 @functools.cache
 def _compute_pipeline(chain: str, entry: str, output_format: str, constants: tuple):
     return gpu.device().create_compute_pipeline(
-        label=f"{chain.partition(':')[0]} {entry}",  # "march main", whatever its field
+        label=f"{base_of(chain)} {entry}",  # "march main", whatever its field
         layout="auto",
         compute={"module": module(chain, output_format), "entry_point": entry, "constants": dict(constants)},
     )
