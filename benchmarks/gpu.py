@@ -12,7 +12,8 @@ exits 3, unless --allow-software is given.
 Per row (a preset at a size; after the default preset, the same with the cone march off):
 
 - frames per second with frames in flight: `--batch-s` seconds of frames submitted back to back
-  (render(readback=False), nothing waited for in between) and one wait at the end, `--rounds`
+  (render(readback=False), nothing waited for in between, the statistics compiled out:
+  Renderer(stats=False)) and one wait at the end, `--rounds`
   times after at least `--warmup-s` seconds and WARMUP_FRAMES frames of the same; the median
   round's ms a frame, and the CPU's ms a frame to encode and submit them (when the two are
   close, the figure is the CPU's, not the GPU's);
@@ -197,7 +198,7 @@ def one_frame_ms(renderer, t: float) -> float:
 
 
 def measure_row(scene, size, args, reference, reason: str | None) -> dict:
-    renderer = wgpu_lattice.Renderer(scene, size)
+    renderer = wgpu_lattice.Renderer(scene, size, stats=False)  # the timed frames count nothing
     first_ms = one_frame_ms(renderer, args.times[0])
     planned_s = first_ms / 1000 * WAITED_FRAMES
     if planned_s > args.row_budget_s:
@@ -361,7 +362,8 @@ def parser():
 # What each figure of a row includes (the JSON's "figures", the table's last lines).
 FIGURES = {
     "ms_per_frame": "frames in flight: from the first submit of a round to the end of its last frame, over its "
-    "frames; the passes and their submissions, no readback (render(readback=False)), nothing waited for between",
+    "frames; the passes and their submissions, no readback (render(readback=False)), nothing waited for between, "
+    "the statistics compiled out (Renderer(stats=False))",
     "cpu_submit_ms": "the CPU's time a frame to encode and submit those frames (close to ms_per_frame: CPU-bound)",
     "passes_ms": "the profiler's median a pass, each frame waited for, from the row's `timing` source; "
     "no readback, no submit overhead between frames",

@@ -264,6 +264,7 @@ def cmd_render(args) -> int:
     done = render_files(
         scene, args.size, target, clip, gop=args.gop, crf=args.crf, workers=args.workers, address=args.cluster,
         chunk=args.chunk, shared_dir=args.shared_dir, progress=False if args.quiet else None,
+        stats=_counts_stats(args, scene),
     )  # fmt: skip
     elapsed = clock.perf_counter() - start
     files, steps = done.files, done.steps
@@ -280,6 +281,14 @@ def cmd_render(args) -> int:
     if target.format.note is not None and (note := target.format.note(clip)):
         say(f"note: {note}")
     return 0
+
+
+def _counts_stats(args, scene) -> bool:
+    """Whether render counts the march statistics: where it prints them (--stats), or where a
+    field file's shading may come out NaN, which its warning names; elsewhere they are compiled out."""
+    from .scene import fields
+
+    return args.stats or scene.geometry["kind"] == fields.FILE
 
 
 def _silent(*_args, **_kwargs) -> None:

@@ -40,3 +40,27 @@ def test_the_bar_counts_the_samples_of_an_accumulated_still(tmp_path, capsys):
     assert "5/5" in bar and "sample" in bar
     export(Renderer(load("lattice"), (32, 18)), tmp_path / "b.png", progress=True)
     assert capsys.readouterr().err == ""  # one frame of one sample: nothing to count
+
+
+def test_render_counts_the_statistics_only_where_it_prints_them(tmp_path, capsys, monkeypatch):
+    """Compiled out by default (Renderer(stats=False)); counted with -v, and for a field file's
+    scene, whose NaN pixels the warning names."""
+    made, init = [], Renderer.__init__
+
+    def spy(self, *args, **kwargs):
+        init(self, *args, **kwargs)
+        made.append(self.plan.stats)
+
+    monkeypatch.setattr(Renderer, "__init__", spy)
+    out = str(tmp_path / "a.png")
+    assert main(["render", "--size", "32x18", "-o", out]) == 0
+    assert main(["render", "--size", "32x18", "-v", "-o", out]) == 0
+    (tmp_path / "nan.wgsl").write_text(
+        "fn sdf(p: vec3f, time: f32) -> f32 { return length(p) - 1.0; }\n"
+        "fn colour(p: vec3f, time: f32) -> vec3f { return vec3f(sqrt(-1.0 - abs(p.x))); }\n"
+    )
+    (tmp_path / "nan.toml").write_text('[geometry]\nwgsl = "nan.wgsl"\n')
+    capsys.readouterr()
+    assert main(["render", "--scene", str(tmp_path / "nan.toml"), "--size", "32x18", "-o", out]) == 0
+    assert made == [False, True, True]
+    assert "pixels of the last frame were NaN or infinite" in capsys.readouterr().err

@@ -22,7 +22,7 @@ if TYPE_CHECKING:  # annotations only: the GPU and Dask load when a render start
 @dataclass(frozen=True)
 class Rendered:
     files: list[Path]
-    steps: StepStats | None  # of the last frame (None for accumulated pictures)
+    steps: StepStats | None  # of the last frame (None for accumulated pictures, or where none were counted)
     how: str  # one line on how the frames were rendered: the passes, or the Dask run
 
 
@@ -39,11 +39,13 @@ def render_files(
     chunk: int | None = None,
     shared_dir: str | Path | None = None,
     progress: bool | None = None,
+    stats: bool = True,
 ) -> Rendered:
     """Render `clip` of `scene` at `size` to `out` (a file name, or a Target checked already, which
     brings its clip): on Dask with `workers` (a local cluster) or `address` (a scheduler), where
     `chunk` and `shared_dir` apply (dask_client.render), else in this process (export). An MP4 has
-    closed GOPs of `gop` frames at x264's CRF `crf`."""
+    closed GOPs of `gop` frames at x264's CRF `crf`. Without `stats`, the frames count no statistics
+    (compiled out: Renderer(stats=False)) and Rendered.steps is None."""
     on_dask = workers is not None or address is not None
     if not on_dask and (chunk is not None or shared_dir is not None):
         raise ExportError(
@@ -56,29 +58,30 @@ def render_files(
             f"(write to a file such as out{target.format.suffix}, or render in this process)"
         )
     if on_dask:
-        return _on_dask(scene, size, target, gop, crf, workers, address, chunk, shared_dir, progress)
-    return _here(scene, size, target, gop, crf, progress)
+        return _on_dask(scene, size, target, gop, crf, workers, address, chunk, shared_dir, progress, stats)
+    return _here(scene, size, target, gop, crf, progress, stats)
 
 
-def _here(scene, size, target: Target, gop: int, crf: int, progress: bool | None) -> Rendered:
+def _here(scene, size, target: Target, gop: int, crf: int, progress: bool | None, stats: bool) -> Rendered:
     from ..render.renderer import Renderer
     from .export import export
 
-    renderer = Renderer(scene, size, pixels=target.format.pixels)
+    renderer = Renderer(scene, size, pixels=target.format.pixels, stats=stats)
     files = export(renderer, target, gop=gop, crf=crf, progress=progress)
     d = renderer.describe()
     effects = ", ".join(d["march_effects"] + d["post_effects"]) or "none"
-    stats = None if scene.accumulate is not None else renderer.stats()  # an accumulated picture keeps none
-    return Rendered(files, stats, f"passes dispatched: {', '.join(d['passes'])}; effects compiled in: {effects}")
+    counted = stats and scene.accumulate is None  # an accumulated picture keeps none
+    how = f"passes dispatched: {', '.join(d['passes'])}; effects compiled in: {effects}"
+    return Rendered(files, renderer.stats() if counted else None, how)
 
 
-def _on_dask(scene, size, target: Target, gop, crf, workers, address, chunk, shared_dir, progress) -> Rendered:
+def _on_dask(scene, size, target: Target, gop, crf, workers, address, chunk, shared_dir, progress, stats) -> Rendered:
     from .dask_client import render
 
     result = render(
         scene, size, target, workers=workers, address=address, gop=gop, crf=crf, chunk=chunk,
         shared_dir=shared_dir,
-        progress=progress,
+        progress=progress, stats=stats,
     )  # fmt: skip
     s = result.seconds
     how = (

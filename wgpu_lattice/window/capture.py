@@ -107,7 +107,7 @@ def render_shot(scene, time: float, pose: Pose, size: tuple[int, int]) -> np.nda
     `render --size WxH` gives of the view's scene file."""
     from ..render.renderer import Renderer
 
-    renderer = Renderer(scene, size)
+    renderer = Renderer(scene, size, stats=False)
     return renderer.read(renderer.picture(time, pose))
 
 

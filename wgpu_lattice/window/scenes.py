@@ -76,7 +76,8 @@ class Scenes:
         the scene is broken."""
         size = tuple(max(1, int(v)) for v in size)
         window = self.window
-        return Renderer(scene, size, timestamps=True, extra_passes=("blit",)), Blit(window.device, window.format)
+        renderer = Renderer(scene, size, timestamps=True, extra_passes=("blit",), stats=False)  # the overlay shows none
+        return renderer, Blit(window.device, window.format)
 
     def rebuild(self, source=None, quality=None, scene=None) -> bool:
         """Switch to another scene (`source`, or a Scene as the settings panel edited it) or

@@ -36,7 +36,7 @@ class Shot:
 
         start = clock.perf_counter()
         if self.renderer is None:
-            self.renderer = Renderer(self.scene, self.size)
+            self.renderer = Renderer(self.scene, self.size, stats=False)
         while True:
             n = self._next()
             if self.done == self.total:
