@@ -95,7 +95,7 @@ class Result:
     workers: int
     chunks: int
     chunk: int  # frames per chunk (the last may be shorter)
-    steps: StepStats | None  # of the last frame (None for accumulated pictures)
+    steps: StepStats | None  # of the last frame (None for accumulated pictures, or where none were counted)
     builds: dict[str, int]  # worker -> Renderers its process built for this render (1 at most)
     seconds: dict[str, float]  # total, connect (and cluster start), render and render_cpu (summed over
     # the tasks: wall and CPU time), collect (moving chunks to the client), join (or moving PNGs)
@@ -482,6 +482,7 @@ def render(
     retries: int = RETRIES,
     progress: bool | None = None,
     task: Task = render_chunk,
+    stats: bool = True,
 ) -> Result:
     """Render `clip` (or the Clip of time, first, frames and fps) to `out` (a file name, or a
     Target checked already, which brings its clip) on a Dask cluster: a local one of `workers`
@@ -489,7 +490,8 @@ def render(
     chunk's task runs `task(job, chunk)` on a worker: render_chunk, or a function that wraps it
     (to log, or to time, each chunk). See the module docstring; the output is what export()
     would write, an MP4 up to H.264's frame-by-frame differences between separately encoded
-    chunks."""
+    chunks. Without `stats`, the workers count no march statistics (Renderer(stats=False)) and
+    Result.steps is None."""
     begin = clock.perf_counter()
     if address is not None:
         check_address(address)
@@ -505,7 +507,7 @@ def render(
     shared = check_shared_dir(shared_dir) if shared_dir is not None else None
     topic = f"wgpu-lattice-{uuid.uuid4().hex[:12]}"
     field = field_file_of(scene)  # read here, checked: the workers have no copy of the client's files
-    job = Job(scene, tuple(size), path.name, gop, topic, shared and str(shared / topic), check_crf(crf), field)
+    job = Job(scene, tuple(size), path.name, gop, topic, shared and str(shared / topic), check_crf(crf), field, stats)
     existed = path.exists()
     try:
         try:

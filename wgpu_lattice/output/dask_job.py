@@ -65,6 +65,7 @@ class Job:
     shared: str | None  # this render's folder in the shared folder, or None: bytes come back
     crf: int = CRF  # an MP4's x264 CRF (mp4.Encoder)
     field: FieldFile | None = None  # the scene's field file (field_file_of), which the worker writes
+    stats: bool = True  # the workers count the march statistics (Renderer(stats=...)): ChunkResult.steps
 
     @property
     def format(self) -> Format:
@@ -87,7 +88,7 @@ class ChunkResult:
     chunk: Clip
     worker: str  # host:pid of the worker process
     built: bool  # whether this task built the process's Renderer
-    steps: StepStats  # of the chunk's last frame
+    steps: StepStats | None  # of the chunk's last frame (None where none were counted, or accumulated)
     seconds: float  # the task's wall-clock time
     cpu_seconds: float  # the worker process's CPU time during the task, the encoder's included
     data: tuple[tuple[str, bytes], ...] | None = None  # (file name, contents), without a shared folder

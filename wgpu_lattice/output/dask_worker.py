@@ -26,19 +26,21 @@ from .export import export
 
 REPORT_EVERY = 0.25  # seconds between a task's progress events
 
-_renderers: dict[tuple, Renderer] = {}  # this process's Renderer, by scene, size and pixels
+_renderers: dict[tuple, Renderer] = {}  # this process's Renderer, by scene, size, pixels and stats
 _lock = threading.Lock()  # one task at a time uses the Renderer (a worker may run several threads)
 
 
-def worker_renderer(scene: Scene, size: tuple[int, int], pixels: str = "display") -> tuple[Renderer, bool]:
-    """This process's Renderer for the scene, size and pixels (plan.PIXELS), built on first use and
-    kept (another scene, size or pixels replaces it, so GPU memory stays bounded), and whether this
-    call built it."""
-    key = (json.dumps(dataclasses.asdict(scene), sort_keys=True), tuple(size), pixels)
+def worker_renderer(
+    scene: Scene, size: tuple[int, int], pixels: str = "display", stats: bool = True
+) -> tuple[Renderer, bool]:
+    """This process's Renderer for the scene, size, pixels (plan.PIXELS) and statistics counted or
+    not, built on first use and kept (another scene, size, pixels or stats replaces it, so GPU
+    memory stays bounded), and whether this call built it."""
+    key = (json.dumps(dataclasses.asdict(scene), sort_keys=True), tuple(size), pixels, stats)
     built = key not in _renderers
     if built:
         _renderers.clear()
-        _renderers[key] = Renderer(scene, size, pixels=pixels)
+        _renderers[key] = Renderer(scene, size, pixels=pixels, stats=stats)
     return _renderers[key], built
 
 
@@ -105,7 +107,7 @@ def render_chunk(job: Job, chunk: Clip) -> ChunkResult:
     folder = _try_folder(job, chunk)
     try:
         with _lock:
-            renderer, built = worker_renderer(worker_scene(job), job.size, job.format.pixels)
+            renderer, built = worker_renderer(worker_scene(job), job.size, job.format.pixels, job.stats)
             on_frame = _reporter(job.topic, chunk)
             files = export(
                 renderer,
@@ -117,7 +119,8 @@ def render_chunk(job: Job, chunk: Clip) -> ChunkResult:
                 on_frame=on_frame,
                 described=job.scene,  # its field file named where the client has it, as one process would
             )
-            steps = None if renderer.scene.accumulate is not None else renderer.stats()  # none kept: accumulated
+            counted = job.stats and renderer.scene.accumulate is None  # an accumulated picture keeps none
+            steps = renderer.stats() if counted else None
         if job.shared is not None:
             found = {"paths": tuple(str(f) for f in files)}
         else:
