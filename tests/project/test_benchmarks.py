@@ -98,6 +98,15 @@ def test_stats_readback_reads_the_same_statistics_both_ways(tmp_path):
     assert "totals" in table
 
 
+def test_stats_ab_times_the_statistics_counted_and_compiled_out_to_the_same_pixels(tmp_path):
+    out = tmp_path / "stats_ab.json"
+    table = run("stats_ab.py", "--size", "32x18", "--rounds", "1", "--tries", "1", "--times", "2", "--out", str(out))
+    rows = json.loads(out.read_text())["rows"]
+    assert [(r["counted"], r["subgroups"]) for r in rows[:2]] == [(True, False), (False, False)]
+    assert all(r["same_pixels"] and min(r["frame_ms"], r["gpu_ms"], r["cpu_ms"]) > 0 for r in rows)
+    assert rows[0]["frame_ratio"] == 1.0 and "compiled out" in table
+
+
 # Python as Debian and Ubuntu ship it without python3-venv: `-m venv` fails unless --without-pip.
 DEBIAN_PYTHON = f"""#!/bin/sh
 case " $* " in *" -m venv "*) case " $* " in *" --without-pip "*) ;; *)
