@@ -8,7 +8,8 @@ coherent rate), and how much faster it is than the seed's choices, each shaded b
 The coherent rate is measured in the same run: the probes' tracer (wgpu_lattice.march) over N
 identical rays down the tunnel, so every lane takes the same steps, at two N; the rate is the
 extra steps over the extra time (the upload and readback cancel). A frame's floor is its map()
-evaluations (the statistics') at that rate. The frames (render and wait, no readback) and the
+evaluations (the statistics', counted by a Renderer of their own) at that rate; the frames timed
+compile the statistics out, as `render` and the exporter do. The frames (render and wait, no readback) and the
 probes take turns; each figure is the median over rounds of each round's least of `--tries`.
 Prints a table; writes benchmarks/results/floor.json.
 """
@@ -63,7 +64,9 @@ def main(argv=None) -> int:
         scene = load_scene(name)
         rate, steps = coherent_rate(scene, args.times[0], args.rounds, args.tries)
         for size in args.sizes:
-            renderers = {q: Renderer(scene.with_quality(q), size) for q in ("medium", "seed")}
+            # timed as `render` and the exporter run them, the statistics compiled out; counted apart
+            renderers = {q: Renderer(scene.with_quality(q), size, stats=False) for q in ("medium", "seed")}
+            counting = Renderer(scene.with_quality("medium"), size)
 
             def frame_ms(r: Renderer) -> float:
                 t0 = time.perf_counter()
@@ -77,8 +80,8 @@ def main(argv=None) -> int:
             )
             evals = []
             for t in args.times:
-                renderers["medium"].render(t)
-                evals.append(sum(renderers["medium"].stats().evals.values()))
+                counting.render(t)
+                evals.append(sum(counting.stats().evals.values()))
             floor_ms = 1000 * float(np.mean(evals)) / rate
             row = {"scene": name, "size": list(size), "medium_ms": ms["medium"], "seed_ms": ms["seed"],
                    "x_seed": ms["seed"] / ms["medium"], "evals": float(np.mean(evals)), "rate": rate,
