@@ -12,8 +12,11 @@ by the accuracy tool's own loop (accuracy.measure_rows):
     FLIP        still FLIP against the reference, mean over the times
     p95         the 95th percentile of per-frame FLIP over the clips' frames
     flicker     motion-compensated flicker (measure/motion.py), 8-bit luma levels, and the reference's
+    temporal    the temporal error: the mean |frame-to-frame change less the reference's| (motion.py),
+                a crawl the reference holds still
 
-`--variant NAME=BASE:knob=value,...` adds a row: the preset BASE with those knobs (as `accuracy
+A scene is a built-in scene's name or a scene file's path (benchmarks/scenes/ holds lattice variants
+nobody tuned on). `--variant NAME=BASE:knob=value,...` adds a row: the preset BASE with those knobs (as `accuracy
 --knob` parses them), so candidate defaults sit beside the presets. Writes
 benchmarks/results/clip_table.json (or --out).
 """
@@ -69,7 +72,7 @@ def main(argv=None) -> int:
     adapter = common.adapter()
     results = []
     columns = [("size", "<11"), ("scene", "<13"), ("row", "<18"), ("ms", "9.1f"), ("FLIP", "9.4f"), ("p95", "9.4f"),
-               ("flicker", "9.2f"), ("ref", "7.2f"), ("ref ms", "9.1f")]  # fmt: skip
+               ("flicker", "9.2f"), ("ref", "7.2f"), ("temporal", "9.2f"), ("ref ms", "9.1f")]  # fmt: skip
     print(f"{common.adapter_line(adapter)}; {args.frames} frames at {args.fps:g} fps from "
           f"{', '.join(f'{t:g}' for t in args.times)} s")  # fmt: skip
     print(common.heading(columns))
@@ -88,11 +91,12 @@ def main(argv=None) -> int:
                     "ms": r["ms"]["median"], "ms_low": r["ms"]["low"], "ms_high": r["ms"]["high"],
                     "flip": r["flip"], "clip_flip": r["clip_flip"],
                     "clip_flip_p95": r["clip_flip_p95"], "flicker": r["flicker"], "flicker_excess": r["flicker_excess"],
-                    "reference_flicker": ref["flicker"], "reference_ms": ref["ms"]["median"], "timing": r["timing"],
+                    "reference_flicker": ref["flicker"], "temporal_error": r["temporal_error"],
+                    "reference_ms": ref["ms"]["median"], "timing": r["timing"],
                 }  # fmt: skip
                 results.append(line)
                 cells = (common.size_text(size), scene_name, r["name"], line["ms"], r["flip"], r["clip_flip_p95"],
-                         r["flicker"], ref["flicker"], line["reference_ms"])  # fmt: skip
+                         r["flicker"], ref["flicker"], r["temporal_error"], line["reference_ms"])  # fmt: skip
                 print(common.line(columns, cells), flush=True)
     variants = {name: {"base": base, "knobs": knobs} for name, base, knobs in extra}
     report = common.report(adapter, frames=args.frames, fps=args.fps, times=args.times, variants=variants, rows=results)

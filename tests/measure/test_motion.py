@@ -148,3 +148,42 @@ def test_bad_inputs_are_value_errors():
         motion.flicker([image, image], [f, f])
     with pytest.raises(ValueError, match="the flow is for 16x9"):
         motion.warp(np.zeros((10, 16, 3), np.uint8), f)
+
+
+def identity_flow(h, w, mask=None):
+    ys, xs = np.mgrid[0:h, 0:w]
+    source = np.stack([xs, ys], axis=-1).astype(np.float64)
+    return motion.Flow(0.0, 1.0, source, np.ones((h, w), bool) if mask is None else mask)
+
+
+def test_the_temporal_error_is_the_change_the_reference_does_not_make():
+    """Synthetic frames under the identity flow: a row that changes as the reference does scores 0
+    (a light riding with the camera is not an error); a crawl the reference holds still scores its
+    mean change; a row held still where the reference changes scores the reference's change; a
+    crawl and its opposite do not cancel, as they do in the flicker's excess."""
+    rng = np.random.default_rng(5)
+    h, w = 12, 20
+    base = rng.integers(40, 200, (h, w, 3)).astype(np.uint8)
+    lit = np.clip(base.astype(int) + 10, 0, 255).astype(np.uint8)  # every level up by 10: luma +10
+    flows = [identity_flow(h, w)] * 2
+    reference = [base, lit, base]
+    assert motion.temporal_error(reference, reference, flows) == 0.0
+    assert motion.temporal_error([base, base, base], reference, flows) == pytest.approx(10.0)
+    speckle = base.copy()
+    speckle[::2, ::2] = 255 - speckle[::2, ::2]  # a quarter of the pixels flipped, then back
+    still = [base, base, base]
+    crawl = motion.temporal_error([base, speckle, base], still, flows)
+    expected = np.abs(motion.luma(speckle.astype(float)) - motion.luma(base.astype(float))).mean()
+    assert crawl == pytest.approx(expected) and crawl > 5
+    # flicker's excess over a reference that flickers as much, elsewhere, is 0; the temporal error is not
+    other = base.copy()
+    other[1::2, 1::2] = 255 - other[1::2, 1::2]
+    assert motion.temporal_error([base, speckle, base], [base, other, base], flows) > crawl
+    # only the mask counts
+    mask = np.zeros((h, w), bool)
+    mask[1::2, :] = True
+    assert motion.temporal_error([base, speckle, base], still, [identity_flow(h, w, mask)] * 2) == 0.0
+    with pytest.raises(ValueError, match="3 frames against 2"):
+        motion.temporal_error([base, base, base], [base, base], flows)
+    with pytest.raises(ValueError, match="see no pixel"):
+        motion.temporal_error([base, base], [base, base], [identity_flow(h, w, np.zeros((h, w), bool))])

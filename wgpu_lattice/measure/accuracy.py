@@ -29,6 +29,11 @@ adds:
     clip_flip_p95   its 95th percentile over those frames
     flicker         the motion-compensated flicker (motion.py), mean over the times, 8-bit luma levels
     flicker_excess  flicker less the reference's: what the row adds to the motion the scene has
+    temporal_error  the mean |frame-to-frame change less the reference's| (motion.temporal_error):
+                    a crawl the reference holds still, which no still error and no excess shows;
+                    over the flows with the depth edges kept (Clip.kept), since the far lattice,
+                    where the crawl is, is all depth edges: the warp's own error there is the
+                    reference's too, and its change is taken away
 
 The flows of the known motion depend on the scene, size and times only: they are traced once per
 clip (Clip.of) and serve every row.
@@ -160,6 +165,7 @@ class Clip:
     fps: float
     starts: tuple
     flows: tuple
+    kept: tuple = ()  # the same flows with the depth edges kept (the temporal error's), where traced
 
     @staticmethod
     def check(starts, frames: int, fps: float = CLIP_FPS) -> None:
@@ -174,12 +180,14 @@ class Clip:
             raise ValueError(f"a clip has two frames or more, got {frames}")
         cls.check(starts, frames, fps)
         bar = progress_bar(len(starts) * frames, "motion", "frame", progress)
-        flows = []
+        flows, kept = [], []
         for start in starts:
             signals.check()
-            flows.append(tuple(motion.clip_flows(scene, size, clip_times(start, frames, fps), bar=bar)))
+            masked, with_edges = motion.clip_flow_sets(scene, size, clip_times(start, frames, fps), bar=bar)
+            flows.append(tuple(masked))
+            kept.append(tuple(with_edges))
         bar.close()
-        clip = cls(frames, float(fps), tuple(starts), tuple(flows))
+        clip = cls(frames, float(fps), tuple(starts), tuple(flows), tuple(kept))
         for start, clip_flows in zip(starts, flows, strict=True):
             if not any(f.mask.any() for f in clip_flows):
                 w, h = size
@@ -283,10 +291,15 @@ def clip_errors(clips, reference, clip: Clip, still_flips=None) -> dict:
         rest = zip(ref[len(first) :], frames[len(first) :], strict=True)
         flips += first + [image_error.flip_error(r, f) for r, f in rest]
     flicker = [motion.flicker(frames, flows) for frames, flows in zip(clips, clip.flows, strict=True)]
+    kept = clip.kept or clip.flows
+    temporal = [
+        motion.temporal_error(frames, ref, flows) for frames, ref, flows in zip(clips, reference, kept, strict=True)
+    ]
     return {
         "clip_flip": float(np.mean(flips)),
         "clip_flip_p95": float(np.percentile(flips, 95)),
         "flicker": float(np.mean(flicker)),
+        "temporal_error": float(np.mean(temporal)),
     }
 
 

@@ -34,7 +34,7 @@ def format_table(report: dict) -> str:
         )
     head = f"{'':2}{'row':<26}{'ms':>9}{'interval':>16}{'steps':>8}{'FLIP':>9}{'PSNR dB':>9}{'p99':>6}{'>2 lv':>8}"
     if clip:
-        head += f"{'clip FLIP':>11}{'p95':>8}{'flicker':>9}{'excess':>8}"
+        head += f"{'clip FLIP':>11}{'p95':>8}{'flicker':>9}{'excess':>8}{'temporal':>10}"
     lines += ["", head]
     for r in report["rows"]:
         psnr = "inf" if r["psnr_db"] is None or r["psnr_db"] == float("inf") else f"{r['psnr_db']:.1f}"
@@ -46,6 +46,7 @@ def format_table(report: dict) -> str:
         )
         if clip:
             line += f"{r['clip_flip']:11.4f}{r['clip_flip_p95']:8.4f}{r['flicker']:9.2f}{r['flicker_excess']:+8.2f}"
+            line += f"{r['temporal_error']:10.2f}"
         lines.append(line)
     lines += ["", *_notes(report)]
     return "\n".join(lines)
@@ -94,7 +95,8 @@ def _notes(report: dict) -> list[str]:
     if report.get("clip"):
         lines.append(
             "clip FLIP: mean and p95 over the clips' frames; flicker: mean |luma change| after the known "
-            "motion, 8-bit levels; excess: less the reference's"
+            "motion, 8-bit levels; excess: less the reference's; temporal: mean |change less the reference's "
+            "change|, levels (a crawl the reference holds still)"
         )
     twins = {r["name"] for r in rows if r.get("same_as")}  # their first stands for them
     for r in rows:

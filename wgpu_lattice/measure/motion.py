@@ -236,18 +236,33 @@ def clip_flows(
 ) -> list[Flow]:
     """The flows between consecutive frames of a clip at `times` (flow k maps frame k+1 onto frame
     k), each frame traced once; `bar` (a tqdm bar) is advanced a frame at a time."""
+    return clip_flow_sets(scene, size, times, poses=poses, bar=bar, edges=(edges,))[0]
+
+
+def clip_flow_sets(
+    scene: Scene,
+    size: tuple[int, int],
+    times: Sequence[float],
+    *,
+    poses: Sequence[camera.Pose | None] | None = None,
+    edges: Sequence[bool] = (True, False),
+    bar=None,
+) -> list[list[Flow]]:
+    """clip_flows for each of `edges` (the mask without the depth edges, and with them), from one
+    tracing of each frame: a list of flows for each."""
     poses = list(poses) if poses is not None else [None] * len(times)
     if len(poses) != len(times):
         raise ValueError(f"{len(poses)} poses for {len(times)} times")
-    flows, before = [], None
+    sets, before = [[] for _ in edges], None
     for time, pose in zip(times, poses, strict=True):
         after = depth(scene, size, time, pose)
         if before is not None:
-            flows.append(flow_between(scene, before[0], after, pose0=before[1], edges=edges))
+            for flows, dropped in zip(sets, edges, strict=True):
+                flows.append(flow_between(scene, before[0], after, pose0=before[1], edges=dropped))
         before = (after, pose)
         if bar is not None:
             bar.update()
-    return flows
+    return sets
 
 
 def _rgb(image: np.ndarray) -> np.ndarray:
@@ -288,14 +303,52 @@ def pair_flicker(before: np.ndarray, after: np.ndarray, flow: Flow) -> float:
     return float(np.mean(diff[flow.mask]))
 
 
+def _change(before: np.ndarray, after: np.ndarray, flow: Flow) -> np.ndarray:
+    """luma(after) - luma(warp(before)) on the flow's mask: what changed that the motion does not explain."""
+    return (luma(_rgb(after)) - luma(warp(before, flow)))[flow.mask]
+
+
+def pair_temporal_error(before, after, reference_before, reference_after, flow: Flow) -> float:
+    """The mean |change - the reference's change| over the flow's mask, 8-bit levels of luma: the
+    part of a pair's flicker that the reference does not have (a crawl the reference holds still),
+    whichever way it goes. Where the reference's own shading changes (a light riding with the
+    camera), a row that changes as it does scores 0 there."""
+    if not flow.mask.any():
+        raise ValueError(f"the flow from t = {flow.t1:g} to {flow.t0:g} sees no pixel: nothing to compare")
+    own = _change(before, after, flow)
+    return float(np.mean(np.abs(own - _change(reference_before, reference_after, flow))))
+
+
+def temporal_error(frames: Sequence[np.ndarray], reference: Sequence[np.ndarray], flows: Sequence[Flow]) -> float:
+    """A clip's temporal error against the reference's frames: the mean over consecutive pairs of
+    pair_temporal_error (flows as flicker takes them). Unlike the flicker's excess, a row whose
+    frames change where the reference's do not, and a row still where the reference's change,
+    both score above 0, and errors in opposite places do not cancel."""
+    if len(frames) != len(reference):
+        raise ValueError(f"{len(frames)} frames against {len(reference)} of the reference")
+    _check_pairs(frames, flows)
+    pairs = [k for k, f in enumerate(flows) if f.mask.any()]
+    if not pairs:
+        raise ValueError("the flows see no pixel of the clip: nothing to compare")
+    return float(
+        np.mean(
+            [pair_temporal_error(frames[k], frames[k + 1], reference[k], reference[k + 1], flows[k]) for k in pairs]
+        )
+    )
+
+
+def _check_pairs(frames: Sequence[np.ndarray], flows: Sequence[Flow]) -> None:
+    if len(frames) < 2:
+        raise ValueError(f"a clip's motion needs two frames or more, got {len(frames)}")
+    if len(flows) != len(frames) - 1:
+        raise ValueError(f"{len(frames)} frames need {len(frames) - 1} flows, got {len(flows)}")
+
+
 def flicker(frames: Sequence[np.ndarray], flows: Sequence[Flow]) -> float:
     """The motion-compensated flicker of a clip: the mean over consecutive pairs of pair_flicker, in
     8-bit levels of luma. flows[k] maps frame k+1 onto frame k (clip_flows). A pair whose flow sees
     no pixel (a tiny frame all edges) is left out; a ValueError if every pair is."""
-    if len(frames) < 2:
-        raise ValueError(f"flicker needs two frames or more, got {len(frames)}")
-    if len(flows) != len(frames) - 1:
-        raise ValueError(f"{len(frames)} frames need {len(frames) - 1} flows, got {len(flows)}")
+    _check_pairs(frames, flows)
     pairs = [(a, b, f) for a, b, f in zip(frames[:-1], frames[1:], flows, strict=True) if f.mask.any()]
     if not pairs:
         raise ValueError("the flows see no pixel of the clip: nothing to compare")
