@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from wgpu_lattice.measure.accuracy import Clip, Variant, measure_rows, parse_variant
 from wgpu_lattice.measure.rounds import MAX_ROUNDS, Settings
@@ -71,7 +72,7 @@ def main(argv=None) -> int:
     progress = False if args.quiet else None
     adapter = common.adapter()
     results = []
-    columns = [("size", "<11"), ("scene", "<13"), ("row", "<18"), ("ms", "9.1f"), ("FLIP", "9.4f"), ("p95", "9.4f"),
+    columns = [("size", "<11"), ("scene", "<19"), ("row", "<10"), ("ms", "9.1f"), ("FLIP", "9.4f"), ("p95", "9.4f"),
                ("flicker", "9.2f"), ("ref", "7.2f"), ("temporal", "9.2f"), ("ref ms", "9.1f")]  # fmt: skip
     print(f"{common.adapter_line(adapter)}; {args.frames} frames at {args.fps:g} fps from "
           f"{', '.join(f'{t:g}' for t in args.times)} s")  # fmt: skip
@@ -95,8 +96,9 @@ def main(argv=None) -> int:
                     "reference_ms": ref["ms"]["median"], "timing": r["timing"],
                 }  # fmt: skip
                 results.append(line)
-                cells = (common.size_text(size), scene_name, r["name"], line["ms"], r["flip"], r["clip_flip_p95"],
-                         r["flicker"], ref["flicker"], r["temporal_error"], line["reference_ms"])  # fmt: skip
+                cells = (common.size_text(size), Path(scene_name).stem, r["name"], line["ms"], r["flip"],
+                         r["clip_flip_p95"], r["flicker"], ref["flicker"], r["temporal_error"],
+                         line["reference_ms"])  # fmt: skip
                 print(common.line(columns, cells), flush=True)
     variants = {name: {"base": base, "knobs": knobs} for name, base, knobs in extra}
     report = common.report(adapter, frames=args.frames, fps=args.fps, times=args.times, variants=variants, rows=results)

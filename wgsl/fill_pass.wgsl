@@ -49,6 +49,9 @@ fn fill_cell(cell: vec2u) {
     if (all(past)) {
         corner = seen(cell + 1u);
     }
+    if (EDGE_SIDE > 1u && differs(a, right, below, corner, cell)) {
+        enlist(pixel);   // the traced pixel itself, traced again as a grid
+    }
     // an untraced pixel at the right or bottom edge, with no traced pixel past it, is traced; the
     // one between four is traced where a seam was found right of a or below it (fill_between)
     var seams = false;
@@ -84,6 +87,29 @@ fn seen(cell: vec2u) -> Seen {
         s.plane = planes[i].plane;
     }
     return s;
+}
+
+// Whether traced pixel a (of `cell`) differs by more than FILL_CONTRAST from any traced pixel
+// about it: the right, below and corner ones its invocation read (a where there is none), and
+// the five left of and above it. Then an edge crosses a's pixel or the untraced ones beside it,
+// and with EDGE_SIDE > 1 a's own ray is not enough.
+fn differs(a: Seen, right: Seen, below: Seen, corner: Seen, cell: vec2u) -> bool {
+    var most = max(max(apart(a, right), apart(a, below)), apart(a, corner));
+    var before = array<vec2i, 5>(vec2i(-1, -1), vec2i(0, -1), vec2i(1, -1), vec2i(-1, 0), vec2i(-1, 1));
+    let grid = vec2i(traced_grid());
+    for (var k = 0u; k < 5u; k++) {
+        let c = vec2i(cell) + before[k];
+        if (all(c >= vec2i(0)) && all(c < grid)) {
+            most = max(most, apart(a, seen(vec2u(c))));
+        }
+    }
+    return most > FILL_CONTRAST;
+}
+
+// The most any channel of two traced pixels' tone-mapped colours differs.
+fn apart(a: Seen, b: Seen) -> f32 {
+    let d = abs(a.tone - b.tone);
+    return max(d.x, max(d.y, d.z));
 }
 
 // How far apart three tone-mapped colours are: the most any channel spans.

@@ -79,13 +79,15 @@ struct RefineList {
 @group(0) @binding(3) var<storage, read_write> refine: RefineList;
 const REFINE_GROUP = 64u;
 override REFINE_GROUPS: u32;
+override EDGE_SIDE: u32;   // fill: a listed pixel is traced as an EDGE_SIDE x EDGE_SIDE grid (1: one ray)
 
 // A workgroup lists its pixels in its own memory first, then adds them to the list together, at
 // one place it takes with a single atomicAdd: so neighbouring pixels stay together in the list
 // and a refine workgroup takes pixels of one tile, whose rays cost alike, rather than the order
 // in which invocations across the image happened to list them (which left most of each SIMD
-// group idle behind its slowest ray). LISTED_MOST: the most a workgroup lists, 3 a pixel of an
-// 8 x 8 tile in the fill pass (tests/render/test_refine_dispatch.py checks GROUP against it).
+// group idle behind its slowest ray). LISTED_MOST: the most a workgroup lists, 4 a pixel of an
+// 8 x 8 tile in the fill pass, the traced one too where EDGE_SIDE > 1
+// (tests/render/test_refine_dispatch.py checks GROUP against it).
 const LISTED_MOST = 256u;
 var<workgroup> listed: array<u32, LISTED_MOST>;
 var<workgroup> listed_count: atomic<u32>;

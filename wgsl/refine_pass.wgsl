@@ -1,4 +1,4 @@
-// needs: codes common march camera tiles pixel stats render_path fill_pass lanes phases finish
+// needs: codes common march camera tiles pixel stats render_path antialias fill_pass lanes phases finish
 // refine_pass.wgsl: the refine pass, after the march pass (and the fill pass): the pixels listed
 // for it, traced again.
 
@@ -7,9 +7,9 @@
 // pass's (the Renderer clears them each frame, since fewer workgroups may run than last time).
 // A list longer than REFINE_GROUPS workgroups is taken in turns: workgroup g takes groups g,
 // g + n, g + 2n ... of it (n the workgroups dispatched).
-// With FILL, each listed pixel is one ray; with PHASE_STEPS too, a ray still running after that
-// many steps, or one that hit, is listed for round 1 of the phases (phases.wgsl), as the march
-// pass's rays are for round 0.
+// With FILL, each listed pixel is one ray (or a grid: EDGE_SIDE); with PHASE_STEPS too, a ray
+// still running after that many steps, or one that hit, is listed for round 1 of the phases
+// (phases.wgsl), as the march pass's rays are for round 0 (a grid is traced in one go).
 @compute @workgroup_size(REFINE_GROUP)
 fn refine_main(@builtin(local_invocation_index) local: u32,
                @builtin(workgroup_id) group: vec3u,
@@ -28,7 +28,7 @@ fn refine_main(@builtin(local_invocation_index) local: u32,
             let i = refine.pixels[k];
             let width = u32(frame.march_size.x);
             pixel = vec2u(i % width, i / width);
-            if (FILL && PHASE_STEPS > 0u) {
+            if (FILL && PHASE_STEPS > 0u && EDGE_SIDE == 1u) {
                 rd = camera_ray(screen_uv(pixel, vec2f(0.0)));
                 s = sphere_steps(frame.eye, rd, tracing_from(fill_start(pixel)), PHASE_STEPS);
                 listing = listing_of(pixel, s);
@@ -39,7 +39,7 @@ fn refine_main(@builtin(local_invocation_index) local: u32,
             }
         }
         let spilled = end_runs(local, ROUND_COUNTS, ROUND_COUNTS + SHADE_COUNT, listing);
-        if (k < count && FILL && PHASE_STEPS > 0u) {
+        if (k < count && FILL && PHASE_STEPS > 0u && EDGE_SIDE == 1u) {
             if (listing.slot == NO_SLOT || spilled) {   // stopped, or no room left: finished here
                 note_lane(LANES_REFINE, k, end_ray(pixel, rd, s, 1u));
             } else {
@@ -62,12 +62,16 @@ fn listed_for_refining(local: u32) -> u32 {
 }
 
 // A listed pixel traced again in one go: with FILL one ray (one the fill pass could not spare),
-// else the rotated grid.
+// or a grid of EDGE_SIDE x EDGE_SIDE where the pixels at an edge get one (the traced ones too);
+// else the rotated grid of anti-aliasing.
 fn refined_pixel(pixel: vec2u) -> Pixel {
+    if (FILL && EDGE_SIDE > 1u) {
+        return render_grid(pixel, fill_start(pixel), EDGE_SIDE);
+    }
     if (FILL) {
         return render_pixel(pixel, fill_start(pixel), false);
     }
-    var px = render_grid(pixel, 0.0);
+    var px = render_grid(pixel, 0.0, SAMPLES_SIDE);
     px.evals = evals_in(SLOT_ANTIALIAS, total_evals(px.evals));
     return px;
 }

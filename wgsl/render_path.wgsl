@@ -1,6 +1,5 @@
 // needs: codes common march shade occlusion legend camera pixel antialias
-// render_path.wgsl: a pixel of the march pass: its ray (or a grid of SAMPLES_SIDE x SAMPLES_SIDE
-// rays) from the eye, traced from where its block's cone stopped, and shaded.
+// render_path.wgsl: a pixel of the march pass: its ray (or a grid of n x n rays) from the eye, traced from where its block's cone stopped, and shaded.
 
 // A pixel: the mean of the rotated grid with ANTIALIAS_FULL, else the sample at its centre; with
 // ANTIALIAS_ADAPTIVE, a centre sample that finds an edge crossing the pixel lists it for refining
@@ -15,7 +14,7 @@ fn render_pixel(pixel: vec2u, t0: f32, find_edges: bool) -> Pixel {
         }
     }
     if (ANTIALIAS == ANTIALIAS_FULL) {
-        return render_grid(pixel, t0);
+        return render_grid(pixel, t0, SAMPLES_SIDE);
     }
     return pixel_of(render_sample(screen_uv(pixel, vec2f(0.0)), t0, find_edges));
 }
@@ -74,10 +73,9 @@ fn sample_of(rd: vec3f, tr: Trace, find_edges: bool) -> Sample {
     return out;
 }
 
-// The mean of the SAMPLES_SIDE x SAMPLES_SIDE samples on the rotated grid over a pixel.
-fn render_grid(pixel: vec2u, t0: f32) -> Pixel {
+// The mean of the n x n samples on the rotated grid over a pixel, their rays from t0 on.
+fn render_grid(pixel: vec2u, t0: f32, n: u32) -> Pixel {
     var px = Pixel(vec3f(0.0), 0u, 0u, 0u, false, Evals(), Traced(vec3f(0.0), 1e30, vec3f(0.0), 0.0));
-    let n = SAMPLES_SIDE;
     for (var k = 0u; k < n * n; k++) {
         add_sample(&px, render_sample(screen_uv(pixel, grid_offset(k, n)), t0, true));
     }

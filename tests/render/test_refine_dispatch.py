@@ -53,4 +53,4 @@ def test_a_4k_frame_that_lists_every_gap_is_refined_whole():
 
 def test_a_workgroup_has_room_for_every_pixel_it_may_list():
     """The fill pass lists up to three pixels an invocation into its workgroup's own list first."""
-    assert shaders.wgsl_const("pixel", "LISTED_MOST") >= 3 * march_pass.GROUP**2
+    assert shaders.wgsl_const("pixel", "LISTED_MOST") >= 4 * march_pass.GROUP**2  # the traced pixel too

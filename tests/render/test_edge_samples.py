@@ -1,0 +1,93 @@
+"""Edges traced as a grid (quality.edge_samples): with fill, the pixels the fill pass finds at an
+edge, the traced ones among them, are each the mean of a rotated grid of rays, so the picture
+there is a pixel's average and not one sample of it; the rest of the picture is the default's."""
+
+import numpy as np
+import pytest
+
+from wgpu_lattice import Renderer, load_scene
+from wgpu_lattice.measure import image_error, motion
+from wgpu_lattice.render import limits
+from wgpu_lattice.scene.rules import SceneError
+
+SIZE = (320, 180)  # fill from 180 rows up: the first pass traces 160x90
+
+
+def render(scene, times=(2.0,), size=SIZE):
+    r = Renderer(scene, size)
+    frames = []
+    for t in times:
+        r.render(t)
+        frames.append(r.read())
+    return frames, r.stats()
+
+
+@pytest.fixture(scope="module")
+def lambert():
+    """lattice-lambert at T = 2: the reference, the default, and the default with 4 edge samples."""
+    scene = load_scene("lattice-lambert")
+    (reference,), _ = render(scene.with_quality("reference"))
+    (plain,), plain_stats = render(scene)
+    (edges,), edge_stats = render(scene.with_knobs(edge_samples=4))
+    return reference, plain, plain_stats, edges, edge_stats
+
+
+def test_the_edges_come_nearer_the_reference(lambert):
+    """FLIP against the reference: measured 0.0502 -> 0.0355 (lavapipe)."""
+    reference, plain, _, edges, _ = lambert
+    before, after = image_error.flip_error(reference, plain), image_error.flip_error(reference, edges)
+    assert after < 0.85 * before, (before, after)
+
+
+def test_only_pixels_at_an_edge_change_and_each_traces_its_grid(lambert):
+    """Pixels change only where the default's picture has contrast about them (its 5x5 luma spans
+    more than 8 levels): a face's inside is untouched. The refined pixels are the default's and
+    the traced ones at an edge, each four rays in place of one."""
+    _, plain, plain_stats, edges, edge_stats = lambert
+    changed = np.any(plain != edges, axis=-1)
+    assert 0.05 < changed.mean() < 0.6
+    luma = motion.luma(plain[..., :3].astype(float))
+    h, w = luma.shape
+    pad = np.pad(luma, 2, mode="edge")
+    windows = np.stack([pad[dy : dy + h, dx : dx + w] for dy in range(5) for dx in range(5)])
+    contrast = windows.max(axis=0) - windows.min(axis=0)
+    assert (contrast[changed] > 8).mean() > 0.99
+    traced_again = edge_stats.refined - plain_stats.refined
+    assert traced_again > 0.05 * (SIZE[0] // 2) * (SIZE[1] // 2)  # traced pixels listed too
+    assert edge_stats.rays == plain_stats.rays - plain_stats.refined + 4 * edge_stats.refined
+
+
+def test_the_crawl_settles():
+    """Three frames of the clip from T = 2: the change from frame to frame that the reference
+    does not make (motion.temporal_error, over the flows with the depth edges kept) falls
+    (measured 4.55 -> 2.53 levels)."""
+    scene = load_scene("lattice-lambert")
+    times = [2.0 + k / 30 for k in range(3)]
+    flows = motion.clip_flows(scene, SIZE, times, edges=False)  # as the accuracy tool takes it
+    reference, _ = render(scene.with_quality("reference"), times)
+    plain, _ = render(scene, times)
+    edges, _ = render(scene.with_knobs(edge_samples=4), times)
+    before = motion.temporal_error(plain, reference, flows)
+    after = motion.temporal_error(edges, reference, flows)
+    assert after < 0.7 * before, (before, after)
+
+
+def test_a_gpu_s_phases_give_the_same_picture(monkeypatch):
+    """Where the march pass traces in phases, the grid's pixels are traced in one go: the picture is
+    the one-loop frame's."""
+    scene = load_scene("lattice-ggx").with_knobs(edge_samples=4)
+    (one_loop,), stats = render(scene)
+    monkeypatch.setattr(limits, "wide_simd", lambda info: True)
+    (phased,), phased_stats = render(scene)
+    np.testing.assert_array_equal(phased, one_loop)
+    assert phased_stats == stats
+
+
+def test_edge_samples_is_a_square_and_needs_fill():
+    scene = load_scene("lattice")
+    with pytest.raises(SceneError, match=r"quality.edge_samples = 3: expected a square number"):
+        scene.with_knobs(edge_samples=3)
+    # without fill nothing lists a traced pixel: the knob leaves the picture as it is
+    (a,), _ = render(scene.with_knobs(fill=False), size=(64, 36))
+    (b,), _ = render(scene.with_knobs(fill=False, edge_samples=4), size=(64, 36))
+    np.testing.assert_array_equal(a, b)
