@@ -3,6 +3,7 @@
 // ones, filled in or listed for the refine pass to trace, and where such a ray may start.
 
 override FILL_CONTRAST: f32;  // fill: trace a pixel it cannot fill in where its neighbours differ more
+override FILL_GRAZES: bool;   // and where a neighbour's ray passed a surface short of its hit
 
 const EDGE = 2.0;          // fill: a spread past any FILL_CONTRAST
 const FILL_TURN = 0.985;   // fill: two traced pixels face one way where their normals are within 10 degrees,
@@ -66,7 +67,8 @@ fn fill_cell(cell: vec2u) {
     if (all(more)) {
         let s = max(spread(a.tone, right.tone, below.tone), spread(corner.tone, right.tone, below.tone));
         let mean = 0.25 * (a.tone + right.tone + below.tone + corner.tone);
-        fill_between(pixel + 1u, mean, select(EDGE, s, all(past)) > FILL_CONTRAST || seams);
+        let grazed = a.grazed || right.grazed || below.grazed || corner.grazed;
+        fill_between(pixel + 1u, mean, select(EDGE, s, all(past)) > FILL_CONTRAST || seams || grazed);
     }
 }
 
@@ -76,12 +78,13 @@ struct Seen {
     tone: vec3f,
     n: vec3f,
     plane: f32,
+    grazed: bool,   // with FILL_GRAZES: its ray passed a surface short of its hit (Traced.near)
 }
 
 fn seen(cell: vec2u) -> Seen {
     let i = cell.y * traced_grid().x + cell.x;
     let c = traced[i].colour;
-    var s = Seen(c / (1.0 + c), vec3f(0.0), 0.0);
+    var s = Seen(c / (1.0 + c), vec3f(0.0), 0.0, FILL_GRAZES && traced[i].near < 0.0);
     if (FILL_SEAMS) {   // else nothing reads them
         s.n = planes[i].n;
         s.plane = planes[i].plane;
@@ -139,10 +142,11 @@ fn off_face(rd: vec3f, s: Seen) -> bool {
 }
 
 // An untraced pixel beside a, across from b: the mean of the traced pixels about it (tone-mapped,
-// mapped back), or listed to be traced where their colours' spread passes FILL_CONTRAST, or a
-// seam parts a and b. Whether a seam listed it.
+// mapped back), or listed to be traced where their colours' spread passes FILL_CONTRAST, a seam
+// parts a and b, or (FILL_GRAZES) either's ray passed a surface short of its hit: a bar thinner
+// than the traced pixels' spacing, between them, that neither colour shows. Whether a seam listed it.
 fn fill(pixel: vec2u, mean: vec3f, spread: f32, a: Seen, b: Seen) -> bool {
-    if (spread > FILL_CONTRAST) {
+    if (spread > FILL_CONTRAST || a.grazed || b.grazed) {
         enlist(pixel);
         return false;
     }
@@ -178,7 +182,7 @@ fn fill_start(pixel: vec2u) -> f32 {
     var nearest = MAX_DIST;
     for (var k = 0u; k < 4u; k++) {
         let cell = lo + vec2u(k % 2u, k / 2u) * odd;   // the four diagonal cells, or two twice
-        nearest = min(nearest, traced[cell.y * traced_grid().x + cell.x].near);
+        nearest = min(nearest, abs(traced[cell.y * traced_grid().x + cell.x].near));
     }
     return max(cone, FILL_PULLBACK * nearest);
 }

@@ -132,7 +132,9 @@ fn end_list(local: u32, invocations: u32) {
 
 // What the march pass found at a traced pixel, for the fill pass: its colour (linear, before the
 // post pass), the nearest a surface came to its ray (where it hit, or first passed one within
-// PASS_NEAR pixel footprints: march.wgsl; 1e30: neither), and the plane of its hit: the normal n
+// PASS_NEAR pixel footprints: march.wgsl; 1e30: neither; negative where it passed one before its
+// hit, or passed one and missed: a surface it did not meet lies within a pixel or so of it), and
+// the plane of its hit: the normal n
 // ((0, 0, 0) for a miss) and the plane's distance from the eye along it, dot(hit - eye, n).
 struct Traced {
     colour: vec3f,

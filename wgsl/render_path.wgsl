@@ -26,7 +26,8 @@ fn pixel_of(centre: Sample) -> Pixel {
     add_sample(&px, centre);
     px.refined = ANTIALIAS == ANTIALIAS_ADAPTIVE && centre.edge;
     let near = select(centre.passed, min(centre.t, centre.passed), centre.t > 0.0);
-    px.trace = Traced(centre.colour, near, centre.n, centre.t * dot(centre.ray, centre.n));
+    let grazed = centre.passed < min(select(1e30, centre.t, centre.t > 0.0), 1e30);   // passed one short of its hit
+    px.trace = Traced(centre.colour, select(near, -near, grazed), centre.n, centre.t * dot(centre.ray, centre.n));
     return px;
 }
 

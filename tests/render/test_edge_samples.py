@@ -2,6 +2,8 @@
 edge, the traced ones among them, are each the mean of a rotated grid of rays, so the picture
 there is a pixel's average and not one sample of it; the rest of the picture is the default's."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -91,3 +93,18 @@ def test_edge_samples_is_a_square_and_needs_fill():
     (a,), _ = render(scene.with_knobs(fill=False), size=(64, 36))
     (b,), _ = render(scene.with_knobs(fill=False, edge_samples=4), size=(64, 36))
     np.testing.assert_array_equal(a, b)
+
+
+def test_fill_grazes_traces_the_bars_between_traced_pixels():
+    """A lattice with bars at half their width (benchmarks/scenes/tight-thin-wide.toml) at 320x180:
+    bars thinner than the traced pixels' spacing fall between them, where both colours agree and
+    the fill fills them in. With fill_grazes the pixels beside a traced ray that passed a surface
+    short of its hit are traced: more pixels listed, and nearer the reference (measured FLIP
+    0.0721 -> 0.0597, lavapipe; 3.4 times the pixels listed)."""
+    scene = load_scene(Path(__file__).parents[2] / "benchmarks" / "scenes" / "tight-thin-wide.toml")
+    (reference,), _ = render(scene.with_quality("reference"))
+    (plain,), plain_stats = render(scene)
+    (grazes,), graze_stats = render(scene.with_knobs(fill_grazes=True))
+    assert graze_stats.refined > 2 * plain_stats.refined
+    before, after = image_error.flip_error(reference, plain), image_error.flip_error(reference, grazes)
+    assert after < 0.9 * before, (before, after)

@@ -80,6 +80,7 @@ SWEEPS = {
     "fill": (False, True),
     "fill_contrast": (0.02, 0.05, 0.2),
     "fill_seams": (False, True),
+    "fill_grazes": (False, True),
     "edge_samples": (1, 4),
     **effects.sweeps(),  # the effects' knobs, swept where the scene has the effect on (effects.py)
 }

@@ -90,6 +90,7 @@ def march(scene: Scene) -> dict:
         "PHASE_STEPS": phase_steps(scene),
         "FILL_CONTRAST": q["fill_contrast"],  # FILL itself is the frame plan's (plan.py)
         "FILL_SEAMS": q["fill_seams"],
+        "FILL_GRAZES": q["fill_grazes"],
         "EDGE_SIDE": math.isqrt(q["edge_samples"]),
         "NORMALS": CODES["normals"][q["normals"]],
         "SPECULAR_AA": q["specular_aa"],

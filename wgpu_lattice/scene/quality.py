@@ -53,6 +53,9 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
     fill_seams      and where two traced pixels face one way, probe the field where the untraced
                     pixel's ray crosses their planes, and trace it where it meets neither (a seam
                     or a step their colours cannot show; two map() calls a pixel)
+    fill_grazes     and trace an untraced pixel where a traced neighbour's ray passed a surface
+                    within 1.5 footprints short of its hit (or passed one and missed): a bar thinner
+                    than the traced pixels' spacing, between them, that their colours cannot show
     edge_samples    with fill: the pixels at an edge (those the fill pass lists, and the traced
                     pixels whose neighbours differ by more than fill_contrast) are traced again as
                     a rotated grid of this many samples, from a little before the surface their
@@ -90,6 +93,7 @@ KNOBS = {
     "fill": bool,
     "fill_contrast": Number(0.0, 1.0),
     "fill_seams": bool,
+    "fill_grazes": bool,
     "edge_samples": Number(1, 64, integer=True),
     **{key: rule for key, (rule, _default) in effects.knobs().items()},  # the effects' own (effects.py)
 }
@@ -108,7 +112,7 @@ MEDIUM = {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon"
           "safe_step": True, "relax": 1.25, "cone": True, "phases": 8, "normals": "analytic", "normal_epsilon": 0.015,
           "specular_aa": 0.0, "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1,
           "render_scale": 1.0, "min_height": 90, "fill": True, "fill_contrast": 0.07, "fill_seams": False,
-          "edge_samples": 1}  # fmt: skip
+          "fill_grazes": False, "edge_samples": 1}  # fmt: skip
 
 PRESETS = {
     # The seed's naive choices: a fixed epsilon, about 100 steps, 6-tap normals, the full thickness
@@ -117,7 +121,7 @@ PRESETS = {
              "safe_step": False, "relax": 1.0, "cone": False, "phases": 0, "normals": "central",
              "normal_epsilon": 0.0005, "specular_aa": 0.0, "thick_steps": 32, "thick_step": 0.002, "antialias": "off",
              "samples": 1, "render_scale": 1.0, "min_height": 1, "fill": False, "fill_contrast": 0.1,
-             "fill_seams": True, "edge_samples": 1},
+             "fill_seams": True, "fill_grazes": False, "edge_samples": 1},
     # medium's tracing at half the size each way, upscaled (at least 45 rows; filled in where its
     # first pass has 45 rows or more): about a sixteenth of the rays from 180 rows up. (Coarser rays
     # and normals at 0.4 of the size were slower than this at 640x360 and further from the reference.)
@@ -133,7 +137,7 @@ PRESETS = {
                   "safe_step": True, "relax": 1.0, "cone": False, "phases": 0, "normals": "central",
                   "normal_epsilon": 0.015, "specular_aa": 0.0, "thick_steps": 64, "thick_step": 0.002,
                   "antialias": "full", "samples": 16, "render_scale": 1.0, "min_height": 1, "fill": False,
-                  "fill_contrast": 0.1, "fill_seams": True, "edge_samples": 1},
+                  "fill_contrast": 0.1, "fill_seams": True, "fill_grazes": False, "edge_samples": 1},
 }  # fmt: skip
 # An effect's knob a preset does not set is at the effect's default.
 PRESETS = {name: {**{key: default for key, (_rule, default) in effects.knobs().items()}, **values}
