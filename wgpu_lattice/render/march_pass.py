@@ -10,6 +10,9 @@ given, listing the pixels the refine pass (refine_pass.py) traces again.
     fill_main     with fill, after the last band: the other pixels, each the mean of its traced
                   neighbours where they agree, else appended to the RefineList
 
+A measurement may have a frame's march pass run some of these alone (`dispatching`), to see
+where its time goes.
+
 The pass owns its statistics buffer (readback.py copies it; the refine pass's workgroups write
 their records after the march pass's), the cone stops, the refine list and the copy of its
 dispatch (an indirect dispatch cannot come from a buffer the pass binds).
@@ -37,6 +40,7 @@ from .stats_total import StatsTotal
 GROUP = 8  # tiles.wgsl's GROUP: workgroups of 8x8 pixels
 TRACE_TYPICAL = 48  # trace steps of a typical ray, for the estimate (a ray stops by max_steps)
 BAND_ORIGIN = FRAME.fields["band_origin"][1]  # its offset in the Frame uniforms
+DISPATCHES = ("cone", "main", "fill")  # the pass's dispatches, in order (those its plan has)
 
 
 def estimated_evals(scene: Scene) -> float:
@@ -168,6 +172,7 @@ class MarchPass(FramePass):
         self.main_group1 = self.phase_lists.pass_group(self.pipeline, self.chain, 0)  # its lists for the phases
         if self.fill:
             self.fill_bind_group = shaders.bind_group(self.fill_pipeline, self.chain, self.used("fill_main"))
+        self.dispatches = self.present()  # what a frame of it dispatches (dispatching)
         self.cone_pipeline = None
         if self.cone:
             self.cone_pipeline = shaders.compute_pipeline(self.chain, self.constants, self.format, entry="cone_main")
@@ -178,6 +183,21 @@ class MarchPass(FramePass):
             }
             self.cone_bind_group = shaders.bind_group(self.cone_pipeline, self.chain, cone_resources)
             self.cone_tiles = shaders.wgsl_const("tiles", "BLOCK")  # a cone workgroup's tiles of a row
+
+    def present(self) -> tuple[str, ...]:
+        """The dispatches this pass has: the cone pass's with the cone knob, the march pass's, and
+        with fill the fill pass's."""
+        return tuple(name for name in DISPATCHES if name == "main" or {"cone": self.cone, "fill": self.fill}[name])
+
+    def dispatching(self, names=None) -> None:
+        """Have the frames from now on dispatch only the dispatches `names` (DISPATCHES) of this
+        pass, in their order, or with None all it has: a measurement's, which leaves the picture
+        unfinished. A ValueError names one it does not have."""
+        present = self.present()
+        unknown = [name for name in names or () if name not in present]
+        if unknown:
+            raise ValueError(f"unknown dispatch {unknown[0]!r}: this march pass has {', '.join(present)}")
+        self.dispatches = present if names is None else tuple(name for name in present if name in names)
 
     def used(self, entry: str) -> dict:
         """The resources an entry point binds (wgpu's automatic layout holds only those it uses)."""
@@ -236,17 +256,18 @@ class MarchPass(FramePass):
         blocks, then the march pass, and after the last band, with fill, the fill pass over the
         whole image; the Frame's band_origin must be that band's origin (begin_band)."""
         columns, rows = self.band_list[band][1]
-        if self.cone_pipeline is not None:
+        if "cone" in self.dispatches:
             cpass.set_pipeline(self.cone_pipeline)
             cpass.set_bind_group(0, self.cone_bind_group)
             cpass.dispatch_workgroups(-(-columns // self.cone_tiles), rows, 1)
-        cpass.set_pipeline(self.pipeline)
-        cpass.set_bind_group(0, self.bind_group)
-        cpass.set_bind_group(1, self.main_group1)
-        cpass.dispatch_workgroups(*self.band_list[band][1], 1)
-        if band == self.bands - 1:
-            self.phase_lists.encode(cpass, 0)
-        if self.fill_pipeline is not None and band == self.bands - 1:
+        if "main" in self.dispatches:
+            cpass.set_pipeline(self.pipeline)
+            cpass.set_bind_group(0, self.bind_group)
+            cpass.set_bind_group(1, self.main_group1)
+            cpass.dispatch_workgroups(*self.band_list[band][1], 1)
+            if band == self.bands - 1:
+                self.phase_lists.encode(cpass, 0)
+        if "fill" in self.dispatches and band == self.bands - 1:
             cpass.set_pipeline(self.fill_pipeline)
             cpass.set_bind_group(0, self.fill_bind_group)
             cpass.dispatch_workgroups(*self.groups, 1)  # an invocation a traced pixel
