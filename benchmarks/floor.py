@@ -51,14 +51,20 @@ def coherent_rate(scene, t: float, rounds: int, tries: int) -> tuple[float, int]
     return steps * (RAYS[1] - RAYS[0]) / (seconds[RAYS[1]] - seconds[RAYS[0]]), steps
 
 
-def main(argv=None) -> int:
-    p = common.parser(__doc__, out="floor.json")
+def scene_parser(doc: str, out: str):
+    """The arguments of a script timing the shaded scenes' frames: --scenes, --sizes, --times,
+    --rounds and --tries."""
+    p = common.parser(doc, out=out)
     p.add_argument("--scenes", nargs="+", default=None, help="default: every shaded built-in scene")
     common.add_sizes(p, [(640, 360)])
     common.add_times(p, (2.0, 30.0))
     common.add_rounds(p, 5)
     p.add_argument("--tries", type=int, default=2)
-    args = p.parse_args(argv)
+    return p
+
+
+def main(argv=None) -> int:
+    args = scene_parser(__doc__, "floor.json").parse_args(argv)
     rows, results = [], []
     for name in args.scenes or shaded_scenes():
         scene = load_scene(name)

@@ -356,6 +356,18 @@ def test_floor_reports_the_frame_against_its_map_evaluations_at_the_coherent_rat
     assert "x floor" in table
 
 
+def test_dispatches_times_each_of_the_default_frames_dispatches_beside_the_frames(tmp_path):
+    out = tmp_path / "dispatches.json"
+    table = run("dispatches.py", "--scenes", "lattice", "--sizes", "320x180", "--times", "2", "--rounds", "1",
+                "--tries", "1", "--out", str(out))  # fmt: skip
+    rows = {r["row"]: r for r in json.loads(out.read_text())["rows"]}
+    dispatches = ["medium cone", "medium main", "medium fill", "medium refine", "medium post"]
+    assert list(rows) == ["seed frame", "medium frame", *dispatches, "empty"]  # the fill runs from 180 rows
+    assert all(r["wall_ms"] > 0 and r["cpu_ms"] >= 0 for r in rows.values())
+    assert all(rows[name]["share_of_medium_cpu"] >= 0 for name in dispatches)
+    assert rows["seed frame"]["share_of_medium_cpu"] is None and "medium fill" in table
+
+
 def test_highlights_rows_for_a_builtin_scene_and_its_own_variant(tmp_path):
     out = tmp_path / "highlights.json"
     extra = ("--presets", "seed", "medium", "--variant", "fp=medium:specular_footprint=0.25")
