@@ -215,3 +215,16 @@ def markdown(headings: Sequence[str], rows: Iterable[Sequence[str]]) -> str:
     lines = ["| " + " | ".join(headings) + " |", "|" + "---|" * len(headings)]
     lines += ["| " + " | ".join(cells) + " |" for cells in rows]
     return "\n".join(lines)
+
+
+def strip(rows: dict, first: int, count: int = 4, zoom: int = 4):
+    """Rows of `count` consecutive frames from `first`, each enlarged `zoom`x nearest, 2 px apart."""
+    import numpy as np  # here: the scripts that only start processes stay light
+
+    lines = []
+    for frames in rows.values():
+        cells = [np.kron(f[..., :3], np.ones((zoom, zoom, 1), dtype=np.uint8)) for f in frames[first : first + count]]
+        gap = np.full((cells[0].shape[0], 2, 3), 255, dtype=np.uint8)
+        lines.append(np.concatenate([c for cell in cells for c in (cell, gap)][:-1], axis=1))
+    gap = np.full((2, lines[0].shape[1], 3), 255, dtype=np.uint8)
+    return np.concatenate([x for line in lines for x in (line, gap)][:-1], axis=0)

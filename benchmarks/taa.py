@@ -183,17 +183,6 @@ def render_clip(renderer: Renderer, times, offsets=None) -> list[np.ndarray]:
     return images
 
 
-def strip(rows: dict[str, list[np.ndarray]], first: int, count: int = 4, zoom: int = 4) -> np.ndarray:
-    """Rows of `count` consecutive frames from `first`, each enlarged `zoom`x nearest, 2 px apart."""
-    lines = []
-    for frames in rows.values():
-        cells = [np.kron(f[..., :3], np.ones((zoom, zoom, 1), dtype=np.uint8)) for f in frames[first : first + count]]
-        gap = np.full((cells[0].shape[0], 2, 3), 255, dtype=np.uint8)
-        lines.append(np.concatenate([c for cell in cells for c in (cell, gap)][:-1], axis=1))
-    gap = np.full((2, lines[0].shape[1], 3), 255, dtype=np.uint8)
-    return np.concatenate([x for line in lines for x in (line, gap)][:-1], axis=0)
-
-
 def measure(scene_name, size, args) -> tuple[list[dict], dict]:
     """The rows of one size and scene, and the frames of the first start for a strip."""
     scene = load(scene_name)
@@ -295,7 +284,7 @@ def main(argv=None) -> int:
                 from PIL import Image
 
                 args.strip.parent.mkdir(parents=True, exist_ok=True)
-                Image.fromarray(strip(extra["frames"], first=0)).save(args.strip)
+                Image.fromarray(common.strip(extra["frames"], first=0)).save(args.strip)
                 strip_rows = list(extra["frames"])
             for r in rows:
                 cells = [common.size_text(size), scene_name, r["preset"], r["row"], r["clip_flip"], r["clip_flip_p95"],

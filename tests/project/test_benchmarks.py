@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from PIL import Image
 
 from tests.project.test_packaging import clean_env, fail_or_skip_offline
 from wgpu_lattice.render.layouts import EVAL_SLOTS
@@ -380,3 +381,18 @@ def test_highlights_rows_for_a_builtin_scene_and_its_own_variant(tmp_path):
         assert 0 <= r["recall"] <= 1 and r["fireflies"] >= 0 and r["mean_error"] > 0 and r["flip"] is None
     assert report["variants"] == {"fp": {"base": "medium", "knobs": {"specular_footprint": 0.25}}}
     assert "x 4x" in table and "thin-bars" in table
+
+
+def test_tunnel_strip_draws_each_row_s_frames_and_their_temporal_error(tmp_path):
+    out, strip = tmp_path / "strip.json", tmp_path / "strip.png"
+    table = run("tunnel_strip.py", "--scene", "lattice", "--size", "64x36", "--presets", "seed", "--frames", "3",
+                "--crop", "20x10", "--zoom", "2", "--variant", "edges=medium:edge_samples=4", "--strip", str(strip),
+                "--out", str(out))  # fmt: skip
+    report = json.loads(out.read_text())
+    rows = {r["row"]: r for r in report["rows"]}
+    assert list(rows) == ["reference", "seed", "edges"] == report["lines"]
+    assert rows["reference"]["temporal_error"] == 0.0 and rows["reference"]["flip"] == 0.0
+    assert rows["seed"]["temporal_error"] > 0 and 0 < rows["seed"]["flip"] < 1
+    with Image.open(strip) as im:  # 3 lines of 3 frames of 20x10 at 2x, 2 px apart
+        assert im.size == (3 * 40 + 2 * 2, 3 * 20 + 2 * 2)
+    assert "edges" in table
