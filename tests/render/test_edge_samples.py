@@ -108,3 +108,23 @@ def test_fill_grazes_traces_the_bars_between_traced_pixels():
     assert graze_stats.refined > 2 * plain_stats.refined
     before, after = image_error.flip_error(reference, plain), image_error.flip_error(reference, grazes)
     assert after < 0.9 * before, (before, after)
+
+
+def test_the_far_tunnel_comes_to_the_reference_s_average(lambert):
+    """Where the reference's rays meet the lattice more than 3 units away (the tunnel's far walls,
+    bars under a pixel wide), the default's one ray a pixel sees a bar or the dark behind it: its
+    mean there is 2.6 levels dark of the reference's (seed's 9.1), each pixel 12.3 levels off.
+    With edge_samples its mean is within 0.4 levels of the reference's, and with fill_grazes too
+    each pixel is 4.7 levels off (`high`'s 4.5; measured on lavapipe)."""
+    reference, plain, _, edges, _ = lambert
+    scene = load_scene("lattice-lambert")
+    t = motion.depth(scene, SIZE, 2.0).t
+    far = np.isfinite(t) & (t > 3.0)
+    assert far.sum() > 500
+    (both,), _ = render(scene.with_knobs(edge_samples=4, fill_grazes=True))
+    luma = {name: motion.luma(im[..., :3].astype(float))[far] for name, im in
+            (("reference", reference), ("default", plain), ("edges", edges), ("both", both))}  # fmt: skip
+    off = {name: abs(v.mean() - luma["reference"].mean()) for name, v in luma.items()}
+    assert off["edges"] < 0.3 * off["default"], off
+    pixels = {name: np.abs(v - luma["reference"]).mean() for name, v in luma.items()}
+    assert pixels["both"] < 0.5 * pixels["default"], pixels
