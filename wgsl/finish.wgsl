@@ -1,4 +1,4 @@
-// needs: common march tiles pixel stats render_path
+// needs: common march shade tiles pixel stats render_path
 // finish.wgsl: where a traced pixel goes once its ray has stopped and it is shaded: the image, the
 // statistics, the refine list and the fill pass's record; the same from the march pass, the refine
 // pass or a phase after either (phases.wgsl).
@@ -40,7 +40,7 @@ fn end_ray(pixel: vec2u, rd: vec3f, s: Tracing, round: u32) -> Evals {
     if (done.stop == STOP_RUNNING) {
         done = sphere_steps(frame.eye, rd, s, MAX_STEPS);
     }
-    return end_pixel(pixel, pixel_of(sample_of(rd, trace_of(done), round == 0u)), round);
+    return end_pixel(pixel, pixel_of(sample_of(rd, trace_of(done), round == 0u, UNMARCHED)), round);
 }
 
 // A finished pixel of round `round`: the march pass's (finish_pixel), or the refine pass's

@@ -34,8 +34,9 @@ struct Running {
 @group(1) @binding(4) var<storage, read_write> hits_out: array<Running>;
 
 // run_counts[ROUND_COUNTS r + j] counts the rays phase j of round r listed (phases.py PHASES),
-// run_counts[ROUND_COUNTS r + SHADE_COUNT] the round's hits. The Renderer zeroes them before
-// each frame.
+// run_counts[ROUND_COUNTS r + THICK_COUNTS + i - 1] the thickness marches its thickness dispatch
+// i listed (phase_pass.wgsl thick_main), run_counts[ROUND_COUNTS r + SHADE_COUNT] the round's
+// hits. The Renderer zeroes them before each frame.
 const ROUND_COUNTS = 16u;
 @group(0) @binding(8) var<storage, read_write> run_counts: array<atomic<u32>, 32>;
 
@@ -47,6 +48,7 @@ const ROUND_COUNTS = 16u;
 @group(1) @binding(2) var<storage, read_write> shading_dispatch: array<atomic<u32>, 3>;
 const PHASE_GROUP = 64u;
 
+const THICK_COUNTS = 9u;
 const SHADE_COUNT = 15u;
 const FELL = 0x80000000u;   // Running.steps: the field fell at the last sample
 const NO_SLOT = 0xffffffffu;

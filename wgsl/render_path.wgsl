@@ -39,12 +39,13 @@ fn render_sample(uv: vec2f, t0: f32, find_edges: bool) -> Sample {
         return Sample(slice_view(uv), 0u, false, false, Evals(), -1.0, 1e30, none, none);   // no ray
     }
     let rd = camera_ray(uv);
-    return sample_of(rd, trace(frame.eye, rd, t0), find_edges);
+    return sample_of(rd, trace(frame.eye, rd, t0), find_edges, UNMARCHED);
 }
 
 // The sample of a ray along rd from the eye, once traced (tr): its colour, what it cost, and
-// where find_edges, whether an edge crosses its pixel.
-fn sample_of(rd: vec3f, tr: Trace, find_edges: bool) -> Sample {
+// where find_edges, whether an edge crosses its pixel. The thickness behind its hit is `given`
+// where it was marched apart (phase_pass.wgsl thick_main), else (UNMARCHED) marched here.
+fn sample_of(rd: vec3f, tr: Trace, find_edges: bool, given: Thickness) -> Sample {
     let evals = evals_in(SLOT_TRACE, tr.steps);
     var out = Sample(BACKGROUND, tr.steps, true, grazed(tr), evals, tr.t, tr.passed, vec3f(0.0), rd);
     if (VIEW == VIEW_STEP_COST) {
@@ -66,7 +67,10 @@ fn sample_of(rd: vec3f, tr: Trace, find_edges: bool) -> Sample {
         out.colour = 0.5 + 0.5 * s.n;
         return out;
     }
-    let inside = thickness(p, rd, tr.d);
+    var inside = given;
+    if (inside.evals == UNMARCHED.evals) {
+        inside = thickness(p, rd, tr.d);
+    }
     let open = occlusion(p, s.n);
     out.colour = shade(p, rd, tr.t, s, inside.length, open.light);
     out.evals[SLOT_THICKNESS] = inside.evals;

@@ -28,10 +28,10 @@ def _post(s):
 # reads, which depend on the pass rather than on the scene; REFINE_GROUPS, the adapter's limit).
 # what the march pass sets per pass and size: the plan's (COUNT_STATS too), and the lane measurement's (lanes.py)
 MARCH_PASS = {"GROUP", "ENCODE_SRGB", "FILL", "REFINE_GROUPS", "COUNT_STATS", "LANES", "LANES_CONE", "LANES_MARCH",
-              "LANES_REFINE"}  # fmt: skip
+              "LANES_REFINE", "LANES_LISTED"}  # fmt: skip
 PIPELINES = [
     *[("march", entry, _march, MARCH_PASS) for entry in ("main", "refine_main", "cone_main", "fill_main")],
-    *[("march", entry, _march, MARCH_PASS) for entry in ("phase_main", "shade_main")],
+    *[("march", entry, _march, MARCH_PASS) for entry in ("phase_main", "thick_main", "shade_main")],
     ("upscale", "main", constants.display, {"GROUP", "ENCODE_SRGB"}),
     ("accumulate", "main", constants.display, {"GROUP", "ENCODE_SRGB"}),
     *[("post", entry, _post, {"GROUP", "SCALED"}) for entry in ("bright_down", "down", "up", "up_top", "tail_main")],

@@ -64,15 +64,44 @@ def test_rays_go_through_every_phase_and_both_rounds(as_gpu):
     assert len(counts["refine"]) == stats.refined
 
 
-def test_a_full_list_finishes_its_rays_where_they_are(as_gpu, monkeypatch):
-    """Lists of 50 rays: the rest are traced to their end where they were listed."""
-    scene = load_scene("lattice-ggx")
-    _, image, stats = frame(scene.with_knobs(phases=0), (320, 180))
+@pytest.mark.parametrize("name, size", [("lattice-ggx", (320, 180)), ("lattice", (160, 90))])
+def test_a_full_list_finishes_its_rays_where_they_are(name, size, as_gpu, monkeypatch):
+    """Lists of 50 rays: the rest are traced to their end where they were listed; (lattice, with
+    the translucency) the 50 hits listed have their thickness marched apart, the others in place."""
+    scene = load_scene(name)
+    _, image, stats = frame(scene.with_knobs(phases=0), size)
     monkeypatch.setattr(phases, "capacity", lambda rays, binding: 50)
-    r, phased_image, phased_stats = frame(scene, (320, 180))
-    assert r.march.phases.rays == 50 and len(lanes.read(r)["round 0 phase 1"]) == 50
+    r, phased_image, phased_stats = frame(scene, size)
+    counts = lanes.read(r)
+    assert r.march.phases.rays == 50 and len(counts["round 0 phase 1"]) == 50
+    assert len(counts["round 0 shade"]) == 50
+    assert len(counts.get("round 0 thick 1", [])) == (50 if r.march.phases.thick else 0)
     np.testing.assert_array_equal(phased_image, image)
     assert phased_stats == stats
+
+
+def test_the_thickness_march_runs_in_dispatches_of_its_own(as_gpu):
+    """lattice (the translucency): every hit's march gets the first dispatch's evaluations, the
+    marches still going each dispatch fewer, none given more than its budget, the last taking them
+    to their end; the shading pass marches none itself."""
+    r, _, stats = frame(load_scene("lattice"), (320, 180))
+    counts = lanes.read(r)
+    slot = list(stats.evals).index("thickness")
+    budgets = phases.thick_budgets(r.march.constants["THICK_STEPS"])
+    for k in range(2):
+        thick = [counts[f"round {k} thick {i}"] for i in range(1, phases.THICK + 1)]
+        assert len(thick[0]) == len(counts[f"round {k} shade"]) > 0
+        listed = [len(c) for c in thick]
+        assert listed[1] > 0 and listed == sorted(listed, reverse=True)
+        for c, budget in zip(thick, budgets, strict=True):
+            assert c[:, slot].max(initial=0) <= budget and (c[:, slot] > 0).all()
+        assert counts[f"round {k} shade"][:, slot].sum() == 0
+    assert sum(int(c[:, slot].sum()) for n, c in counts.items() if "thick" in n) == stats.evals["thickness"]
+
+
+def test_without_the_translucency_no_thickness_dispatch_runs(as_gpu):
+    r, _, _ = frame(load_scene("lattice-ggx"), (160, 90))
+    assert not r.march.phases.thick and not any("thick" in n for n in lanes.read(r))
 
 
 @pytest.mark.parametrize("phased", [False, True], ids=["one loop", "phases"])

@@ -32,10 +32,10 @@ import wgpu
 
 from . import phases, shaders
 from .layouts import EVAL_SLOTS, REFINE_LIST_HEADER
-from .phases import PHASES
 
 WORD = 4  # bytes a word of a record
 RECORD_WORDS = -(-len(EVAL_SLOTS) // 2)  # lanes.wgsl LANE_WORDS: the slots' counts two to a word
+LANE_ENDS = phases.LANE_ENDS  # words before the records: the listed dispatches' ends
 _counting = False
 
 
@@ -52,18 +52,17 @@ def counting():
 
 
 def starts(groups: tuple[int, int], group: int, traced: tuple[int, int], pixels: int) -> dict[str, int]:
-    """Where each dispatch's records start, in records of len(EVAL_SLOTS) words, for a march pass
-    of `groups` workgroups of `group` invocations over a traced grid of `traced` pixels in an
-    image of `pixels` pixels, in the order they run: the cone pass's, the march pass's, each phase
-    after it and its shading pass (phases.py; by a listed ray's index), the refine pass's (by a
-    listed pixel's index), its phases and shading pass; and the records in all ("end")."""
+    """Where each pass's records start, in records of len(EVAL_SLOTS) words after the LANE_ENDS
+    words, for a march pass of `groups` workgroups of `group` invocations over a traced grid of
+    `traced` pixels in an image of `pixels` pixels: the cone pass's, the march pass's, the refine
+    pass's (by a listed pixel's index), then the phases' dispatches' of both rounds ("listed": each
+    after the last's, as long as its list: lanes.wgsl listed_lanes); and the records in all at
+    most ("end": a ray's each in every dispatch of the phases)."""
     block = shaders.wgsl_const("tiles", "BLOCK")
     rays = traced[0] * traced[1]
     sizes = {"cone": -(-groups[0] // block) * groups[1] * group, "march": groups[0] * groups[1] * group}
-    for name in ("round 0", "round 1"):
-        sizes.update({f"{name} phase {j}": rays for j in range(1, PHASES + 1)})
-        sizes[f"{name} shade"] = rays
-    sizes["refine"] = pixels  # last: a long list is where the adapter's largest binding may end it
+    sizes["refine"] = pixels
+    sizes["listed"] = len(phases.order(thick=True)) * rays
     at, n = {}, 0
     for name, size in sizes.items():
         at[name], n = n, n + size
@@ -74,53 +73,49 @@ def starts(groups: tuple[int, int], group: int, traced: tuple[int, int], pixels:
 def constants(at: dict[str, int]) -> dict:
     """The LANES override constants of a march pass whose records start `at`; outside counting(),
     off and the same at every size (one pipeline for every size, as without them)."""
-    if not _counting:
-        return {"LANES": False, "LANES_CONE": 0, "LANES_MARCH": 0, "LANES_REFINE": 0}
-    return {"LANES": True, "LANES_CONE": at["cone"], "LANES_MARCH": at["march"], "LANES_REFINE": at["refine"]}
+    names = ("cone", "march", "refine", "listed")
+    return {"LANES": _counting, **{f"LANES_{n.upper()}": at[n] if _counting else 0 for n in names}}
 
 
 def buffer(device, at: dict[str, int]):
-    """The counts' buffer: 16 bytes where nothing is counted, else every record (as many as the
-    adapter binds: a long refine list's last records may be left out), zeroed."""
+    """The counts' buffer: 16 bytes where nothing is counted, else the LANE_ENDS words and every
+    record (as many as the adapter binds: read() refuses a frame whose records went past), zeroed."""
     most = int(device.limits["max-storage-buffer-binding-size"]) // 256 * 256
     record = WORD * RECORD_WORDS
-    size = min(record * at["end"], most // record * record) if _counting else 16
+    size = WORD * LANE_ENDS + min(record * at["end"], (most - WORD * LANE_ENDS) // record * record) if _counting else 16
     usage = wgpu.BufferUsage.STORAGE | wgpu.BufferUsage.COPY_SRC | wgpu.BufferUsage.COPY_DST
     return device.create_buffer(label="lanes", size=size, usage=usage)
 
 
 def read(renderer) -> dict[str, np.ndarray]:
     """The latest frame's counts of a Renderer built inside counting(), by pass: (invocations,
-    slots) uint32, in the order the GPU groups lanes; the refine pass's only as many as it listed."""
+    slots) uint32, in the order the GPU groups lanes; the refine pass's and each phase's only as many
+    as it listed. A RuntimeError where a record went past what the adapter binds."""
     march = renderer.own_frames.march
     if not march.constants["LANES"]:
         raise RuntimeError("this Renderer does not count its lanes: build it inside lanes.counting()")
-    packed = _copied(renderer.device, march.lanes).view(np.uint16).reshape(-1, 2 * RECORD_WORDS)
+    raw = _copied(renderer.device, march.lanes)
+    ends = raw[: WORD * LANE_ENDS].view(np.uint32)
+    packed = raw[WORD * LANE_ENDS :].view(np.uint16).reshape(-1, 2 * RECORD_WORDS)
     words = packed[:, : len(EVAL_SLOTS)].astype(np.uint32)  # (records, slots)
     at = march.lane_starts
-    listed = (
-        int(
-            _copied(renderer.device, march.refine_list)[: REFINE_LIST_HEADER.itemsize].view(REFINE_LIST_HEADER)[0][
-                "count"
-            ]
-        )
-        if march.refines
-        else 0
-    )
-    out = {
-        "cone": words[at["cone"] : at["march"]] if march.cone else words[:0],
-        "march": words[at["march"] : at["round 0 phase 1"]],
-    }
-    counts = _copied(renderer.device, march.phase_lists.counts).view(np.uint32)
-    out["refine"] = words[at["refine"] : at["refine"] + listed]
-    for r in range(2):
-        if march.phases is None:
-            continue
-        listed = {f"round {r} phase {j}": phases.ROUND_COUNTS * r + j - 1 for j in range(1, PHASES + 1)}
-        listed[f"round {r} shade"] = phases.ROUND_COUNTS * r + phases.SHADE_COUNT
-        for name, count in listed.items():
-            out[name] = words[at[name] : at[name] + min(int(counts[count]), march.phases.rays)]
-    return out
+    listed = 0
+    if march.refines:
+        header = _copied(renderer.device, march.refine_list)[: REFINE_LIST_HEADER.itemsize]
+        listed = int(header.view(REFINE_LIST_HEADER)[0]["count"])
+    spans = {"cone": (at["cone"], at["march"] if march.cone else at["cone"]), "march": (at["march"], at["refine"]),
+             "refine": (at["refine"], at["refine"] + listed)}  # fmt: skip
+    if march.phases is not None:
+        start = at["listed"]
+        for order, name in enumerate(phases.order(march.phases.thick)):
+            if ends[order]:
+                spans[name], start = (start, int(ends[order])), int(ends[order])
+            else:
+                spans[name] = (start, start)
+    if max(end for _, end in spans.values()) > len(words):
+        most = f"the adapter's largest binding ({len(raw)} bytes)"
+        raise RuntimeError(f"this frame's lane records do not fit {most}: measure a smaller size")
+    return {name: words[a:b] for name, (a, b) in spans.items()}
 
 
 def _copied(device, source) -> np.ndarray:

@@ -167,7 +167,7 @@ class MarchPass(FramePass):
             "run_counts": {"buffer": self.phase_lists.counts},
         }
         if self.phases is not None:
-            self.phases.bind(self.used("phase_main"))
+            self.phases.bind(self.used("phase_main"), self.used("thick_main"))
         self.bind_group = shaders.bind_group(self.pipeline, self.chain, self.used("main"))
         self.main_group1 = self.phase_lists.pass_group(self.pipeline, self.chain, 0)  # its lists for the phases
         if self.fill:
@@ -204,6 +204,7 @@ class MarchPass(FramePass):
         unused = {
             "main": (),
             "phase_main": ("cones",),
+            "thick_main": ("cones", "output", "stats", "refine", "traced", "planes"),
             "refine_main": (),
             "fill_main": ("stats", "cones", "lanes", "run_counts"),
         }[entry]
@@ -233,7 +234,7 @@ class MarchPass(FramePass):
         rays = list_capacity(self.traced, phased)
         if phased:
             first_record = self.groups[0] * self.groups[1]  # after the march pass's
-            self.phases = phases.Phases(self.device, self, rays, first_record, self.lane_starts)
+            self.phases = phases.Phases(self.device, self, rays, first_record)
         self.phase_lists = self.phases or phases.Lists(self.device, rays)
 
     def prepare(self, encoder) -> None:
@@ -244,7 +245,7 @@ class MarchPass(FramePass):
         if self.refines:
             self.device.queue.write_buffer(self.refine_list, 0, empty_refine_list())
         if self.phases is not None:
-            self.phases.prepare(self.device.queue)
+            self.phases.prepare(self.device.queue, self.lanes if self.constants["LANES"] else None)
 
     def begin_band(self, queue, band: int) -> None:
         """The Frame's band_origin of band `band`, where the pass is split into bands."""
