@@ -54,6 +54,46 @@ struct Thickness {
 
 const THICK_ENTRY = 8u;   // the steps that walk into the solid first (effects.py THICK_ENTRY)
 
+// The backwards march: from the hit point carry on along the ray into the solid, then step by
+// the interior distance -map (at least THICK_STEP) until the field turns positive again, the exit
+// placed between the last two points by the secant. Thin joints pass more light. The hit lies
+// within hit_eps of the surface, often still outside, so the march first walks in until the field
+// is negative. A grazing ray that never gets in within THICK_ENTRY steps skims the surface: its
+// length inside, 0, passes the most light. In one go (the one loop; thick_steps is the same march
+// in dispatches of a GPU's own, which tests/render/test_phases.py holds to the same bits).
+fn thickness(p: vec3f, rd: vec3f, d_hit: f32) -> Thickness {
+    if (!TRANSLUCENCY) {
+        return Thickness(0.0, 0u);   // only the translucency needs it
+    }
+    var evals = 0u;
+    var t = max(d_hit, 0.0) + 0.001;   // the field at p is known: its first step in is free
+    for (var i = 0u; i < THICK_ENTRY; i++) {
+        let d = map(p + rd * t);
+        evals += 1u;
+        if (d < 0.0) {
+            break;
+        }
+        t += d + 0.001;
+    }
+    let entry = t;
+    var inside = -1e-6;   // the field at the last point inside, and the step that left it
+    var step = 0.0;
+    for (var i = 0u; i < THICK_STEPS; i++) {
+        let q = p + rd * t;
+        let f = field(q);
+        evals += 1u;
+        let d = f.d;
+        if (d > 0.0) {
+            // out: the field crossed zero within the last step; place the exit by the secant
+            return Thickness(t - step * d / (d - inside) - entry, evals);
+        }
+        inside = d;
+        step = max(-d * step_scale(q, f), THICK_STEP);
+        t += step;
+    }
+    return Thickness(t - entry, evals);
+}
+
 // A thickness march under way (thick_steps): where it is along the ray, whether it is in yet and
 // where it got in, the field at the last point inside and the step that left it, its evaluations
 // walking in and inside; once done, the length inside.
@@ -69,19 +109,15 @@ struct Marching {
     length: f32,
 }
 
-// The march behind a hit d_hit from the surface: the field there is known, so its first step in is free.
+// The march behind a hit d_hit from the surface, as thickness starts it.
 fn thick_start(d_hit: f32) -> Marching {
     return Marching(max(d_hit, 0.0) + 0.001, false, 0.0, -1e-6, 0.0, 0u, 0u, false, 0.0);
 }
 
-// The backwards march: from the hit point p carry on along the ray into the solid, then step by
-// the interior distance -map (at least THICK_STEP) until the field turns positive again, the exit
-// placed between the last two points by the secant. Thin joints pass more light. The hit lies
-// within hit_eps of the surface, often still outside, so the march first walks in until the field
-// is negative. A grazing ray that never gets in within THICK_ENTRY steps skims the surface: its
-// length inside, 0, passes the most light. At most `budget` evaluations from `start`, so that a
-// GPU can take the marches still going on in a dispatch of their own (phase_pass.wgsl thick_main)
-// and go on from exactly where they stopped.
+// thickness's march from `start`, at most `budget` evaluations of it, so that a GPU can take the
+// marches still going on in a dispatch of their own (phase_pass.wgsl thick_main), each from
+// exactly where it stopped. (thickness itself, written so, took about 6% more of lavapipe's
+// one-loop march pass: BENCHMARKS.md.)
 fn thick_steps(p: vec3f, rd: vec3f, start: Marching, budget: u32) -> Marching {
     var m = start;
     var left = budget;
@@ -104,7 +140,6 @@ fn thick_steps(p: vec3f, rd: vec3f, start: Marching, budget: u32) -> Marching {
         m.stepped += 1u;
         let d = f.d;
         if (d > 0.0) {
-            // out: the field crossed zero within the last step; place the exit by the secant
             m.length = m.t - m.step * d / (d - m.inside) - m.entry;
             m.done = true;
         } else {
@@ -116,15 +151,6 @@ fn thick_steps(p: vec3f, rd: vec3f, start: Marching, budget: u32) -> Marching {
         }
     }
     return m;
-}
-
-// The ray's length inside the solid behind the hit p (thick_steps, to the end).
-fn thickness(p: vec3f, rd: vec3f, d_hit: f32) -> Thickness {
-    if (!TRANSLUCENCY) {
-        return Thickness(0.0, 0u);   // only the translucency needs it
-    }
-    let m = thick_steps(p, rd, thick_start(d_hit), THICK_ENTRY + THICK_STEPS);
-    return Thickness(m.length, m.walked + m.stepped);
 }
 
 // A Thickness not marched yet: sample_of marches it.
