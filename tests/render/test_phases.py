@@ -127,3 +127,14 @@ def test_lane_efficiency_is_work_over_what_the_groups_spent():
 def test_a_renderer_built_outside_counting_refuses_to_read_lanes():
     with pytest.raises(RuntimeError, match="lanes.counting"):
         lanes.read(Renderer("lattice", (64, 36)))
+
+
+def test_lane_records_past_the_adapter_s_binding_are_refused(as_gpu, monkeypatch):
+    """A frame whose phases' records would end past the buffer (as a 4K frame's past lavapipe's
+    128 MiB): read() says so in one line rather than counting the missing records as idle lanes."""
+    made = lanes.buffer
+    monkeypatch.setattr(lanes, "buffer", lambda device, at: made(device, {**at, "end": at["listed"] + 100}))
+    r, _, _ = frame(load_scene("lattice"), (160, 90))
+    with pytest.raises(RuntimeError, match="do not fit the adapter's largest binding") as err:
+        lanes.read(r)
+    assert "\n" not in str(err.value)

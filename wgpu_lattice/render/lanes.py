@@ -1,6 +1,6 @@
 """How busy a GPU's SIMD lanes are kept: each invocation's map() evaluations, by slot, read back from
-the cone, march and refine passes (lanes.wgsl), and the share of a SIMD group's lane-steps that do
-work when its lanes run their loops together.
+the cone, march and refine passes and the phases' dispatches (lanes.wgsl), and the share of a
+SIMD group's lane-steps that do work when its lanes run their loops together.
 
 A SIMD group (a warp of 32 lanes, a wave of 64, lavapipe's register of 8) runs a loop as long as
 its longest lane runs it, the others idle: a loop costs the group `width x max` lane-steps for
@@ -14,7 +14,9 @@ its own, one after the other. Invocations that do nothing (past the image's edge
 
 The counts are a measurement: the passes write them only inside `counting()` (the LANES override),
 into a buffer that holds the cone pass's invocations, then the march pass's, then up to `pixels`
-of the refine pass's list.
+of the refine pass's list, then those of each of the phases' dispatches, as many as its list
+holds, after the last one's (a 1920x1080 frame's fit lavapipe's 128 MiB binding; read() refuses a
+frame whose records did not).
 
     with lanes.counting():
         renderer = Renderer("lattice", size=(640, 360))
