@@ -138,3 +138,11 @@ def test_lane_records_past_the_adapter_s_binding_are_refused(as_gpu, monkeypatch
     with pytest.raises(RuntimeError, match="do not fit the adapter's largest binding") as err:
         lanes.read(r)
     assert "\n" not in str(err.value)
+
+
+def test_every_dispatch_has_its_count_and_its_lane_records_end():
+    """A round's counts (phases.wgsl run_counts): each phase's list, then each thickness
+    dispatch's, before the hits'; lanes.wgsl's ends: one a dispatch of both rounds."""
+    assert phases.PHASES < phases.THICK_COUNTS
+    assert phases.THICK_COUNTS + phases.THICK - 1 < phases.SHADE_COUNT < phases.ROUND_COUNTS
+    assert len(phases.order(thick=True)) <= lanes.LANE_ENDS

@@ -46,7 +46,7 @@ DISPATCH = np.array([0, 1, 1], dtype=np.uint32)  # an indirect dispatch of no wo
 
 STEPS = (1, 1, 1, 2, 2, 4, 8)  # the steps of each phase but the last, in first phase's steps
 PHASES = len(STEPS) + 1  # dispatches after the pass's own phase
-THICK_BUDGETS = (4, 4, 4, 8)  # the evaluations of each thickness dispatch but the last
+THICK_BUDGETS = (4, 3, 3, 4, 8)  # the evaluations of each thickness dispatch but the last
 THICK = len(THICK_BUDGETS) + 1  # thickness dispatches a round
 THICK_ENTRY = shaders.wgsl_const("shade", "THICK_ENTRY")  # the march's steps walking in
 LANE_ENDS = shaders.wgsl_const("lanes", "LANE_ENDS")  # lanes.wgsl: the words of the lane records' ends
@@ -67,7 +67,7 @@ def thick_apart(constants: dict) -> bool:
 
 def thick_budgets(thick_steps: int) -> list[int]:
     """The evaluations each thickness dispatch gives a march, the last all it can take: a march
-    takes 3 or more, and most of them are done within 12."""
+    takes 3 or more, most of them are done within 12 (BENCHMARKS.md: the budgets' model)."""
     return [*THICK_BUDGETS, THICK_ENTRY + thick_steps]
 
 
