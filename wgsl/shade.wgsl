@@ -52,20 +52,22 @@ struct Thickness {
     evals: u32,    // map() evaluations of the march
 }
 
+const THICK_ENTRY = 8u;   // the steps that walk into the solid first (effects.py THICK_ENTRY)
+
 // The backwards march: from the hit point carry on along the ray into the solid, then step by
 // the interior distance -map (at least THICK_STEP) until the field turns positive again, the exit
 // placed between the last two points by the secant. Thin joints pass more light. The hit lies
 // within hit_eps of the surface, often still outside, so the march first walks in until the field
-// is negative. A grazing ray that never gets in within 8 steps skims the surface: its length
-// inside, 0, passes the most light.
+// is negative. A grazing ray that never gets in within THICK_ENTRY steps skims the surface: its
+// length inside, 0, passes the most light. In one go (the one loop; thick_steps is the same march
+// in dispatches of a GPU's own, which tests/render/test_phases.py holds to the same bits).
 fn thickness(p: vec3f, rd: vec3f, d_hit: f32) -> Thickness {
     if (!TRANSLUCENCY) {
         return Thickness(0.0, 0u);   // only the translucency needs it
     }
     var evals = 0u;
-    let m = ray_moment(p, rd);
     var t = max(d_hit, 0.0) + 0.001;   // the field at p is known: its first step in is free
-    for (var i = 0u; i < 8u; i++) {
+    for (var i = 0u; i < THICK_ENTRY; i++) {
         let d = map(p + rd * t);
         evals += 1u;
         if (d < 0.0) {
@@ -91,6 +93,68 @@ fn thickness(p: vec3f, rd: vec3f, d_hit: f32) -> Thickness {
     }
     return Thickness(t - entry, evals);
 }
+
+// A thickness march under way (thick_steps): where it is along the ray, whether it is in yet and
+// where it got in, the field at the last point inside and the step that left it, its evaluations
+// walking in and inside; once done, the length inside.
+struct Marching {
+    t: f32,
+    entered: bool,
+    entry: f32,
+    inside: f32,
+    step: f32,
+    walked: u32,
+    stepped: u32,
+    done: bool,
+    length: f32,
+}
+
+// The march behind a hit d_hit from the surface, as thickness starts it.
+fn thick_start(d_hit: f32) -> Marching {
+    return Marching(max(d_hit, 0.0) + 0.001, false, 0.0, -1e-6, 0.0, 0u, 0u, false, 0.0);
+}
+
+// thickness's march from `start`, at most `budget` evaluations of it, so that a GPU can take the
+// marches still going on in a dispatch of their own (phase_pass.wgsl thick_main), each from
+// exactly where it stopped. (thickness itself, written so, took about 6% more of lavapipe's
+// one-loop march pass: BENCHMARKS.md.)
+fn thick_steps(p: vec3f, rd: vec3f, start: Marching, budget: u32) -> Marching {
+    var m = start;
+    var left = budget;
+    while (!m.entered && left > 0u) {
+        left -= 1u;
+        let d = map(p + rd * m.t);
+        m.walked += 1u;
+        if (d < 0.0) {
+            m.entered = true;
+        } else {
+            m.t += d + 0.001;
+            m.entered = m.walked == THICK_ENTRY;
+        }
+        m.entry = m.t;
+    }
+    while (m.entered && !m.done && left > 0u) {
+        left -= 1u;
+        let q = p + rd * m.t;
+        let f = field(q);
+        m.stepped += 1u;
+        let d = f.d;
+        if (d > 0.0) {
+            m.length = m.t - m.step * d / (d - m.inside) - m.entry;
+            m.done = true;
+        } else {
+            m.inside = d;
+            m.step = max(-d * step_scale(q, f), THICK_STEP);
+            m.t += m.step;
+            m.done = m.stepped == THICK_STEPS;
+            m.length = m.t - m.entry;
+        }
+    }
+    return m;
+}
+
+// A Thickness not marched yet: sample_of marches it.
+const UNMARCHED = Thickness(0.0, 0xffffffffu);
 
 // Colour from the world position: a weighted sum through sin, drifting with time, white to blue.
 // The z weight's share at the origin cell arrives in frame.drift, reduced in float64.
