@@ -8,7 +8,10 @@ shaded built-in scene, on this machine's adapter.
 A dispatch is timed in a frame of its own that carries only it (MarchPass.dispatching, or the
 refine pass alone), after an untimed whole frame at the same time, so that it reads what that
 frame left (the cone stops, the traced pixels, the refine list) as it would in a frame; `empty`
-is a frame with no pass, what every frame costs. Each row gives the wall clock and the process's
+is a frame with no pass, what every frame costs. Where the adapter traces in phases (a GPU),
+`main` carries the phases, thickness and shading dispatches of the march pass's rays too, and the
+refine pass is not timed alone: its phases' lists start where the march pass's prepare leaves them,
+which a frame of the refine pass alone skips. Each row gives the wall clock and the process's
 CPU time (lavapipe and llvmpipe spend it on this process's own threads, so it is steadier under
 load), the statistics compiled out as `render` runs them; the rows take turns, each figure the
 median over rounds of each round's least of `--tries`. Prints a table; writes
@@ -56,7 +59,7 @@ def rows_of(medium: Renderer, seed: Renderer, times) -> dict:
     rows = {"seed frame": frame_timer(seed, times), "medium frame": frame_timer(medium, times)}
     for name in medium.march.present():
         rows[f"medium {name}"] = frame_timer(medium, times, ["march"], (name,), primed=True)
-    if "refine" in medium.passes:
+    if "refine" in medium.passes and medium.march.phases is None:  # a GPU's: see the docstring
         rows["medium refine"] = frame_timer(medium, times, ["refine"], primed=True)
     for name in medium.passes[medium.passes.index("march") + 1 :]:
         if name != "refine":

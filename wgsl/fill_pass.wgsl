@@ -97,22 +97,17 @@ fn seen(cell: vec2u) -> Seen {
 // the five left of and above it. Then an edge crosses a's pixel or the untraced ones beside it,
 // and with EDGE_SIDE > 1 a's own ray is not enough.
 fn differs(a: Seen, right: Seen, below: Seen, corner: Seen, cell: vec2u) -> bool {
-    var most = max(max(apart(a, right), apart(a, below)), apart(a, corner));
+    var most = max(max(spread(a.tone, right.tone, a.tone), spread(a.tone, below.tone, a.tone)),
+                   spread(a.tone, corner.tone, a.tone));
     var before = array<vec2i, 5>(vec2i(-1, -1), vec2i(0, -1), vec2i(1, -1), vec2i(-1, 0), vec2i(-1, 1));
     let grid = vec2i(traced_grid());
     for (var k = 0u; k < 5u; k++) {
         let c = vec2i(cell) + before[k];
         if (all(c >= vec2i(0)) && all(c < grid)) {
-            most = max(most, apart(a, seen(vec2u(c))));
+            most = max(most, spread(a.tone, seen(vec2u(c)).tone, a.tone));
         }
     }
     return most > FILL_CONTRAST;
-}
-
-// The most any channel of two traced pixels' tone-mapped colours differs.
-fn apart(a: Seen, b: Seen) -> f32 {
-    let d = abs(a.tone - b.tone);
-    return max(d.x, max(d.y, d.z));
 }
 
 // How far apart three tone-mapped colours are: the most any channel spans.

@@ -2,8 +2,9 @@
 // refine_pass.wgsl: the refine pass, after the march pass (and the fill pass): the pixels listed
 // for it, traced again.
 
-// The refine pass: the listed pixels, each the mean of the rotated grid, its evaluations all
-// anti-aliasing's. Its workgroups' counts fill the stats from the end backwards, after the march
+// The refine pass: the listed pixels, each traced again: with adaptive anti-aliasing the mean of
+// the rotated grid, its evaluations all anti-aliasing's; with FILL a ray (or a grid at an edge:
+// EDGE_SIDE). Its workgroups' counts fill the stats from the end backwards, after the march
 // pass's (the Renderer clears them each frame, since fewer workgroups may run than last time).
 // A list longer than REFINE_GROUPS workgroups is taken in turns: workgroup g takes groups g,
 // g + n, g + 2n ... of it (n the workgroups dispatched).

@@ -1,5 +1,6 @@
 // needs: codes common march shade occlusion legend camera pixel antialias
-// render_path.wgsl: a pixel of the march pass: its ray (or a grid of n x n rays) from the eye, traced from where its block's cone stopped, and shaded.
+// render_path.wgsl: a pixel of the march pass: its ray (or a grid of n x n rays) from the eye,
+// traced from where its block's cone stopped, and shaded.
 
 // A pixel: the mean of the rotated grid with ANTIALIAS_FULL, else the sample at its centre; with
 // ANTIALIAS_ADAPTIVE, a centre sample that finds an edge crossing the pixel lists it for refining
@@ -26,8 +27,8 @@ fn pixel_of(centre: Sample) -> Pixel {
     add_sample(&px, centre);
     px.refined = ANTIALIAS == ANTIALIAS_ADAPTIVE && centre.edge;
     let near = select(centre.passed, min(centre.t, centre.passed), centre.t > 0.0);
-    let grazed = centre.passed < min(select(1e30, centre.t, centre.t > 0.0), 1e30);   // passed one short of its hit
-    px.trace = Traced(centre.colour, select(near, -near, grazed), centre.n, centre.t * dot(centre.ray, centre.n));
+    let short = centre.passed < min(select(1e30, centre.t, centre.t > 0.0), 1e30);   // passed one short of its hit
+    px.trace = Traced(centre.colour, select(near, -near, short), centre.n, centre.t * dot(centre.ray, centre.n));
     return px;
 }
 

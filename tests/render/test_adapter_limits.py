@@ -54,6 +54,18 @@ def test_the_refine_pass_of_adaptive_anti_aliasing_is_counted_too():
         Renderer(scene, (8, 4))
 
 
+@on_llvmpipe
+def test_the_refine_pass_s_grid_at_an_edge_is_counted():
+    """edge_samples = 16 at 4,500 steps: each of the 16 rays of a pixel at an edge may take them all."""
+    scene = load("lattice-lambert").with_knobs(max_steps=4500, edge_samples=16)
+    assert limits.loop_iterations(scene)["refine"] > 16 * 4500
+    assert limits.loop_iterations(scene.with_knobs(edge_samples=1))["refine"] < 4600
+    with pytest.raises(limits.LoopLimitError, match=r"its refine pass may run .* \(16 samples of up to 4500 steps"):
+        Renderer(scene, (320, 180))
+    with pytest.raises(limits.LoopLimitError, match="lower quality.edge_samples, max_steps"):
+        Renderer(scene, (320, 180))
+
+
 def test_every_built_in_scene_at_every_preset_is_within_the_limit():
     for name in builtin_names():
         for preset in PRESETS:

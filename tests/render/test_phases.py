@@ -146,3 +146,12 @@ def test_every_dispatch_has_its_count_and_its_lane_records_end():
     assert phases.PHASES < phases.THICK_COUNTS
     assert phases.THICK_COUNTS + phases.THICK - 1 < phases.SHADE_COUNT < phases.ROUND_COUNTS
     assert len(phases.order(thick=True)) <= lanes.LANE_ENDS
+
+
+def test_the_thickness_march_s_entry_steps_are_one_number():
+    """scene/effects.py counts the thickness march's loop with THICK_ENTRY (the loop limit), the
+    phases budget its dispatches with shade.wgsl's: the same steps."""
+    from wgpu_lattice.render import shaders
+    from wgpu_lattice.scene import effects
+
+    assert effects.THICK_ENTRY == shaders.wgsl_const("shade", "THICK_ENTRY") == phases.THICK_ENTRY

@@ -52,5 +52,6 @@ def test_a_4k_frame_that_lists_every_gap_is_refined_whole():
 
 
 def test_a_workgroup_has_room_for_every_pixel_it_may_list():
-    """The fill pass lists up to three pixels an invocation into its workgroup's own list first."""
+    """The fill pass lists up to four pixels an invocation into its workgroup's own list first (its
+    three untraced ones, and with edge_samples its traced one)."""
     assert shaders.wgsl_const("pixel", "LISTED_MOST") >= 4 * march_pass.GROUP**2  # the traced pixel too

@@ -101,6 +101,7 @@ def _loops(scene: Scene) -> dict:
         "steps": q["max_steps"],  # sphere_trace, fixed_march, cone_start
         "effects": effects.loops(scene.march_effects, q),  # a sample's effects' loops (effects.py)
         "samples": q["samples"] if antialias != "off" else 1,
+        "edge": q["edge_samples"],  # with fill: the refine pass's grid at an edge (render_grid)
         "antialias": antialias,
         "traced": mode != "sdf-slice",
         "cone": q["cone"] and mode != "step-cost",  # the cost views show plain sphere tracing
@@ -122,8 +123,8 @@ def loop_iterations(scene: Scene) -> dict[str, int]:
     counts = {"march": march}
     if c["antialias"] == "adaptive":
         counts["refine"] = 4 * STATS_LOOP + grid
-    elif FramePlan.of(scene).fill:  # a ray for each pixel fill could not fill
-        counts["refine"] = 3 * STATS_LOOP + sample
+    elif FramePlan.of(scene).fill:  # a ray for each pixel fill could not fill, or a grid of them at an edge
+        counts["refine"] = 3 * STATS_LOOP + (c["edge"] * (1 + sample) if c["edge"] > 1 else sample)
     return counts
 
 
@@ -138,7 +139,8 @@ def check_loops(scene: Scene, info: dict) -> None:
     if counts[worst] <= limit:
         return
     c = _loops(scene)
-    what = f"{counted(c['samples'], 'sample')} of up to {c['steps']} steps"
+    edges = worst == "refine" and c["edge"] > 1 and c["antialias"] == "off"  # fill's grid at an edge
+    what = f"{counted(c['edge'] if edges else c['samples'], 'sample')} of up to {c['steps']} steps"
     if c["effects"]:
         what += f" and {c['effects']} steps of its effects"
     if worst == "march" and c["cone"]:
@@ -146,5 +148,6 @@ def check_loops(scene: Scene, info: dict) -> None:
     raise LoopLimitError(
         f"{scene.name}: its {worst} pass may run {counts[worst]:,} loop iterations in one shader invocation "
         f"({what}), more than the {limit:,} llvmpipe runs before it cuts an invocation short (its rays "
-        "would come out wrong): lower quality.samples, max_steps or the effects' steps (thick_steps)"
+        f"would come out wrong): lower quality.{'edge_samples' if edges else 'samples'}, max_steps or the "
+        "effects' steps (thick_steps)"
     )

@@ -44,8 +44,10 @@ class RefinePass(FramePass):
         self.march.phase_lists.encode(cpass, 1)  # the phases of its rays, where it has them
 
     def cost(self) -> float:
-        """Erring high: every pixel listed, each traced as the march pass traces one."""
-        return self.march.size[0] * self.march.size[1] * estimated_evals(self.march.scene)
+        """Erring high: every pixel listed, each traced as the march pass traces one (each of its
+        edge_samples' rays, where fill traces a grid at an edge)."""
+        rays = self.march.scene.quality["edge_samples"] if self.march.fill else 1
+        return self.march.size[0] * self.march.size[1] * estimated_evals(self.march.scene) * rays
 
     def loops(self) -> int:
         return limits.loop_iterations(self.march.scene)["refine"]
