@@ -119,6 +119,18 @@ def median_of_least(per_round: Sequence[float]) -> float:
     return float(statistics.median(per_round))
 
 
+def frame_ms(renderer, times) -> float:
+    """Wall ms a frame of `renderer` (a Renderer) over `times`: every frame rendered without a
+    readback, then one wait for the last (the GPU's queue keeps them in order)."""
+    import time
+
+    t0 = time.perf_counter()
+    for t in times:
+        renderer.render(t, readback=False)
+    renderer.wait()
+    return 1000 * (time.perf_counter() - t0) / len(times)
+
+
 def timed_in_turns(variants: Mapping[str, Callable[[], float]], rounds: int, tries: int = 1) -> dict[str, float]:
     """take_turns, then each variant's median of least times."""
     return {name: median_of_least(v) for name, v in take_turns(variants, rounds, tries).items()}

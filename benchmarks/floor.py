@@ -73,16 +73,8 @@ def main(argv=None) -> int:
             # timed as `render` and the exporter run them, the statistics compiled out; counted apart
             renderers = {q: Renderer(scene.with_quality(q), size, stats=False) for q in ("medium", "seed")}
             counting = Renderer(scene.with_quality("medium"), size)
-
-            def frame_ms(r: Renderer) -> float:
-                t0 = time.perf_counter()
-                for t in args.times:
-                    r.render(t, readback=False)
-                r.wait()
-                return 1000 * (time.perf_counter() - t0) / len(args.times)
-
             ms = common.timed_in_turns(
-                {q: (lambda r=r: frame_ms(r)) for q, r in renderers.items()}, args.rounds, args.tries
+                {q: (lambda r=r: common.frame_ms(r, args.times)) for q, r in renderers.items()}, args.rounds, args.tries
             )
             evals = []
             for t in args.times:

@@ -14,8 +14,6 @@ Prints a table; writes benchmarks/results/lanes.json.
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 
 from wgpu_lattice import Renderer, load_scene
@@ -80,17 +78,9 @@ def main(argv=None) -> int:
         for size in args.sizes:
             variants = {k: base.with_knobs(phases=k) for k in args.phases}
             renderers = {k: Renderer(s, size) for k, s in variants.items()}
-
-            def timed(r: Renderer) -> float:
-                t0 = time.perf_counter()
-                for t in args.times:
-                    r.render(t, readback=False)
-                r.wait()
-                return 1000 * (time.perf_counter() - t0) / len(args.times)
-
             for r in renderers.values():  # the driver's own compile, at the first dispatch, untimed
-                timed(r)
-            turns = {k: (lambda r=r: timed(r)) for k, r in renderers.items()}
+                common.frame_ms(r, args.times)
+            turns = {k: (lambda r=r: common.frame_ms(r, args.times)) for k, r in renderers.items()}
             ms = common.timed_in_turns(turns, args.rounds, args.tries)
             for k, scene in variants.items():
                 at = [measure(scene, size, t) for t in args.times]
