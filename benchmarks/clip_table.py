@@ -27,6 +27,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from wgpu_lattice.errors import LatticeError
 from wgpu_lattice.measure.accuracy import Clip, Variant, measure_rows, parse_variant
 from wgpu_lattice.measure.rounds import MAX_ROUNDS, Settings
 from wgpu_lattice.scene.model import load
@@ -71,7 +72,7 @@ def main(argv=None) -> int:
         return 2
     progress = False if args.quiet else None
     adapter = common.adapter()
-    results = []
+    results, skipped = [], []
     columns = [("size", "<11"), ("scene", "<19"), ("row", "<10"), ("ms", "9.1f"), ("FLIP", "9.4f"), ("p95", "9.4f"),
                ("flicker", "9.2f"), ("ref", "7.2f"), ("temporal", "9.2f"), ("ref ms", "9.1f")]  # fmt: skip
     print(f"{common.adapter_line(adapter)}; {args.frames} frames at {args.fps:g} fps from "
@@ -80,7 +81,12 @@ def main(argv=None) -> int:
     for size in sizes:
         for scene_name in args.scenes:
             scene = load(scene_name)
-            clip = Clip.of(scene, size, tuple(args.times), args.frames, args.fps, progress)
+            try:
+                clip = Clip.of(scene, size, tuple(args.times), args.frames, args.fps, progress)
+            except LatticeError as err:  # the motion sees no pixel there (a small size): a line, not the end
+                print(f"{common.size_text(size):<11}{Path(scene_name).stem:<19}skipped: {err}", flush=True)
+                skipped.append({"size": list(size), "scene": scene_name, "why": str(err)})
+                continue
             rows, _ = measure_rows(
                 rows_for(scene, args.presets, extra), size, args.times,
                 settings=Settings(max_rounds=args.rounds), clip=clip, progress=progress,
@@ -101,7 +107,9 @@ def main(argv=None) -> int:
                          line["reference_ms"])  # fmt: skip
                 print(common.line(columns, cells), flush=True)
     variants = {name: {"base": base, "knobs": knobs} for name, base, knobs in extra}
-    report = common.report(adapter, frames=args.frames, fps=args.fps, times=args.times, variants=variants, rows=results)
+    report = common.report(
+        adapter, frames=args.frames, fps=args.fps, times=args.times, variants=variants, rows=results, skipped=skipped
+    )
     common.write_json(args.out, report)
     return 0
 

@@ -9,7 +9,8 @@ import pytest
 
 from wgpu_lattice import Renderer, load_scene
 from wgpu_lattice.measure import image_error, motion
-from wgpu_lattice.render import limits
+from wgpu_lattice.render import constants, limits
+from wgpu_lattice.render.plan import FramePlan
 from wgpu_lattice.scene.rules import SceneError
 
 SIZE = (320, 180)  # fill from 180 rows up: the first pass traces 160x90
@@ -26,11 +27,12 @@ def render(scene, times=(2.0,), size=SIZE):
 
 @pytest.fixture(scope="module")
 def lambert():
-    """lattice-lambert at T = 2: the reference, the default, and the default with 4 edge samples."""
+    """lattice-lambert at T = 2: the reference, one ray a pixel (edge_samples = 1, the default from
+    360 rows up), and 4 edge samples at the same contrast (the default's are at 0.04)."""
     scene = load_scene("lattice-lambert")
     (reference,), _ = render(scene.with_quality("reference"))
-    (plain,), plain_stats = render(scene)
-    (edges,), edge_stats = render(scene.with_knobs(edge_samples=4))
+    (plain,), plain_stats = render(scene.with_knobs(edge_samples=1))
+    (edges,), edge_stats = render(scene.with_knobs(edge_samples=4, edge_contrast=0.07))
     return reference, plain, plain_stats, edges, edge_stats
 
 
@@ -61,17 +63,30 @@ def test_only_pixels_at_an_edge_change_and_each_traces_its_grid(lambert):
 
 def test_the_crawl_settles():
     """Three frames of the clip from T = 2: the change from frame to frame that the reference
-    does not make (motion.temporal_error, over the flows with the depth edges kept) falls
-    (measured 4.55 -> 2.53 levels)."""
+    does not make (motion.temporal_error, over the flows with the depth edges kept) falls from one
+    ray a pixel to the default's grids at 320x180 (measured 4.55 -> 2.32 levels)."""
     scene = load_scene("lattice-lambert")
     times = [2.0 + k / 30 for k in range(3)]
     flows = motion.clip_flows(scene, SIZE, times, edges=False)  # as the accuracy tool takes it
     reference, _ = render(scene.with_quality("reference"), times)
-    plain, _ = render(scene, times)
-    edges, _ = render(scene.with_knobs(edge_samples=4), times)
+    plain, _ = render(scene.with_knobs(edge_samples=1), times)
+    edges, _ = render(scene, times)
     before = motion.temporal_error(plain, reference, flows)
     after = motion.temporal_error(edges, reference, flows)
     assert after < 0.7 * before, (before, after)
+
+
+def test_the_default_traces_grids_from_180_rows_to_359():
+    """Fill runs from 180 rows up; below 360 (edge_below) the default traces an edge as a 2x2 grid,
+    found at the contrast edge_contrast; from 360 rows, and in `low`, one ray a pixel."""
+    scene = load_scene("lattice")
+    sides = {h: FramePlan.of(scene, (16 * h // 9, h)).edges for h in (90, 178, 180, 359, 360, 1080)}
+    assert sides == {90: 1, 178: 1, 180: 2, 359: 2, 360: 1, 1080: 1}
+    assert FramePlan.of(scene.with_knobs(edge_below=0), (1920, 1080)).edges == 2  # 0: at every size
+    assert FramePlan.of(scene.with_quality("low"), (640, 359)).edges == 1
+    fill = {h: constants.fill(scene, FramePlan.of(scene, (16 * h // 9, h))) for h in (180, 360)}
+    assert fill[180] == {"FILL": True, "FILL_CONTRAST": 0.04, "EDGE_SIDE": 2}
+    assert fill[360] == {"FILL": True, "FILL_CONTRAST": 0.07, "EDGE_SIDE": 1}
 
 
 def test_a_gpu_s_phases_give_the_same_picture(monkeypatch):
@@ -103,8 +118,8 @@ def test_fill_grazes_traces_the_bars_between_traced_pixels():
     0.0721 -> 0.0597, lavapipe; 3.4 times the pixels listed)."""
     scene = load_scene(Path(__file__).parents[2] / "benchmarks" / "scenes" / "tight-thin-wide.toml")
     (reference,), _ = render(scene.with_quality("reference"))
-    (plain,), plain_stats = render(scene)
-    (grazes,), graze_stats = render(scene.with_knobs(fill_grazes=True))
+    (plain,), plain_stats = render(scene.with_knobs(edge_samples=1))
+    (grazes,), graze_stats = render(scene.with_knobs(edge_samples=1, fill_grazes=True))
     assert graze_stats.refined > 2 * plain_stats.refined
     before, after = image_error.flip_error(reference, plain), image_error.flip_error(reference, grazes)
     assert after < 0.9 * before, (before, after)
@@ -121,7 +136,7 @@ def test_the_far_tunnel_comes_to_the_reference_s_average(lambert):
     t = motion.depth(scene, SIZE, 2.0).t
     far = np.isfinite(t) & (t > 3.0)
     assert far.sum() > 500
-    (both,), _ = render(scene.with_knobs(edge_samples=4, fill_grazes=True))
+    (both,), _ = render(scene.with_knobs(edge_samples=4, edge_contrast=0.07, fill_grazes=True))
     luma = {name: motion.luma(im[..., :3].astype(float))[far] for name, im in
             (("reference", reference), ("default", plain), ("edges", edges), ("both", both))}  # fmt: skip
     off = {name: abs(v.mean() - luma["reference"].mean()) for name, v in luma.items()}

@@ -17,7 +17,7 @@ T = 2.0
 
 def frame(scene, size, **knobs):
     """The 8-bit picture and the march statistics of one frame."""
-    r = Renderer(scene.with_knobs(render_scale=1.0, min_height=1, **knobs), size)
+    r = Renderer(scene.with_knobs(render_scale=1.0, min_height=1, **{"edge_samples": 1, **knobs}), size)
     n = r.render(T)
     return r.read(n)[..., :3], r.stats(n)
 
@@ -151,7 +151,14 @@ def test_the_filled_pixels_are_the_mean_of_their_traced_neighbours():
             "geometry": {"kind": "sphere"},
             "camera": {"speed": 0.0},
             "effects": {"bloom": False, "vignette": False},
-            "quality": {"render_scale": 1.0, "min_height": 1, "antialias": "off", "fill": True, "fill_contrast": 1.0},
+            "quality": {
+                "render_scale": 1.0,
+                "min_height": 1,
+                "antialias": "off",
+                "fill": True,
+                "fill_contrast": 1.0,
+                "edge_samples": 1,
+            },
         },
         "fill-only",
     )

@@ -159,8 +159,18 @@ def test_every_constant_python_sets_is_an_override_of_its_shader():
 def test_every_override_is_set_by_python():
     """An override Python never sets is a constant in disguise."""
     s = scene.load("lattice")
-    # FILL and COUNT_STATS: the frame plan's; REFINE_GROUPS: the adapter's (march_pass.refine_groups)
-    by_renderer = {"GROUP", "ENCODE_SRGB", "FILL", "REFINE_GROUPS", "COUNT_STATS", *constants.display(s)}
+    # FILL, FILL_CONTRAST, EDGE_SIDE and COUNT_STATS: the frame plan's (constants.fill);
+    # REFINE_GROUPS: the adapter's (march_pass.refine_groups)
+    by_renderer = {
+        "GROUP",
+        "ENCODE_SRGB",
+        "FILL",
+        "FILL_CONTRAST",
+        "EDGE_SIDE",
+        "REFINE_GROUPS",
+        "COUNT_STATS",
+        *constants.display(s),
+    }
     by_renderer |= set(lanes.constants({}))
     assert overrides("march") - set(constants.march(s)) == by_renderer
     assert overrides("post") - set(constants.post(s)) == {"GROUP", "SCALED", "ENCODE_SRGB", *constants.display(s)}

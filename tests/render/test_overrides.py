@@ -27,8 +27,8 @@ def _post(s):
 # pass plan sets (renderer.py, probes.py, window.py: workgroup sizes and what the pass writes or
 # reads, which depend on the pass rather than on the scene; REFINE_GROUPS, the adapter's limit).
 # what the march pass sets per pass and size: the plan's (COUNT_STATS too), and the lane measurement's (lanes.py)
-MARCH_PASS = {"GROUP", "ENCODE_SRGB", "FILL", "REFINE_GROUPS", "COUNT_STATS", "LANES", "LANES_CONE", "LANES_MARCH",
-              "LANES_REFINE", "LANES_LISTED"}  # fmt: skip
+MARCH_PASS = {"GROUP", "ENCODE_SRGB", "FILL", "FILL_CONTRAST", "EDGE_SIDE", "REFINE_GROUPS", "COUNT_STATS", "LANES",
+              "LANES_CONE", "LANES_MARCH", "LANES_REFINE", "LANES_LISTED"}  # fmt: skip
 PIPELINES = [
     *[("march", entry, _march, MARCH_PASS) for entry in ("main", "refine_main", "cone_main", "fill_main")],
     *[("march", entry, _march, MARCH_PASS) for entry in ("phase_main", "thick_main", "shade_main")],

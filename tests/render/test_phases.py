@@ -55,7 +55,8 @@ def test_the_phases_give_the_one_loop_s_pixels_and_statistics(name, size, as_gpu
 
 
 def test_rays_go_through_every_phase_and_both_rounds(as_gpu):
-    r, _, stats = frame(load_scene("lattice"), (320, 180))
+    # one ray a listed pixel (below 360 rows the default traces an edge's grid in one go)
+    r, _, stats = frame(load_scene("lattice").with_knobs(edge_samples=1), (320, 180))
     counts = lanes.read(r)
     rounds = [[len(counts[f"round {k} phase {j}"]) for j in range(1, phases.PHASES + 1)] for k in range(2)]
     for listed in rounds:
@@ -83,8 +84,8 @@ def test_a_full_list_finishes_its_rays_where_they_are(name, size, as_gpu, monkey
 def test_the_thickness_march_runs_in_dispatches_of_its_own(as_gpu):
     """lattice (the translucency): every hit's march gets the first dispatch's evaluations, the
     marches still going each dispatch fewer, none given more than its budget, the last taking them
-    to their end; the shading pass marches none itself."""
-    r, _, stats = frame(load_scene("lattice"), (320, 180))
+    to their end; the shading pass marches none itself (one ray a listed pixel)."""
+    r, _, stats = frame(load_scene("lattice").with_knobs(edge_samples=1), (320, 180))
     counts = lanes.read(r)
     slot = list(stats.evals).index("thickness")
     budgets = phases.thick_budgets(r.march.constants["THICK_STEPS"])

@@ -82,6 +82,8 @@ SWEEPS = {
     "fill_seams": (False, True),
     "fill_grazes": (False, True),
     "edge_samples": (1, 4),
+    "edge_below": (0, 360),
+    "edge_contrast": (0.02, 0.07),
     **effects.sweeps(),  # the effects' knobs, swept where the scene has the effect on (effects.py)
 }
 # Knob values that only make sense together.

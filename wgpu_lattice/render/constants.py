@@ -88,10 +88,8 @@ def march(scene: Scene) -> dict:
         **tracer(scene),
         "CONE": q["cone"] and fields.of_scene(scene).cone,  # where the field allows it
         "PHASE_STEPS": phase_steps(scene),
-        "FILL_CONTRAST": q["fill_contrast"],  # FILL itself is the frame plan's (plan.py)
-        "FILL_SEAMS": q["fill_seams"],
+        "FILL_SEAMS": q["fill_seams"],  # FILL, FILL_CONTRAST and EDGE_SIDE are the frame plan's (fill())
         "FILL_GRAZES": q["fill_grazes"],
-        "EDGE_SIDE": math.isqrt(q["edge_samples"]),
         "NORMALS": CODES["normals"][q["normals"]],
         "SPECULAR_AA": q["specular_aa"],
         "SAMPLES_SIDE": math.isqrt(q["samples"]),
@@ -102,6 +100,14 @@ def march(scene: Scene) -> dict:
         **effects(scene, "march"),
         "DRIFT_Z": DRIFT_Z,
     }
+
+
+def fill(scene: Scene, plan) -> dict:
+    """The fill pass's constants at the frame plan's size: whether it runs, and the grid of a pixel
+    at an edge with the contrast that finds one (edge_contrast where it traces grids, plan.edges)."""
+    q = scene.quality
+    contrast = q["edge_contrast"] if plan.edges > 1 else q["fill_contrast"]
+    return {"FILL": plan.fill, "FILL_CONTRAST": contrast, "EDGE_SIDE": plan.edges}
 
 
 def phase_steps(scene: Scene) -> int:

@@ -20,6 +20,7 @@ size) is the plan's too, so every consumer reads one answer.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 from ..scene.fields import of_scene as scene_field
@@ -55,6 +56,7 @@ class FramePlan:
     post: bool  # bloom or vignette: the post pass makes the output
     accumulate: bool = False  # frames added to a running mean (accumulating(): full size, HDR)
     fill: bool = False  # the march pass traces one pixel of each 2x2, its fill pass the rest
+    edges: int = 1  # with fill: a pixel at an edge is traced as an edges x edges grid (edge_samples)
     pixels: str = "display"  # what the output holds (PIXELS)
     stats: bool = True  # the march and refine passes count their statistics (COUNT_STATS)
 
@@ -80,16 +82,21 @@ class FramePlan:
         """The plan of a scene's frames: at any size (the passes any size may run), or at a
         `size`, where the least rows the first tracing may trace (min_height) may leave every pixel
         traced: no render scale (no upscale pass: the image is the output's own size), and no
-        fill where its first pass would trace fewer rows. `pixels`: what the output holds (PIXELS);
+        fill where its first pass would trace fewer rows; where fill runs on an image of fewer rows
+        than edge_below, its edges traced as grids. `pixels`: what the output holds (PIXELS);
         `stats`: whether the statistics are counted (compiled out of frames that show none)."""
         q = scene.quality
         scaled = q["render_scale"] < 1.0
         # the debug views show every pixel's own value (and the field must allow it: scene/fields.py)
         fill = q["fill"] and q["antialias"] == "off" and scene.view["mode"] == "shaded" and scene_field(scene).fill
+        # the edge grid, where the output has fewer rows than edge_below (at any size: where it may run)
+        below = q["edge_below"]
+        gridded = fill and q["edge_samples"] > 1 and (size is None or below == 0 or size[1] < below)
         if size is not None:
             traced = march_size(tuple(size), q["render_scale"], q["min_height"])
             scaled = traced != tuple(size)
             fill = fill and -(-traced[1] // 2) >= q["min_height"]
+        edges = math.isqrt(q["edge_samples"]) if fill and gridded else 1
         adaptive = q["antialias"] == "adaptive" and q["samples"] > 1
         post = bool(scene.post_effects)
         passes = (
@@ -98,7 +105,9 @@ class FramePlan:
             + (("upscale",) if scaled and not post else ())
             + (("post",) if post else ())
         )
-        return cls(passes, scaled, adaptive, post, fill=fill, pixels=check_pixels(pixels), stats=bool(stats))
+        return cls(
+            passes, scaled, adaptive, post, fill=fill, edges=edges, pixels=check_pixels(pixels), stats=bool(stats)
+        )
 
     def accumulating(self) -> FramePlan:
         """The plan of accumulating frames: every pixel traced (no render scale: each frame's
@@ -108,7 +117,7 @@ class FramePlan:
         frame's statistics are not read."""
         refine, post = ("refine",) if self.adaptive else (), ("post",) if self.post else ()
         passes = ("march", *refine, "accumulate", *post)
-        return replace(self, passes=passes, scaled=False, accumulate=True, fill=False, stats=False)
+        return replace(self, passes=passes, scaled=False, accumulate=True, fill=False, edges=1, stats=False)
 
     @property
     def march_writes_output(self) -> bool:

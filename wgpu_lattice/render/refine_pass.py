@@ -46,7 +46,7 @@ class RefinePass(FramePass):
     def cost(self) -> float:
         """Erring high: every pixel listed, each traced as the march pass traces one (each of its
         edge_samples' rays, where fill traces a grid at an edge)."""
-        rays = self.march.scene.quality["edge_samples"] if self.march.fill else 1
+        rays = self.march.constants["EDGE_SIDE"] ** 2  # 1 without fill, or without its grid
         return self.march.size[0] * self.march.size[1] * estimated_evals(self.march.scene) * rays
 
     def loops(self) -> int:

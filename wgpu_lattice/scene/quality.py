@@ -60,6 +60,9 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
                     pixels whose neighbours differ by more than fill_contrast) are traced again as
                     a rotated grid of this many samples, from a little before the surface their
                     rays met (1: one ray for a listed pixel, the traced ones kept)
+    edge_below      but only where the image has fewer rows than this (0: at every size fill runs)
+    edge_contrast   and where it runs, a pixel is at an edge where its neighbours differ by more than
+                    this (in place of fill_contrast, for the untraced pixels too)
 
 The presets run from the seed's own naive choices to the ground truth the accuracy tool measures
 against.
@@ -95,6 +98,8 @@ KNOBS = {
     "fill_seams": bool,
     "fill_grazes": bool,
     "edge_samples": Number(1, 64, integer=True),
+    "edge_below": Number(0, 100000, integer=True),
+    "edge_contrast": Number(0.0, 1.0),
     **{key: rule for key, (rule, _default) in effects.knobs().items()},  # the effects' own (effects.py)
 }
 
@@ -107,12 +112,16 @@ KNOBS = {
 # pass of at least 90 rows: below, the filled picture was further from the reference than the
 # seed's, and every pixel is traced); no seam probes: with the field's own normals a crease draws
 # no line for them to find, and the time they took buys more of the contrast test (faster and
-# nearer the reference).
+# nearer the reference). From 180 rows to 359, where a frame is cheap and one ray a pixel crawls
+# (the far lattice's bars thinner than a pixel), each pixel whose neighbours differ by more than
+# 0.04 is traced as a 2x2 rotated grid: the temporal error halfway from the seed's to high's or
+# better on every lattice scene at 320x180, at half the seed's speed there
+# (benchmarks/results/clip_table_edges_default.json); from 360 rows up, one ray a pixel, at twice it.
 MEDIUM = {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.03, "epsilon_near": 2.0,
           "safe_step": True, "relax": 1.25, "cone": True, "phases": 8, "normals": "analytic", "normal_epsilon": 0.015,
           "specular_aa": 0.0, "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1,
           "render_scale": 1.0, "min_height": 90, "fill": True, "fill_contrast": 0.07, "fill_seams": False,
-          "fill_grazes": False, "edge_samples": 1}  # fmt: skip
+          "fill_grazes": False, "edge_samples": 4, "edge_below": 360, "edge_contrast": 0.04}  # fmt: skip
 
 PRESETS = {
     # The seed's naive choices: a fixed epsilon, about 100 steps, 6-tap normals, the full thickness
@@ -121,11 +130,12 @@ PRESETS = {
              "safe_step": False, "relax": 1.0, "cone": False, "phases": 0, "normals": "central",
              "normal_epsilon": 0.0005, "specular_aa": 0.0, "thick_steps": 32, "thick_step": 0.002, "antialias": "off",
              "samples": 1, "render_scale": 1.0, "min_height": 1, "fill": False, "fill_contrast": 0.1,
-             "fill_seams": True, "fill_grazes": False, "edge_samples": 1},
+             "fill_seams": True, "fill_grazes": False, "edge_samples": 1, "edge_below": 0,
+             "edge_contrast": 0.1},
     # medium's tracing at half the size each way, upscaled (at least 45 rows; filled in where its
     # first pass has 45 rows or more): about a sixteenth of the rays from 180 rows up. (Coarser rays
     # and normals at 0.4 of the size were slower than this at 640x360 and further from the reference.)
-    "low": {**MEDIUM, "render_scale": 0.5, "min_height": 45},
+    "low": {**MEDIUM, "render_scale": 0.5, "min_height": 45, "edge_samples": 1},
     "medium": MEDIUM,
     # medium's tracing at every pixel, with 2x2 supersampling on the rotated grid (the wider
     # epsilon, normals and GGX lobe it had before were further from the reference at 4 samples,
@@ -137,7 +147,8 @@ PRESETS = {
                   "safe_step": True, "relax": 1.0, "cone": False, "phases": 0, "normals": "central",
                   "normal_epsilon": 0.015, "specular_aa": 0.0, "thick_steps": 64, "thick_step": 0.002,
                   "antialias": "full", "samples": 16, "render_scale": 1.0, "min_height": 1, "fill": False,
-                  "fill_contrast": 0.1, "fill_seams": True, "fill_grazes": False, "edge_samples": 1},
+                  "fill_contrast": 0.1, "fill_seams": True, "fill_grazes": False, "edge_samples": 1, "edge_below": 0,
+             "edge_contrast": 0.1},
 }  # fmt: skip
 # An effect's knob a preset does not set is at the effect's default.
 PRESETS = {name: {**{key: default for key, (_rule, default) in effects.knobs().items()}, **values}
