@@ -89,6 +89,20 @@ def test_the_default_traces_grids_from_180_rows_to_359():
     assert fill[360] == {"FILL": True, "FILL_CONTRAST": 0.07, "EDGE_SIDE": 1}
 
 
+def test_a_resize_across_360_rows_takes_the_grid_up_or_drops_it():
+    """A window resized from 640x360 to 320x180 and back draws what a renderer made at that size does."""
+    scene = load_scene("lattice-ggx")
+    r = Renderer(scene, (640, 360))
+    wide = r.read(r.render(2.0))
+    r.resize(SIZE)
+    assert r.march.constants["EDGE_SIDE"] == 2
+    (fresh,), _ = render(scene)
+    np.testing.assert_array_equal(r.read(r.render(2.0)), fresh)
+    r.resize((640, 360))
+    assert r.march.constants["EDGE_SIDE"] == 1
+    np.testing.assert_array_equal(r.read(r.render(2.0)), wide)
+
+
 def test_a_gpu_s_phases_give_the_same_picture(monkeypatch):
     """Where the march pass traces in phases, the grid's pixels are traced in one go: the picture is
     the one-loop frame's."""
