@@ -5,6 +5,7 @@ adapter, the variants taking turns.
 
     python benchmarks/lanes.py                                 # lattice, 640x360 and 1920x1080
     python benchmarks/lanes.py --scenes lattice lattice-ggx --sizes 3840x2160 --phases 0 8
+    python benchmarks/lanes.py --as-gpu --sizes 320x180 --phases 8 --knob edge_samples=1
 
 A pass's efficiency is the lanes' work over what their groups spent (each loop as long as its
 longest lane); the frame's is over every pass together. The time is the frame's wall-clock ms
@@ -17,7 +18,9 @@ from __future__ import annotations
 import numpy as np
 
 from wgpu_lattice import Renderer, load_scene
+from wgpu_lattice.measure.accuracy import parse_variant
 from wgpu_lattice.render import lanes, limits
+from wgpu_lattice.scene.rules import SceneError
 
 try:  # python -m benchmarks.lanes, or the checkout on sys.path
     from benchmarks import common
@@ -64,6 +67,7 @@ def main(argv=None) -> int:
     common.add_times(p, (2.0, 30.0))
     common.add_rounds(p, 5)
     p.add_argument("--tries", type=int, default=2)
+    p.add_argument("--knob", action="append", default=[], metavar="NAME=VALUE", help="a quality knob over the preset's")
     p.add_argument(
         "--as-gpu",
         action="store_true",
@@ -72,9 +76,13 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     if args.as_gpu:
         limits.wide_simd = lambda _info: True
+    try:
+        knobs = parse_variant(f"lanes={args.quality}:{','.join(args.knob)}")[2]  # as clip_table's --variant
+    except (ValueError, SceneError) as err:
+        p.error(str(err))
     rows, results = [], []
     for name in args.scenes:
-        base = load_scene(name).with_quality(args.quality)
+        base = load_scene(name).with_quality(args.quality).with_knobs(**knobs)
         for size in args.sizes:
             variants = {k: base.with_knobs(phases=k) for k in args.phases}
             renderers = {k: Renderer(s, size) for k, s in variants.items()}
@@ -95,7 +103,7 @@ def main(argv=None) -> int:
     columns = [("scene", "<16"), ("size", "<11"), ("phases", ">6"), ("ms", "10.1f"), ("x first", "9.3f"),
                ("8 wide", "8.2f"), ("32 wide", "9.2f"), ("64 wide", "9.2f"), ("  passes, 32 wide", "<")]  # fmt: skip
     print(common.table(columns, rows))
-    fields = {"as_gpu": args.as_gpu, "times": list(args.times), "rounds": args.rounds, "rows": results}
+    fields = {"as_gpu": args.as_gpu, "knobs": knobs, "times": list(args.times), "rounds": args.rounds, "rows": results}
     common.write_json(args.out, common.report(common.adapter(), **fields))
     return 0
 
