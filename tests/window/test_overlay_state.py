@@ -80,6 +80,21 @@ def test_a_paused_window_says_it_traces_every_pixel_whatever_the_governor_chose(
         w.finish()
 
 
+@pytest.mark.parametrize(
+    "size, fill", [((640, 360), "fill within 0.07"), ((320, 180), "fill within 0.04, edges as 2x2 grids")]
+)
+def test_the_status_says_how_this_size_fills(size, fill, tmp_path, monkeypatch):
+    """medium pinned: below 360 rows it traces edges as grids, found at edge_contrast."""
+    monkeypatch.chdir(tmp_path)
+    w = offscreen_window("lattice-ggx", size, quality="medium")
+    try:
+        w.overlay.expanded = True
+        draw(w)
+        assert w.overlay.lines["status"][0] == f"lattice-ggx | medium, render scale 1, {fill}"
+    finally:
+        w.finish()
+
+
 def test_the_graph_shows_frame_times_against_the_governors_budget(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     w = offscreen_window("lattice", (64, 36))

@@ -46,7 +46,7 @@ def traced_scale(window) -> float:
 
 
 def quality_text(window) -> str:
-    """e.g. 'medium, render scale 0.5', 'auto scale 0.55, 21/17 ms' or, paused,
+    """e.g. 'medium, render scale 1, fill within 0.07', 'auto scale 0.55, 21/17 ms' or, paused,
     'medium, render scale 1 (paused: every pixel traced)', 'auto scale 0.55 playing; render scale
     1 (paused: every pixel traced)'."""
     scene = window.renderer.scene
@@ -59,8 +59,12 @@ def quality_text(window) -> str:
     if auto:
         return governor.describe()
     text = f"{preset}, render scale {traced_scale(window):g}"
-    if window.renderer.plan.fill:  # at this size
-        text += f", fill within {scene.quality['fill_contrast']:g}"
+    march = window.renderer.march.constants  # the fill's, at this size (constants.fill)
+    if march["FILL"]:
+        text += f", fill within {march['FILL_CONTRAST']:g}"
+        side = march["EDGE_SIDE"]
+        if side > 1:
+            text += f", edges as {side}x{side} grids"
     return text
 
 
