@@ -62,8 +62,20 @@ def test_the_refine_pass_s_grid_at_an_edge_is_counted():
     assert limits.loop_iterations(scene.with_knobs(edge_samples=1))["refine"] < 4600
     with pytest.raises(limits.LoopLimitError, match=r"its refine pass may run .* \(16 samples of up to 4500 steps"):
         Renderer(scene, (320, 180))
-    with pytest.raises(limits.LoopLimitError, match="lower quality.edge_samples, max_steps"):
+    with pytest.raises(limits.LoopLimitError, match=r"lower quality.edge_samples \(or edge_below"):
         Renderer(scene, (320, 180))
+
+
+def test_the_grid_is_counted_only_at_the_sizes_it_runs_at():
+    """medium's grid runs below 360 rows: 20,000 steps are refused at 320x180 (4 rays a pixel at an
+    edge, each up to all of them), allowed at 640x360, and refused again where it is resized to 320x180."""
+    scene = load("lattice").with_knobs(max_steps=20000)
+    with pytest.raises(limits.LoopLimitError, match=r"4 samples of up to 20000 steps"):
+        Renderer(scene, (320, 180))
+    r = Renderer(scene, (640, 360))
+    assert r.march.loops() < limits.LLVMPIPE_LOOP_ITERATIONS
+    with pytest.raises(limits.LoopLimitError):
+        r.resize((320, 180))
 
 
 def test_every_built_in_scene_at_every_preset_is_within_the_limit():

@@ -67,6 +67,29 @@ def test_a_window_made_larger_than_the_adapter_renders_closes_with_the_reason(wi
     assert isinstance(window.fatal, SizeError) and str(window.fatal).startswith("the window at size 1048576x64")
 
 
+def test_a_window_made_smaller_than_its_loops_allow_closes_with_the_reason(tmp_path, monkeypatch):
+    """medium at 20,000 steps fits 640x360, not 320x180, where it traces edges as grids."""
+    from rendercanvas.offscreen import RenderCanvas
+
+    from wgpu_lattice.render.limits import LoopLimitError
+    from wgpu_lattice.scene.model import load
+    from wgpu_lattice.window.window import LatticeWindow
+
+    monkeypatch.chdir(tmp_path)
+    scene = load("lattice-ggx").with_quality("medium").with_knobs(max_steps=20000)
+    w = LatticeWindow(scene, (640, 360), canvas=RenderCanvas(size=(640, 360)), quality="medium",
+                      report=lambda *_a, **_k: None)  # fmt: skip
+    try:
+        draws(w, 1)
+        monkeypatch.setattr(w.canvas, "get_physical_size", lambda: (320, 180))
+        assert draws(w, 1) == [None]
+        assert w.states.state is State.CLOSING
+        assert isinstance(w.fatal, LoopLimitError) and str(w.fatal).startswith("the window at 320x180: ")
+        assert "4 samples of up to 20000 steps" in str(w.fatal)
+    finally:
+        w.finish()
+
+
 def test_an_interrupt_in_the_first_wall_clock_check_ends_the_frame_not_the_loop(window, monkeypatch):
     """A signal noted during the title's wall-clock check (its frames check for one between a
     heavy pass's bands) ends that frame; raised out of the draw callback it was "Task exception

@@ -93,15 +93,18 @@ def loop_limit(info: dict) -> int | None:
     return LLVMPIPE_LOOP_ITERATIONS if "llvmpipe" in names else None
 
 
-def _loops(scene: Scene) -> dict:
-    """What the loops depend on, as the march pass's constants set it (constants.march)."""
+def _loops(scene: Scene, plan: FramePlan | None = None) -> dict:
+    """What the loops depend on, as the march pass's constants set it (constants.march, and the
+    frame plan's: at any size where it is None)."""
     q, mode = scene.quality, scene.view["mode"]
+    plan = plan or FramePlan.of(scene)
     antialias = q["antialias"] if q["samples"] > 1 else "off"
     return {
         "steps": q["max_steps"],  # sphere_trace, fixed_march, cone_start
         "effects": effects.loops(scene.march_effects, q),  # a sample's effects' loops (effects.py)
         "samples": q["samples"] if antialias != "off" else 1,
-        "edge": q["edge_samples"],  # with fill: the refine pass's grid at an edge (render_grid)
+        "fill": plan.fill,
+        "edge": plan.edges**2,  # with fill: the refine pass's grid at an edge (render_grid; 1: none)
         "antialias": antialias,
         "traced": mode != "sdf-slice",
         "cone": q["cone"] and mode != "step-cost",  # the cost views show plain sphere tracing
@@ -109,10 +112,11 @@ def _loops(scene: Scene) -> dict:
     }
 
 
-def loop_iterations(scene: Scene) -> dict[str, int]:
-    """The most loop iterations one invocation of each of the scene's passes that loop can run:
-    {"march": n} and, with adaptive anti-aliasing or fill, {"refine": n}."""
-    c = _loops(scene)
+def loop_iterations(scene: Scene, plan: FramePlan | None = None) -> dict[str, int]:
+    """The most loop iterations one invocation of each of the scene's passes that loop can run in
+    the frames of `plan` (None: at any size): {"march": n} and, with adaptive anti-aliasing or
+    fill, {"refine": n}."""
+    c = _loops(scene, plan)
     # render_sample: one ray and its effects; add_sample: its counts into its pixel's
     sample = (c["steps"] + c["effects"] if c["traced"] else 0) + STATS_LOOP
     grid = c["samples"] * (1 + sample)  # render_grid: its loop, and a sample each turn
@@ -123,31 +127,33 @@ def loop_iterations(scene: Scene) -> dict[str, int]:
     counts = {"march": march}
     if c["antialias"] == "adaptive":
         counts["refine"] = 4 * STATS_LOOP + grid
-    elif FramePlan.of(scene).fill:  # a ray for each pixel fill could not fill, or a grid of them at an edge
+    elif c["fill"]:  # a ray for each pixel fill could not fill, or a grid of them at an edge
         counts["refine"] = 3 * STATS_LOOP + (c["edge"] * (1 + sample) if c["edge"] > 1 else sample)
     return counts
 
 
-def check_loops(scene: Scene, info: dict) -> None:
-    """A LoopLimitError where a pass of `scene` could run more loop iterations in one invocation
-    than the adapter of `info` runs (loop_limit); nothing where it cannot, or no limit is known."""
+def check_loops(scene: Scene, info: dict, size: tuple[int, int] | None = None) -> None:
+    """A LoopLimitError where a pass of `scene` at `size` (None: at any) could run more loop
+    iterations in one invocation than the adapter of `info` runs (loop_limit); nothing where it
+    cannot, or no limit is known."""
     limit = loop_limit(info)
     if limit is None:
         return
-    counts = loop_iterations(scene)
+    plan = FramePlan.of(scene, size)
+    counts = loop_iterations(scene, plan)
     worst = max(counts, key=counts.get)
     if counts[worst] <= limit:
         return
-    c = _loops(scene)
+    c = _loops(scene, plan)
     edges = worst == "refine" and c["edge"] > 1 and c["antialias"] == "off"  # fill's grid at an edge
     what = f"{counted(c['edge'] if edges else c['samples'], 'sample')} of up to {c['steps']} steps"
     if c["effects"]:
         what += f" and {c['effects']} steps of its effects"
     if worst == "march" and c["cone"]:
         what += f", after a cone march of up to {c['steps']}"
+    knob = "edge_samples (or edge_below: the grid runs below that many rows)" if edges else "samples"
     raise LoopLimitError(
         f"{scene.name}: its {worst} pass may run {counts[worst]:,} loop iterations in one shader invocation "
         f"({what}), more than the {limit:,} llvmpipe runs before it cuts an invocation short (its rays "
-        f"would come out wrong): lower quality.{'edge_samples' if edges else 'samples'}, max_steps or the "
-        "effects' steps (thick_steps)"
+        f"would come out wrong): lower quality.{knob}, max_steps or the effects' steps (thick_steps)"
     )

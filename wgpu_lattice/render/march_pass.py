@@ -127,7 +127,7 @@ class MarchPass(FramePass):
     name, chain = "march", "march"
 
     def __init__(self, device, scene: Scene, plan: FramePlan, uniforms, target, budget: float):
-        self.device, self.scene, self.refines, self.fill = device, scene, plan.refines, plan.fill
+        self.device, self.scene, self.plan, self.refines, self.fill = device, scene, plan, plan.refines, plan.fill
         self.chain = shaders.of_scene("march", scene)  # its WGSL, with the scene's field
         if gpu.subgroups():  # its statistics and refine list summed a subgroup at a time
             self.chain = shaders.with_subgroups(self.chain)
@@ -214,7 +214,7 @@ class MarchPass(FramePass):
         return self.traced[0] * self.traced[1] * estimated_evals(self.scene)
 
     def loops(self) -> int:
-        return limits.loop_iterations(self.scene)["march"]
+        return limits.loop_iterations(self.scene, self.plan)["march"]
 
     def _buffers(self, plan: FramePlan) -> None:
         """The storage buffers of buffer_bytes (the dispatch the refine pass reads is its own:

@@ -50,4 +50,4 @@ class RefinePass(FramePass):
         return self.march.size[0] * self.march.size[1] * estimated_evals(self.march.scene) * rays
 
     def loops(self) -> int:
-        return limits.loop_iterations(self.march.scene)["refine"]
+        return limits.loop_iterations(self.march.scene, self.march.plan)["refine"]

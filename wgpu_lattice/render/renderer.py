@@ -275,7 +275,6 @@ class Renderer:
         self.pixels = check_pixels(pixels)
         self.scene = load(scene)
         self.device = gpu.device()
-        limits.check_loops(self.scene, gpu.adapter().info)  # loops the adapter would cut short
         self.plan = FramePlan.of(self.scene, pixels=pixels, stats=stats)  # at any size: resize() takes it at its size
         self.passes = list(self.plan.passes)
         self._may_run = tuple(self.passes)  # the passes the timer holds a span for
@@ -301,6 +300,7 @@ class Renderer:
             return
         check_fits((width, height), self.device, self.pixels)
         check_storage(self.scene, (width, height), self.device, self.pixels)
+        limits.check_loops(self.scene, gpu.adapter().info, (width, height))  # loops it would cut short
         self.size = (width, height)
         self._accumulating_frames = None  # made by the first accumulating frame at this size
         q = self.scene.quality

@@ -15,6 +15,7 @@ from typing import NamedTuple
 
 from .. import signals
 from ..plural import counted
+from ..render.limits import LoopLimitError
 from ..render.renderer import SizeError
 from ..render.renderer import accumulates as can_accumulate
 from ..scene.camera import Pose
@@ -128,6 +129,9 @@ class FrameLoop:
             self.window.renderer.resize(size)
         except SizeError as err:
             self.window.close(SizeError(f"the window at {err}"))
+            return False
+        except LoopLimitError as err:  # at this size the scene's loops pass the adapter's (an edge grid)
+            self.window.close(LoopLimitError(f"the window at {size[0]}x{size[1]}: {err}"))
             return False
         self.window.captures.fit(size)
         if self.window.governor is not None:

@@ -318,8 +318,8 @@ def run(
     # a broken scene, loops or a size the adapter cannot run are the user's error before any window
     first = load(scene)
     first = first.with_quality(quality) if quality else first
-    check_loops(first, gpu.adapter().info)
     check_sizes(first, size, shot_size)
+    check_loops(first, gpu.adapter().info, size)
     module = choose_backend(backend)
     window = LatticeWindow(
         scene, size, backend=module, quality=quality, max_fps=max_fps, frames=frames, watch=watch,
