@@ -141,7 +141,7 @@ def test_fill_grazes_traces_the_bars_between_traced_pixels():
 
 def test_the_far_tunnel_comes_to_the_reference_s_average(lambert):
     """Where the reference's rays meet the lattice more than 3 units away (the tunnel's far walls,
-    bars under a pixel wide), the default's one ray a pixel sees a bar or the dark behind it: its
+    bars under a pixel wide), one ray a pixel (edge_samples = 1) sees a bar or the dark behind it: its
     mean there is 2.6 levels dark of the reference's (seed's 9.1), each pixel 12.3 levels off.
     With edge_samples its mean is within 0.4 levels of the reference's, and with fill_grazes too
     each pixel is 4.7 levels off (`high`'s 4.5; measured on lavapipe)."""

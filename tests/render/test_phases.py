@@ -12,12 +12,15 @@ from wgpu_lattice import Renderer, load_scene
 from wgpu_lattice.render import constants, lanes, limits, phases
 from wgpu_lattice.scene.model import builtin_names
 
-# one of each 2x2 traced, the rest filled in or refined (round 1), and every pixel traced; the
-# other built-in scenes in the soak tier (each compiles its pipelines twice)
+# one of each 2x2 traced, the rest filled in and the edges traced as grids in one go (below 360
+# rows), or one ray a listed pixel refined in phases (round 1: at 360 rows and up, here pinned at
+# 320x180 by edge_samples 1), and every pixel traced; the other built-in scenes in the soak tier
+# (each compiles its pipelines twice)
 CASES = [
-    ("lattice-ggx", (320, 180)),
-    ("lattice", (160, 90)),
-    *[pytest.param(n, (320, 180), marks=pytest.mark.soak) for n in builtin_names() if n != "lattice-ggx"],
+    ("lattice-ggx", (320, 180), {}),
+    ("lattice-ggx", (320, 180), {"edge_samples": 1}),
+    ("lattice", (160, 90), {}),
+    *[pytest.param(n, (320, 180), {}, marks=pytest.mark.soak) for n in builtin_names() if n != "lattice-ggx"],
 ]
 
 
@@ -43,9 +46,9 @@ def test_a_cpu_adapter_traces_in_one_loop():
     assert Renderer(scene, (64, 36)).march.phases is None
 
 
-@pytest.mark.parametrize("name, size", CASES)
-def test_the_phases_give_the_one_loop_s_pixels_and_statistics(name, size, as_gpu):
-    scene = load_scene(name)
+@pytest.mark.parametrize("name, size, knobs", CASES)
+def test_the_phases_give_the_one_loop_s_pixels_and_statistics(name, size, knobs, as_gpu):
+    scene = load_scene(name).with_knobs(**knobs)
     _, image, stats = frame(scene.with_knobs(phases=0), size, counting=False)
     phased, phased_image, phased_stats = frame(scene, size, counting=False)
     if constants.phase_steps(scene) == 0:  # a debug view, or a fixed-step marcher: one loop
@@ -68,8 +71,9 @@ def test_rays_go_through_every_phase_and_both_rounds(as_gpu):
 @pytest.mark.parametrize("name, size", [("lattice-ggx", (320, 180)), ("lattice", (160, 90))])
 def test_a_full_list_finishes_its_rays_where_they_are(name, size, as_gpu, monkeypatch):
     """Lists of 50 rays: the rest are traced to their end where they were listed; (lattice, with
-    the translucency) the 50 hits listed have their thickness marched apart, the others in place."""
-    scene = load_scene(name)
+    the translucency) the 50 hits listed have their thickness marched apart, the others in place
+    (one ray a listed pixel, so that the refine pass lists its rays too)."""
+    scene = load_scene(name).with_knobs(edge_samples=1)
     _, image, stats = frame(scene.with_knobs(phases=0), size)
     monkeypatch.setattr(phases, "capacity", lambda rays, binding: 50)
     r, phased_image, phased_stats = frame(scene, size)

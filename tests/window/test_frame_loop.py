@@ -84,7 +84,7 @@ def test_a_window_made_smaller_than_its_loops_allow_closes_with_the_reason(tmp_p
         monkeypatch.setattr(w.canvas, "get_physical_size", lambda: (320, 180))
         assert draws(w, 1) == [None]
         assert w.states.state is State.CLOSING
-        assert isinstance(w.fatal, LoopLimitError) and str(w.fatal).startswith("the window at 320x180: ")
+        assert isinstance(w.fatal, LoopLimitError) and str(w.fatal).startswith("the window at (320, 180): ")
         assert "4 samples of up to 20000 steps" in str(w.fatal)
     finally:
         w.finish()

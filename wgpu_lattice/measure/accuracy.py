@@ -95,6 +95,8 @@ COMPANIONS = {
     ("samples", 9): {"antialias": "full"},
     **{("specular_aa", v): {"normals": "central"} for v in SWEEPS["specular_aa"] if v > 0.0},  # needs curvature
     ("normals", "analytic"): {"specular_aa": 0.0},
+    # the edge grid at whatever size is measured (medium's runs below 360 rows only)
+    **{(knob, v): {"edge_below": 0} for knob in ("edge_samples", "edge_contrast") for v in SWEEPS[knob] if v != 1},
 }
 TIMES = (2.0, 30.0)
 FLIP_NOISE = 0.01  # mean FLIP within 1%: a difference no one can see

@@ -57,7 +57,7 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
                     within 1.5 footprints short of its hit (or passed one and missed): a bar thinner
                     than the traced pixels' spacing, between them, that their colours cannot show
     edge_samples    with fill: the pixels at an edge (those the fill pass lists, and the traced
-                    pixels whose neighbours differ by more than fill_contrast) are traced again as
+                    pixels whose neighbours differ by more than edge_contrast) are traced again as
                     a rotated grid of this many samples, from a little before the surface their
                     rays met (1: one ray for a listed pixel, the traced ones kept)
     edge_below      but only where the image has fewer rows than this (0: at every size fill runs)
@@ -115,8 +115,9 @@ KNOBS = {
 # nearer the reference). From 180 rows to 359, where a frame is cheap and one ray a pixel crawls
 # (the far lattice's bars thinner than a pixel), each pixel whose neighbours differ by more than
 # 0.04 is traced as a 2x2 rotated grid: the temporal error halfway from the seed's to high's or
-# better on every lattice scene at 320x180, at half the seed's speed there
-# (benchmarks/results/clip_table_edges_default.json); from 360 rows up, one ray a pixel, at twice it.
+# better on every lattice scene at 320x180, at 0.44 to 0.79 of the seed's speed there
+# (benchmarks/results/clip_table_edges_default.json); from 360 rows up one ray a pixel, at 1.7 to 2.3
+# times it (clip_table_edges_640.json).
 MEDIUM = {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.03, "epsilon_near": 2.0,
           "safe_step": True, "relax": 1.25, "cone": True, "phases": 8, "normals": "analytic", "normal_epsilon": 0.015,
           "specular_aa": 0.0, "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1,
@@ -140,7 +141,7 @@ PRESETS = {
     # medium's tracing at every pixel, with 2x2 supersampling on the rotated grid (the wider
     # epsilon, normals and GGX lobe it had before were further from the reference at 4 samples,
     # at 160x90 further than medium itself).
-    "high": {**MEDIUM, "antialias": "full", "samples": 4, "min_height": 1, "fill": False},
+    "high": {**MEDIUM, "antialias": "full", "samples": 4, "min_height": 1, "fill": False, "edge_samples": 1},
     # The ground truth: tight epsilon and normals, many steps, the safe step, 4x4 samples a pixel,
     # and no filtering that approximates what the samples resolve.
     "reference": {"max_steps": 1500, "max_dist": 80.0, "epsilon_mode": "pixel", "epsilon": 0.03, "epsilon_near": 0.0,
@@ -148,7 +149,7 @@ PRESETS = {
                   "normal_epsilon": 0.015, "specular_aa": 0.0, "thick_steps": 64, "thick_step": 0.002,
                   "antialias": "full", "samples": 16, "render_scale": 1.0, "min_height": 1, "fill": False,
                   "fill_contrast": 0.1, "fill_seams": True, "fill_grazes": False, "edge_samples": 1, "edge_below": 0,
-             "edge_contrast": 0.1},
+                  "edge_contrast": 0.1},
 }  # fmt: skip
 # An effect's knob a preset does not set is at the effect's default.
 PRESETS = {name: {**{key: default for key, (_rule, default) in effects.knobs().items()}, **values}
@@ -250,6 +251,12 @@ def describe(name: str) -> str:
         + (
             f", fill within {q['fill_contrast']:g} from {round(2 * q['min_height'] / q['render_scale'])} rows"
             if q["fill"]
+            else ""
+        )
+        + (
+            f" (below {q['edge_below']} rows within {q['edge_contrast']:g}, each pixel at an edge"
+            f" {counted(q['edge_samples'], 'ray')})"
+            if q["fill"] and q["edge_samples"] > 1 and q["edge_below"]
             else ""
         )
     )

@@ -127,11 +127,8 @@ class FrameLoop:
         ended; False where the adapter cannot render it (the window closes with the reason)."""
         try:
             self.window.renderer.resize(size)
-        except SizeError as err:
-            self.window.close(SizeError(f"the window at {err}"))
-            return False
-        except LoopLimitError as err:  # at this size the scene's loops pass the adapter's (an edge grid)
-            self.window.close(LoopLimitError(f"the window at {size[0]}x{size[1]}: {err}"))
+        except (SizeError, LoopLimitError) as err:  # its textures, bindings or loops (an edge grid's)
+            self.window.close(type(err)(f"the window at {err if isinstance(err, SizeError) else f'{size}: {err}'}"))
             return False
         self.window.captures.fit(size)
         if self.window.governor is not None:
