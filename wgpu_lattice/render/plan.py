@@ -89,7 +89,9 @@ class FramePlan:
         scaled = q["render_scale"] < 1.0
         # the debug views show every pixel's own value (and the field must allow it: scene/fields.py)
         fill = q["fill"] and q["antialias"] == "off" and scene.view["mode"] == "shaded" and scene_field(scene).fill
-        # the edge grid, where the output has fewer rows than edge_below (at any size: where it may run)
+        # the edge grid, where the output has fewer rows than edge_below (at any size: where it may
+        # run); the output's rows, not the traced ones, so that a window's governor, moving the
+        # render scale, does not switch the grid on and off from one rung to the next
         below = q["edge_below"]
         gridded = fill and q["edge_samples"] > 1 and (size is None or below == 0 or size[1] < below)
         if size is not None:
