@@ -44,23 +44,26 @@ def test_each_band_stays_under_the_budget_and_the_default_is_one_submission():
     assert r.stats().evals_per_pixel()["total"] < estimated_evals(r.scene)
 
 
-def test_a_frame_in_bands_is_the_frame_in_one_submission(monkeypatch):
-    scene = load_scene("lattice-ggx").with_quality("high")
-    whole = Renderer(scene, (72, 45), timestamps=True)
+# supersampled every pixel; and the default at 320x180: fill after the last band, and the refine
+# pass's edge grids
+@pytest.mark.parametrize("preset, size, rows", [("high", (72, 45), 6), ("medium", (320, 180), 12)])
+def test_a_frame_in_bands_is_the_frame_in_one_submission(preset, size, rows, monkeypatch):
+    scene = load_scene("lattice-ggx").with_quality(preset)
+    whole = Renderer(scene, size, timestamps=True)
     assert whole.march.bands == 1
     whole.render(3.0)
     image, stats = whole.read(), whole.stats()
     monkeypatch.setattr(limits, "SUBMIT_EVALS", 1.0)  # a band a row of workgroups
     monkeypatch.setattr(limits, "SOFTWARE_SUBMIT_EVALS", 1.0)
-    banded = Renderer(scene, (72, 45), timestamps=True)
-    assert banded.march.bands == whole.march.groups[1] == 6
+    banded = Renderer(scene, size, timestamps=True)
+    assert banded.march.bands == whole.march.groups[1] == rows
     submits = []
     queue = banded.device.queue
     original = queue.submit
     monkeypatch.setattr(queue, "submit", lambda buffers: (submits.append(1), original(buffers))[1])
     banded.render(3.0)
     monkeypatch.undo()
-    assert len(submits) == 6
+    assert len(submits) == rows
     assert np.array_equal(banded.read(), image) and banded.stats() == stats
     assert set(banded.timings()) == set(whole.timings())
 
