@@ -259,6 +259,10 @@ def cmd_render(args) -> int:
     frames_said = counted(clip.frames, "frame")
     say(f"rendering {scene.name} at {args.size[0]}x{args.size[1]}{on}: {frames_said} to {args.output}", flush=True)
     from .output.render_files import render_files
+    from .render.plan import idle_knobs
+
+    for line in idle_knobs(scene, args.size):  # a knob the user set that this size leaves idle
+        say(f"note: {line}")
 
     start = clock.perf_counter()
     done = render_files(

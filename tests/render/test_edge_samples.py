@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 
 from wgpu_lattice import Renderer, load_scene
+from wgpu_lattice.cli import main
 from wgpu_lattice.measure import image_error, motion
 from wgpu_lattice.render import constants, limits
-from wgpu_lattice.render.plan import FramePlan
+from wgpu_lattice.render.plan import FramePlan, idle_knobs
 from wgpu_lattice.scene.rules import SceneError
 
 SIZE = (320, 180)  # fill from 180 rows up: the first pass traces 160x90
@@ -87,6 +88,35 @@ def test_the_default_traces_grids_from_180_rows_to_359():
     fill = {h: constants.fill(scene, FramePlan.of(scene, (16 * h // 9, h))) for h in (180, 360)}
     assert fill[180] == {"FILL": True, "FILL_CONTRAST": 0.04, "EDGE_SIDE": 2}
     assert fill[360] == {"FILL": True, "FILL_CONTRAST": 0.07, "EDGE_SIDE": 1}
+
+
+def test_a_knob_the_size_leaves_idle_is_said():
+    """A fill or edge knob the scene sets that does nothing at a size is a line (the command line
+    prints it as a note); the knobs that act, and the preset's own, are not."""
+    scene = load_scene("lattice")
+    assert idle_knobs(scene, (320, 180)) == [] and idle_knobs(scene, (64, 36)) == []  # the preset's
+    nine = scene.with_knobs(edge_samples=9)
+    assert idle_knobs(nine, (320, 180)) == []
+    assert idle_knobs(nine, (640, 360)) == [
+        "quality.edge_samples = 9 does nothing at 640x360: the grid runs below quality.edge_below = 360 rows"
+        " (0: at every size)"
+    ]
+    assert idle_knobs(nine.with_knobs(edge_below=0), (640, 360)) == []
+    (line,) = idle_knobs(scene.with_knobs(fill_grazes=True), (160, 90))
+    assert line.startswith("quality.fill_grazes = true does nothing at 160x90: fill is off there")
+    (line,) = idle_knobs(scene.with_knobs(fill_contrast=0.1), (320, 180))
+    assert line.endswith("with the edge grid the fill takes quality.edge_contrast")
+    assert idle_knobs(scene.with_knobs(fill_contrast=0.1), (640, 360)) == []
+    (line,) = idle_knobs(scene.with_knobs(edge_contrast=0.02), (640, 360))
+    assert "no edge grid runs there" in line
+
+
+def test_the_command_line_says_which_knobs_do_nothing(tmp_path, capsys):
+    out = tmp_path / "frame.png"
+    assert main(["render", "--size", "640x360", "--set", "quality.edge_samples=4", "-o", str(out)]) == 0
+    notes = [line for line in capsys.readouterr().out.splitlines() if line.startswith("note: quality.")]
+    assert notes == ["note: quality.edge_samples = 4 does nothing at 640x360: the grid runs below"
+                     " quality.edge_below = 360 rows (0: at every size)"]  # fmt: skip
 
 
 def test_a_resize_across_360_rows_takes_the_grid_up_or_drops_it():

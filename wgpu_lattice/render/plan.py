@@ -136,6 +136,36 @@ class FramePlan:
         return self.post and not self.scaled
 
 
+FILL_KNOBS = ("fill_contrast", "fill_seams", "fill_grazes", "edge_samples", "edge_contrast")
+
+
+def idle_knobs(scene: Scene, size: tuple[int, int]) -> list[str]:
+    """A line for each fill or edge knob the scene sets itself (quality_overrides) that does
+    nothing in its frames at `size`: fill is off there, the edge grid does not run, or it runs and
+    finds its edges at edge_contrast, not fill_contrast. Empty where every such knob does something."""
+    own, q = scene.quality_overrides, scene.quality
+    plan, at = FramePlan.of(scene, size), f"{size[0]}x{size[1]}"
+    lines = []
+    for knob in (k for k in FILL_KNOBS if k in own):
+        value = f"quality.{knob} = {_text(own[knob])}"
+        if not plan.fill:
+            lines.append(f"{value} does nothing at {at}: fill is off there (a first pass of fewer than "
+                         f"quality.min_height = {q['min_height']} rows, anti-aliasing on, a debug view, or a field "
+                         "that does not allow it)")  # fmt: skip
+        elif knob == "edge_samples" and own[knob] > 1 and plan.edges == 1:
+            lines.append(f"{value} does nothing at {at}: the grid runs below quality.edge_below = "
+                         f"{q['edge_below']} rows (0: at every size)")  # fmt: skip
+        elif knob == "edge_contrast" and plan.edges == 1:
+            lines.append(f"{value} does nothing at {at}: no edge grid runs there (quality.edge_below)")
+        elif knob == "fill_contrast" and plan.edges > 1:
+            lines.append(f"{value} does nothing at {at}: with the edge grid the fill takes quality.edge_contrast")
+    return lines
+
+
+def _text(value) -> str:
+    return str(value).lower() if isinstance(value, bool) else f"{value:g}" if isinstance(value, float) else str(value)
+
+
 def march_size(size: tuple[int, int], scale: float, min_height: int = 1) -> tuple[int, int]:
     """The size the march pass traces for an output of `size` at a render scale, and at least
     `min_height` rows (every row of an image shorter than that): the width keeps the aspect."""
