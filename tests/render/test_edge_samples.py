@@ -85,6 +85,9 @@ def test_the_default_traces_grids_from_180_rows_to_359():
     assert sides == {90: 1, 178: 1, 180: 2, 359: 2, 360: 1, 1080: 1}
     assert FramePlan.of(scene.with_knobs(edge_below=0), (1920, 1080)).edges == 2  # 0: at every size
     assert FramePlan.of(scene.with_quality("low"), (640, 359)).edges == 1
+    # at a render scale (the window governor's cheaper rungs) speed comes first: no grid
+    assert FramePlan.of(scene.with_knobs(render_scale=0.55, min_height=1), (320, 180)).edges == 1
+    assert FramePlan.of(scene.with_knobs(render_scale=1.0, min_height=1), (320, 180)).edges == 2
     fill = {h: constants.fill(scene, FramePlan.of(scene, (16 * h // 9, h))) for h in (180, 360)}
     assert fill[180] == {"FILL": True, "FILL_CONTRAST": 0.04, "EDGE_SIDE": 2}
     assert fill[360] == {"FILL": True, "FILL_CONTRAST": 0.07, "EDGE_SIDE": 1}

@@ -83,21 +83,21 @@ class FramePlan:
         `size`, where the least rows the first tracing may trace (min_height) may leave every pixel
         traced: no render scale (no upscale pass: the image is the output's own size), and no
         fill where its first pass would trace fewer rows; where fill runs on an image of fewer rows
-        than edge_below, its edges traced as grids. `pixels`: what the output holds (PIXELS);
-        `stats`: whether the statistics are counted (compiled out of frames that show none)."""
+        than edge_below at its own size (no render scale), its edges traced as grids. `pixels`:
+        what the output holds (PIXELS); `stats`: whether the statistics are counted (compiled out
+        of frames that show none)."""
         q = scene.quality
         scaled = q["render_scale"] < 1.0
         # the debug views show every pixel's own value (and the field must allow it: scene/fields.py)
         fill = q["fill"] and q["antialias"] == "off" and scene.view["mode"] == "shaded" and scene_field(scene).fill
-        # the edge grid, where the output has fewer rows than edge_below (at any size: where it may
-        # run); the output's rows, not the traced ones, so that a window's governor, moving the
-        # render scale, does not switch the grid on and off from one rung to the next
-        below = q["edge_below"]
-        gridded = fill and q["edge_samples"] > 1 and (size is None or below == 0 or size[1] < below)
+        gridded = fill and q["edge_samples"] > 1  # the edge grid, at any size: where it may run
         if size is not None:
             traced = march_size(tuple(size), q["render_scale"], q["min_height"])
             scaled = traced != tuple(size)
             fill = fill and -(-traced[1] // 2) >= q["min_height"]
+            # at a size: an image of fewer rows than edge_below, traced at its own size (a render
+            # scale, as the window governor's cheaper rungs set, asks for speed instead)
+            gridded = gridded and not scaled and (q["edge_below"] == 0 or size[1] < q["edge_below"])
         edges = math.isqrt(q["edge_samples"]) if fill and gridded else 1
         adaptive = q["antialias"] == "adaptive" and q["samples"] > 1
         post = bool(scene.post_effects)

@@ -60,7 +60,8 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
                     pixels whose neighbours differ by more than edge_contrast) are traced again as
                     a rotated grid of this many samples, from a little before the surface their
                     rays met (1: one ray for a listed pixel, the traced ones kept)
-    edge_below      but only where the image has fewer rows than this (0: at every size fill runs)
+    edge_below      but only where the image has fewer rows than this (0: at every size fill runs),
+                    and is traced at its own size (not at a render scale below 1, a governor's rung)
     edge_contrast   and where it runs, a pixel is at an edge where its neighbours differ by more than
                     this (in place of fill_contrast, for the untraced pixels too)
 
