@@ -105,6 +105,8 @@ def test_a_knob_the_size_leaves_idle_is_said():
         " (0: at every size)"
     ]
     assert idle_knobs(nine.with_knobs(edge_below=0), (640, 360)) == []
+    (line,) = idle_knobs(nine.with_knobs(render_scale=0.5, min_height=1), (320, 180))
+    assert line.endswith("does nothing at 320x180: the grid runs only at render scale 1")
     (line,) = idle_knobs(scene.with_knobs(fill_grazes=True), (160, 90))
     assert line.startswith("quality.fill_grazes = true does nothing at 160x90: fill is off there")
     (line,) = idle_knobs(scene.with_knobs(fill_contrast=0.1), (320, 180))

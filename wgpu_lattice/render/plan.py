@@ -152,6 +152,8 @@ def idle_knobs(scene: Scene, size: tuple[int, int]) -> list[str]:
             lines.append(f"{value} does nothing at {at}: fill is off there (a first pass of fewer than "
                          f"quality.min_height = {q['min_height']} rows, anti-aliasing on, a debug view, or a field "
                          "that does not allow it)")  # fmt: skip
+        elif knob == "edge_samples" and own[knob] > 1 and plan.edges == 1 and plan.scaled:
+            lines.append(f"{value} does nothing at {at}: the grid runs only at render scale 1")
         elif knob == "edge_samples" and own[knob] > 1 and plan.edges == 1:
             lines.append(f"{value} does nothing at {at}: the grid runs below quality.edge_below = "
                          f"{q['edge_below']} rows (0: at every size)")  # fmt: skip
