@@ -19,14 +19,15 @@ GYROID = Path(__file__).resolve().parents[2] / "examples" / "gyroid.toml"
 
 def test_profile_times_the_passes_of_a_field_file(tmp_path, capsys):
     out = tmp_path / "p.json"
-    args = ["profile", "--scene", str(GYROID), "--size", "32x18", "--frames", "3", "--warmup", "1", "-q"]
+    # 96x54: the march pass well above an empty frame's time, loaded or not (at 32x18 it read 0 once)
+    args = ["profile", "--scene", str(GYROID), "--size", "96x54", "--frames", "3", "--warmup", "1", "-q"]
     assert main([*args, "--json", str(out)]) == 0
     table = capsys.readouterr().out
-    assert "scene    gyroid at 32x18" in table and "march (" in table and "post (" in table
+    assert "scene    gyroid at 96x54" in table and "march (" in table and "post (" in table
     data = json.loads(out.read_text())
     assert data["scene"] == "gyroid" and data["frames"] == 3
     assert set(data["passes"]) == {"march", "post"}
-    # a pass timed alone is its frame less an empty frame: the post pass at 32x18 may read 0 on a
+    # a pass timed alone is its frame less an empty frame: the post pass may read 0 on a
     # loaded machine (tests/measure/test_profile.py), never less; the march, the frame's work, more
     for times in data["passes"].values():
         assert 0 <= times["min_ms"] <= times["median_ms"] <= times["max_ms"]

@@ -15,6 +15,7 @@ import pytest
 from wgpu_lattice import Renderer
 from wgpu_lattice.cli import main
 from wgpu_lattice.render import gpu, limits
+from wgpu_lattice.render.plan import FramePlan
 from wgpu_lattice.render.renderer import RendererBusy
 from wgpu_lattice.scene.model import builtin_names, load
 from wgpu_lattice.scene.quality import PRESETS
@@ -66,6 +67,7 @@ def test_the_refine_pass_s_grid_at_an_edge_is_counted():
         Renderer(scene, (320, 180))
 
 
+@on_llvmpipe
 def test_the_grid_is_counted_only_at_the_sizes_it_runs_at():
     """medium's grid runs below 360 rows: 20,000 steps are refused at 320x180 (4 rays a pixel at an
     edge, each up to all of them), allowed at 640x360, and refused again where it is resized to 320x180."""
@@ -73,9 +75,12 @@ def test_the_grid_is_counted_only_at_the_sizes_it_runs_at():
     with pytest.raises(limits.LoopLimitError, match=r"4 samples of up to 20000 steps"):
         Renderer(scene, (320, 180))
     r = Renderer(scene, (640, 360))
-    assert r.march.loops() < limits.LLVMPIPE_LOOP_ITERATIONS
+    assert max(limits.loop_iterations(scene, r.plan).values()) <= LIMIT  # the refine pass one ray a pixel
+    assert max(limits.loop_iterations(scene, FramePlan.of(scene, (320, 180))).values()) > LIMIT
     with pytest.raises(limits.LoopLimitError):
         r.resize((320, 180))
+    assert r.size == (640, 360)  # kept, and still renders
+    r.read(r.render(2.0))
 
 
 def test_every_built_in_scene_at_every_preset_is_within_the_limit():

@@ -57,7 +57,7 @@ def row_bands(first_rows, columns, rows):
     return [((0, a), (columns, b - a)) for a, b in zip(first_rows, ends, strict=True)]
 
 
-# (scene, knobs, size): the default scene (a render scale, bloom and vignette), and adaptive
+# (scene, knobs, size): the default scene (bloom and vignette), and adaptive
 # anti-aliasing with the march pass writing the output (its refine pass adds records after the
 # march pass's), at sizes that leave partial workgroups at the right and bottom edges. Neither
 # fills (under 180 rows; render_in_bands dispatches no fill pass): a banded frame with fill is

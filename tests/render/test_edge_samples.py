@@ -113,7 +113,9 @@ def test_a_knob_the_size_leaves_idle_is_said():
     assert line.endswith("with the edge grid the fill takes quality.edge_contrast")
     assert idle_knobs(scene.with_knobs(fill_contrast=0.1), (640, 360)) == []
     (line,) = idle_knobs(scene.with_knobs(edge_contrast=0.02), (640, 360))
-    assert "no edge grid runs there" in line
+    assert line.endswith("no edge grid runs there (quality.edge_below = 360)")
+    (line,) = idle_knobs(scene.with_knobs(edge_contrast=0.02, edge_samples=1), (320, 180))
+    assert line.endswith("no edge grid runs there (quality.edge_samples is 1)")
 
 
 def test_the_command_line_says_which_knobs_do_nothing(tmp_path, capsys):
@@ -153,9 +155,10 @@ def test_edge_samples_is_a_square_and_needs_fill():
     scene = load_scene("lattice")
     with pytest.raises(SceneError, match=r"quality.edge_samples = 3: expected a square number"):
         scene.with_knobs(edge_samples=3)
-    # without fill nothing lists a traced pixel: the knob leaves the picture as it is
-    (a,), _ = render(scene.with_knobs(fill=False), size=(64, 36))
-    (b,), _ = render(scene.with_knobs(fill=False, edge_samples=4), size=(64, 36))
+    # without fill nothing lists a traced pixel: the knob leaves the picture as it is (at 320x180,
+    # where fill would run)
+    (a,), _ = render(scene.with_knobs(fill=False, edge_samples=1), size=SIZE)
+    (b,), _ = render(scene.with_knobs(fill=False, edge_samples=4), size=SIZE)
     np.testing.assert_array_equal(a, b)
 
 

@@ -154,7 +154,9 @@ def test_an_untrusted_pass_is_marked_in_the_table_the_json_and_the_trace():
     if not gpu.has_feature("timestamp-query"):
         pytest.skip("no timestamp-query")
     filled = load_scene("lattice-lambert").with_knobs(min_height=1)  # two passes: march, refine
-    prof = run_profile(filled, (32, 18), frames=3, warmup=1, progress=False, isolated_frames=1)
+    # at 160x90 the march pass's wall time is well above an empty frame's, loaded or not (at 32x18 a
+    # loaded machine's noise could take its share, which this test reads, to 0)
+    prof = run_profile(filled, (160, 90), frames=3, warmup=1, progress=False, isolated_frames=1)
     for f in prof.frames:
         f.spans["march"] = (0, 0)
     data = prof.to_json()

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import pytest
 
+from wgpu_lattice.render import gpu, limits
 from wgpu_lattice.render.renderer import SizeError
 from wgpu_lattice.window.states import ACCUMULATE_CAP, State
 
@@ -67,6 +68,7 @@ def test_a_window_made_larger_than_the_adapter_renders_closes_with_the_reason(wi
     assert isinstance(window.fatal, SizeError) and str(window.fatal).startswith("the window at size 1048576x64")
 
 
+@pytest.mark.skipif(limits.loop_limit(gpu.adapter().info) is None, reason="no loop limit is known on this adapter")
 def test_a_window_made_smaller_than_its_loops_allow_closes_with_the_reason(tmp_path, monkeypatch):
     """medium at 20,000 steps fits 640x360, not 320x180, where it traces edges as grids."""
     from rendercanvas.offscreen import RenderCanvas
@@ -84,7 +86,7 @@ def test_a_window_made_smaller_than_its_loops_allow_closes_with_the_reason(tmp_p
         monkeypatch.setattr(w.canvas, "get_physical_size", lambda: (320, 180))
         assert draws(w, 1) == [None]
         assert w.states.state is State.CLOSING
-        assert isinstance(w.fatal, LoopLimitError) and str(w.fatal).startswith("the window at (320, 180): ")
+        assert isinstance(w.fatal, LoopLimitError) and str(w.fatal).startswith("the window at 320x180: ")
         assert "4 samples of up to 20000 steps" in str(w.fatal)
     finally:
         w.finish()

@@ -149,16 +149,18 @@ def idle_knobs(scene: Scene, size: tuple[int, int]) -> list[str]:
     for knob in (k for k in FILL_KNOBS if k in own):
         value = f"quality.{knob} = {_text(own[knob])}"
         if not plan.fill:
-            lines.append(f"{value} does nothing at {at}: fill is off there (a first pass of fewer than "
-                         f"quality.min_height = {q['min_height']} rows, anti-aliasing on, a debug view, or a field "
-                         "that does not allow it)")  # fmt: skip
+            lines.append(f"{value} does nothing at {at}: fill is off there (quality.fill false, a first pass "
+                         f"of fewer than quality.min_height = {q['min_height']} rows, anti-aliasing on, a debug "
+                         "view, or a field that does not allow it)")  # fmt: skip
         elif knob == "edge_samples" and own[knob] > 1 and plan.edges == 1 and plan.scaled:
             lines.append(f"{value} does nothing at {at}: the grid runs only at render scale 1")
         elif knob == "edge_samples" and own[knob] > 1 and plan.edges == 1:
             lines.append(f"{value} does nothing at {at}: the grid runs below quality.edge_below = "
                          f"{q['edge_below']} rows (0: at every size)")  # fmt: skip
         elif knob == "edge_contrast" and plan.edges == 1:
-            lines.append(f"{value} does nothing at {at}: no edge grid runs there (quality.edge_below)")
+            why = ("quality.edge_samples is 1" if q["edge_samples"] == 1 else "a render scale below 1"
+                   if plan.scaled else f"quality.edge_below = {q['edge_below']}")  # fmt: skip
+            lines.append(f"{value} does nothing at {at}: no edge grid runs there ({why})")
         elif knob == "fill_contrast" and plan.edges > 1:
             lines.append(f"{value} does nothing at {at}: with the edge grid the fill takes quality.edge_contrast")
     return lines

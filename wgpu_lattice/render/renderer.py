@@ -293,8 +293,8 @@ class Renderer:
 
     @one_thread_at_a_time
     def resize(self, size: tuple[int, int]) -> None:
-        """(Re)create the size-dependent textures and buffers; a no-op at the current size. The
-        frames still unread cannot be read after it."""
+        """(Re)create the size-dependent textures and buffers (a no-op at the current size; frames unread are
+        lost); a SizeError or LoopLimitError (an edge grid's loops) refuses a size first, the old one kept."""
         width, height = check_size(size)
         if (width, height) == self.size:
             return

@@ -128,7 +128,7 @@ class FrameLoop:
         try:
             self.window.renderer.resize(size)
         except (SizeError, LoopLimitError) as err:  # its textures, bindings or loops (an edge grid's)
-            self.window.close(type(err)(f"the window at {err if isinstance(err, SizeError) else f'{size}: {err}'}"))
+            self.window.close(_at(size, err))
             return False
         self.window.captures.fit(size)
         if self.window.governor is not None:
@@ -297,3 +297,9 @@ class FrameLoop:
         window.device.queue.submit([encoder.finish()])
         window.canvas.set_title(f"wgpu-lattice: compiling {window.overlay.compiling if window.overlay else ''}...")
         return True
+
+
+def _at(size, err):
+    """The window's error at `size`: a SizeError names the size itself, a LoopLimitError not."""
+    at = "" if isinstance(err, SizeError) else f"{size[0]}x{size[1]}: "
+    return type(err)(f"the window at {at}{err}")

@@ -27,7 +27,7 @@ import sys
 from ..errors import ExportError
 from ..output import atomic
 from ..render import gpu
-from ..render.limits import check_loops
+from ..render.limits import LoopLimitError, check_loops
 from ..render.renderer import SizeError, check_fits, check_storage
 from ..scene.model import load
 from ..scene.writer import to_toml
@@ -313,13 +313,19 @@ def run(
     the last title with the last frames' pass times (Title.summary). It reports one line as it
     opens: the scene, size, adapter and "H for help". `on_loop(loop)` is called with the backend's
     event loop before it runs (the command line schedules its signal watch there); `report` as for
-    LatticeWindow. A size the adapter cannot render is a SizeError, before the window opens or,
-    where the window grows past it, when it closes."""
+    LatticeWindow. A size the adapter cannot render is a SizeError, and one whose loops pass the
+    adapter's a LoopLimitError, before the window opens or, where it is resized to one, when it
+    closes."""
     # a broken scene, loops or a size the adapter cannot run are the user's error before any window
     first = load(scene)
     first = first.with_quality(quality) if quality else first
     check_sizes(first, size, shot_size)
     check_loops(first, gpu.adapter().info, size)
+    if shot_size is not None:  # S saves at it: its loops too (an edge grid below 360 rows)
+        try:
+            check_loops(first, gpu.adapter().info, shot_size)
+        except LoopLimitError as err:
+            raise LoopLimitError(f"--shot-size: {err}") from None
     module = choose_backend(backend)
     window = LatticeWindow(
         scene, size, backend=module, quality=quality, max_fps=max_fps, frames=frames, watch=watch,
