@@ -26,8 +26,10 @@ fn pixel_of(centre: Sample) -> Pixel {
     var px = Pixel(vec3f(0.0), 0u, 0u, 0u, false, Evals(), Traced(vec3f(0.0), 1e30, vec3f(0.0), 0.0));
     add_sample(&px, centre);
     px.refined = ANTIALIAS == ANTIALIAS_ADAPTIVE && centre.edge;
-    let near = select(centre.passed, min(centre.t, centre.passed), centre.t > 0.0);
-    let short = centre.passed < min(select(1e30, centre.t, centre.t > 0.0), 1e30);   // passed one short of its hit
+    // a hit at t = 0 (an eye inside the solid) is a hit: the fill's rays start there too
+    let hit = centre.t >= 0.0;
+    let near = select(centre.passed, min(centre.t, centre.passed), hit);
+    let short = centre.passed < min(select(1e30, centre.t, hit), 1e30);   // passed one short of its hit
     px.trace = Traced(centre.colour, select(near, -near, short), centre.n, centre.t * dot(centre.ray, centre.n));
     return px;
 }

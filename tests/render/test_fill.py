@@ -6,10 +6,12 @@ import dataclasses
 import numpy as np
 import pytest
 
+from harness import hard_cases
 from wgpu_lattice import Renderer
 from wgpu_lattice.measure import image_error
 from wgpu_lattice.render.march_pass import buffer_bytes
 from wgpu_lattice.render.plan import FramePlan
+from wgpu_lattice.scene import camera
 from wgpu_lattice.scene.model import from_dict, load
 
 T = 2.0
@@ -169,3 +171,18 @@ def test_the_filled_pixels_are_the_mean_of_their_traced_neighbours():
     tone = (left / (1 + left) + right / (1 + right)) / 2
     assert np.std(filled) > 0.05  # the sphere's shading, not a flat background
     assert np.allclose(filled, tone / (1 - tone), rtol=2e-3, atol=1e-4)  # halves: 2^-11 apart
+
+
+def test_an_eye_inside_a_bar_fills_the_picture_it_traces():
+    """With the eye inside the solid (a million units out, where the cells' hashed sizes put a bar
+    about it), every ray hits at t = 0. The traced pixels must say so: a hit at 0 once read as no
+    surface met, so each pixel the fill listed started its ray near max_dist and drew a far bar
+    (at 96x54 with every pixel listed the picture came out at half its brightness)."""
+    pose = camera.Pose(yaw=0.4, pitch=-0.2, position=(0.2, -0.1, hard_cases.same_phase_z(1e6) + 0.3))
+    scene = from_dict({**hard_cases.PLAIN, "camera": {"z": 0.0}}, "numerics")
+    pictures = []
+    for knobs in ({"fill": False}, {"fill_contrast": 0.0}):
+        r = Renderer(scene.with_knobs(render_scale=1.0, min_height=1, edge_samples=1, **knobs), (96, 54))
+        r.render(1.0, pose=pose)
+        pictures.append(r.read()[..., :3])
+    assert np.mean(levels(*pictures)) < 1.0
