@@ -398,7 +398,7 @@ def test_render_scale_renders_smaller_and_upscales_in_linear_light():
     plain = load_scene("lattice-lambert")
     plain = dataclasses.replace(plain, effects={**plain.effects, "tone_map": False})
     half = Renderer(plain.with_knobs(render_scale=0.5, min_height=1, fill=False), (64, 36))
-    small = Renderer(plain.with_knobs(render_scale=1.0), (32, 18))
+    small = Renderer(plain.with_knobs(render_scale=1.0, fill=False), (32, 18))  # a ray a pixel too
     assert half.passes == ["march", "upscale"] and half.march_size == (32, 18)
     half.render(2.0)
     small.render(2.0)

@@ -26,7 +26,7 @@ def test_profile_times_the_passes_of_a_field_file(tmp_path, capsys):
     assert "scene    gyroid at 96x54" in table and "march (" in table and "post (" in table
     data = json.loads(out.read_text())
     assert data["scene"] == "gyroid" and data["frames"] == 3
-    assert set(data["passes"]) == {"march", "post"}
+    assert set(data["passes"]) == {"march", "refine", "post"}  # the edges refined below 360 rows
     # a pass timed alone is its frame less an empty frame: the post pass may read 0 on a
     # loaded machine (tests/measure/test_profile.py), never less; the march, the frame's work, more
     for times in data["passes"].values():

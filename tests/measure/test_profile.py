@@ -44,12 +44,12 @@ def test_json_schema(profile_files):
     assert data["scene"] == "lattice" and data["size"] == list(SIZE) and data["frames"] == 6
     assert isinstance(data["quality"], str) and data["adapter"]["name"]
     assert set(data["frame_wall_ms"]) == SUMMARY_KEYS
-    assert set(data["passes"]) == {"march", "post"}
+    assert set(data["passes"]) == {"march", "refine", "post"}  # below 360 rows the default refines edges
     for s in data["passes"].values():
         assert set(s) == SUMMARY_KEYS
     if gpu.has_feature("timestamp-query"):
         assert data["timing"] in ("timestamp-query", "isolated-wall-clock")
-        assert set(data["timestamp_passes"]) == {"march", "post"}
+        assert set(data["timestamp_passes"]) == {"march", "refine", "post"}
     assert data["mean_steps"] > 1
 
 
@@ -101,7 +101,7 @@ def test_wall_clock_fallback(tmp_path, capsys):
     assert "wall clock per submitted frame only" in text
     data = json.loads(out.read_text())
     assert data["timing"] == "wall-clock" and data["timestamp_passes"] == {}
-    assert set(data["passes"]) == {"march", "post"}  # each pass alone, on the wall clock
+    assert set(data["passes"]) == {"march", "refine", "post"}  # each pass alone, on the wall clock
     assert data["frame_wall_ms"]["median_ms"] > 0
 
 
@@ -135,7 +135,7 @@ def test_lavapipe_compute_timestamps_are_caught_and_its_raster_pass_is_not():
 
     if not gpu.has_feature("timestamp-query") or not gpu.describe()["name"].startswith("llvmpipe"):
         pytest.skip("lavapipe's timestamps")
-    scene = load_scene("lattice").with_knobs(cone=False)
+    scene = load_scene("lattice").with_knobs(cone=False, fill=False)  # one dispatch: no fill pass either
     prof = run_profile(scene, (160, 90), frames=6, warmup=1, progress=False, isolated_frames=3)
     reasons = prof.rejections()
     assert list(reasons) == ["march"], (reasons, prof.check_inputs()[:2])

@@ -75,7 +75,7 @@ def test_renderer_sizes_may_be_numpy_integers():
 
 def test_an_unknown_pass_is_refused():
     r = Renderer("lattice", (16, 16))
-    with pytest.raises(ValueError, match="unknown pass 'bogus': this Renderer's passes are march, post"):
+    with pytest.raises(ValueError, match="unknown pass 'bogus': this Renderer's passes are march, refine, post"):
         r.render(0.0, passes=["bogus"])
 
 

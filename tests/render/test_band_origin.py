@@ -60,10 +60,10 @@ def row_bands(first_rows, columns, rows):
 # (scene, knobs, size): the default scene (bloom and vignette), and adaptive
 # anti-aliasing with the march pass writing the output (its refine pass adds records after the
 # march pass's), at sizes that leave partial workgroups at the right and bottom edges. Neither
-# fills (under 180 rows; render_in_bands dispatches no fill pass): a banded frame with fill is
+# fills (render_in_bands dispatches no fill pass): a banded frame with fill is
 # tests/render/test_submissions.py's.
 CASES = [
-    ("lattice", {}, (200, 130)),
+    ("lattice", {"fill": False}, (200, 130)),
     ("lattice-ggx", {"antialias": "adaptive", "samples": 4, "render_scale": 1.0}, (90, 70)),
 ]
 

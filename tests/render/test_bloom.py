@@ -169,7 +169,7 @@ def test_scenes_without_bloom_still_vignette():
     r = Renderer(from_dict({"effects": {"bloom": False}}, "vignette-only"), (64, 36))
     r.render(1.0)
     img = r.read()[..., :3].astype(float)
-    assert r.passes == ["march", "post"] and img.mean() > 5
+    assert r.passes == ["march", "refine", "post"] and img.mean() > 5
     assert wgpu.__version__  # the post pass bound without the pyramid's dispatches
 
 

@@ -77,18 +77,26 @@ def test_the_crawl_settles():
     assert after < 0.7 * before, (before, after)
 
 
-def test_the_default_traces_grids_from_180_rows_to_359():
-    """Fill runs from 180 rows up; below 360 (edge_below) the default traces an edge as a 2x2 grid,
-    found at the contrast edge_contrast; from 360 rows, and in `low`, one ray a pixel."""
+def test_the_default_traces_grids_below_360_rows():
+    """Below 360 rows (edge_below) the default fills at any size and traces an edge as a 2x2 grid,
+    found at the contrast edge_contrast, and below 64 rows (edge_all_below) at a contrast of 0; from
+    360 rows, and in `low`, one ray a pixel, with fill from 180 rows up (min_height)."""
     scene = load_scene("lattice")
-    sides = {h: FramePlan.of(scene, (16 * h // 9, h)).edges for h in (90, 178, 180, 359, 360, 1080)}
-    assert sides == {90: 1, 178: 1, 180: 2, 359: 2, 360: 1, 1080: 1}
+    heights = (9, 36, 63, 64, 90, 178, 180, 359, 360, 1080)
+    plans = {h: FramePlan.of(scene, (16 * h // 9, h)) for h in heights}
+    assert {h: p.edges for h, p in plans.items()} == {**dict.fromkeys(heights[:-2], 2), 360: 1, 1080: 1}
+    assert all(p.fill for p in plans.values())
+    contrast = {h: p.contrast for h, p in plans.items()}
+    assert contrast == {9: 0.0, 36: 0.0, 63: 0.0, 64: 0.04, 90: 0.04, 178: 0.04, 180: 0.04, 359: 0.04,
+                        360: 0.07, 1080: 0.07}  # fmt: skip
+    one_ray = scene.with_knobs(edge_samples=1)
+    assert not FramePlan.of(one_ray, (320, 178)).fill and FramePlan.of(one_ray, (320, 180)).fill
     assert FramePlan.of(scene.with_knobs(edge_below=0), (1920, 1080)).edges == 2  # 0: at every size
     assert FramePlan.of(scene.with_quality("low"), (640, 359)).edges == 1
     # at a render scale (the window governor's cheaper rungs) speed comes first: no grid
     assert FramePlan.of(scene.with_knobs(render_scale=0.55, min_height=1), (320, 180)).edges == 1
     assert FramePlan.of(scene.with_knobs(render_scale=1.0, min_height=1), (320, 180)).edges == 2
-    fill = {h: constants.fill(scene, FramePlan.of(scene, (16 * h // 9, h))) for h in (180, 360)}
+    fill = {h: constants.fill(FramePlan.of(scene, (16 * h // 9, h))) for h in (180, 360)}
     assert fill[180] == {"FILL": True, "FILL_CONTRAST": 0.04, "EDGE_SIDE": 2}
     assert fill[360] == {"FILL": True, "FILL_CONTRAST": 0.07, "EDGE_SIDE": 1}
 
@@ -107,8 +115,15 @@ def test_a_knob_the_size_leaves_idle_is_said():
     assert idle_knobs(nine.with_knobs(edge_below=0), (640, 360)) == []
     (line,) = idle_knobs(nine.with_knobs(render_scale=0.5, min_height=1), (320, 180))
     assert line.endswith("does nothing at 320x180: the grid runs only at render scale 1")
-    (line,) = idle_knobs(scene.with_knobs(fill_grazes=True), (160, 90))
+    (line,) = idle_knobs(scene.with_knobs(fill_grazes=True, antialias="adaptive", samples=4), (160, 90))
     assert line.startswith("quality.fill_grazes = true does nothing at 160x90: fill is off there")
+    (line,) = idle_knobs(scene.with_knobs(edge_contrast=0.02), (64, 36))
+    assert line.endswith(
+        "below quality.edge_all_below = 64 rows the grid takes every pixel whose neighbours differ at all"
+    )
+    assert idle_knobs(scene.with_knobs(edge_contrast=0.02), (114, 64)) == []
+    (line,) = idle_knobs(scene.with_knobs(edge_all_below=100), (640, 360))
+    assert line.endswith("no edge grid runs there (quality.edge_below = 360)")
     (line,) = idle_knobs(scene.with_knobs(fill_contrast=0.1), (320, 180))
     assert line.endswith("with the edge grid the fill takes quality.edge_contrast")
     assert idle_knobs(scene.with_knobs(fill_contrast=0.1), (640, 360)) == []

@@ -116,11 +116,14 @@ def test_the_sphere_s_silhouette_is_traced():
 
 
 def test_fill_applies_only_where_its_first_pass_keeps_min_height_rows():
+    """But for the edge grid's: with it fill runs at any size (tests/render/test_edge_samples.py)."""
     scene = load("lattice").with_quality("medium").with_knobs(render_scale=1.0, fill=True, min_height=90)
-    assert not FramePlan.of(scene, (160, 90)).fill  # its first pass would trace 45 rows
-    assert FramePlan.of(scene, (320, 180)).fill
-    assert "refine" in FramePlan.of(scene, (320, 180)).passes
-    assert "refine" not in FramePlan.of(scene, (160, 90)).passes
+    one_ray = scene.with_knobs(edge_samples=1)
+    assert not FramePlan.of(one_ray, (160, 90)).fill  # its first pass would trace 45 rows
+    assert FramePlan.of(one_ray, (320, 180)).fill
+    assert "refine" in FramePlan.of(one_ray, (320, 180)).passes
+    assert "refine" not in FramePlan.of(one_ray, (160, 90)).passes
+    assert FramePlan.of(scene, (160, 90)).fill and FramePlan.of(scene, (64, 36)).fill
 
 
 def test_the_views_and_accumulation_trace_every_pixel():

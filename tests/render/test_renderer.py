@@ -77,7 +77,7 @@ def test_post_pass_blooms_and_vignettes():
 
 
 def test_image_false_frames_are_not_readable():
-    r = Renderer(load_scene("lattice").with_knobs(render_scale=1.0), (16, 16))
+    r = Renderer(load_scene("lattice").with_knobs(render_scale=1.0, edge_samples=1), (16, 16))  # a ray a pixel
     r.render(0.0, image=False)
     with pytest.raises(RuntimeError, match="image=False"):
         r.read()
@@ -126,12 +126,14 @@ def test_bad_size_is_a_clear_error():
 
 def test_describe_names_passes_and_effects(lattice):
     d = lattice.describe()
-    assert d["passes"] == ["march", "post"]
+    assert d["passes"] == ["march", "refine", "post"]  # below 360 rows the default refines its edges
     assert "ggx" in d["march_effects"] and "bloom" in d["post_effects"]
 
 
 def test_no_post_effects_means_one_pass():
-    scene = from_dict({"effects": {"bloom": False, "vignette": False}, "quality": {"render_scale": 1.0}}, "no-post")
+    scene = from_dict(
+        {"effects": {"bloom": False, "vignette": False}, "quality": {"render_scale": 1.0, "fill": False}}, "no-post"
+    )
     r = Renderer(scene, (48, 27))
     assert r.passes == ["march"] and r.post is None and r.march_target is r.output
     r.render(2.0)

@@ -83,14 +83,15 @@ def created(monkeypatch) -> list[str]:
 
 
 def variant(strength: float, *, bloom: bool, cone: bool, antialias: str):
-    """The default scene with bloom, the cone pass and adaptive anti-aliasing as asked, and a
+    """The default scene with bloom, the cone pass and adaptive anti-aliasing as asked (no fill,
+    so with anti-aliasing off no refine pass either), and a
     vignette strength and a twist no other test uses, so that neither its post nor its march
     pipelines are in the cache yet (whichever tests ran before in this process)."""
     import dataclasses
 
     from wgpu_lattice.scene.model import load
 
-    scene = load("lattice").with_knobs(cone=cone, antialias=antialias, samples=4, render_scale=1.0)
+    scene = load("lattice").with_knobs(cone=cone, antialias=antialias, samples=4, render_scale=1.0, fill=False)
     effects = {**scene.effects, "bloom": bloom, "vignette_strength": strength}
     return dataclasses.replace(scene, effects=effects, geometry={**scene.geometry, "twist": strength / 7})
 

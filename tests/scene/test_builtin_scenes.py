@@ -41,7 +41,7 @@ def test_scene_matches_reference(name, regen):
 def test_scenes_without_post_effects_dispatch_one_pass():
     """At full scale; below it, a scene with no post pass adds the upscale pass."""
     for name in FIGURES:
-        r = Renderer(load_scene(name).with_knobs(render_scale=1.0), (16, 16))
+        r = Renderer(load_scene(name).with_knobs(render_scale=1.0, fill=False), (16, 16))  # no refine pass
         expected = ["march", "post"] if name == "lattice" else ["march"]
         assert r.passes == expected, name
         assert (r.post is None) == (expected == ["march"])

@@ -81,7 +81,12 @@ def test_a_paused_window_says_it_traces_every_pixel_whatever_the_governor_chose(
 
 
 @pytest.mark.parametrize(
-    "size, fill", [((640, 360), "fill within 0.07"), ((320, 180), "fill within 0.04, edges as 2x2 grids")]
+    "size, fill",
+    [
+        ((640, 360), "fill within 0.07"),
+        ((320, 180), "fill within 0.04, edges as 2x2 grids"),
+        ((96, 54), "fill within 0, edges as 2x2 grids"),  # below 64 rows: every pixel whose neighbours differ
+    ],
 )
 def test_the_status_says_how_this_size_fills(size, fill, tmp_path, monkeypatch):
     """medium pinned: below 360 rows it traces edges as grids, found at edge_contrast."""

@@ -55,7 +55,7 @@ def test_g_in_a_pinned_window_hands_the_quality_to_the_governor(tmp_path, monkey
     w = offscreen_window("lattice", (64, 36), quality="medium")
     w.overlay.expanded = True
     w.canvas.draw()
-    assert w.governor is None and status(w) == "lattice | medium, render scale 1"
+    assert w.governor is None and status(w) == "lattice | medium, render scale 1, fill within 0, edges as 2x2 grids"
     press(w, " ")  # paused: no frame times, so no question whatever the machine's speed
     press(w, "]")  # pinned: the next preset by cost, still pinned
     assert status(w).startswith("lattice | high, render scale 1") and w.governor is None

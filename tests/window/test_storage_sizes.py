@@ -15,8 +15,8 @@ from wgpu_lattice.render import gpu
 from wgpu_lattice.render.renderer import Renderer, SizeError, accumulates
 from wgpu_lattice.window.states import State
 
-SIZE = (64, 36)  # its accumulation is 36 KiB, a frame's largest storage buffer (cones) 3 KiB
-SMALL_LIMIT = 32 << 10  # a frame at 256x144 (medium) needs 36 KiB of cone stops
+SIZE = (64, 36)  # its accumulation is 36 KiB, a frame's largest storage buffer (the refine list) 9 KiB
+SMALL_LIMIT = 32 << 10  # a frame at 256x144 (medium) lists up to 145 KiB of pixels for refining
 
 
 @pytest.fixture
@@ -25,7 +25,9 @@ def small_limit(monkeypatch):
 
 
 def test_a_renderer_refuses_a_size_whose_buffers_it_cannot_bind(small_limit):
-    with pytest.raises(SizeError, match=r"^size 256x144 needs a 36 KiB cones buffer for a frame of lattice, more than"):
+    with pytest.raises(
+        SizeError, match=r"^size 256x144 needs a 145 KiB refine list buffer for a frame of lattice, more"
+    ):
         Renderer("lattice", (256, 144))
     r = Renderer("lattice", SIZE)
     with pytest.raises(SizeError, match=r"^size 256x144 needs"):

@@ -84,6 +84,7 @@ SWEEPS = {
     "edge_samples": (1, 4),
     "edge_below": (0, 360),
     "edge_contrast": (0.02, 0.07),
+    "edge_all_below": (0, 720),
     **effects.sweeps(),  # the effects' knobs, swept where the scene has the effect on (effects.py)
 }
 # Knob values that only make sense together.
@@ -97,6 +98,7 @@ COMPANIONS = {
     ("normals", "analytic"): {"specular_aa": 0.0},
     # the edge grid at whatever size is measured (medium's runs below 360 rows only)
     **{(knob, v): {"edge_below": 0} for knob in ("edge_samples", "edge_contrast") for v in SWEEPS[knob] if v != 1},
+    ("edge_all_below", 720): {"edge_below": 0},
 }
 TIMES = (2.0, 30.0)
 FLIP_NOISE = 0.01  # mean FLIP within 1%: a difference no one can see

@@ -102,12 +102,10 @@ def march(scene: Scene) -> dict:
     }
 
 
-def fill(scene: Scene, plan) -> dict:
+def fill(plan) -> dict:
     """The fill pass's constants at the frame plan's size: whether it runs, and the grid of a pixel
-    at an edge with the contrast that finds one (edge_contrast where it traces grids, plan.edges)."""
-    q = scene.quality
-    contrast = q["edge_contrast"] if plan.edges > 1 else q["fill_contrast"]
-    return {"FILL": plan.fill, "FILL_CONTRAST": contrast, "EDGE_SIDE": plan.edges}
+    at an edge with the contrast that finds one (plan.contrast: edge_contrast where it traces grids)."""
+    return {"FILL": plan.fill, "FILL_CONTRAST": plan.contrast, "EDGE_SIDE": plan.edges}
 
 
 def phase_steps(scene: Scene) -> int:

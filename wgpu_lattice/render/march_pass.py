@@ -132,7 +132,7 @@ class MarchPass(FramePass):
         if gpu.subgroups():  # its statistics and refine list summed a subgroup at a time
             self.chain = shaders.with_subgroups(self.chain)
         self.uniforms_buffer = uniforms
-        values = {**constants.march(scene), **constants.display(scene), **constants.fill(scene, plan), "GROUP": GROUP,
+        values = {**constants.march(scene), **constants.display(scene), **constants.fill(plan), "GROUP": GROUP,
                   "REFINE_GROUPS": refine_groups(device), "COUNT_STATS": plan.stats}  # fmt: skip
         self.cone = values["CONE"]  # the cone pass runs first
         values["ENCODE_SRGB"] = plan.march_writes_output and not plan.linear

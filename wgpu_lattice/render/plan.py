@@ -57,6 +57,7 @@ class FramePlan:
     accumulate: bool = False  # frames added to a running mean (accumulating(): full size, HDR)
     fill: bool = False  # the march pass traces one pixel of each 2x2, its fill pass the rest
     edges: int = 1  # with fill: a pixel at an edge is traced as an edges x edges grid (edge_samples)
+    contrast: float = 0.0  # with fill: the tone spread that finds an edge (fill_contrast, or the grid's)
     pixels: str = "display"  # what the output holds (PIXELS)
     stats: bool = True  # the march and refine passes count their statistics (COUNT_STATS)
 
@@ -82,8 +83,9 @@ class FramePlan:
         """The plan of a scene's frames: at any size (the passes any size may run), or at a
         `size`, where the least rows the first tracing may trace (min_height) may leave every pixel
         traced: no render scale (no upscale pass: the image is the output's own size), and no
-        fill where its first pass would trace fewer rows; where fill runs on an image of fewer rows
-        than edge_below at its own size (no render scale), its edges traced as grids. `pixels`:
+        fill where its first pass would trace fewer rows; but on an image of fewer rows than
+        edge_below at its own size (no render scale) fill runs at any height, its edges traced as
+        grids, found at edge_contrast (at a contrast of 0 below edge_all_below rows). `pixels`:
         what the output holds (PIXELS); `stats`: whether the statistics are counted (compiled out
         of frames that show none)."""
         q = scene.quality
@@ -94,11 +96,14 @@ class FramePlan:
         if size is not None:
             traced = march_size(tuple(size), q["render_scale"], q["min_height"])
             scaled = traced != tuple(size)
-            fill = fill and -(-traced[1] // 2) >= q["min_height"]
             # at a size: an image of fewer rows than edge_below, traced at its own size (a render
             # scale, as the window governor's cheaper rungs set, asks for speed instead)
             gridded = gridded and not scaled and (q["edge_below"] == 0 or size[1] < q["edge_below"])
+            # fill's first pass keeps min_height rows, but for the grid's: it fills at any size
+            fill = fill and (gridded or -(-traced[1] // 2) >= q["min_height"])
         edges = math.isqrt(q["edge_samples"]) if fill and gridded else 1
+        every = edges > 1 and size is not None and size[1] < q["edge_all_below"]
+        contrast = 0.0 if every else q["edge_contrast"] if edges > 1 else q["fill_contrast"]
         adaptive = q["antialias"] == "adaptive" and q["samples"] > 1
         post = bool(scene.post_effects)
         passes = (
@@ -108,7 +113,15 @@ class FramePlan:
             + (("post",) if post else ())
         )
         return cls(
-            passes, scaled, adaptive, post, fill=fill, edges=edges, pixels=check_pixels(pixels), stats=bool(stats)
+            passes,
+            scaled,
+            adaptive,
+            post,
+            fill=fill,
+            edges=edges,
+            contrast=contrast,
+            pixels=check_pixels(pixels),
+            stats=bool(stats),
         )
 
     def accumulating(self) -> FramePlan:
@@ -136,13 +149,14 @@ class FramePlan:
         return self.post and not self.scaled
 
 
-FILL_KNOBS = ("fill_contrast", "fill_seams", "fill_grazes", "edge_samples", "edge_contrast")
+FILL_KNOBS = ("fill_contrast", "fill_seams", "fill_grazes", "edge_samples", "edge_contrast", "edge_all_below")
 
 
 def idle_knobs(scene: Scene, size: tuple[int, int]) -> list[str]:
     """A line for each fill or edge knob the scene sets itself (quality_overrides) that does
     nothing in its frames at `size`: fill is off there, the edge grid does not run, or it runs and
-    finds its edges at edge_contrast, not fill_contrast. Empty where every such knob does something."""
+    finds its edges at edge_contrast, not fill_contrast (or at 0, below edge_all_below rows).
+    Empty where every such knob does something."""
     own, q = scene.quality_overrides, scene.quality
     plan, at = FramePlan.of(scene, size), f"{size[0]}x{size[1]}"
     lines = []
@@ -157,10 +171,13 @@ def idle_knobs(scene: Scene, size: tuple[int, int]) -> list[str]:
         elif knob == "edge_samples" and own[knob] > 1 and plan.edges == 1:
             lines.append(f"{value} does nothing at {at}: the grid runs below quality.edge_below = "
                          f"{q['edge_below']} rows (0: at every size)")  # fmt: skip
-        elif knob == "edge_contrast" and plan.edges == 1:
+        elif knob in ("edge_contrast", "edge_all_below") and plan.edges == 1:
             why = ("quality.edge_samples is 1" if q["edge_samples"] == 1 else "a render scale below 1"
                    if plan.scaled else f"quality.edge_below = {q['edge_below']}")  # fmt: skip
             lines.append(f"{value} does nothing at {at}: no edge grid runs there ({why})")
+        elif knob == "edge_contrast" and size[1] < q["edge_all_below"]:
+            lines.append(f"{value} does nothing at {at}: below quality.edge_all_below = {q['edge_all_below']} rows "
+                         "the grid takes every pixel whose neighbours differ at all")  # fmt: skip
         elif knob == "fill_contrast" and plan.edges > 1:
             lines.append(f"{value} does nothing at {at}: with the edge grid the fill takes quality.edge_contrast")
     return lines

@@ -45,6 +45,7 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
                     post pass, or an upscale pass where none runs)
     min_height      but traces at least this many rows (every row of a shorter image): a small image
                     is not made smaller still; nor does fill, where its first pass would trace fewer
+                    (but for the edge grid's fill: edge_below)
     fill            with antialias "off": trace one pixel of each 2x2 first; each of the others is
                     the mean of the traced pixels about it where their colours agree within
                     fill_contrast, and is traced where they do not (adaptive sampling by contrast:
@@ -64,6 +65,9 @@ Every knob can be set in a scene's [quality] table (over its preset) and is swep
                     and is traced at its own size (not at a render scale below 1, a governor's rung)
     edge_contrast   and where it runs, a pixel is at an edge where its neighbours differ by more than
                     this (in place of fill_contrast, for the untraced pixels too)
+    edge_all_below  and on an image of fewer rows than this, where they differ at all (a contrast of
+                    0: each pixel of so small an image spans more of the lattice than its neighbours
+                    show; 0: never)
 
 The presets run from the seed's own naive choices to the ground truth the accuracy tool measures
 against.
@@ -101,6 +105,7 @@ KNOBS = {
     "edge_samples": Number(1, 64, integer=True),
     "edge_below": Number(0, 100000, integer=True),
     "edge_contrast": Number(0.0, 1.0),
+    "edge_all_below": Number(0, 100000, integer=True),
     **{key: rule for key, (rule, _default) in effects.knobs().items()},  # the effects' own (effects.py)
 }
 
@@ -113,17 +118,21 @@ KNOBS = {
 # pass of at least 90 rows: below, the filled picture was further from the reference than the
 # seed's, and every pixel is traced); no seam probes: with the field's own normals a crease draws
 # no line for them to find, and the time they took buys more of the contrast test (faster and
-# nearer the reference). From 180 rows to 359, where a frame is cheap and one ray a pixel crawls
-# (the far lattice's bars thinner than a pixel), each pixel whose neighbours differ by more than
-# 0.04 is traced as a 2x2 rotated grid: the temporal error halfway from the seed's to high's or
-# better on every lattice scene at 320x180, at 0.44 to 0.79 of the seed's speed there
-# (benchmarks/results/clip_table_edges_default.json); from 360 rows up one ray a pixel, at 1.7 to 2.3
-# times it (clip_table_edges_640.json).
+# nearer the reference). Below 360 rows, where a frame is cheap and one ray a pixel crawls (the far
+# lattice's bars thinner than a pixel), each pixel whose neighbours differ by more than 0.04 is
+# traced as a 2x2 rotated grid, with fill at every such size (a first pass of any height): the
+# temporal error halfway from the seed's to high's or better on every lattice scene at 320x180, at
+# 0.44 to 0.79 of the seed's speed there (benchmarks/results/clip_table_edges_default.json), and
+# still FLIP 0.71 to 0.89 of the seed's at 128x72 and 160x90; below 64 rows each pixel whose
+# neighbours differ at all (at 64x36 a contrast of 0.004 left FLIP at 0.93 of the seed's on
+# lattice-lambert, 0 at 0.65: clip_table_small_*.json). From 360 rows up one ray a pixel, at 1.7 to
+# 2.3 times the seed's speed (clip_table_edges_640.json).
 MEDIUM = {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.03, "epsilon_near": 2.0,
           "safe_step": True, "relax": 1.25, "cone": True, "phases": 8, "normals": "analytic", "normal_epsilon": 0.015,
           "specular_aa": 0.0, "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1,
           "render_scale": 1.0, "min_height": 90, "fill": True, "fill_contrast": 0.07, "fill_seams": False,
-          "fill_grazes": False, "edge_samples": 4, "edge_below": 360, "edge_contrast": 0.04}  # fmt: skip
+          "fill_grazes": False, "edge_samples": 4, "edge_below": 360, "edge_contrast": 0.04,
+          "edge_all_below": 64}  # fmt: skip
 
 PRESETS = {
     # The seed's naive choices: a fixed epsilon, about 100 steps, 6-tap normals, the full thickness
@@ -133,7 +142,7 @@ PRESETS = {
              "normal_epsilon": 0.0005, "specular_aa": 0.0, "thick_steps": 32, "thick_step": 0.002, "antialias": "off",
              "samples": 1, "render_scale": 1.0, "min_height": 1, "fill": False, "fill_contrast": 0.1,
              "fill_seams": True, "fill_grazes": False, "edge_samples": 1, "edge_below": 0,
-             "edge_contrast": 0.1},
+             "edge_contrast": 0.1, "edge_all_below": 0},
     # medium's tracing at half the size each way, upscaled (at least 45 rows; filled in where its
     # first pass has 45 rows or more): about a sixteenth of the rays from 180 rows up. (Coarser rays
     # and normals at 0.4 of the size were slower than this at 640x360 and further from the reference.)
@@ -150,7 +159,7 @@ PRESETS = {
                   "normal_epsilon": 0.015, "specular_aa": 0.0, "thick_steps": 64, "thick_step": 0.002,
                   "antialias": "full", "samples": 16, "render_scale": 1.0, "min_height": 1, "fill": False,
                   "fill_contrast": 0.1, "fill_seams": True, "fill_grazes": False, "edge_samples": 1, "edge_below": 0,
-                  "edge_contrast": 0.1},
+                  "edge_contrast": 0.1, "edge_all_below": 0},
 }  # fmt: skip
 # An effect's knob a preset does not set is at the effect's default.
 PRESETS = {name: {**{key: default for key, (_rule, default) in effects.knobs().items()}, **values}
@@ -255,8 +264,10 @@ def describe(name: str) -> str:
             else ""
         )
         + (
-            f" (below {q['edge_below']} rows within {q['edge_contrast']:g}, each pixel at an edge"
-            f" {counted(q['edge_samples'], 'ray')})"
+            f" (below {q['edge_below']} rows at any size within {q['edge_contrast']:g}, each pixel at an edge"
+            f" {counted(q['edge_samples'], 'ray')}"
+            + (f"; below {q['edge_all_below']} rows within 0" if q["edge_all_below"] else "")
+            + ")"
             if q["fill"] and q["edge_samples"] > 1 and q["edge_below"]
             else ""
         )
