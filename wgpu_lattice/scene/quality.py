@@ -115,18 +115,19 @@ KNOBS = {
 # wide SIMD groups (a GPU: limits.wide_simd); normals from the field's own gradient, the GGX lobe left as it is (the
 # widening put dots along grazing highlights); one pixel of each 2x2 traced, the rest filled in
 # where their traced neighbours agree within 0.07 and traced where not, from 180 rows up (a first
-# pass of at least 90 rows: below, the filled picture was further from the reference than the
-# seed's, and every pixel is traced); no seam probes: with the field's own normals a crease draws
+# pass of at least 90 rows: below, without the edge grid, the filled picture was further from the
+# reference than the seed's); no seam probes: with the field's own normals a crease draws
 # no line for them to find, and the time they took buys more of the contrast test (faster and
 # nearer the reference). Below 360 rows, where a frame is cheap and one ray a pixel crawls (the far
 # lattice's bars thinner than a pixel), each pixel whose neighbours differ by more than 0.04 is
 # traced as a 2x2 rotated grid, with fill at every such size (a first pass of any height): the
 # temporal error halfway from the seed's to high's or better on every lattice scene at 320x180, at
 # 0.44 to 0.79 of the seed's speed there (benchmarks/results/clip_table_edges_default.json), and
-# still FLIP 0.71 to 0.89 of the seed's at 128x72 and 160x90; below 64 rows each pixel whose
+# still FLIP 0.67 to 0.89 of the seed's at 128x72 and 160x90; below 64 rows each pixel whose
 # neighbours differ at all (at 64x36 a contrast of 0.004 left FLIP at 0.93 of the seed's on
-# lattice-lambert, 0 at 0.65: clip_table_small_*.json). From 360 rows up one ray a pixel, at 1.7 to
-# 2.3 times the seed's speed (clip_table_edges_640.json).
+# lattice-lambert, 0 at 0.65: clip_table_small_contrast_64b.json), still FLIP 0.48 to 0.75 of the
+# seed's at 64x36 and 96x54 (clip_table_small_default.json). From 360 rows up one ray a pixel, at
+# 1.7 to 2.3 times the seed's speed (clip_table_edges_640.json).
 MEDIUM = {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.03, "epsilon_near": 2.0,
           "safe_step": True, "relax": 1.25, "cone": True, "phases": 8, "normals": "analytic", "normal_epsilon": 0.015,
           "specular_aa": 0.0, "thick_steps": 32, "thick_step": 0.005, "antialias": "off", "samples": 1,
