@@ -124,6 +124,9 @@ def test_a_knob_the_size_leaves_idle_is_said():
     assert idle_knobs(scene.with_knobs(edge_contrast=0.02), (114, 64)) == []
     (line,) = idle_knobs(scene.with_knobs(edge_all_below=100), (640, 360))
     assert line.endswith("no edge grid runs there (quality.edge_below = 360)")
+    (line,) = idle_knobs(scene.with_knobs(edge_all_below=32), (320, 180))
+    assert line.endswith("from that many rows up the grid finds its edges at quality.edge_contrast = 0.04")
+    assert idle_knobs(scene.with_knobs(edge_all_below=32), (48, 27)) == []
     (line,) = idle_knobs(scene.with_knobs(fill_contrast=0.1), (320, 180))
     assert line.endswith("with the edge grid the fill takes quality.edge_contrast")
     assert idle_knobs(scene.with_knobs(fill_contrast=0.1), (640, 360)) == []

@@ -132,7 +132,9 @@ class FramePlan:
         frame's statistics are not read."""
         refine, post = ("refine",) if self.adaptive else (), ("post",) if self.post else ()
         passes = ("march", *refine, "accumulate", *post)
-        return replace(self, passes=passes, scaled=False, accumulate=True, fill=False, edges=1, stats=False)
+        return replace(
+            self, passes=passes, scaled=False, accumulate=True, fill=False, edges=1, contrast=0.0, stats=False
+        )  # the fill's constants one value at every size: one pipeline
 
     @property
     def march_writes_output(self) -> bool:
@@ -178,6 +180,9 @@ def idle_knobs(scene: Scene, size: tuple[int, int]) -> list[str]:
         elif knob == "edge_contrast" and size[1] < q["edge_all_below"]:
             lines.append(f"{value} does nothing at {at}: below quality.edge_all_below = {q['edge_all_below']} rows "
                          "the grid takes every pixel whose neighbours differ at all")  # fmt: skip
+        elif knob == "edge_all_below" and size[1] >= q["edge_all_below"]:
+            lines.append(f"{value} does nothing at {at}: from that many rows up the grid finds its edges at "
+                         f"quality.edge_contrast = {_text(q['edge_contrast'])}")  # fmt: skip
         elif knob == "fill_contrast" and plan.edges > 1:
             lines.append(f"{value} does nothing at {at}: with the edge grid the fill takes quality.edge_contrast")
     return lines

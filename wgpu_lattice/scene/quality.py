@@ -125,7 +125,7 @@ KNOBS = {
 # 0.44 to 0.79 of the seed's speed there (benchmarks/results/clip_table_edges_default.json), and
 # still FLIP 0.67 to 0.89 of the seed's at 128x72 and 160x90; below 64 rows each pixel whose
 # neighbours differ at all (at 64x36 a contrast of 0.004 left FLIP at 0.93 of the seed's on
-# lattice-lambert, 0 at 0.65: clip_table_small_contrast_64b.json), still FLIP 0.48 to 0.75 of the
+# lattice-lambert, 0 at 0.65: clip_table_small_contrast_64*.json), still FLIP 0.48 to 0.75 of the
 # seed's at 64x36 and 96x54 (clip_table_small_default.json). From 360 rows up one ray a pixel, at
 # 1.7 to 2.3 times the seed's speed (clip_table_edges_640.json).
 MEDIUM = {"max_steps": 200, "max_dist": 40.0, "epsilon_mode": "pixel", "epsilon": 0.03, "epsilon_near": 2.0,
