@@ -92,6 +92,35 @@ def test_a_window_made_smaller_than_its_loops_allow_closes_with_the_reason(tmp_p
         w.finish()
 
 
+def test_a_governor_rung_whose_loops_do_not_fit_leaves_it_where_it_was(tmp_path, monkeypatch):
+    """A governed window at 320x180 of medium at 20,000 steps: scale 1 traces its edges as grids,
+    more loops than the adapter runs, so that rung does not build. The governor goes back to the
+    rung whose pipelines still run, and stays below scale 1 (it once went on at scale 1, its
+    frames those of the rung before)."""
+    from rendercanvas.offscreen import RenderCanvas
+
+    from wgpu_lattice.scene.model import load
+    from wgpu_lattice.window.window import LatticeWindow
+
+    monkeypatch.chdir(tmp_path)
+    said = []
+    scene = load("lattice-ggx").with_quality("medium").with_knobs(max_steps=20000)
+    w = LatticeWindow(scene, (320, 180), canvas=RenderCanvas(size=(320, 180)), report=lambda *a, **_k: said.append(a))
+    try:
+        draws(w, 2)
+        g = w.governor
+        before, full = g.rung, next(i for i, rung in enumerate(g.ladder) if rung.scale == 1.0)
+        assert g.setting.scale < 1.0 and w.renderer.scene.quality["render_scale"] == g.setting.scale
+        monkeypatch.setattr(g, "frame", lambda now, gpu_ms=None: g.go(full, now))  # fast frames: up to scale 1
+        draws(w, 1)
+        assert g.rung == before and g.buildable == before
+        assert w.renderer.scene.quality["render_scale"] == g.setting.scale
+        assert any("20000 steps" in str(line) for line, *_ in said)  # the reason, said
+        assert w.states.state is not State.CLOSING
+    finally:
+        w.finish()
+
+
 def test_an_interrupt_in_the_first_wall_clock_check_ends_the_frame_not_the_loop(window, monkeypatch):
     """A signal noted during the title's wall-clock check (its frames check for one between a
     heavy pass's bands) ends that frame; raised out of the draw callback it was "Task exception

@@ -124,3 +124,18 @@ def test_it_keeps_each_rungs_time_until_told_to_forget_them():
     assert g.measured and all(ms == 250.0 for ms in g.measured.values()) and g.estimate_ms(START) == 250.0
     g.forget_costs()
     assert g.measured == {} and g.estimate_ms(START) is None
+
+
+def test_a_rung_that_does_not_build_sends_it_back_and_no_higher_until_the_size_changes():
+    """A window too small for the grid's loops at scale 1 (edge_samples 4 of max_steps 20,000):
+    the rung it moved up to failed to build, so it is back where it was and stays there while
+    frames are fast; another size or scene (forget_costs) lets it try again."""
+    g = Governor(60)
+    drive(g, lambda k, rung: 2.0, 200)  # fast: up a rung at least
+    before = g.rung - 1
+    g.refused(before)
+    assert g.rung == before
+    rungs = drive(g, lambda k, rung: 2.0, 400, start=100.0)
+    assert set(rungs) == {before}
+    g.forget_costs()
+    assert max(drive(g, lambda k, rung: 2.0, 400, start=200.0)) > before

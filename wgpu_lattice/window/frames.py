@@ -247,14 +247,14 @@ class FrameLoop:
     def govern(self, frame: Frame) -> None:
         """While playing, the frame's time to the governor; a new Renderer where it moves (the
         title and the overlay show the choice; only "at its cheapest" goes to the terminal)."""
-        window = self.window
-        governor = window.governor
+        window, governor = self.window, self.window.governor
         if governor is None:
             return
+        before = governor.rung
         if frame.paused or window.captures.recording is not None:
             governor.restart()  # the intervals are not frame costs
-        elif governor.frame(frame.now, self.gpu_ms):
-            window.rebuild()
+        elif governor.frame(frame.now, self.gpu_ms) and not window.rebuild():
+            governor.refused(before)  # the new rung does not build at this size (the error is shown)
 
     def notes(self) -> list[str]:
         """What the title adds after the time: the governor's choice (a paused picture is traced at

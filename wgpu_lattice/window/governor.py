@@ -100,6 +100,7 @@ class Governor:
         self._went_up = False  # the last move was up (undoing it soon blocks that rung a while)
         self.floor, self.ceiling = 0, len(self.ladder) - 1  # the rungs it keeps between
         self.measured: dict[int, float] = {}  # rung -> its typical frame ms when last judged
+        self.buildable = len(self.ladder) - 1  # the highest rung that builds at this size (refused)
         self._restart(None)
 
     @property
@@ -117,9 +118,19 @@ class Governor:
         self.frame_ms = None
 
     def forget_costs(self) -> None:
-        """Another size or scene: the rungs' measured times no longer hold, nor the frames'."""
+        """Another size or scene: the rungs' measured times no longer hold, nor the frames', nor
+        what could not be built."""
         self.measured.clear()
+        self.buildable = len(self.ladder) - 1
         self.restart()
+
+    def refused(self, rung: int) -> None:
+        """The rung it moved to from `rung` could not be built (at this size its loops or buffers
+        pass the adapter's limits; the window says so): back to `rung`, and where it had moved up,
+        no higher until the size or the scene changes."""
+        if self.rung > rung:
+            self.buildable = rung
+        self.rung = rung
 
     def restart(self) -> None:
         """Forget the frame times (a pause, a resize, a new scene: the next intervals are not the
@@ -165,7 +176,7 @@ class Governor:
         return self._move(now, -1)
 
     def _up(self, now: float, cost: float) -> bool:
-        if self.rung >= self.ceiling:
+        if self.rung >= min(self.ceiling, self.buildable):
             return False
         estimate = cost * self.ladder[self.rung + 1].cost / self.setting.cost
         if estimate > self.budget_ms * UP_FIT or now < self._blocked.get(self.rung + 1, (0.0, 0.0))[0]:
