@@ -87,9 +87,11 @@ class StandIn:
     def report(self, line, _error=False) -> None:
         self.reported.append(line)
 
-    def switch(self, quality=None) -> None:
+    def switch(self, quality=None, then=None) -> None:
         self.switched.append(quality)
         self.preset = quality or self.preset
+        if then is not None:
+            then(True)  # built
 
 
 def test_down_steps_over_a_rung_the_frame_times_found_slower():
@@ -147,3 +149,29 @@ def test_the_question_is_in_the_overlay_until_answered(window):
     status(window)
     assert window.governor.rung == START + 1
     assert not [line for line in window.overlay.lines["status"] if "again to go there" in line]
+
+
+def test_a_bracket_to_a_rung_that_does_not_build_leaves_the_governor_as_it_was(tmp_path, monkeypatch):
+    """] from scale 0.85 at 320x180 to scale 1, where medium at 20,000 steps traces its edges as
+    grids of more loops than the adapter runs: the reason is said and the governor is back at
+    0.85, its floor and ceiling as they were, the pictures those of 0.85."""
+    from wgpu_lattice.scene.model import load
+
+    monkeypatch.chdir(tmp_path)
+    scene = load("lattice-ggx").with_quality("medium").with_knobs(max_steps=20000)
+    w = offscreen_window(scene, (320, 180))
+    try:
+        w.canvas.draw()
+        g = w.governor
+        below = next(i for i, rung in enumerate(g.ladder) if rung.scale == 1.0) - 1
+        g.go(below, 0.0)
+        assert w.rebuild() and w.renderer.scene.quality["render_scale"] == g.ladder[below].scale
+        w.canvas.draw()
+        press(w, "]")
+        w.canvas.draw()
+        w.canvas.draw()
+        assert (g.rung, g.floor, g.ceiling) == (below, 0, len(g.ladder) - 1)
+        assert w.renderer.scene.quality["render_scale"] == g.setting.scale
+        assert any("20000 steps" in line for line, _error in w.reported)
+    finally:
+        w.finish()

@@ -124,13 +124,16 @@ class Governor:
         self.buildable = len(self.ladder) - 1
         self.restart()
 
-    def refused(self, rung: int) -> None:
+    def refused(self, rung: int, floor: int | None = None, ceiling: int | None = None) -> None:
         """The rung it moved to from `rung` could not be built (at this size its loops or buffers
-        pass the adapter's limits; the window says so): back to `rung`, and where it had moved up,
-        no higher until the size or the scene changes."""
+        pass the adapter's limits; the window says so): back to `rung` (and to the `floor` and
+        `ceiling` it had, where a quality key moved them), and where it had moved up, no higher
+        until the size or the scene changes."""
         if self.rung > rung:
             self.buildable = rung
         self.rung = rung
+        self.floor = self.floor if floor is None else floor
+        self.ceiling = self.ceiling if ceiling is None else ceiling
 
     def restart(self) -> None:
         """Forget the frame times (a pause, a resize, a new scene: the next intervals are not the

@@ -71,8 +71,9 @@ class QualityKeys:
         if not self._confirmed(key, target, governor.ladder[target].label(), governor.estimate_ms(target)):
             return
         limit = {"floor": target} if up else {"ceiling": target}
+        before = (governor.rung, governor.floor, governor.ceiling)
         if governor.go(target, clock.perf_counter(), **limit):
-            self.window.switch()
+            self.window.switch(then=lambda ok: ok or governor.refused(*before))
 
     def _up(self, governor: Governor) -> int | None:
         if governor.rung == len(governor.ladder) - 1:
