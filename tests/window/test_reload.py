@@ -153,9 +153,14 @@ def test_an_edited_field_file_reloads_and_a_broken_one_keeps_the_last_picture(di
         (tmp_path / "ball.wgsl").write_text("const RADIUS = 2.0;\n" + sphere)
         w.wait_line(r"^wgpu-lattice: reloaded after ball\.wgsl changed$")
         w.wait(lambda: (np.abs(w.shot().astype(int) - small) > 40).mean() > 0.1, 10, "the bigger ball")
+        # converged first: late in the accumulation two frames 0.2 s apart may round alike
+        w.wait_title(r"\| 64 samples", 60)
         big = w.still()
         (tmp_path / "ball.wgsl").write_text("const RADIUS = 2.0\n" + sphere)
         w.wait_title(r"\| ERROR ball\.wgsl:1:")
-        assert w.proc.poll() is None and np.array_equal(w.shot(), big)
+        # the title may say so before the window draws again (its "compiling" frame still on
+        # screen): then the last good picture
+        w.wait(lambda: np.array_equal(w.shot(), big), 10, "the last good picture")
+        assert w.proc.poll() is None
     finally:
         assert w.close() == 0
