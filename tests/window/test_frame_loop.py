@@ -92,11 +92,12 @@ def test_a_window_made_smaller_than_its_loops_allow_closes_with_the_reason(tmp_p
         w.finish()
 
 
+@pytest.mark.skipif(limits.loop_limit(gpu.adapter().info) is None, reason="the adapter runs loops without a limit")
 def test_a_governor_rung_whose_loops_do_not_fit_leaves_it_where_it_was(tmp_path, monkeypatch):
     """A governed window at 320x180 of medium at 20,000 steps: scale 1 traces its edges as grids,
     more loops than the adapter runs, so that rung does not build. The governor goes back to the
-    rung whose pipelines still run, and stays below scale 1 (it once went on at scale 1, its
-    frames those of the rung before)."""
+    rung whose pipelines still run, capped there (it once went on at scale 1, its frames those of
+    the rung before; the cap's rule: tests/window/test_governor.py)."""
     from rendercanvas.offscreen import RenderCanvas
 
     from wgpu_lattice.scene.model import load

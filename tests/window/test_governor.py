@@ -139,3 +139,22 @@ def test_a_rung_that_does_not_build_sends_it_back_and_no_higher_until_the_size_c
     assert set(rungs) == {before}
     g.forget_costs()
     assert max(drive(g, lambda k, rung: 2.0, 400, start=200.0)) > before
+
+
+def test_a_broken_file_holds_the_rung_until_it_is_reloaded_and_a_key_lifts_a_cap():
+    """A move a broken file refused (not a size's limit): back, and no move either way while
+    the file is broken (each try would say the same error again); a reload lets it move. A
+    quality key asks for a rung above the cap: tried again."""
+    g = Governor(60)
+    drive(g, lambda k, rung: 2.0, 200)
+    before = g.rung - 1
+    g.refused(before, limit=False)
+    assert g.stuck and set(drive(g, lambda k, rung: 250.0, 400, start=100.0)) == {before}
+    g.forget_costs()
+    assert not g.stuck and min(drive(g, lambda k, rung: 250.0, 400, start=200.0)) < before
+    r = g.rung
+    g.go(r + 1, 300.0)
+    g.refused(r)  # a rung up that does not build at this size: capped below it
+    assert g.buildable == r == g.rung
+    g.go(r + 1, 301.0)  # a quality key asks for it: tried again
+    assert g.rung == r + 1 and g.buildable >= r + 1 and not g.stuck

@@ -8,6 +8,7 @@ from __future__ import annotations
 import pytest
 
 from tests.window.offscreen import offscreen_window
+from wgpu_lattice.render import gpu, limits
 from wgpu_lattice.window.governor import LADDER, START, Governor
 from wgpu_lattice.window.quality_keys import QualityKeys
 from wgpu_lattice.window.scenes import Scenes
@@ -151,6 +152,7 @@ def test_the_question_is_in_the_overlay_until_answered(window):
     assert not [line for line in window.overlay.lines["status"] if "again to go there" in line]
 
 
+@pytest.mark.skipif(limits.loop_limit(gpu.adapter().info) is None, reason="the adapter runs loops without a limit")
 def test_a_bracket_to_a_rung_that_does_not_build_leaves_the_governor_as_it_was(tmp_path, monkeypatch):
     """] from scale 0.85 at 320x180 to scale 1, where medium at 20,000 steps traces its edges as
     grids of more loops than the adapter runs: the reason is said and the governor is back at
@@ -175,3 +177,16 @@ def test_a_bracket_to_a_rung_that_does_not_build_leaves_the_governor_as_it_was(t
         assert any("20000 steps" in line for line, _error in w.reported)
     finally:
         w.finish()
+
+
+def test_a_switch_that_replaces_a_pending_one_calls_both_callbacks_newest_first():
+    """Two ] pressed while the first's pipelines compile: one build, and where it fails both
+    undos, the second's first, so the governor lands where the first key started."""
+    from wgpu_lattice.window.scenes import chained
+
+    calls = []
+    both = chained(lambda ok: calls.append(("second", ok)), lambda ok: calls.append(("first", ok)))
+    both(False)
+    assert calls == [("second", False), ("first", False)]
+    chained(None, lambda ok: calls.append(("only", ok)))(True)
+    assert calls[-1] == ("only", True)

@@ -53,6 +53,7 @@ def test_saving_the_scene_file_changes_the_picture(watched):
 
 
 def test_a_bad_scene_file_keeps_the_last_good_picture(watched):
+    watched.wait_title(r"\| 64 samples", 60)  # converged first (still() may settle on two frames alike)
     good = watched.still()
     (watched.folder / "mine.toml").write_text(LATTICE.replace('kind = "lattice"', 'kind = "latice"'))
     line = watched.wait_line(
@@ -70,6 +71,7 @@ def test_a_bad_scene_file_keeps_the_last_good_picture(watched):
 
 
 def test_broken_wgsl_keeps_the_window_running_and_a_fix_resumes(watched):
+    watched.wait_title(r"\| 64 samples", 60)  # converged first (still() may settle on two frames alike)
     good = watched.still()
     common = (watched.wgsl / "common.wgsl").read_text()
     (watched.wgsl / "common.wgsl").write_text(common + "fn broken( {\n")
@@ -158,6 +160,7 @@ def test_an_edited_field_file_reloads_and_a_broken_one_keeps_the_last_picture(di
         big = w.still()
         (tmp_path / "ball.wgsl").write_text("const RADIUS = 2.0\n" + sphere)
         w.wait_title(r"\| ERROR ball\.wgsl:1:")
+        assert "| 64 samples" in w.title()  # the failed build left the accumulation as it was
         # the title may say so before the window draws again (its "compiling" frame still on
         # screen): then the last good picture
         w.wait(lambda: np.array_equal(w.shot(), big), 10, "the last good picture")

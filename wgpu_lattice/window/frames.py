@@ -253,8 +253,8 @@ class FrameLoop:
         before = governor.rung
         if frame.paused or window.captures.recording is not None:
             governor.restart()  # the intervals are not frame costs
-        elif governor.frame(frame.now, self.gpu_ms) and not window.rebuild():
-            governor.refused(before)  # the new rung does not build at this size (the error is shown)
+        elif governor.frame(frame.now, self.gpu_ms) and not window.rebuild():  # the error is shown
+            governor.refused(before, limit=isinstance(window.scenes.failed_with, (SizeError, LoopLimitError)))
 
     def notes(self) -> list[str]:
         """What the title adds after the time: the governor's choice (a paused picture is traced at

@@ -101,6 +101,7 @@ class Governor:
         self.floor, self.ceiling = 0, len(self.ladder) - 1  # the rungs it keeps between
         self.measured: dict[int, float] = {}  # rung -> its typical frame ms when last judged
         self.buildable = len(self.ladder) - 1  # the highest rung that builds at this size (refused)
+        self.stuck = False  # a broken file refused its last move: none until it is reloaded
         self._restart(None)
 
     @property
@@ -118,20 +119,22 @@ class Governor:
         self.frame_ms = None
 
     def forget_costs(self) -> None:
-        """Another size or scene: the rungs' measured times no longer hold, nor the frames', nor
-        what could not be built."""
+        """Another size or scene, or a file reloaded: the rungs' measured times no longer hold,
+        nor the frames', nor what could not be built."""
         self.measured.clear()
-        self.buildable = len(self.ladder) - 1
+        self.buildable, self.stuck = len(self.ladder) - 1, False
         self.restart()
 
-    def refused(self, rung: int, floor: int | None = None, ceiling: int | None = None) -> None:
-        """The rung it moved to from `rung` could not be built (at this size its loops or buffers
-        pass the adapter's limits; the window says so): back to `rung` (and to the `floor` and
-        `ceiling` it had, where a quality key moved them), and where it had moved up, no higher
-        until the size or the scene changes."""
-        if self.rung > rung:
+    def refused(self, rung: int, floor: int | None = None, ceiling: int | None = None, limit: bool = True) -> None:
+        """The rung it moved to from `rung` could not be built (the window says why): back to
+        `rung` (and to the `floor` and `ceiling` it had, where a quality key moved them). Where a
+        `limit` refused it (at this size its loops or buffers pass the adapter's) and it had moved
+        up, no higher; where a broken file did, no move at all; either until the size, the scene
+        or a file changes (forget_costs) or a quality key moves it (go)."""
+        if self.rung > rung and limit:
             self.buildable = rung
-        self.rung = rung
+        self.stuck = not limit
+        self.rung, self._went_up = rung, False  # not stepped up to: leaving it soon blocks nothing
         self.floor = self.floor if floor is None else floor
         self.ceiling = self.ceiling if ceiling is None else ceiling
 
@@ -145,7 +148,7 @@ class Governor:
         any. Returns whether the rung changed (the window then rebuilds with knobs())."""
         last, self._last = self._last, now
         self._held_frames += 1
-        if last is None:
+        if last is None or self.stuck:
             return False
         self._walls = (self._walls + [(now - last) * 1000.0])[-WINDOW:]
         if gpu_ms is not None:
@@ -217,6 +220,7 @@ class Governor:
             self.ceiling = ceiling
             self.floor = self.floor if self.floor < ceiling else 0
         self.cheapest = False
+        self.buildable, self.stuck = max(self.buildable, rung), False  # asked for: tried again
         if rung == self.rung:
             return False
         self._blocked.pop(rung, None)

@@ -52,6 +52,7 @@ class Scenes:
         self.read = None  # the scene file of `source` as last read (the governor's moves read no file)
         self.renderer = self.blit = None
         self.error = None  # why the last build failed; the last good pipeline keeps running
+        self.failed_with: Exception | None = None  # and what it raised (a size limit, or a file)
         self.seen: set[str] = set()  # the scenes built in this window (scene_key)
         self.pending = None  # a switch waiting for its "compiling" frame (switch)
 
@@ -95,6 +96,8 @@ class Scenes:
             return False
         self.seen.add(scene_key(new))
         left = self.live if given is not None and self.edits.key(given) != self.edits.key(self.source) else None
+        if scene is not None and self.governor is not None:
+            self.governor.forget_costs()  # an edit may change what builds at this size, and the costs
         if scene is not None or (given is None and self.live is not None):
             self.live = new
         elif given is not None:
@@ -145,7 +148,7 @@ class Scenes:
 
     def failed(self, err, source) -> None:
         """A build that failed: the error kept for the overlay and the title, and reported."""
-        self.error = failure(err, scene_file(source))
+        self.error, self.failed_with = failure(err, scene_file(source)), err
         shown = "".join(f"\n  {line}" for line in self.error.lines()[1:])
         if self.renderer is None:  # nothing built yet: no last good pipeline to keep
             raise err
@@ -162,12 +165,16 @@ class Scenes:
             new = scene if scene is not None else self.load(source, quality)
         except RELOAD_ERRORS as err:
             self.failed(err, self.source if source is None else source)
+            if then is not None:
+                then(False)
             return
         if scene_key(new) in self.seen:
             ok = self.rebuild(source, quality, scene)
             if then is not None:
                 then(ok)
             return
+        if self.pending is not None and self.pending[3] is not None:  # a switch it replaces: its then too
+            then = chained(then, self.pending[3])
         self.pending = (source, quality, scene, then, new)
         window = self.window
         if window.overlay is not None:
@@ -208,4 +215,23 @@ class Scenes:
         names = ", ".join(sorted(p.name for p in changed))
         self.edits.drop(self.source)
         self.live = self.read = None
-        self.switch(then=lambda ok: ok and self.window.report(f"reloaded after {names} changed"))
+        self.switch(then=lambda ok: ok and self.reloaded(names))
+
+    def reloaded(self, names: str) -> None:
+        """A reload built: said, and the governor may try every rung again (the file may have
+        changed what builds at this size, or what a rung costs)."""
+        self.window.report(f"reloaded after {names} changed")
+        if self.governor is not None:
+            self.governor.forget_costs()
+
+
+def chained(first, then):
+    """then(ok) after first(ok) (first may be None): a switch's callbacks, the newer first, so a
+    quality key's undo lands where the key before it started."""
+
+    def both(ok: bool) -> None:
+        if first is not None:
+            first(ok)
+        then(ok)
+
+    return both
